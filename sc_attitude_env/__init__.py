@@ -1,0 +1,33 @@
+"""sc-attitude-env: Gymnasium environments for spacecraft attitude control.
+
+Importing the package registers the environment ids (Gymnasium 1.x has no entry-point plugins):
+
+* ``ScAttitude/Reorient-v0``: inertial frame, reorientation to a target attitude;
+* ``ScAttitude/Orbital-v0``: orbital (LVLH) frame of a circular orbit with gravity gradient.
+
+Other code can use ``gym.make("sc_attitude_env:ScAttitude/Reorient-v0")`` without importing first.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+__version__ = "0.1.0"
+
+ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0")
+
+_ENTRY = {
+    "ScAttitude/Reorient-v0": ("ReorientEnv", "ReorientVectorEnv"),
+    "ScAttitude/Orbital-v0": ("OrbitalEnv", "OrbitalVectorEnv"),
+}
+
+for _id, (_single, _vector) in _ENTRY.items():
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point=f"sc_attitude_env.envs.attitude:{_single}",
+            vector_entry_point=f"sc_attitude_env.envs.vector:{_vector}",
+            # The env truncates itself at config.max_episode_steps, so that the single env and the
+            # native vector env agree; no TimeLimit wrapper is added.
+            max_episode_steps=None,
+        )
+
+__all__ = ["ENV_IDS", "__version__"]

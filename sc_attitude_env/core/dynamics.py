@@ -1,0 +1,198 @@
+"""Rigid-body attitude dynamics and the RK4 integrator, compiled with numba.
+
+Equations (``../shared/SPEC.md`` section 2; seed 001 eqs. 1, 2, 5), conventions as in
+:mod:`sc_attitude_env.core.quaternion`:
+
+* kinematics  ``dL/dt = 1/2 L (x) (0, w_rel)``, ``w_rel = w - S(L) w*``, ``w* = (0, 0, w*3)``;
+* dynamics    ``J dw/dt = M_c + M_g - w x (J w)`` with a full symmetric ``J``;
+* gravity gradient ``M_g = 3 (mu/R^3) s2 x (J s2)``, ``s2`` the second column of ``S(L)``.
+
+``w`` is the inertial angular velocity of the body in body components [rad/s]; ``L`` is the
+attitude relative to the reference frame (orbital frame rotating at ``w*3 = -sqrt(mu/R^3)``, or
+inertial with ``w*3 = 0``). The control torque is held constant over a call (zero-order hold).
+
+One implementation serves everything: :func:`propagate` steps a batch ``(N, ...)`` of states in
+place (a single state is a batch of one) and is what the envs, the vector env, the baselines and
+the tests call. The scalar helpers are ``inline``d into it by LLVM. No gymnasium, no torch.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "MU_EARTH",
+    "orbital_rate",
+    "gravity_gradient_coefficient",
+    "propagate",
+    "derivatives",
+    "rk4_step",
+]
+
+MU_EARTH = 3.986004e14
+"""Earth's gravitational parameter [m^3/s^2] (seed 001: 398600.4 km^3/s^2)."""
+
+_jit = nb.njit(cache=True, fastmath=False, nogil=True)
+_jit_inline = nb.njit(cache=True, fastmath=False, nogil=True, inline="always")
+
+
+def orbital_rate(radius: float, mu: float = MU_EARTH) -> float:
+    """``w*3 = -sqrt(mu / R^3)`` [rad/s] for a circular orbit of radius ``radius`` [m] (SPEC section 1)."""
+    return -math.sqrt(mu / radius**3)
+
+
+def gravity_gradient_coefficient(radius: float, mu: float = MU_EARTH) -> float:
+    """``3 mu / R^3`` [1/s^2], the factor of the gravity-gradient torque (seed 001 eq. 5)."""
+    return 3.0 * mu / radius**3
+
+
+@_jit_inline
+def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
+    """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
+    # Relative rate w_rel = w - S(L) w*, with S(L) w* = w*3 * (third column of S).
+    if wstar3 != 0.0:
+        s3x = 2.0 * (q1 * q3 - q0 * q2)
+        s3y = 2.0 * (q2 * q3 + q0 * q1)
+        s3z = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+        r0 = w0 - wstar3 * s3x
+        r1 = w1 - wstar3 * s3y
+        r2 = w2 - wstar3 * s3z
+    else:
+        r0, r1, r2 = w0, w1, w2
+    # dL/dt = 1/2 B(L) w_rel = 1/2 L (x) (0, w_rel)   (seed 001 eq. 1)
+    dq0 = 0.5 * (-q1 * r0 - q2 * r1 - q3 * r2)
+    dq1 = 0.5 * (q0 * r0 + q2 * r2 - q3 * r1)
+    dq2 = 0.5 * (q0 * r1 + q3 * r0 - q1 * r2)
+    dq3 = 0.5 * (q0 * r2 + q1 * r1 - q2 * r0)
+    # Torque: control + gravity gradient - gyroscopic  (seed 001 eqs. 2, 5)
+    h0 = J[0, 0] * w0 + J[0, 1] * w1 + J[0, 2] * w2
+    h1 = J[1, 0] * w0 + J[1, 1] * w1 + J[1, 2] * w2
+    h2 = J[2, 0] * w0 + J[2, 1] * w1 + J[2, 2] * w2
+    t0 = m0 - (w1 * h2 - w2 * h1)
+    t1 = m1 - (w2 * h0 - w0 * h2)
+    t2 = m2 - (w0 * h1 - w1 * h0)
+    if ggc != 0.0:
+        s2x = 2.0 * (q1 * q2 + q0 * q3)
+        s2y = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+        s2z = 2.0 * (q2 * q3 - q0 * q1)
+        g0 = J[0, 0] * s2x + J[0, 1] * s2y + J[0, 2] * s2z
+        g1 = J[1, 0] * s2x + J[1, 1] * s2y + J[1, 2] * s2z
+        g2 = J[2, 0] * s2x + J[2, 1] * s2y + J[2, 2] * s2z
+        t0 += ggc * (s2y * g2 - s2z * g1)
+        t1 += ggc * (s2z * g0 - s2x * g2)
+        t2 += ggc * (s2x * g1 - s2y * g0)
+    dw0 = Jinv[0, 0] * t0 + Jinv[0, 1] * t1 + Jinv[0, 2] * t2
+    dw1 = Jinv[1, 0] * t0 + Jinv[1, 1] * t1 + Jinv[1, 2] * t2
+    dw2 = Jinv[2, 0] * t0 + Jinv[2, 1] * t1 + Jinv[2, 2] * t2
+    return dq0, dq1, dq2, dq3, dw0, dw1, dw2
+
+
+@_jit_inline
+def _rk4(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
+    """One classical RK4 step of length ``h`` [s], then renormalise ``L`` (first integral)."""
+    a0, a1, a2, a3, a4, a5, a6 = _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc)
+    k = 0.5 * h
+    b0, b1, b2, b3, b4, b5, b6 = _deriv(
+        q0 + k * a0, q1 + k * a1, q2 + k * a2, q3 + k * a3, w0 + k * a4, w1 + k * a5, w2 + k * a6,
+        m0, m1, m2, J, Jinv, wstar3, ggc,
+    )
+    c0, c1, c2, c3, c4, c5, c6 = _deriv(
+        q0 + k * b0, q1 + k * b1, q2 + k * b2, q3 + k * b3, w0 + k * b4, w1 + k * b5, w2 + k * b6,
+        m0, m1, m2, J, Jinv, wstar3, ggc,
+    )
+    d0, d1, d2, d3, d4, d5, d6 = _deriv(
+        q0 + h * c0, q1 + h * c1, q2 + h * c2, q3 + h * c3, w0 + h * c4, w1 + h * c5, w2 + h * c6,
+        m0, m1, m2, J, Jinv, wstar3, ggc,
+    )
+    s = h / 6.0
+    q0 += s * (a0 + 2.0 * (b0 + c0) + d0)
+    q1 += s * (a1 + 2.0 * (b1 + c1) + d1)
+    q2 += s * (a2 + 2.0 * (b2 + c2) + d2)
+    q3 += s * (a3 + 2.0 * (b3 + c3) + d3)
+    w0 += s * (a4 + 2.0 * (b4 + c4) + d4)
+    w1 += s * (a5 + 2.0 * (b5 + c5) + d5)
+    w2 += s * (a6 + 2.0 * (b6 + c6) + d6)
+    n = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    return q0 * n, q1 * n, q2 * n, q3 * n, w0, w1, w2
+
+
+@_jit_inline
+def propagate_one(q, w, m, J, Jinv, wstar3, ggc, h, n_substeps):
+    """Advance one state in place: ``q`` (4,), ``w`` (3,), torque ``m`` (3,) over ``n_substeps * h``."""
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    w0, w1, w2 = w[0], w[1], w[2]
+    for _ in range(n_substeps):
+        q0, q1, q2, q3, w0, w1, w2 = _rk4(
+            q0, q1, q2, q3, w0, w1, w2, m[0], m[1], m[2], J, Jinv, wstar3, ggc, h
+        )
+    q[0], q[1], q[2], q[3] = q0, q1, q2, q3
+    w[0], w[1], w[2] = w0, w1, w2
+
+
+@_jit
+def _propagate(q, w, m, J, Jinv, wstar3, ggc, h, n_substeps):
+    for i in range(q.shape[0]):
+        propagate_one(q[i], w[i], m[i], J, Jinv, wstar3, ggc, h, n_substeps)
+
+
+@_jit
+def _derivatives(q, w, m, J, Jinv, wstar3, ggc, dq, dw):
+    for i in range(q.shape[0]):
+        r = _deriv(q[i, 0], q[i, 1], q[i, 2], q[i, 3], w[i, 0], w[i, 1], w[i, 2],
+                   m[i, 0], m[i, 1], m[i, 2], J, Jinv, wstar3, ggc)
+        for j in range(4):
+            dq[i, j] = r[j]
+        for j in range(3):
+            dw[i, j] = r[4 + j]
+
+
+def _batch(q: ArrayLike, w: ArrayLike, torque: ArrayLike):
+    q = np.array(q, dtype=np.float64, ndmin=2, copy=True)
+    w = np.array(w, dtype=np.float64, ndmin=2, copy=True)
+    m = np.broadcast_to(np.asarray(torque, dtype=np.float64), w.shape).copy()
+    return q, w, m
+
+
+def derivatives(
+    q: ArrayLike, w: ArrayLike, torque: ArrayLike, inertia: ArrayLike, wstar3: float = 0.0, ggc: float = 0.0
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(dL/dt, dw/dt)`` for ``q`` (N, 4), ``w`` (N, 3), ``torque`` (N, 3) or (3,) [N m].
+
+    ``wstar3`` [rad/s] is the orbital rate (0: inertial frame), ``ggc = 3 mu/R^3`` [1/s^2] the
+    gravity-gradient factor (0: off). Convenience wrapper (allocates); used by tests.
+    """
+    q, w, m = _batch(q, w, torque)
+    J = np.ascontiguousarray(inertia, dtype=np.float64)
+    dq, dw = np.empty_like(q), np.empty_like(w)
+    _derivatives(q, w, m, J, np.linalg.inv(J), float(wstar3), float(ggc), dq, dw)
+    return dq, dw
+
+
+def rk4_step(
+    q: ArrayLike,
+    w: ArrayLike,
+    torque: ArrayLike,
+    inertia: ArrayLike,
+    dt: float,
+    n_substeps: int = 1,
+    wstar3: float = 0.0,
+    ggc: float = 0.0,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return ``(q, w)`` after ``n_substeps`` RK4 steps of ``dt / n_substeps`` [s] (copies)."""
+    q, w, m = _batch(q, w, torque)
+    J = np.ascontiguousarray(inertia, dtype=np.float64)
+    _propagate(q, w, m, J, np.linalg.inv(J), float(wstar3), float(ggc), dt / n_substeps, int(n_substeps))
+    return q, w
+
+
+def propagate(q, w, torque, J, Jinv, wstar3, ggc, h, n_substeps) -> None:
+    """In-place batch propagation (the hot path; no validation, contiguous float64 arrays).
+
+    ``q`` (N, 4), ``w`` (N, 3), ``torque`` (N, 3) [N m], ``J``/``Jinv`` (3, 3), ``h`` the RK4
+    step [s], ``n_substeps`` steps.
+    """
+    _propagate(q, w, torque, J, Jinv, wstar3, ggc, h, n_substeps)

@@ -1,0 +1,199 @@
+"""Quaternion algebra, direction-cosine matrices and Krylov angles (NumPy, vectorised).
+
+Conventions, stated once for the whole package (``../shared/SPEC.md`` section 1, seed 001):
+
+* A quaternion is ``L = (l0, l1, l2, l3)``, **scalar first**, multiplied with the **Hamilton**
+  product; ``l0 = cos(theta/2)``, ``(l1, l2, l3) = axis * sin(theta/2)``.
+* ``L`` describes the attitude of the body frame with respect to a reference frame (inertial or
+  orbital). ``L`` and ``-L`` are the same attitude.
+* ``S(L)`` is the direction-cosine matrix mapping **reference components to body components**:
+  ``Z_body = S(L) @ Z_ref`` (seed 001 eq. 4).
+* Kinematics: ``dL/dt = 1/2 L (x) (0, w_rel) = 1/2 B(L) w_rel`` with ``w_rel`` in body components.
+* Krylov angles ``(v, g, p)`` = pitch about z, then roll about the new x, then yaw about the new y
+  (sequence 3-1-2, seed 001 eq. 27): ``L = q_z(v) (x) q_x(g) (x) q_y(p)``.
+
+Every function accepts arrays with arbitrary leading batch axes: a quaternion is ``(..., 4)``, a
+vector ``(..., 3)``, a matrix ``(..., 3, 3)``. Nothing here imports gymnasium or torch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "IDENTITY",
+    "as_quaternion",
+    "quat_mul",
+    "quat_conj",
+    "quat_normalize",
+    "quat_canonical",
+    "dcm",
+    "bmat",
+    "skew",
+    "error_quaternion",
+    "error_angle",
+    "axis_angle_to_quat",
+    "quat_to_axis_angle",
+    "krylov_to_quat",
+    "quat_to_krylov",
+    "random_quaternion",
+]
+
+IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+
+# A quaternion shorter than this is rejected as "zero": it has no attitude.
+_MIN_NORM = 1e-9
+
+
+def as_quaternion(q: ArrayLike, name: str = "quaternion") -> NDArray[np.float64]:
+    """Validate and normalise a quaternion ``(..., 4)``.
+
+    Raises ``ValueError`` naming ``name`` for a wrong shape, non-finite entries or a (near-)zero
+    norm; returns a float64 unit quaternion otherwise.
+    """
+    arr = np.asarray(q, dtype=np.float64)
+    if arr.shape[-1:] != (4,):
+        raise ValueError(f"{name} must have shape (..., 4) (l0, l1, l2, l3), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    norm = np.linalg.norm(arr, axis=-1, keepdims=True)
+    if np.any(norm < _MIN_NORM):
+        raise ValueError(f"{name} must have a non-zero norm (> {_MIN_NORM:g}), got {arr.tolist()}")
+    return arr / norm
+
+
+def quat_mul(p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
+    """Hamilton product ``p (x) q`` of ``(..., 4)`` quaternions."""
+    p = np.asarray(p, dtype=np.float64)
+    q = np.asarray(q, dtype=np.float64)
+    p0, pv = p[..., :1], p[..., 1:]
+    q0, qv = q[..., :1], q[..., 1:]
+    s = p0 * q0 - np.sum(pv * qv, axis=-1, keepdims=True)
+    v = p0 * qv + q0 * pv + np.cross(pv, qv)
+    return np.concatenate([s, v], axis=-1)
+
+
+def quat_conj(q: ArrayLike) -> NDArray[np.float64]:
+    """Conjugate ``(q0, -q1, -q2, -q3)``."""
+    q = np.asarray(q, dtype=np.float64)
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def quat_normalize(q: ArrayLike) -> NDArray[np.float64]:
+    """``q / |q|`` (no validation; see :func:`as_quaternion`)."""
+    q = np.asarray(q, dtype=np.float64)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def quat_canonical(q: ArrayLike) -> NDArray[np.float64]:
+    """The representative of ``{q, -q}`` with ``q0 >= 0`` (``sign(0) = +1``, SPEC section 4)."""
+    q = np.asarray(q, dtype=np.float64)
+    return np.where(q[..., :1] < 0.0, -q, q)
+
+
+def skew(v: ArrayLike) -> NDArray[np.float64]:
+    """Skew matrix ``[v x]`` with ``[v x] @ u = v x u``; ``(..., 3) -> (..., 3, 3)``."""
+    v = np.asarray(v, dtype=np.float64)
+    z = np.zeros(v.shape[:-1])
+    x, y, w = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack(
+        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
+    )
+
+
+def dcm(q: ArrayLike) -> NDArray[np.float64]:
+    """Direction-cosine matrix ``S(L) = I3 - 2 l0 [l x] + 2 [l x]^2`` (reference -> body), ``(..., 3, 3)``."""
+    q = quat_normalize(q)
+    lx = skew(q[..., 1:])
+    return np.eye(3) - 2.0 * q[..., 0, None, None] * lx + 2.0 * lx @ lx
+
+
+def bmat(q: ArrayLike) -> NDArray[np.float64]:
+    """``B(L) = [-l^T ; l0 I3 + [l x]]``, ``(..., 4, 3)``; ``dL/dt = 1/2 B(L) w_rel``."""
+    q = np.asarray(q, dtype=np.float64)
+    top = -q[..., None, 1:]
+    bottom = q[..., 0, None, None] * np.eye(3) + skew(q[..., 1:])
+    return np.concatenate([top, bottom], axis=-2)
+
+
+def error_quaternion(q: ArrayLike, target: ArrayLike) -> NDArray[np.float64]:
+    """``d = conj(L_S) (x) L``: the attitude of the body relative to the target, ``(..., 4)``.
+
+    ``d0 = L_S . L`` and ``vec(d) = -B(L)^T L_S`` (SPEC section 4). Not canonicalised.
+    """
+    return quat_mul(quat_conj(target), q)
+
+
+def error_angle(q: ArrayLike, target: ArrayLike) -> NDArray[np.float64]:
+    """Rotation angle [rad] in ``[0, pi]`` between two attitudes; ``L`` and ``-L`` count as equal."""
+    q = quat_normalize(q)
+    target = quat_normalize(target)
+    c = np.abs(np.sum(q * target, axis=-1))
+    # 2*atan2(|vec|, |scalar|) is accurate near 0 where 2*acos(c) loses half the digits.
+    d = error_quaternion(q, target)
+    return 2.0 * np.arctan2(np.linalg.norm(d[..., 1:], axis=-1), c)
+
+
+def axis_angle_to_quat(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
+    """Quaternion of a rotation by ``angle`` [rad] about the unit ``axis`` ``(..., 3)``."""
+    axis = np.asarray(axis, dtype=np.float64)
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    half = 0.5 * np.asarray(angle, dtype=np.float64)[..., None]
+    return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
+
+
+def quat_to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Axis ``(..., 3)`` and angle ``(...,)`` in ``[0, pi]`` of the shorter rotation ``q`` represents.
+
+    For a zero rotation the axis is ``(1, 0, 0)``.
+    """
+    q = quat_canonical(quat_normalize(q))
+    vec = q[..., 1:]
+    s = np.linalg.norm(vec, axis=-1)
+    angle = 2.0 * np.arctan2(s, q[..., 0])
+    safe = np.where(s > 0.0, s, 1.0)[..., None]
+    axis = np.where(s[..., None] > 0.0, vec / safe, np.array([1.0, 0.0, 0.0]))
+    return axis, angle
+
+
+def krylov_to_quat(angles: ArrayLike) -> NDArray[np.float64]:
+    """Krylov angles ``(v, g, p)`` [rad] (pitch z, roll x, yaw y; seed 001 eq. 27) -> quaternion."""
+    a = np.asarray(angles, dtype=np.float64)
+    if a.shape[-1:] != (3,):
+        raise ValueError(f"Krylov angles must have shape (..., 3) (v, g, p), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"Krylov angles must be finite, got {a.tolist()}")
+    cv, cg, cp = (np.cos(0.5 * a[..., i]) for i in range(3))
+    sv, sg, sp = (np.sin(0.5 * a[..., i]) for i in range(3))
+    return np.stack(
+        [
+            cv * cg * cp - sv * sg * sp,
+            cv * sg * cp - sv * cg * sp,
+            sv * sg * cp + cv * cg * sp,
+            sv * cg * cp + cv * sg * sp,
+        ],
+        axis=-1,
+    )
+
+
+def quat_to_krylov(q: ArrayLike) -> NDArray[np.float64]:
+    """Quaternion -> Krylov angles ``(v, g, p)`` [rad], ``v, p in (-pi, pi]``, ``g in [-pi/2, pi/2]``.
+
+    Inverse of :func:`krylov_to_quat` up to the usual gimbal-lock ambiguity at ``g = +-pi/2``.
+    From ``S = R_y(p)^T R_x(g)^T R_z(v)^T`` (reference -> body):
+    ``S[1,2] = sin g``, ``S[1,0] = -sin v cos g``, ``S[1,1] = cos v cos g``,
+    ``S[0,2] = -sin p cos g``, ``S[2,2] = cos p cos g``.
+    """
+    s = dcm(q)
+    g = np.arcsin(np.clip(s[..., 1, 2], -1.0, 1.0))
+    v = np.arctan2(-s[..., 1, 0], s[..., 1, 1])
+    p = np.arctan2(-s[..., 0, 2], s[..., 2, 2])
+    return np.stack([v, g, p], axis=-1)
+
+
+def random_quaternion(rng: np.random.Generator, size: int | tuple[int, ...] | None = None) -> NDArray[np.float64]:
+    """Attitudes uniformly distributed on SO(3) (normalised 4-D Gaussian), canonical ``q0 >= 0``."""
+    shape = () if size is None else ((size,) if isinstance(size, int) else tuple(size))
+    q = rng.standard_normal(shape + (4,))
+    return quat_canonical(q / np.linalg.norm(q, axis=-1, keepdims=True))

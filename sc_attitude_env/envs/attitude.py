@@ -1,0 +1,172 @@
+"""Single attitude-control environments: ``ScAttitude/Reorient-v0`` and ``ScAttitude/Orbital-v0``.
+
+The env is a thin shell around :mod:`sc_attitude_env.envs.kernel` (the compiled batch step) and
+:mod:`sc_attitude_env.envs.reset` (initial states); see :class:`AttitudeEnv` for the full
+documentation page.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sc_attitude_env.envs import kernel as K
+from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
+from sc_attitude_env.envs.render import render_axes
+from sc_attitude_env.envs.reset import initial_state
+
+
+def observation_space(cfg: AttitudeConfig) -> gym.spaces.Box:
+    """``Box(-1, 1, (7,))`` inertial, ``Box(-1, 1, (13,))`` orbital, float32."""
+    return gym.spaces.Box(-1.0, 1.0, (cfg.obs_dim,), np.float32)
+
+
+ACTION_SPACE = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
+
+
+def build_config(default: AttitudeConfig, config: AttitudeConfig | dict | None, overrides: dict) -> AttitudeConfig:
+    """Resolve ``config=`` and keyword overrides against an env's default config."""
+    if isinstance(config, AttitudeConfig):
+        base = config
+    elif config is None:
+        base = default
+    elif isinstance(config, dict):
+        base = make_config(default, **config)
+    else:
+        raise ValueError(f"config must be an AttitudeConfig, a dict or None, got {type(config).__name__}")
+    return make_config(base, **overrides) if overrides else base
+
+
+def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
+    """The ``info`` dict of one env from its state row (copies)."""
+    return {
+        "attitude": row[K.Q].copy(),
+        "rate": row[K.W].copy(),
+        "target": row[K.TGT].copy(),
+        "error_angle": float(row[K.ANGLE]),
+        "relative_rate_norm": float(row[K.RATE]),
+        "torque": row[K.TORQUE].copy(),
+        "time": float(row[K.TIME]),
+        "fuel": float(row[K.FUEL]),
+        "is_success": status == K.SUCCESS,
+        "is_failure": status == K.FAILURE,
+    }
+
+
+class AttitudeEnv(gym.Env):
+    """Rigid spacecraft attitude control with per-axis torque bounds.
+
+    ## Description
+    A rigid body with inertia ``J`` (``config.inertia``) must be turned to a target attitude
+    ``L_S`` and held there. Attitude ``L`` is a unit quaternion, scalar first, Hamilton product,
+    giving the body frame relative to the reference frame; ``S(L)`` maps reference components to
+    body components. ``Reorient`` uses an inertial reference frame; ``Orbital`` the orbital (LVLH)
+    frame of a circular orbit of radius ``R``, which rotates at ``w*3 = -sqrt(mu/R^3)`` about its
+    z axis, with the gravity-gradient torque ``3 mu/R^3 s2 x (J s2)``. Dynamics:
+    ``dL/dt = 1/2 L (x) w_rel``, ``J dw/dt = M_c + M_g - w x Jw`` integrated by RK4 with
+    ``n_substeps`` steps per ``control_dt`` and the torque held over the step.
+
+    ## Action space
+    ``Box(-1, 1, (3,), float32)``: normalised torque ``u``; ``M_c,i = clip(u_i, -1, 1) * max_torque_i`` [N m].
+    Non-finite actions raise ``ValueError``.
+
+    ## Observation space
+    ``Box(-1, 1, (n,), float32)``, ``n = 7`` (Reorient) or ``13`` (Orbital):
+
+    | index | observation | |
+    |---|---|---|
+    | 0-3 | error quaternion ``d = conj(L_S) (x) L``, canonical ``d0 >= 0`` | invariant under ``L -> -L`` |
+    | 4-6 | ``w_rel / max_rate`` (body rate relative to the reference frame) | clipped to [-1, 1] |
+    | 7-9 | ``s2``: local vertical (orbital ``y0``) in body axes (Orbital only) | for gravity-gradient compensation |
+    | 10-12 | ``s3``: orbit normal (orbital ``z0``) in body axes (Orbital only) | ``S(L) w* = w*3 s3`` |
+
+    With ``obs_mode="signed"`` entries 0-3 keep the sign of the propagated quaternion.
+
+    ## Reward
+    Per step ``r = -(a theta/pi + b min(|w_rel|/max_rate, 1) + c sum|u_i|/3)``, ``theta`` the error
+    angle, ``(a, b, c) = (reward_angle, reward_rate, reward_torque)``; ``+reward_success`` on the step
+    that completes the hold, ``-reward_failure`` on a failing step. Bounds:
+    ``[-(a + b + c) - reward_failure, reward_success]``.
+
+    ## Starting state
+    Target: ``config.target`` or uniform on SO(3). Attitude: ``config.initial_attitude``, or a
+    random axis with an error angle uniform in ``config.initial_angle``, or uniform on SO(3).
+    Relative rate uniform per axis in ``[-initial_rate, initial_rate]``. ``reset(options=...)``
+    overrides any of them: ``attitude`` and ``target`` (quaternion (4,) or Krylov angles (3,) [rad]),
+    ``rate`` (inertial body rate ``w`` (3,) [rad/s]) or ``relative_rate`` (``w_rel``).
+
+    ## Episode end
+    ``terminated``: success (``theta <= success_angle`` and ``|w_rel| <= success_rate`` held for
+    ``hold_time``) or failure (``|w_rel| > max_rate``). ``truncated``: ``max_episode_steps``
+    control steps (the env truncates itself, so single and vector envs agree).
+
+    ## Info
+    ``attitude``, ``rate`` (inertial ``w``), ``target``, ``error_angle`` [rad],
+    ``relative_rate_norm`` [rad/s], ``torque`` (applied ``M_c`` [N m]), ``time`` [s], ``fuel``
+    ``Q = int sum|M_i| dt`` [N m s] (seed 000 eq. 13), ``is_success``, ``is_failure``.
+
+    ## Arguments
+    ``gym.make(id, render_mode=None, config=None, **overrides)``: any field of
+    :class:`~sc_attitude_env.envs.config.AttitudeConfig` as a keyword; unknown names raise.
+
+    ## Version history
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
+    default_config = AttitudeConfig()
+
+    def __init__(self, render_mode: str | None = None, config: AttitudeConfig | dict | None = None, **overrides: Any):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.config = build_config(self.default_config, config, overrides)
+        self.observation_space = observation_space(self.config)
+        self.action_space = ACTION_SPACE
+        self._params = K.pack_params(self.config)
+        self._state = np.zeros((1, K.STATE_DIM))
+        self._obs = np.zeros((1, self.config.obs_dim), dtype=np.float32)
+        self._reward = np.zeros(1)
+        self._term = np.zeros(1, dtype=np.bool_)
+        self._trunc = np.zeros(1, dtype=np.bool_)
+        self._status = np.zeros(1, dtype=np.int8)
+        self._action = np.zeros((1, 3))
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._state[0] = initial_state(self.config, self.np_random, options)
+        K.observe_batch(self._state, self._params, self._obs)
+        self._status[0] = K.RUNNING
+        return self._obs[0].copy(), make_info(self._state[0], K.RUNNING)
+
+    def step(self, action):
+        a = self._action
+        if np.shape(action) != (3,):
+            raise ValueError(f"action must have shape (3,), got {np.shape(action)}")
+        try:
+            a[0] = action
+        except (ValueError, TypeError):
+            raise ValueError(f"action must be 3 finite numbers, got {action!r}") from None
+        bad = K.step_batch(self._state, a, self._params, self._obs, self._reward, self._term, self._trunc, self._status)
+        if bad >= 0:
+            raise ValueError(f"action must be finite, got {a[0].tolist()}")
+        status = int(self._status[0])
+        return (self._obs[0].copy(), float(self._reward[0]), bool(self._term[0]), bool(self._trunc[0]),
+                make_info(self._state[0], status))
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return render_axes(self._state[0, K.Q], self._state[0, K.TGT])
+        return None
+
+
+class ReorientEnv(AttitudeEnv):
+    __doc__ = AttitudeEnv.__doc__
+    default_config = AttitudeConfig(frame=Frame.INERTIAL)
+
+
+class OrbitalEnv(AttitudeEnv):
+    __doc__ = AttitudeEnv.__doc__
+    default_config = AttitudeConfig(frame=Frame.ORBITAL)

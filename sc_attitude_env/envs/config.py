@@ -1,0 +1,252 @@
+"""Environment configuration: one frozen dataclass, validated once, overridable by ``gym.make`` kwargs.
+
+Every field has its unit in its doc. ``AttitudeConfig(**kwargs)`` raises ``ValueError`` naming the
+field and its accepted range for any bad value, and for unknown field names.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from sc_attitude_env.core.dynamics import MU_EARTH, gravity_gradient_coefficient, orbital_rate
+from sc_attitude_env.core.quaternion import as_quaternion
+
+__all__ = ["Frame", "ObsMode", "AttitudeConfig", "validate_inertia", "make_config"]
+
+
+class Frame(str, Enum):
+    """Reference frame of the attitude ``L`` and of the target."""
+
+    INERTIAL = "inertial"
+    """Inertial frame: ``w* = 0``, no gravity gradient."""
+    ORBITAL = "orbital"
+    """Orbital (LVLH) frame of a circular orbit, rotating at ``w*3 = -sqrt(mu/R^3)``."""
+
+
+class ObsMode(str, Enum):
+    """How the error quaternion enters the observation."""
+
+    INVARIANT = "invariant"
+    """``d = conj(L_S) (x) L`` canonicalised to ``d0 >= 0``: ``L`` and ``-L`` observe the same."""
+    SIGNED = "signed"
+    """``d`` with the sign of the propagated quaternion (not invariant). Only a controller that is
+    defined on quaternions rather than attitudes needs it: the unwinding law (14)."""
+
+
+def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:
+    """Return a (3, 3) float64 inertia matrix [kg m^2] or raise ``ValueError`` naming ``name``.
+
+    Accepts 3 principal moments or a full 3x3 matrix. Requires finite entries, symmetry (relative
+    1e-9), positive definiteness and physical realisability: the principal moments satisfy the
+    triangle inequalities ``J1 + J2 >= J3`` (and permutations), to a relative 1e-9.
+    """
+    arr = np.asarray(inertia, dtype=np.float64)
+    if arr.shape == (3,):
+        arr = np.diag(arr)
+    if arr.shape != (3, 3):
+        raise ValueError(f"{name} must be 3 principal moments or a 3x3 matrix [kg m^2], got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    scale = float(np.max(np.abs(arr)))
+    if scale == 0.0 or not np.allclose(arr, arr.T, rtol=0.0, atol=1e-9 * scale):
+        raise ValueError(f"{name} must be symmetric and non-zero, got {arr.tolist()}")
+    arr = 0.5 * (arr + arr.T)
+    moments = np.linalg.eigvalsh(arr)
+    if moments[0] <= 0.0:
+        raise ValueError(
+            f"{name} must be positive definite (principal moments > 0), got moments {moments.tolist()}"
+        )
+    if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
+        raise ValueError(
+            f"{name} is not physical: principal moments {moments.tolist()} violate the triangle "
+            "inequality J1 + J2 >= J3"
+        )
+    return arr
+
+
+def _positive(name: str, value: Any, *, integer: bool = False, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
+    if integer and ok:
+        ok = v == int(v)
+    if not ok:
+        kind = "an integer" if integer else "a finite number"
+        rng = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be {kind} {rng}, got {value!r}")
+    return int(v) if integer else v
+
+
+def _enum(cls: type[Enum], name: str, value: Any) -> Enum:
+    try:
+        return cls(value)
+    except ValueError:
+        choices = ", ".join(repr(m.value) for m in cls)
+        raise ValueError(f"{name} must be one of {choices}, got {value!r}") from None
+
+
+def _tuple(value: Any) -> Any:
+    """Arrays and lists -> nested tuples, so the frozen config stays hashable and comparable."""
+    if value is None:
+        return None
+    arr = np.asarray(value, dtype=np.float64)
+    return tuple(map(tuple, arr)) if arr.ndim == 2 else tuple(arr.tolist())
+
+
+@dataclass(frozen=True)
+class AttitudeConfig:
+    """Parameters of one attitude-control task (all SI units; angles in rad).
+
+    Vectors are stored as tuples; use the ``*_array`` properties for NumPy arrays.
+    """
+
+    frame: Frame = Frame.INERTIAL
+    """Reference frame: ``"inertial"`` or ``"orbital"`` (LVLH, circular orbit)."""
+    inertia: tuple = (40.0, 20.0, 30.0)
+    """Inertia [kg m^2]: 3 principal moments (body axes are principal) or a full 3x3 matrix."""
+    max_torque: tuple = (1.0, 1.0, 1.0)
+    """Per-axis control torque bounds ``M_max,i`` [N m], > 0; the action is scaled by them."""
+    control_dt: float = 0.2
+    """Control step [s]: the torque is held constant over it (zero-order hold)."""
+    n_substeps: int = 2
+    """RK4 steps per control step; the integration step is ``control_dt / n_substeps``."""
+    orbit_radius: float = 7_070_000.0
+    """Circular-orbit radius R [m] (orbital frame only; seed 001 uses 7070 km)."""
+    gravity_gradient: bool = True
+    """Apply the gravity-gradient torque (orbital frame only; ignored in the inertial frame)."""
+    mu: float = MU_EARTH
+    """Gravitational parameter [m^3/s^2]."""
+    target: tuple | None = None
+    """Fixed target quaternion ``L_S`` (relative to the reference frame), or None: uniform on SO(3)."""
+    initial_attitude: tuple | None = None
+    """Fixed initial quaternion, or None: random (see ``initial_angle``)."""
+    initial_angle: tuple | None = None
+    """``(min, max)`` [rad] of the initial error angle (random axis), or None: uniform on SO(3)."""
+    initial_rate: float = 0.0
+    """Initial rate relative to the reference frame, uniform per axis in ``[-x, x]`` [rad/s]."""
+    max_rate: float = 1.0
+    """Rate bound [rad/s]: ``|w_rel|`` above it terminates (failure); also the observation scale."""
+    success_angle: float = math.radians(1.0)
+    """Success tolerance on the error angle [rad]."""
+    success_rate: float = math.radians(0.5)
+    """Success tolerance on ``|w_rel|`` [rad/s]."""
+    hold_time: float = 2.0
+    """Both tolerances must hold this long [s] for success (terminates the episode)."""
+    max_episode_steps: int = 500
+    """Truncation after this many control steps."""
+    reward_angle: float = 1.0
+    """Weight of ``-theta/pi`` per step."""
+    reward_rate: float = 0.1
+    """Weight of ``-min(|w_rel|/max_rate, 1)`` per step."""
+    reward_torque: float = 0.05
+    """Weight of ``-sum|u_i|/3`` per step (``u`` the normalised torque, a fuel proxy)."""
+    reward_success: float = 10.0
+    """Bonus on the step that completes the hold (success)."""
+    reward_failure: float = 10.0
+    """Penalty on the step that exceeds ``max_rate`` (failure)."""
+    obs_mode: ObsMode = ObsMode.INVARIANT
+    """``"invariant"`` (default) or ``"signed"`` error quaternion, see :class:`ObsMode`."""
+
+    _inertia: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        put = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen dataclass)
+        put("frame", _enum(Frame, "frame", self.frame))
+        put("obs_mode", _enum(ObsMode, "obs_mode", self.obs_mode))
+        J = validate_inertia(self.inertia)
+        put("_inertia", J)
+        put("inertia", _tuple(np.diag(J) if np.count_nonzero(J - np.diag(np.diag(J))) == 0 else J))
+        mt = np.asarray(self.max_torque, dtype=np.float64)
+        if mt.shape == ():
+            mt = np.full(3, float(mt))
+        if mt.shape != (3,) or not np.all(np.isfinite(mt)) or np.any(mt <= 0.0):
+            raise ValueError(f"max_torque must be 3 finite bounds > 0 [N m], got {self.max_torque!r}")
+        put("max_torque", _tuple(mt))
+        put("control_dt", _positive("control_dt", self.control_dt))
+        put("n_substeps", _positive("n_substeps", self.n_substeps, integer=True))
+        put("orbit_radius", _positive("orbit_radius", self.orbit_radius))
+        put("mu", _positive("mu", self.mu))
+        if not isinstance(self.gravity_gradient, (bool, np.bool_)):
+            raise ValueError(f"gravity_gradient must be True or False, got {self.gravity_gradient!r}")
+        put("gravity_gradient", bool(self.gravity_gradient))
+        for name in ("target", "initial_attitude"):
+            value = getattr(self, name)
+            if value is not None:
+                q = as_quaternion(value, name)
+                if q.shape != (4,):
+                    raise ValueError(f"{name} must be one quaternion (4,), got shape {q.shape}")
+                put(name, _tuple(q))
+        if self.initial_angle is not None:
+            a = np.asarray(self.initial_angle, dtype=np.float64)
+            if a.shape != (2,) or not np.all(np.isfinite(a)) or not (0.0 <= a[0] <= a[1] <= math.pi):
+                raise ValueError(
+                    f"initial_angle must be (min, max) with 0 <= min <= max <= pi [rad], got {self.initial_angle!r}"
+                )
+            put("initial_angle", _tuple(a))
+        put("initial_rate", _positive("initial_rate", self.initial_rate, allow_zero=True))
+        for name in ("max_rate", "success_angle", "success_rate"):
+            put(name, _positive(name, getattr(self, name)))
+        put("hold_time", _positive("hold_time", self.hold_time, allow_zero=True))
+        put("max_episode_steps", _positive("max_episode_steps", self.max_episode_steps, integer=True))
+        for name in ("reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure"):
+            put(name, _positive(name, getattr(self, name), allow_zero=True))
+        if self.initial_rate * math.sqrt(3.0) >= self.max_rate:
+            raise ValueError(
+                f"initial_rate must be < max_rate/sqrt(3) = {self.max_rate / math.sqrt(3.0):.4g} rad/s "
+                f"so that no episode starts failed, got {self.initial_rate!r}"
+            )
+
+    # -- derived quantities (not fields) -------------------------------------------------------
+    @property
+    def inertia_matrix(self) -> np.ndarray:
+        """(3, 3) inertia [kg m^2] (a copy)."""
+        return self._inertia.copy()
+
+    @property
+    def max_torque_array(self) -> np.ndarray:
+        """(3,) torque bounds [N m]."""
+        return np.array(self.max_torque)
+
+    @property
+    def orbital(self) -> bool:
+        return self.frame is Frame.ORBITAL
+
+    @property
+    def wstar3(self) -> float:
+        """Orbital rate ``w*3`` [rad/s] (``< 0``; 0 in the inertial frame)."""
+        return orbital_rate(self.orbit_radius, self.mu) if self.orbital else 0.0
+
+    @property
+    def gg_coefficient(self) -> float:
+        """``3 mu/R^3`` [1/s^2] if the gravity gradient is applied, else 0."""
+        return gravity_gradient_coefficient(self.orbit_radius, self.mu) if self.orbital and self.gravity_gradient else 0.0
+
+    @property
+    def obs_dim(self) -> int:
+        """7 in the inertial frame (d, w), 13 in the orbital frame (d, w_rel, s2, s3)."""
+        return 13 if self.orbital else 7
+
+    def replace(self, **changes: Any) -> "AttitudeConfig":
+        """A validated copy with some fields changed (unknown names raise ``ValueError``)."""
+        return make_config(self, **changes)
+
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(AttitudeConfig) if f.init)
+
+
+def make_config(base: AttitudeConfig | None = None, **overrides: Any) -> AttitudeConfig:
+    """``base`` with ``overrides`` applied; unknown names raise a ``ValueError`` listing the valid ones."""
+    unknown = sorted(set(overrides) - set(_FIELDS))
+    if unknown:
+        raise ValueError(f"unknown config option(s) {unknown}; valid options: {', '.join(_FIELDS)}")
+    values = {} if base is None else {k: getattr(base, k) for k in _FIELDS}
+    values.update(overrides)
+    return AttitudeConfig(**values)

@@ -1,0 +1,98 @@
+"""Initial states: sampling from the config and explicit ``reset(options=...)``.
+
+Shared by the single env and the vector env (each sub-env with its own generator), so that both
+draw the same numbers from the same seed. Randomness only from the generator passed in.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sc_attitude_env.core.quaternion import (
+    as_quaternion,
+    axis_angle_to_quat,
+    dcm,
+    krylov_to_quat,
+    quat_mul,
+    random_quaternion,
+)
+from sc_attitude_env.envs import kernel as K
+from sc_attitude_env.envs.config import AttitudeConfig
+
+RESET_OPTIONS = ("attitude", "target", "rate", "relative_rate")
+"""Accepted ``reset(options=...)`` keys."""
+
+
+def attitude_option(value: Any, name: str) -> np.ndarray:
+    """A quaternion (4,) or Krylov angles ``(v, g, p)`` (3,) [rad] -> unit quaternion (4,)."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape == (3,):
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"options[{name!r}] Krylov angles must be finite, got {arr.tolist()}")
+        return krylov_to_quat(arr)
+    if arr.shape == (4,):
+        return as_quaternion(arr, f"options[{name!r}]")
+    raise ValueError(
+        f"options[{name!r}] must be a quaternion (4,) or Krylov angles (3,) [rad], got shape {arr.shape}"
+    )
+
+
+def _rate_option(value: Any, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"options[{name!r}] must be 3 finite body rates [rad/s], got {value!r}")
+    return arr
+
+
+def _random_axis(rng: np.random.Generator) -> np.ndarray:
+    v = rng.standard_normal(3)
+    return v / np.linalg.norm(v)
+
+
+def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[str, Any] | None = None) -> np.ndarray:
+    """One state row (see :mod:`sc_attitude_env.envs.kernel`) at time 0.
+
+    Draw order (fixed, so seeds are reproducible): target, attitude, rate; an option given
+    explicitly skips its draw.
+    """
+    options = {} if options is None else dict(options)
+    unknown = sorted(set(options) - set(RESET_OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; valid options: {', '.join(RESET_OPTIONS)}")
+    if "rate" in options and "relative_rate" in options:
+        raise ValueError("give options['rate'] (inertial) or options['relative_rate'], not both")
+
+    if "target" in options:
+        target = attitude_option(options["target"], "target")
+    elif cfg.target is not None:
+        target = np.array(cfg.target)
+    else:
+        target = random_quaternion(rng)
+
+    if "attitude" in options:
+        q = attitude_option(options["attitude"], "attitude")
+    elif cfg.initial_attitude is not None:
+        q = np.array(cfg.initial_attitude)
+    elif cfg.initial_angle is not None:
+        lo, hi = cfg.initial_angle
+        axis = _random_axis(rng)
+        angle = rng.uniform(lo, hi)
+        q = quat_mul(target, axis_angle_to_quat(axis, angle))  # L = L_S (x) d, d = (axis, angle)
+    else:
+        q = random_quaternion(rng)
+
+    frame_rate = cfg.wstar3 * dcm(q)[:, 2]  # S(L) w*, the reference frame's rate in body axes
+    if "rate" in options:
+        w = _rate_option(options["rate"], "rate")
+    elif "relative_rate" in options:
+        w = _rate_option(options["relative_rate"], "relative_rate") + frame_rate
+    else:
+        w = rng.uniform(-cfg.initial_rate, cfg.initial_rate, 3) + frame_rate if cfg.initial_rate > 0 else frame_rate
+
+    row = np.zeros(K.STATE_DIM)
+    row[K.Q] = q
+    row[K.W] = w
+    row[K.TGT] = target
+    return row
