@@ -1,0 +1,814 @@
+"""Eigenaxis slew: rest-to-rest rotation about one body-fixed axis (seed 000, SPEC section 5).
+
+Petrov, Bodner & Alekseev (1970) turn the spacecraft about a single axis ``e`` fixed in the
+body, with the angular velocity kept on that axis, and choose the per-axis torques so that the
+rotation takes the least time (or the least fuel in a given time). This module computes that
+manoeuvre exactly and turns it into a time-indexed torque schedule. Pure NumPy/SciPy: no
+gymnasium or torch import.
+
+Conventions (used by every function below)
+-------------------------------------------
+* ``axis`` ``e``: (3,) rotation axis in **body** components (any non-zero vector; it is
+  normalised). The body turns about the body-fixed ``e`` by the right-hand rule.
+* ``inertia`` ``J``: (3, 3) symmetric positive-definite inertia in body axes [kg m^2], or
+  (3,) principal moments, taken as ``diag(J1, J2, J3)``.
+* ``max_torque``: (3,) per-body-axis bounds ``|M_i| <= max_torque_i`` [N m] (a scalar is
+  broadcast to all three axes).
+* ``angle`` ``Phi``: rotation angle [rad], normally in ``[0, pi]`` (the shorter way, as returned
+  by :func:`eigenaxis_from_quaternions`). Values up to ``2*pi`` are accepted and mean "turn that
+  far about ``+e``" (the long way round); larger or negative values are rejected.
+* ``max_rate``: optional bound on the rotation rate ``phidot`` [rad/s]; ``None`` = unlimited.
+* Quaternions: scalar first ``(l0, l1, l2, l3)``, Hamilton product, ``q`` is the attitude of
+  the body w.r.t. the reference frame (``S(q)`` maps reference to body components), as in
+  SPEC section 1.
+* Time ``t`` [s] runs from 0 (start of the slew, at rest) to ``T`` (end, at rest).
+
+Physics
+-------
+With ``w = phidot * e`` (seed 000 eq. 5) Euler's equation ``J dw/dt + w x J w = M`` gives the
+torque that keeps the rotation on the axis,
+
+    M = c * phiddot + g * phidot**2,   c = J e,   g = e x (J e),
+
+i.e. seed 000 eq. (16) ``M_i = J_i e_i phiddot + (J_{i+2} - J_{i+1}) e_{i+1} e_{i+2} phidot^2``
+generalised to a full ``J``. The second term compensates the gyroscopic torque. With
+``x = phidot**2`` each bound ``|M_i| <= Mmax_i`` (``c_i != 0``) is the band
+
+    -(alpha_i + beta_i x) <= phiddot <= alpha_i - beta_i x,  alpha_i = Mmax_i/|c_i|, beta_i = g_i/c_i,
+
+so the admissible acceleration interval ``[u_lo(x), u_hi(x)]`` is the intersection of straight
+lines in ``x`` and does not depend on ``phi``. An axis with ``c_i = 0`` only bounds the rate:
+``|g_i| x <= Mmax_i``. The rate can never exceed ``s_lim = sqrt(min_i Mmax_i/|g_i|)`` (the gyroscopic
+torque alone saturates an axis there; ``u_hi`` or ``u_lo`` reaches 0) nor ``max_rate``.
+
+Minimum time (Bobrow 1985; Shin & McKay 1985): in the phase plane ``(phi, phidot)`` the optimal
+profile is the lower of the maximum-acceleration curve from ``(0, 0)`` and the maximum-braking
+curve into ``(Phi, 0)``, capped by ``s_lim``. Because the bounds are piecewise linear in ``x`` and
+independent of ``phi``, both curves are solved in closed form piece by piece: on a piece
+``phiddot = alpha - beta phidot^2`` is a Riccati equation whose solution is a ``tanh`` law
+(``beta > 0``), a ``tan`` law (``beta < 0``) or a parabola (``beta = 0``) (seed 000 eqs. 20-22, 27).
+The curves are therefore integrated exactly (to rounding), using ``phidot`` as the independent
+variable (``dt = dphidot/phiddot``, ``dphi = phidot dphidot/phiddot``) so there is no ``1/phidot``
+singularity at the rest end points. The switch rate is found with Brent's method.
+
+The closed form of seed 000 (eqs. 20-29) is the special case where one axis saturates throughout;
+:func:`eigenaxis_closed_form` evaluates it independently and checks its assumption.
+
+Fixed time (seed 000 eq. 32): accelerate at the maximum to a coast rate ``s_c``, coast (the
+torque then only compensates the gyroscopic term, ``M = g s_c^2``), brake at the maximum; ``s_c``
+is chosen so that the slew lasts the requested time. Fuel ``Q = int sum_i |M_i| dt`` (eq. 13).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
+
+__all__ = [
+    "EigenaxisSchedule",
+    "MinTimeResult",
+    "Phase",
+    "SchedulePiece",
+    "eigenaxis_closed_form",
+    "eigenaxis_fixed_time",
+    "eigenaxis_from_quaternions",
+    "eigenaxis_min_time",
+    "fuel",
+]
+
+_TWO_PI = 2.0 * math.pi
+# |c_i| below this fraction of |c| is treated as c_i = 0 (the axis then only limits the rate).
+_C_ZERO = 1e-12
+# |g_i| below this fraction of ||J|| is rounding noise from e x (J e) and is set to 0.
+_G_ZERO = 1e-14
+# Relative tolerance of the "one axis binds throughout" check of the closed form.
+_BIND_RTOL = 1e-10
+# Below this |p| the series of the entire functions below are used (avoids 0/0).
+_SERIES = 1e-8
+
+
+# --------------------------------------------------------------------------------------------
+# Input validation
+# --------------------------------------------------------------------------------------------
+
+
+def _as_inertia(inertia: ArrayLike) -> NDArray[np.float64]:
+    """(3, 3) SPD inertia [kg m^2] from a (3, 3) matrix or (3,) principal moments."""
+    try:
+        arr = np.asarray(inertia, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"inertia must be a real (3, 3) matrix or 3 moments [kg m^2]: {exc}") from None
+    if arr.shape == (3,):
+        arr = np.diag(arr)
+    if arr.shape != (3, 3):
+        raise ValueError(f"inertia must have shape (3, 3) or (3,) [kg m^2], got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"inertia must be finite [kg m^2], got {arr.tolist()}")
+    scale = float(np.max(np.abs(arr)))
+    if scale == 0.0 or np.max(np.abs(arr - arr.T)) > 1e-9 * scale:
+        raise ValueError(f"inertia must be a symmetric (3, 3) matrix [kg m^2], got {arr.tolist()}")
+    arr = 0.5 * (arr + arr.T)
+    eig = np.linalg.eigvalsh(arr)
+    if eig[0] <= 0.0:
+        raise ValueError(
+            f"inertia must be positive definite (all principal moments > 0 kg m^2), "
+            f"got eigenvalues {eig.tolist()}"
+        )
+    return arr
+
+
+def _as_axis(axis: ArrayLike) -> NDArray[np.float64]:
+    """Unit (3,) body axis from a finite non-zero 3-vector."""
+    try:
+        arr = np.asarray(axis, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"axis must be a finite non-zero 3-vector: {exc}") from None
+    if arr.shape != (3,):
+        raise ValueError(f"axis must have shape (3,) (body frame), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"axis must be finite and non-zero, got {arr.tolist()}")
+    norm = float(np.linalg.norm(arr))
+    if not norm > 1e-12:
+        raise ValueError(f"axis must be a non-zero 3-vector (norm > 1e-12), got {arr.tolist()}")
+    return arr / norm
+
+
+def _as_angle(angle: float) -> float:
+    try:
+        phi = float(angle)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"angle must be a finite number in [0, 2*pi] rad: {exc}") from None
+    if not (math.isfinite(phi) and 0.0 <= phi <= _TWO_PI * (1.0 + 1e-12)):
+        raise ValueError(f"angle must be finite and in [0, 2*pi] rad (normally [0, pi]), got {angle!r}")
+    return min(phi, _TWO_PI)
+
+
+def _as_max_torque(max_torque: ArrayLike) -> NDArray[np.float64]:
+    try:
+        arr = np.asarray(max_torque, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"max_torque must be finite and > 0 N m on every axis: {exc}") from None
+    if arr.shape == ():
+        arr = np.full(3, float(arr))
+    if arr.shape != (3,):
+        raise ValueError(f"max_torque must be a scalar or have shape (3,) [N m], got shape {arr.shape}")
+    if not (np.all(np.isfinite(arr)) and np.all(arr > 0.0)):
+        raise ValueError(f"max_torque must be finite and > 0 N m on every axis, got {arr.tolist()}")
+    return arr
+
+
+def _as_max_rate(max_rate: float | None) -> float:
+    """``inf`` for no limit."""
+    if max_rate is None:
+        return math.inf
+    try:
+        rate = float(max_rate)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"max_rate must be None or a number > 0 rad/s: {exc}") from None
+    if math.isnan(rate) or not rate > 0.0:
+        raise ValueError(f"max_rate must be None or > 0 rad/s, got {max_rate!r}")
+    return rate
+
+
+def _axis_coefficients(J: NDArray[np.float64], e: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+    """``c = J e``, ``g = e x (J e)`` (seed 000 eq. 16 generalised), rounding noise zeroed."""
+    c = J @ e
+    g = np.cross(e, c)
+    g[np.abs(g) <= _G_ZERO * np.linalg.norm(J, 2)] = 0.0
+    return c, g
+
+
+# --------------------------------------------------------------------------------------------
+# Stable special functions (vectorised). sqrt of a negative argument continues analytically:
+# tanh(i y)/(i y) = tan(y)/y, cosh(i y) = cos(y), artanh(i y)/(i y) = arctan(y)/y.
+# --------------------------------------------------------------------------------------------
+
+
+def _tanhc(p: NDArray) -> NDArray:
+    """tanh(sqrt p)/sqrt p (tan(sqrt -p)/sqrt -p for p < 0)."""
+    p = np.asarray(p, dtype=np.float64)
+    out = 1.0 - p / 3.0 + 2.0 * p * p / 15.0
+    big = np.abs(p) >= _SERIES
+    pos = big & (p > 0)
+    neg = big & (p < 0)
+    x = np.sqrt(np.abs(np.where(big, p, 1.0)))
+    out = np.where(pos, np.tanh(x) / x, out)
+    out = np.where(neg, np.tan(x) / x, out)
+    return out
+
+
+def _lncoshc(p: NDArray) -> NDArray:
+    """ln cosh(sqrt p)/p (ln cos(sqrt -p)/p for p < 0), = 1/2 at p = 0."""
+    p = np.asarray(p, dtype=np.float64)
+    out = 0.5 - p / 12.0 + p * p / 45.0
+    big = np.abs(p) >= _SERIES
+    pos = big & (p > 0)
+    neg = big & (p < 0)
+    pb = np.where(big, p, 1.0)
+    x = np.sqrt(np.abs(pb))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        # ln cosh x = log1p(2 sinh^2(x/2)) (accurate for small x), x - ln2 + log1p(e^-2x) (large x)
+        lc_pos = np.where(x < 20.0, np.log1p(2.0 * np.sinh(0.5 * np.minimum(x, 20.0)) ** 2),
+                          x - math.log(2.0) + np.log1p(np.exp(-2.0 * x)))
+        lc_neg = np.log1p(-2.0 * np.sin(0.5 * x) ** 2)  # ln cos x
+    out = np.where(pos, lc_pos / pb, out)
+    out = np.where(neg, lc_neg / pb, out)
+    return out
+
+
+def _sech2(p: NDArray) -> NDArray:
+    """1/cosh^2(sqrt p) (1/cos^2(sqrt -p) for p < 0)."""
+    p = np.asarray(p, dtype=np.float64)
+    x = np.sqrt(np.abs(p))
+    ex = np.exp(-2.0 * x)
+    pos = 4.0 * ex / (1.0 + ex) ** 2
+    with np.errstate(divide="ignore"):
+        neg = 1.0 / np.cos(x) ** 2
+    return np.where(p >= 0, pos, neg)
+
+
+def _atanhc(q: NDArray) -> NDArray:
+    """artanh(sqrt q)/sqrt q (arctan(sqrt -q)/sqrt -q for q < 0), = 1 at q = 0."""
+    q = np.asarray(q, dtype=np.float64)
+    out = 1.0 + q / 3.0 + q * q / 5.0
+    big = np.abs(q) >= _SERIES
+    pos = big & (q > 0)
+    neg = big & (q < 0)
+    x = np.sqrt(np.abs(np.where(big, q, 0.25)))
+    with np.errstate(divide="ignore"):
+        out = np.where(pos, np.arctanh(np.minimum(x, 1.0)) / x, out)
+    out = np.where(neg, np.arctan(x) / x, out)
+    return out
+
+
+def _log1pc(z: NDArray) -> NDArray:
+    """log1p(z)/z, = 1 at z = 0."""
+    z = np.asarray(z, dtype=np.float64)
+    small = np.abs(z) < _SERIES
+    zs = np.where(small, 1.0, z)
+    with np.errstate(divide="ignore"):
+        return np.where(small, 1.0 - z / 2.0 + z * z / 3.0, np.log1p(zs) / zs)
+
+
+# --------------------------------------------------------------------------------------------
+# One Riccati piece  d(phidot)/dt = alpha - beta phidot^2  (seed 000 eqs. 20-22, 27)
+# --------------------------------------------------------------------------------------------
+
+
+def _piece_time(s0: float, s1: float, alpha: float, beta: float) -> float:
+    """Time [s] to go from rate s0 to s1 >= s0: int_{s0}^{s1} ds/(alpha - beta s^2).
+
+    ``artanh``/``arctan`` difference written with the addition theorem so it stays accurate
+    for small ``beta``; ``inf`` if s1 reaches the zero of the acceleration.
+    """
+    den = alpha - beta * s0 * s1
+    if den <= 0.0:
+        return math.inf
+    ds = s1 - s0
+    q = alpha * beta * ds * ds / (den * den)
+    if q >= 1.0:
+        return math.inf
+    return float(ds / den * _atanhc(q))
+
+
+def _piece_dist(s0: float, s1: float, alpha: float, beta: float) -> float:
+    """Angle [rad] travelled from rate s0 to s1: int s ds/(alpha - beta s^2)."""
+    u0 = alpha - beta * s0 * s0
+    dx = s1 * s1 - s0 * s0
+    r = -beta * dx / u0
+    if r <= -1.0:
+        return math.inf
+    return float(dx / (2.0 * u0) * _log1pc(r))
+
+
+def _piece_state(tau, s0, alpha, beta):
+    """State after time ``tau`` on a piece started at rate ``s0`` (all arrays, broadcast).
+
+    Returns ``(dphi, s, u)``: angle travelled [rad], rate [rad/s], acceleration [rad/s^2].
+    Closed-form Riccati solution: s = (alpha tau T + s0)/(1 + beta s0 tau T), T = tanhc(alpha beta tau^2).
+    """
+    p = alpha * beta * tau * tau
+    tc = _tanhc(p)
+    z = beta * s0 * tau * tc
+    den = 1.0 + z
+    s = (alpha * tau * tc + s0) / den
+    u = (alpha - beta * s0 * s0) * _sech2(p) / (den * den)
+    dphi = alpha * tau * tau * _lncoshc(p) + s0 * tau * tc * _log1pc(z)
+    return dphi, s, u
+
+
+class _Curve:
+    """Maximum-acceleration curve from rest: phiddot = min_i (alpha_i - beta_i phidot^2).
+
+    Used for acceleration (``beta_i = g_i/c_i``) and, in reversed time from the end, for braking
+    (``beta_i = -g_i/c_i``). Stored as pieces in rate ``[s0_j, s1_j]`` on which one line ``j``
+    (one body axis) is active, with cumulative time and angle at the start of each piece.
+    """
+
+    def __init__(self, alpha: NDArray, beta: NDArray, axes: NDArray, x_end: float):
+        # Lower envelope of the lines l_i(x) = alpha_i - beta_i x on [0, x_end], x = phidot^2.
+        cuts = {0.0}
+        n = len(alpha)
+        for i in range(n):
+            for j in range(i + 1, n):
+                if beta[i] != beta[j]:
+                    x = (alpha[i] - alpha[j]) / (beta[i] - beta[j])
+                    if 0.0 < x < x_end:
+                        cuts.add(float(x))
+        xs = sorted(cuts) + [x_end]
+        pieces: list[list[float]] = []
+        for x0, x1 in zip(xs[:-1], xs[1:]):
+            xm = 0.5 * (x0 + x1) if math.isfinite(x1) else 2.0 * x0 + 1.0
+            k = int(np.argmin(alpha - beta * xm))
+            if pieces and pieces[-1][4] == axes[k]:
+                pieces[-1][1] = x1
+            else:
+                pieces.append([x0, x1, float(alpha[k]), float(beta[k]), int(axes[k])])
+        self.s0 = np.sqrt([p[0] for p in pieces])
+        self.s1 = np.sqrt([p[1] for p in pieces])
+        self.alpha = np.array([p[2] for p in pieces])
+        self.beta = np.array([p[3] for p in pieces])
+        self.axes = np.array([p[4] for p in pieces], dtype=int)
+        t0, phi0 = [0.0], [0.0]
+        for j in range(len(pieces) - 1):
+            t0.append(t0[-1] + _piece_time(self.s0[j], self.s1[j], self.alpha[j], self.beta[j]))
+            phi0.append(phi0[-1] + _piece_dist(self.s0[j], self.s1[j], self.alpha[j], self.beta[j]))
+        self.t0 = np.array(t0)
+        self.phi0 = np.array(phi0)
+
+    def _index(self, s: float) -> int:
+        return int(np.clip(np.searchsorted(self.s0, s, side="right") - 1, 0, len(self.s0) - 1))
+
+    def time(self, s: float) -> float:
+        """Time [s] to accelerate from rest to rate s."""
+        j = self._index(s)
+        return float(self.t0[j] + _piece_time(self.s0[j], s, self.alpha[j], self.beta[j]))
+
+    def dist(self, s: float) -> float:
+        """Angle [rad] needed to accelerate from rest to rate s."""
+        j = self._index(s)
+        return float(self.phi0[j] + _piece_dist(self.s0[j], s, self.alpha[j], self.beta[j]))
+
+    def pieces_until(self, s: float) -> list[tuple[float, float, int]]:
+        """``(t_start, t_end, axis)`` of the pieces traversed while accelerating to rate s."""
+        j_end = self._index(s)
+        out = []
+        for j in range(j_end + 1):
+            t_end = self.time(s) if j == j_end else float(self.t0[j + 1])
+            out.append((float(self.t0[j]), t_end, int(self.axes[j])))
+        return out
+
+    def state(self, tau: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        """``(phi, phidot, phiddot)`` at times ``tau`` [s] after leaving rest (any shape)."""
+        j = np.clip(np.searchsorted(self.t0, tau, side="right") - 1, 0, len(self.t0) - 1)
+        dphi, s, u = _piece_state(tau - self.t0[j], self.s0[j], self.alpha[j], self.beta[j])
+        return self.phi0[j] + dphi, s, u
+
+
+# --------------------------------------------------------------------------------------------
+# Public API
+# --------------------------------------------------------------------------------------------
+
+
+class Phase(enum.Enum):
+    """Phase of an eigenaxis slew."""
+
+    ACCELERATE = "accelerate"
+    COAST = "coast"
+    BRAKE = "brake"
+
+
+class SchedulePiece(NamedTuple):
+    """A time interval on which one phase runs with one binding body axis.
+
+    ``axis`` is the index (0, 1, 2) of the saturated torque axis, ``None`` while coasting.
+    """
+
+    t_start: float
+    t_end: float
+    phase: Phase
+    axis: int | None
+
+
+class EigenaxisSchedule:
+    """Time-indexed rest-to-rest slew about a body-fixed axis (phase-plane solution).
+
+    ``EigenaxisSchedule(inertia, axis, angle, max_torque, max_rate=None)`` computes the
+    minimum-time profile (module docstring); a ``max_rate`` below the unconstrained peak rate
+    gives an accelerate-coast-brake profile (that is how :func:`eigenaxis_fixed_time` builds
+    its schedules).
+
+    Parameters: ``inertia`` (3, 3) or (3,) [kg m^2]; ``axis`` (3,) body frame (normalised);
+    ``angle`` [rad] in [0, 2*pi]; ``max_torque`` (3,) or scalar [N m]; ``max_rate`` [rad/s] or None.
+
+    Attributes
+    ----------
+    time : float
+        Duration ``T`` [s].
+    switch_times : tuple of float
+        Phase boundaries [s]: ``(t1,)`` accelerate -> brake, or ``(t1, t2)`` with a coast
+        between (rate limit reached); ``()`` for a zero angle.
+    axis : (3,) unit axis; ``angle`` : Phi [rad]; ``peak_rate`` : highest rate [rad/s];
+    ``pieces`` : tuple of :class:`SchedulePiece` (phases subdivided where the binding axis changes);
+    ``c``, ``g`` : (3,) coefficients of ``M = c phiddot + g phidot^2``; ``inertia``, ``max_torque``.
+
+    The evaluation methods take a float or an array ``t`` of shape (...,) [s]. Before 0 they
+    return rest at phi = 0, after ``T`` rest at ``phi = Phi`` with zero torque. Phases are closed
+    on the left: the value at a switch time belongs to the phase that starts there.
+    """
+
+    def __init__(
+        self,
+        inertia: ArrayLike,
+        axis: ArrayLike,
+        angle: float,
+        max_torque: ArrayLike,
+        max_rate: float | None = None,
+    ) -> None:
+        self.inertia = _as_inertia(inertia)
+        self.axis = _as_axis(axis)
+        self.angle = _as_angle(angle)
+        self.max_torque = _as_max_torque(max_torque)
+        self.max_rate = None if max_rate is None else _as_max_rate(max_rate)
+        rate_cap = _as_max_rate(max_rate)
+        self.c, self.g = _axis_coefficients(self.inertia, self.axis)
+        c, g, mmax = self.c, self.g, self.max_torque
+
+        # Rate limit: gyroscopic torque alone saturates an axis (|g_i| x = Mmax_i), or max_rate.
+        with np.errstate(divide="ignore"):
+            x_gyro = float(np.min(np.where(g != 0.0, mmax / np.abs(g), np.inf)))
+        x_lim = min(x_gyro, rate_cap * rate_cap)
+        self._s_lim = math.sqrt(x_lim)
+
+        # Acceleration and braking lines of the axes with c_i != 0 (module docstring).
+        live = np.flatnonzero(np.abs(c) > _C_ZERO * np.linalg.norm(c))
+        alpha = mmax[live] / np.abs(c[live])
+        beta = g[live] / c[live]
+        self._acc = _Curve(alpha, beta, live, x_lim)
+        self._brk = _Curve(alpha, -beta, live, x_lim)  # braking = accelerating in reversed time
+
+        self._solve_phase_plane()
+
+    # ---------------------------------------------------------------- phase-plane solution
+    def _solve_phase_plane(self) -> None:
+        phi_total = self.angle
+        acc, brk, s_lim = self._acc, self._brk, self._s_lim
+        if phi_total == 0.0:
+            self._set_profile(0.0, 0.0)
+            return
+
+        def excess(s: float) -> float:  # distance needed to reach s and stop again, minus Phi
+            return acc.dist(s) + brk.dist(s) - phi_total
+
+        lo, hi = 0.0, None
+        if math.isfinite(s_lim):
+            if excess(s_lim) <= 0.0:  # rate limit reached: coast at it
+                self._set_profile(s_lim, -excess(s_lim) / s_lim)
+                return
+            for k in range(1, 64):  # the curves may diverge at s_lim (u -> 0): bracket below it
+                cand = s_lim * (1.0 - 0.5**k)
+                if excess(cand) > 0.0:
+                    hi = cand
+                    break
+                lo = cand
+            if hi is None:  # asymptotically close to s_lim: coast there
+                self._set_profile(lo, -excess(lo) / lo)
+                return
+        else:
+            hi = math.sqrt(phi_total * float(np.min(acc.alpha)))
+            while excess(hi) <= 0.0:
+                lo, hi = hi, 2.0 * hi
+        s_star = brentq(excess, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps, maxiter=500)
+        self._set_profile(float(s_star), 0.0)
+
+    def _set_profile(self, s_peak: float, coast_time: float) -> None:
+        """Store the accelerate-(coast)-brake profile with peak rate ``s_peak``."""
+        self.peak_rate = s_peak
+        self._phi1 = self._acc.dist(s_peak) if s_peak > 0.0 else 0.0
+        self._t1 = self._acc.time(s_peak) if s_peak > 0.0 else 0.0
+        self._tb = self._brk.time(s_peak) if s_peak > 0.0 else 0.0
+        self._tc = max(coast_time, 0.0)
+        self._t2 = self._t1 + self._tc
+        self.time = self._t2 + self._tb
+        if s_peak == 0.0:
+            self.switch_times: tuple[float, ...] = ()
+        elif self._tc > 0.0:
+            self.switch_times = (self._t1, self._t2)
+        else:
+            self.switch_times = (self._t1,)
+        pieces = []
+        if s_peak > 0.0:
+            for a, b, k in self._acc.pieces_until(s_peak):
+                pieces.append(SchedulePiece(a, b, Phase.ACCELERATE, k))
+            if self._tc > 0.0:
+                pieces.append(SchedulePiece(self._t1, self._t2, Phase.COAST, None))
+            for a, b, k in reversed(self._brk.pieces_until(s_peak)):
+                pieces.append(SchedulePiece(self.time - b, self.time - a, Phase.BRAKE, k))
+        self.pieces = tuple(pieces)
+
+    def _stretch_to(self, duration: float) -> None:
+        """Set the coast time so that the slew lasts exactly ``duration`` (fixed-time mode)."""
+        if self.peak_rate == 0.0:
+            self.time = float(duration)
+            return
+        coast = duration - self._t1 - self._tb
+        if coast > 0.0:
+            self._set_profile(self.peak_rate, coast)
+
+    # ---------------------------------------------------------------- evaluation
+    def _evaluate(self, t: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
+        t = np.asarray(t, dtype=np.float64)
+        phi = np.zeros_like(t)
+        s = np.zeros_like(t)
+        u = np.zeros_like(t)
+        if self.peak_rate == 0.0:
+            return phi + np.where(t >= self.time, self.angle, 0.0), s, u
+        acc = (t >= 0.0) & (t < self._t1)
+        cst = (t >= self._t1) & (t < self._t2)
+        brk = (t >= self._t2) & (t < self.time)
+        end = t >= self.time
+        if np.any(acc):
+            pa, sa, ua = self._acc.state(t[acc])
+            phi[acc], s[acc], u[acc] = pa, sa, ua
+        if np.any(cst):
+            phi[cst] = self._phi1 + self.peak_rate * (t[cst] - self._t1)
+            s[cst] = self.peak_rate
+        if np.any(brk):
+            pb, sb, ub = self._brk.state(self.time - t[brk])  # reversed time from the end
+            phi[brk], s[brk], u[brk] = self.angle - pb, sb, -ub
+        phi[end] = self.angle
+        return phi, s, u
+
+    def phi(self, t: ArrayLike) -> NDArray[np.float64] | float:
+        """Rotation angle phi(t) [rad] about ``axis``; shape of ``t``."""
+        return _out(self._evaluate(t)[0], t)
+
+    def rate(self, t: ArrayLike) -> NDArray[np.float64] | float:
+        """Rotation rate phidot(t) [rad/s]; body angular velocity is ``rate * axis``."""
+        return _out(self._evaluate(t)[1], t)
+
+    def accel(self, t: ArrayLike) -> NDArray[np.float64] | float:
+        """Angular acceleration phiddot(t) [rad/s^2]."""
+        return _out(self._evaluate(t)[2], t)
+
+    def angular_velocity(self, t: ArrayLike) -> NDArray[np.float64]:
+        """Body angular velocity w = phidot e, shape (..., 3) [rad/s]."""
+        return np.asarray(self._evaluate(t)[1])[..., None] * self.axis
+
+    def torque(self, t: ArrayLike) -> NDArray[np.float64]:
+        """Body control torque M = c phiddot + g phidot^2 (seed 000 eq. 16), shape (..., 3) [N m].
+
+        Clipped to ``+-max_torque`` (removes rounding excess of order 1e-15 relative).
+        """
+        _, s, u = self._evaluate(t)
+        m = u[..., None] * self.c + (s * s)[..., None] * self.g
+        return np.clip(m, -self.max_torque, self.max_torque)
+
+    def __repr__(self) -> str:
+        return (
+            f"EigenaxisSchedule(axis={np.round(self.axis, 6).tolist()}, angle={self.angle:.6g} rad, "
+            f"time={self.time:.6g} s, switch_times={tuple(round(x, 6) for x in self.switch_times)})"
+        )
+
+
+def _out(value: NDArray, t: ArrayLike) -> NDArray[np.float64] | float:
+    return float(value) if np.ndim(t) == 0 else value
+
+
+class MinTimeResult(NamedTuple):
+    """Minimum-time eigenaxis slew.
+
+    ``time`` [s]; ``switch_times`` [s] (phase boundaries, see :class:`EigenaxisSchedule`);
+    ``schedule`` the time-indexed :class:`EigenaxisSchedule`.
+    """
+
+    time: float
+    switch_times: tuple[float, ...]
+    schedule: EigenaxisSchedule
+
+
+def eigenaxis_min_time(
+    inertia: ArrayLike,
+    axis: ArrayLike,
+    angle: float,
+    max_torque: ArrayLike,
+    max_rate: float | None = None,
+) -> MinTimeResult:
+    """Exact minimum time of a rest-to-rest rotation by ``angle`` about the body axis ``axis``.
+
+    Phase-plane method (Bobrow 1985; Shin & McKay 1985) with every per-axis bound
+    ``|M_i| <= max_torque_i``, any SPD inertia, and an optional rate bound ``max_rate``
+    [rad/s]; see the module docstring. Valid for any number of axes binding in turn, axes with
+    ``(J e)_i = 0``, and the gyroscopic rate limit (the profile coasts when it reaches a rate
+    limit). Shapes/units as in the module docstring.
+    """
+    sched = EigenaxisSchedule(inertia, axis, angle, max_torque, max_rate)
+    return MinTimeResult(sched.time, sched.switch_times, sched)
+
+
+def eigenaxis_closed_form(
+    inertia: ArrayLike, axis: ArrayLike, angle: float, max_torque: ArrayLike
+) -> MinTimeResult | None:
+    """Closed-form minimum time of seed 000 (eqs. 20-29), or ``None`` if it does not apply.
+
+    Assumption: one body axis ``k`` saturates during the whole slew (acceleration and braking).
+    With ``a = |J_k e_k|``, ``b = |(J_{k+2} - J_{k+1}) e_{k+1} e_{k+2}|`` (for a full ``J``:
+    ``a = |(J e)_k|``, ``b = |(e x J e)_k|``), ``m = M_k/a``, ``n = sqrt(M_k b)/a``:
+
+        lambda^2 = tanh((b/a) Phi),   T_m = (arctan(lambda) + artanh(lambda)) / n     (eq. 29)
+
+    and ``T = 2 sqrt(Phi a / M_k)`` in the limit ``b -> 0``. The phase in which the gyroscopic
+    term takes torque away from the control (``phiddot = m - (b/a) phidot^2``, rate
+    ``(m/n) tanh(n t)``, eqs. 21-22) lasts ``artanh(lambda)/n``; the other (``tan`` law, eq. 27)
+    lasts ``arctan(lambda)/n``. Which comes first is the sign of ``beta_k = g_k/c_k``:
+    ``c_k g_k > 0`` -> tanh while accelerating (the seed's case: a_i, b_i of one sign),
+    ``switch_times = (artanh(lambda)/n,)``; ``c_k g_k < 0`` -> tan law first,
+    ``switch_times = (arctan(lambda)/n,)``.
+
+    The binding check: the lines of axis ``k`` must be the lowest of all axes at rate 0 and at
+    the peak rate ``phidot*^2 = M_k lambda^2 / b`` (they are straight in ``phidot^2``, so then
+    everywhere in between), and axes with ``(J e)_i = 0`` must not saturate (``|g_i| phidot*^2 <= M_i``).
+    ``schedule`` is the exact phase-plane schedule (identical under the assumption).
+    """
+    J = _as_inertia(inertia)
+    e = _as_axis(axis)
+    phi_total = _as_angle(angle)
+    mmax = _as_max_torque(max_torque)
+    c, g = _axis_coefficients(J, e)
+    live = np.abs(c) > _C_ZERO * np.linalg.norm(c)
+    alpha = np.where(live, mmax / np.where(live, np.abs(c), 1.0), np.inf)
+    beta = np.where(live, g / np.where(live, c, 1.0), 0.0)
+
+    for k in np.flatnonzero(live)[np.argsort(alpha[live])]:
+        a, b, m_k = abs(c[k]), abs(g[k]), mmax[k]
+        eps = b * phi_total / a                                      # (n^2/m) Phi, eq. 29
+        lam2 = math.tanh(eps)                                        # lambda^2
+        ratio = lam2 / eps if eps > 0.0 else 1.0                     # tanh(eps)/eps
+        x_peak = (m_k / a) * phi_total * ratio                       # phidot*^2 = M_k lambda^2 / b
+        lam_over_n = math.sqrt(phi_total * a / m_k * ratio)          # lambda / n
+        ok = True
+        for x in (0.0, x_peak):
+            acc_k = alpha[k] - beta[k] * x
+            brk_k = alpha[k] + beta[k] * x
+            tol = _BIND_RTOL * alpha[k]
+            acc_i = np.where(live, alpha - beta * x, np.inf)
+            brk_i = np.where(live, alpha + beta * x, np.inf)
+            if np.any(acc_i < acc_k - tol) or np.any(brk_i < brk_k - tol) or acc_k < -tol:
+                ok = False
+        if np.any(~live & (np.abs(g) * x_peak > mmax * (1.0 + _BIND_RTOL))):
+            ok = False
+        if not ok:
+            continue
+        t_tanh = lam_over_n * float(_atanhc(lam2))      # artanh(lambda)/n
+        t_tan = lam_over_n * float(_atanhc(-lam2))      # arctan(lambda)/n
+        t_total = t_tanh + t_tan                        # T_m, eq. 29 (-> 2 sqrt(Phi a/M_k))
+        t1 = t_tanh if beta[k] >= 0.0 else t_tan
+        sched = EigenaxisSchedule(J, e, phi_total, mmax)
+        if phi_total == 0.0:
+            return MinTimeResult(0.0, (), sched)
+        return MinTimeResult(t_total, (t1,), sched)
+    return None
+
+
+def eigenaxis_fixed_time(
+    inertia: ArrayLike,
+    axis: ArrayLike,
+    angle: float,
+    max_torque: ArrayLike,
+    duration: float,
+    max_rate: float | None = None,
+) -> EigenaxisSchedule:
+    """Accelerate-coast-brake eigenaxis slew lasting exactly ``duration`` [s] (seed 000 eq. 32).
+
+    Maximum acceleration to the coast rate ``s_c``, coast at ``s_c`` (torque ``g s_c^2`` only
+    compensates the gyroscopic term), maximum braking; ``s_c`` is found by Brent's method so
+    that the total time equals ``duration``. This is the minimum-fuel profile of seed 000 for a
+    given time (fuel ``Q = int sum_i |M_i| dt``, eq. 13; see :func:`fuel`). ``duration`` equal to
+    the minimum time returns the minimum-time schedule. Raises ``ValueError`` if ``duration`` is
+    shorter than the minimum time (under ``max_rate`` if given).
+    """
+    base = EigenaxisSchedule(inertia, axis, angle, max_torque, max_rate)
+    try:
+        dur = float(duration)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"duration must be a finite number of seconds: {exc}") from None
+    if not math.isfinite(dur):
+        raise ValueError(f"duration must be finite [s], got {duration!r}")
+    t_min = base.time
+    if dur < t_min * (1.0 - 1e-12):
+        raise ValueError(
+            f"duration must be >= the minimum slew time {t_min:.12g} s, got duration={duration!r} s"
+        )
+    if base.angle == 0.0:
+        base._stretch_to(max(dur, 0.0))
+        return base
+    if dur <= t_min * (1.0 + 1e-12):
+        return base
+
+    s_peak = base.peak_rate
+    acc, brk, phi_total = base._acc, base._brk, base.angle
+
+    def time_at(s_c: float) -> float:  # total time with coast rate s_c <= s_peak
+        return acc.time(s_c) + brk.time(s_c) + (phi_total - acc.dist(s_c) - brk.dist(s_c)) / s_c
+
+    lo = s_peak
+    while time_at(lo) <= dur:
+        lo *= 0.5
+    s_c = brentq(lambda s: time_at(s) - dur, lo, s_peak, xtol=1e-300, rtol=4.0 * np.finfo(float).eps)
+    sched = EigenaxisSchedule(base.inertia, base.axis, phi_total, base.max_torque, float(s_c))
+    sched._stretch_to(dur)
+    return sched
+
+
+def fuel(schedule: EigenaxisSchedule, n: int = 64) -> float:
+    """Fuel Q = int_0^T sum_i |M_i(t)| dt [N m s] of a schedule (seed 000 eq. 13).
+
+    Quadrature: each :class:`SchedulePiece` is split into ``n`` sub-intervals, the zeros of the
+    torque components inside them are located (Brent), and every smooth part is integrated by
+    16-point Gauss-Legendre. Accurate to ~1e-12 relative for the default ``n``.
+    """
+    if n < 1:
+        raise ValueError(f"n must be >= 1, got {n!r}")
+    xg, wg = np.polynomial.legendre.leggauss(16)
+    total = 0.0
+
+    def gl(a: float, b: float) -> float:
+        t = 0.5 * (a + b) + 0.5 * (b - a) * xg
+        return 0.5 * (b - a) * float(np.sum(wg * np.sum(np.abs(schedule.torque(t)), axis=-1)))
+
+    for piece in schedule.pieces:
+        edges = np.linspace(piece.t_start, piece.t_end, n + 1)
+        # evaluate strictly inside the piece so one phase formula applies on the whole of it
+        shrink = 1e-12 * (piece.t_end - piece.t_start)
+        probe = np.clip(edges, piece.t_start + shrink, piece.t_end - shrink)
+        m = schedule.torque(probe)
+        for a, b, ma, mb in zip(edges[:-1], edges[1:], m[:-1], m[1:]):
+            cuts = [a]
+            for i in np.flatnonzero(ma * mb < 0.0):
+                cuts.append(brentq(lambda t, i=i: float(schedule.torque(t)[i]), a + shrink, b - shrink,
+                                   xtol=1e-300, rtol=1e-15))
+            cuts = sorted(cuts) + [b]
+            for a2, b2 in zip(cuts[:-1], cuts[1:]):
+                total += gl(a2, b2)
+    return total
+
+
+# --------------------------------------------------------------------------------------------
+# Quaternions (private helpers; scalar-first Hamilton, as SPEC section 1)
+# --------------------------------------------------------------------------------------------
+
+
+def _quat(q: ArrayLike, name: str) -> NDArray[np.float64]:
+    try:
+        arr = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a finite non-zero quaternion (l0, l1, l2, l3): {exc}") from None
+    if arr.shape != (4,):
+        raise ValueError(f"{name} must have shape (4,) (l0, l1, l2, l3), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    norm = float(np.linalg.norm(arr))
+    if not norm > 1e-9:
+        raise ValueError(f"{name} must be non-zero (norm > 1e-9), got {arr.tolist()}")
+    return arr / norm
+
+
+def _quat_conj(q: NDArray) -> NDArray:
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _quat_mul(p: NDArray, q: NDArray) -> NDArray:
+    """Hamilton product p (x) q, scalar first."""
+    p0, pv = p[0], p[1:]
+    q0, qv = q[0], q[1:]
+    return np.concatenate([[p0 * q0 - pv @ qv], p0 * qv + q0 * pv + np.cross(pv, qv)])
+
+
+def eigenaxis_from_quaternions(
+    q_current: ArrayLike, q_target: ArrayLike
+) -> tuple[NDArray[np.float64], float]:
+    """Body-frame eigenaxis and angle of the rotation from ``q_current`` to ``q_target``.
+
+    ``q_*``: (4,) attitudes (reference -> body, scalar-first Hamilton; normalised here). The
+    error quaternion is ``d = conj(q_target) (x) q_current`` and the body-frame rotation from the
+    current to the target attitude is ``r = conj(q_current) (x) q_target = conj(d)``, so that
+    ``q_target = q_current (x) r``: turning the body about the body-fixed ``axis`` by ``angle``
+    (``w = phidot axis``) brings it to the target. The shorter way is taken (``r`` and ``-r`` are
+    the same rotation), so ``angle`` is in ``[0, pi]`` [rad] (seed 000 eq. 2 from the DCM, here
+    from quaternions). Returns ``(axis (3,) unit, angle)``; ``((1, 0, 0), 0.0)`` if the attitudes coincide.
+    """
+    qc = _quat(q_current, "q_current")
+    qt = _quat(q_target, "q_target")
+    r = _quat_mul(_quat_conj(qc), qt)
+    if r[0] < 0.0:
+        r = -r
+    sin_half = float(np.linalg.norm(r[1:]))
+    if sin_half == 0.0:
+        return np.array([1.0, 0.0, 0.0]), 0.0
+    angle = 2.0 * math.atan2(sin_half, float(r[0]))
+    return r[1:] / sin_half, angle
