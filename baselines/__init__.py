@@ -1,0 +1,41 @@
+"""Scripted baselines: the controllers of the two source papers as SB3-style policies.
+
+Every controller answers stable-baselines3's
+``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)``
+on the env's own observation and is built from the env's public configuration with
+``Cls.from_env(env, **gains)`` (see :mod:`baselines.policy`), so an evaluation harness scores it
+exactly like a trained agent:
+
+=============================  =====================================================  ==================
+controller                     law                                                     env
+=============================  =====================================================  ==================
+:class:`LyapunovController`    seed 001 law (12), nearer of ``+-L_S``; opt. hysteresis  Reorient
+:class:`UnwindingController`   seed 001 law (14) for any target (unwinding)           Reorient, ``obs_mode="signed"``
+:class:`OrbitalController`     seed 001 laws (18), (22), (26)                         Orbital, Reorient
+:class:`EigenaxisSlewController` seed 000 eigenaxis slew, min time or fixed time        Reorient (rest to rest)
+=============================  =====================================================  ==================
+
+:func:`eigenaxis_min_time` (from :mod:`baselines.eigenaxis`) gives the minimum slew time along
+the eigenaxis, the reference time of the scoring. ``python -m baselines.reproduce`` reproduces the
+papers' experiments.
+"""
+
+from baselines.eigenaxis import eigenaxis_min_time
+from baselines.lyapunov import LyapunovController, UnwindingController
+from baselines.orbital import OrbitalController
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, env_config
+from baselines.slew import EigenaxisSlewController, SlewMode, SlewPlan
+
+__all__ = [
+    "AttitudePolicy",
+    "EigenaxisSlewController",
+    "LyapunovController",
+    "OrbitalController",
+    "PlantModel",
+    "Saturation",
+    "SlewMode",
+    "SlewPlan",
+    "UnwindingController",
+    "eigenaxis_min_time",
+    "env_config",
+]

@@ -49,7 +49,9 @@ independent of ``phi``, both curves are solved in closed form piece by piece: on
 (``beta > 0``), a ``tan`` law (``beta < 0``) or a parabola (``beta = 0``) (seed 000 eqs. 20-22, 27).
 The curves are therefore integrated exactly (to rounding), using ``phidot`` as the independent
 variable (``dt = dphidot/phiddot``, ``dphi = phidot dphidot/phiddot``) so there is no ``1/phidot``
-singularity at the rest end points. The switch rate is found with Brent's method.
+singularity at the rest end points. The meeting point is found with Brent's method on the
+angle travelled while accelerating (not on the rate: a curve that creeps up to the gyroscopic
+rate limit is flat in rate to rounding, but its time and rate are well-conditioned in angle).
 
 The closed form of seed 000 (eqs. 20-29) is the special case where one axis saturates throughout;
 :func:`eigenaxis_closed_form` evaluates it independently and checks its assumption.
@@ -68,6 +70,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
+
+from sc_attitude_env.core.quaternion import as_quaternion, quat_conj, quat_mul, quat_to_axis_angle
+from sc_attitude_env.core.validation import validate_inertia
 
 __all__ = [
     "EigenaxisSchedule",
@@ -98,28 +103,8 @@ _SERIES = 1e-8
 
 
 def _as_inertia(inertia: ArrayLike) -> NDArray[np.float64]:
-    """(3, 3) SPD inertia [kg m^2] from a (3, 3) matrix or (3,) principal moments."""
-    try:
-        arr = np.asarray(inertia, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"inertia must be a real (3, 3) matrix or 3 moments [kg m^2]: {exc}") from None
-    if arr.shape == (3,):
-        arr = np.diag(arr)
-    if arr.shape != (3, 3):
-        raise ValueError(f"inertia must have shape (3, 3) or (3,) [kg m^2], got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"inertia must be finite [kg m^2], got {arr.tolist()}")
-    scale = float(np.max(np.abs(arr)))
-    if scale == 0.0 or np.max(np.abs(arr - arr.T)) > 1e-9 * scale:
-        raise ValueError(f"inertia must be a symmetric (3, 3) matrix [kg m^2], got {arr.tolist()}")
-    arr = 0.5 * (arr + arr.T)
-    eig = np.linalg.eigvalsh(arr)
-    if eig[0] <= 0.0:
-        raise ValueError(
-            f"inertia must be positive definite (all principal moments > 0 kg m^2), "
-            f"got eigenvalues {eig.tolist()}"
-        )
-    return arr
+    """(3, 3) SPD, physically realisable inertia [kg m^2] from a (3, 3) matrix or (3,) moments."""
+    return validate_inertia(inertia)
 
 
 def _as_axis(axis: ArrayLike) -> NDArray[np.float64]:
@@ -213,8 +198,11 @@ def _lncoshc(p: NDArray) -> NDArray:
     x = np.sqrt(np.abs(pb))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         # ln cosh x = log1p(2 sinh^2(x/2)) (accurate for small x), x - ln2 + log1p(e^-2x) (large x)
-        lc_pos = np.where(x < 20.0, np.log1p(2.0 * np.sinh(0.5 * np.minimum(x, 20.0)) ** 2),
-                          x - math.log(2.0) + np.log1p(np.exp(-2.0 * x)))
+        lc_pos = np.where(
+            x < 20.0,
+            np.log1p(2.0 * np.sinh(0.5 * np.minimum(x, 20.0)) ** 2),
+            x - math.log(2.0) + np.log1p(np.exp(-2.0 * x)),
+        )
         lc_neg = np.log1p(-2.0 * np.sin(0.5 * x) ** 2)  # ln cos x
     out = np.where(pos, lc_pos / pb, out)
     out = np.where(neg, lc_neg / pb, out)
@@ -286,6 +274,36 @@ def _piece_dist(s0: float, s1: float, alpha: float, beta: float) -> float:
     return float(dx / (2.0 * u0) * _log1pc(r))
 
 
+def _piece_rate_at(d: float, s0: float, alpha: float, beta: float) -> float:
+    """Rate [rad/s] after travelling ``d`` [rad] from rate s0 on a piece.
+
+    ``phiddot`` obeys ``du/dphi = -2 beta u``, so ``u = u0 exp(-2 beta d)`` and
+    ``s^2 = s0^2 + 2 u0 d (1 - exp(-2 beta d))/(2 beta d)``; well-conditioned also where the rate
+    approaches the zero of the acceleration asymptotically.
+    """
+    u0 = alpha - beta * s0 * s0
+    y = 2.0 * beta * d
+    e = 1.0 if y == 0.0 else -math.expm1(-y) / y
+    return math.sqrt(s0 * s0 + 2.0 * u0 * d * e)
+
+
+def _piece_time_at(d: float, s0: float, alpha: float, beta: float) -> float:
+    """Time [s] to travel ``d`` [rad] from rate s0 on a piece (well-conditioned in ``d``)."""
+    u0 = alpha - beta * s0 * s0
+    if beta > 0.0 and 2.0 * beta * d > math.log(2.0 * u0 / alpha):
+        # u < alpha/2: near the asymptotic rate sqrt(alpha/beta). With w s = tanh(theta),
+        # u = alpha sech^2(theta), so cosh(theta) = sqrt(alpha/u0) exp(beta d).
+        k = math.sqrt(alpha * beta)
+        theta0 = math.atanh(math.sqrt(beta / alpha) * s0)
+        log_x = 0.5 * math.log(alpha / u0) + beta * d  # ln cosh(theta)
+        if log_x > 20.0:
+            theta = math.log(2.0) + log_x
+        else:
+            theta = math.acosh(math.exp(log_x))
+        return (theta - theta0) / k
+    return _piece_time(s0, _piece_rate_at(d, s0, alpha, beta), alpha, beta)
+
+
 def _piece_state(tau, s0, alpha, beta):
     """State after time ``tau`` on a piece started at rate ``s0`` (all arrays, broadcast).
 
@@ -340,6 +358,9 @@ class _Curve:
             phi0.append(phi0[-1] + _piece_dist(self.s0[j], self.s1[j], self.alpha[j], self.beta[j]))
         self.t0 = np.array(t0)
         self.phi0 = np.array(phi0)
+        # acceleration left at the end rate; ~0 when the curve only tends to it asymptotically
+        self.u_end = float(self.alpha[-1] - self.beta[-1] * x_end) if math.isfinite(x_end) else math.inf
+        self.singular_end = self.u_end <= 1e-12 * float(np.max(alpha))
 
     def _index(self, s: float) -> int:
         return int(np.clip(np.searchsorted(self.s0, s, side="right") - 1, 0, len(self.s0) - 1))
@@ -354,13 +375,28 @@ class _Curve:
         j = self._index(s)
         return float(self.phi0[j] + _piece_dist(self.s0[j], s, self.alpha[j], self.beta[j]))
 
-    def pieces_until(self, s: float) -> list[tuple[float, float, int]]:
-        """``(t_start, t_end, axis)`` of the pieces traversed while accelerating to rate s."""
-        j_end = self._index(s)
+    def _dindex(self, d: float) -> int:
+        return int(np.clip(np.searchsorted(self.phi0, d, side="right") - 1, 0, len(self.phi0) - 1))
+
+    def rate_at(self, d: float) -> float:
+        """Rate [rad/s] after accelerating from rest over the angle d [rad] (capped at the end)."""
+        j = self._dindex(d)
+        s = _piece_rate_at(d - self.phi0[j], self.s0[j], self.alpha[j], self.beta[j])
+        return min(s, float(self.s1[j]))
+
+    def time_at(self, d: float) -> float:
+        """Time [s] to accelerate from rest over the angle d [rad]."""
+        j = self._dindex(d)
+        return float(self.t0[j] + _piece_time_at(d - self.phi0[j], self.s0[j], self.alpha[j], self.beta[j]))
+
+    def pieces_until(self, t_end: float) -> list[tuple[float, float, int]]:
+        """``(t_start, t_end, axis)`` of the pieces traversed during the first ``t_end`` seconds."""
         out = []
-        for j in range(j_end + 1):
-            t_end = self.time(s) if j == j_end else float(self.t0[j + 1])
-            out.append((float(self.t0[j]), t_end, int(self.axes[j])))
+        for j in range(len(self.t0)):
+            if self.t0[j] >= t_end and j > 0:
+                break
+            nxt = float(self.t0[j + 1]) if j + 1 < len(self.t0) else math.inf
+            out.append((float(self.t0[j]), min(nxt, t_end), int(self.axes[j])))
         return out
 
     def state(self, tau: NDArray) -> tuple[NDArray, NDArray, NDArray]:
@@ -400,8 +436,8 @@ class EigenaxisSchedule:
 
     ``EigenaxisSchedule(inertia, axis, angle, max_torque, max_rate=None)`` computes the
     minimum-time profile (module docstring); a ``max_rate`` below the unconstrained peak rate
-    gives an accelerate-coast-brake profile (that is how :func:`eigenaxis_fixed_time` builds
-    its schedules).
+    gives an accelerate-coast-brake profile. :func:`eigenaxis_fixed_time` returns instances of
+    this class whose coast is stretched to the requested duration.
 
     Parameters: ``inertia`` (3, 3) or (3,) [kg m^2]; ``axis`` (3,) body frame (normalised);
     ``angle`` [rad] in [0, 2*pi]; ``max_torque`` (3,) or scalar [N m]; ``max_rate`` [rad/s] or None.
@@ -459,39 +495,43 @@ class EigenaxisSchedule:
         phi_total = self.angle
         acc, brk, s_lim = self._acc, self._brk, self._s_lim
         if phi_total == 0.0:
-            self._set_profile(0.0, 0.0)
+            self._set_profile(0.0, 0.0, 0.0, 0.0, 0.0)
+            return
+        # Angles needed to reach the rate limit (inf if a curve only tends to it asymptotically).
+        finite = math.isfinite(s_lim)
+        d_acc_lim = acc.dist(s_lim) if finite and not acc.singular_end else math.inf
+        d_brk_lim = brk.dist(s_lim) if finite and not brk.singular_end else math.inf
+        if d_acc_lim + d_brk_lim <= phi_total:  # rate limit reached: coast at it
+            self._set_profile(
+                s_lim, d_acc_lim, acc.time(s_lim), brk.time(s_lim), (phi_total - d_acc_lim - d_brk_lim) / s_lim
+            )
             return
 
-        def excess(s: float) -> float:  # distance needed to reach s and stop again, minus Phi
-            return acc.dist(s) + brk.dist(s) - phi_total
+        # The curves meet: find the angle d travelled while accelerating where the forward
+        # curve's rate equals the backward curve's rate. gap(d) increases; on [lo, hi] neither
+        # curve is capped. Using angles (not rates) keeps this well-conditioned when a curve
+        # creeps up to the gyroscopic rate limit (its rate is then flat in floating point).
+        def gap(d: float) -> float:
+            return acc.rate_at(d) - brk.rate_at(phi_total - d)
 
-        lo, hi = 0.0, None
-        if math.isfinite(s_lim):
-            if excess(s_lim) <= 0.0:  # rate limit reached: coast at it
-                self._set_profile(s_lim, -excess(s_lim) / s_lim)
-                return
-            for k in range(1, 64):  # the curves may diverge at s_lim (u -> 0): bracket below it
-                cand = s_lim * (1.0 - 0.5**k)
-                if excess(cand) > 0.0:
-                    hi = cand
-                    break
-                lo = cand
-            if hi is None:  # asymptotically close to s_lim: coast there
-                self._set_profile(lo, -excess(lo) / lo)
-                return
+        lo, hi = max(0.0, phi_total - d_brk_lim), min(phi_total, d_acc_lim)
+        if gap(lo) >= 0.0:
+            d_star = lo
+        elif gap(hi) <= 0.0:
+            d_star = hi
         else:
-            hi = math.sqrt(phi_total * float(np.min(acc.alpha)))
-            while excess(hi) <= 0.0:
-                lo, hi = hi, 2.0 * hi
-        s_star = brentq(excess, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps, maxiter=500)
-        self._set_profile(float(s_star), 0.0)
+            d_star = brentq(gap, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps, maxiter=500)
+        s_star = 0.5 * (acc.rate_at(d_star) + brk.rate_at(phi_total - d_star))
+        self._set_profile(s_star, d_star, acc.time_at(d_star), brk.time_at(phi_total - d_star), 0.0)
 
-    def _set_profile(self, s_peak: float, coast_time: float) -> None:
-        """Store the accelerate-(coast)-brake profile with peak rate ``s_peak``."""
+    def _set_profile(self, s_peak: float, d_acc: float, t_acc: float, t_brk: float, coast_time: float) -> None:
+        """Store the accelerate-(coast)-brake profile: peak rate ``s_peak`` [rad/s], angle
+        ``d_acc`` [rad] and time ``t_acc`` [s] of the acceleration, braking time ``t_brk`` [s],
+        coast time [s]."""
         self.peak_rate = s_peak
-        self._phi1 = self._acc.dist(s_peak) if s_peak > 0.0 else 0.0
-        self._t1 = self._acc.time(s_peak) if s_peak > 0.0 else 0.0
-        self._tb = self._brk.time(s_peak) if s_peak > 0.0 else 0.0
+        self._phi1 = d_acc
+        self._t1 = t_acc
+        self._tb = t_brk
         self._tc = max(coast_time, 0.0)
         self._t2 = self._t1 + self._tc
         self.time = self._t2 + self._tb
@@ -503,22 +543,22 @@ class EigenaxisSchedule:
             self.switch_times = (self._t1,)
         pieces = []
         if s_peak > 0.0:
-            for a, b, k in self._acc.pieces_until(s_peak):
+            for a, b, k in self._acc.pieces_until(self._t1):
                 pieces.append(SchedulePiece(a, b, Phase.ACCELERATE, k))
             if self._tc > 0.0:
                 pieces.append(SchedulePiece(self._t1, self._t2, Phase.COAST, None))
-            for a, b, k in reversed(self._brk.pieces_until(s_peak)):
+            for a, b, k in reversed(self._brk.pieces_until(self._tb)):
                 pieces.append(SchedulePiece(self.time - b, self.time - a, Phase.BRAKE, k))
         self.pieces = tuple(pieces)
 
     def _stretch_to(self, duration: float) -> None:
-        """Set the coast time so that the slew lasts exactly ``duration`` (fixed-time mode)."""
+        """Hold the end state until ``duration`` (zero angle) or lengthen the coast to it."""
         if self.peak_rate == 0.0:
             self.time = float(duration)
             return
         coast = duration - self._t1 - self._tb
         if coast > 0.0:
-            self._set_profile(self.peak_rate, coast)
+            self._set_profile(self.peak_rate, self._phi1, self._t1, self._tb, coast)
 
     # ---------------------------------------------------------------- evaluation
     def _evaluate(self, t: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
@@ -646,11 +686,11 @@ def eigenaxis_closed_form(
 
     for k in np.flatnonzero(live)[np.argsort(alpha[live])]:
         a, b, m_k = abs(c[k]), abs(g[k]), mmax[k]
-        eps = b * phi_total / a                                      # (n^2/m) Phi, eq. 29
-        lam2 = math.tanh(eps)                                        # lambda^2
-        ratio = lam2 / eps if eps > 0.0 else 1.0                     # tanh(eps)/eps
-        x_peak = (m_k / a) * phi_total * ratio                       # phidot*^2 = M_k lambda^2 / b
-        lam_over_n = math.sqrt(phi_total * a / m_k * ratio)          # lambda / n
+        eps = b * phi_total / a  # (n^2/m) Phi, eq. 29
+        lam2 = math.tanh(eps)  # lambda^2
+        ratio = lam2 / eps if eps > 0.0 else 1.0  # tanh(eps)/eps
+        x_peak = (m_k / a) * phi_total * ratio  # phidot*^2 = M_k lambda^2 / b
+        lam_over_n = math.sqrt(phi_total * a / m_k * ratio)  # lambda / n
         ok = True
         for x in (0.0, x_peak):
             acc_k = alpha[k] - beta[k] * x
@@ -664,9 +704,9 @@ def eigenaxis_closed_form(
             ok = False
         if not ok:
             continue
-        t_tanh = lam_over_n * float(_atanhc(lam2))      # artanh(lambda)/n
-        t_tan = lam_over_n * float(_atanhc(-lam2))      # arctan(lambda)/n
-        t_total = t_tanh + t_tan                        # T_m, eq. 29 (-> 2 sqrt(Phi a/M_k))
+        t_tanh = lam_over_n * float(_atanhc(lam2))  # artanh(lambda)/n
+        t_tan = lam_over_n * float(_atanhc(-lam2))  # arctan(lambda)/n
+        t_total = t_tanh + t_tan  # T_m, eq. 29 (-> 2 sqrt(Phi a/M_k))
         t1 = t_tanh if beta[k] >= 0.0 else t_tan
         sched = EigenaxisSchedule(J, e, phi_total, mmax)
         if phi_total == 0.0:
@@ -701,27 +741,40 @@ def eigenaxis_fixed_time(
         raise ValueError(f"duration must be finite [s], got {duration!r}")
     t_min = base.time
     if dur < t_min * (1.0 - 1e-12):
-        raise ValueError(
-            f"duration must be >= the minimum slew time {t_min:.12g} s, got duration={duration!r} s"
-        )
+        raise ValueError(f"duration must be >= the minimum slew time {t_min:.12g} s, got duration={duration!r} s")
     if base.angle == 0.0:
         base._stretch_to(max(dur, 0.0))
         return base
     if dur <= t_min * (1.0 + 1e-12):
         return base
 
-    s_peak = base.peak_rate
-    acc, brk, phi_total = base._acc, base._brk, base.angle
+    # Parametrise by the angle d travelled on one phase-plane curve (the one that may creep up to
+    # the gyroscopic rate limit, if any): coast rate s_c = rate reached after d. Total time
+    # T(d) = t_lead(d) + t_other(s_c) + (Phi - d - d_other(s_c))/s_c decreases with d.
+    phi_total = base.angle
+    if base._brk.singular_end and not base._acc.singular_end:
+        lead, other = base._brk, base._acc
+        d_max = phi_total - base._phi1 - base.peak_rate * base._tc
+    else:
+        lead, other = base._acc, base._brk
+        d_max = base._phi1
 
-    def time_at(s_c: float) -> float:  # total time with coast rate s_c <= s_peak
-        return acc.time(s_c) + brk.time(s_c) + (phi_total - acc.dist(s_c) - brk.dist(s_c)) / s_c
+    def split(d: float) -> tuple[float, float, float, float]:
+        s_c = lead.rate_at(d)
+        t_lead, t_other, d_other = lead.time_at(d), other.time(s_c), other.dist(s_c)
+        return s_c, t_lead, t_other, t_lead + t_other + (phi_total - d - d_other) / s_c
 
-    lo = s_peak
-    while time_at(lo) <= dur:
+    lo = d_max
+    while split(lo)[3] <= dur:
         lo *= 0.5
-    s_c = brentq(lambda s: time_at(s) - dur, lo, s_peak, xtol=1e-300, rtol=4.0 * np.finfo(float).eps)
-    sched = EigenaxisSchedule(base.inertia, base.axis, phi_total, base.max_torque, float(s_c))
-    sched._stretch_to(dur)
+    d_c = brentq(lambda d: split(d)[3] - dur, lo, d_max, xtol=1e-300, rtol=4.0 * np.finfo(float).eps)
+    s_c, t_lead, t_other, _ = split(d_c)
+    if lead is base._acc:
+        d_acc, t_acc, t_brk = d_c, t_lead, t_other
+    else:
+        d_acc, t_acc, t_brk = other.dist(s_c), t_other, t_lead
+    sched = EigenaxisSchedule(base.inertia, base.axis, phi_total, base.max_torque, base.max_rate)
+    sched._set_profile(s_c, d_acc, t_acc, t_brk, dur - t_acc - t_brk)  # coast makes T == duration
     return sched
 
 
@@ -750,48 +803,16 @@ def fuel(schedule: EigenaxisSchedule, n: int = 64) -> float:
         for a, b, ma, mb in zip(edges[:-1], edges[1:], m[:-1], m[1:]):
             cuts = [a]
             for i in np.flatnonzero(ma * mb < 0.0):
-                cuts.append(brentq(lambda t, i=i: float(schedule.torque(t)[i]), a + shrink, b - shrink,
-                                   xtol=1e-300, rtol=1e-15))
+                cuts.append(
+                    brentq(lambda t, i=i: float(schedule.torque(t)[i]), a + shrink, b - shrink, xtol=1e-300, rtol=1e-15)
+                )
             cuts = sorted(cuts) + [b]
             for a2, b2 in zip(cuts[:-1], cuts[1:]):
                 total += gl(a2, b2)
     return total
 
 
-# --------------------------------------------------------------------------------------------
-# Quaternions (private helpers; scalar-first Hamilton, as SPEC section 1)
-# --------------------------------------------------------------------------------------------
-
-
-def _quat(q: ArrayLike, name: str) -> NDArray[np.float64]:
-    try:
-        arr = np.asarray(q, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a finite non-zero quaternion (l0, l1, l2, l3): {exc}") from None
-    if arr.shape != (4,):
-        raise ValueError(f"{name} must have shape (4,) (l0, l1, l2, l3), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    norm = float(np.linalg.norm(arr))
-    if not norm > 1e-9:
-        raise ValueError(f"{name} must be non-zero (norm > 1e-9), got {arr.tolist()}")
-    return arr / norm
-
-
-def _quat_conj(q: NDArray) -> NDArray:
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
-
-
-def _quat_mul(p: NDArray, q: NDArray) -> NDArray:
-    """Hamilton product p (x) q, scalar first."""
-    p0, pv = p[0], p[1:]
-    q0, qv = q[0], q[1:]
-    return np.concatenate([[p0 * q0 - pv @ qv], p0 * qv + q0 * pv + np.cross(pv, qv)])
-
-
-def eigenaxis_from_quaternions(
-    q_current: ArrayLike, q_target: ArrayLike
-) -> tuple[NDArray[np.float64], float]:
+def eigenaxis_from_quaternions(q_current: ArrayLike, q_target: ArrayLike) -> tuple[NDArray[np.float64], float]:
     """Body-frame eigenaxis and angle of the rotation from ``q_current`` to ``q_target``.
 
     ``q_*``: (4,) attitudes (reference -> body, scalar-first Hamilton; normalised here). The
@@ -802,13 +823,9 @@ def eigenaxis_from_quaternions(
     the same rotation), so ``angle`` is in ``[0, pi]`` [rad] (seed 000 eq. 2 from the DCM, here
     from quaternions). Returns ``(axis (3,) unit, angle)``; ``((1, 0, 0), 0.0)`` if the attitudes coincide.
     """
-    qc = _quat(q_current, "q_current")
-    qt = _quat(q_target, "q_target")
-    r = _quat_mul(_quat_conj(qc), qt)
-    if r[0] < 0.0:
-        r = -r
-    sin_half = float(np.linalg.norm(r[1:]))
-    if sin_half == 0.0:
-        return np.array([1.0, 0.0, 0.0]), 0.0
-    angle = 2.0 * math.atan2(sin_half, float(r[0]))
-    return r[1:] / sin_half, angle
+    qc = as_quaternion(q_current, "q_current")
+    qt = as_quaternion(q_target, "q_target")
+    if qc.shape != (4,) or qt.shape != (4,):
+        raise ValueError(f"q_current and q_target must have shape (4,), got {qc.shape} and {qt.shape}")
+    axis, angle = quat_to_axis_angle(quat_mul(quat_conj(qc), qt))
+    return axis, float(angle)

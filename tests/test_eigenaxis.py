@@ -58,28 +58,28 @@ def admissible(J, e, mmax, s):
 
 
 def numeric_min_time(J, e, phi_total, mmax):
-    """Phase-plane minimum time by solve_ivp in the rate variable (no coast assumed).
+    """Phase-plane minimum time by solve_ivp in the rate variable s (no coast assumed).
 
-    dt/ds = 1/u, dphi/ds = s/u for the acceleration (u = u_hi) and braking (u = -u_lo) curves;
-    the switch rate solves phi_acc(s) + phi_brk(s) = Phi.
+    One ODE in s for both curves: dt/ds = 1/u, dphi/ds = s/u with u = u_hi(s) (acceleration) and
+    u = -u_lo(s) (braking, reversed time); a terminal event stops at phi_acc + phi_brk = Phi.
+    Returns (T, t1).
     """
-    def curve(sign):
-        def rhs(s, y):
-            lo, hi = admissible(J, e, mmax, s)
-            u = hi if sign > 0 else -lo
-            return [1.0 / u, s / u]
-        return rhs
+    g = np.cross(e, J @ e)
+    s_end = math.sqrt(np.min(mmax / np.maximum(np.abs(g), 1e-300)))  # gyroscopic rate limit
 
-    s_max = 1.0
-    while True:
-        sols = [solve_ivp(curve(k), (0.0, s_max), [0.0, 0.0], method="DOP853", rtol=1e-12,
-                          atol=1e-14, dense_output=True) for k in (1, -1)]
-        if sols[0].y[1, -1] + sols[1].y[1, -1] > phi_total:
-            break
-        s_max *= 2.0
-    dist = lambda s: sols[0].sol(s)[1] + sols[1].sol(s)[1] - phi_total  # noqa: E731
-    s_star = brentq(dist, 0.0, s_max, xtol=1e-15)
-    return sols[0].sol(s_star)[0] + sols[1].sol(s_star)[0], sols[0].sol(s_star)[0]
+    def rhs(s, y):
+        lo, hi = admissible(J, e, mmax, s)
+        return [1.0 / hi, s / hi, -1.0 / lo, -s / lo]
+
+    def meet(s, y):
+        return y[1] + y[3] - phi_total
+
+    meet.terminal = True
+
+    sol = solve_ivp(rhs, (0.0, s_end * (1 - 1e-9)), np.zeros(4), method="DOP853", rtol=1e-12, atol=1e-14, events=meet)
+    assert sol.status == 1, "no switch found"
+    y = sol.y_events[0][0]
+    return y[0] + y[2], y[0]
 
 
 def breakpoints(sched):
@@ -172,18 +172,19 @@ def test_symmetric_body(seed):
     assert eigenaxis_min_time(J, e, phi_total, 1.0).time == pytest.approx(expected, rel=1e-12)
     assert eigenaxis_closed_form(J, e, phi_total, 1.0).time == pytest.approx(expected, rel=1e-12)
     assert eigenaxis_min_time(J, [0, 0, 1], phi_total, 1.0).time == pytest.approx(
-        2.0 * math.sqrt(phi_total * 40.0), rel=1e-12)
+        2.0 * math.sqrt(phi_total * 40.0), rel=1e-12
+    )
 
 
 # --------------------------------------------------------------------------- schedule
 
 
 SCHEDULE_CASES = [
-    (J_SEED, [0.16, -0.82, 0.55], 3.0, M1, None),            # two axes bind in turn
+    (J_SEED, [0.16, -0.82, 0.55], 3.0, M1, None),  # two axes bind in turn
     (J_TRI, [0.6, -0.51, 0.61], 1.0, [1.0, 0.7, 1.3], None),
-    (J_TRI, [1.0, 1.0, 0.0], 3.0, M1, None),                  # c_3 = 0: gyroscopic rate limit, coast
+    (J_TRI, [1.0, 1.0, 0.0], 3.0, M1, None),  # c_3 = 0: gyroscopic rate limit, coast
     (full_inertia(), [0.3, -0.5, 0.8], 2.5, [1.0, 0.8, 1.2], None),
-    (J_SEED, [0.9, 0.3, -0.3], 2.0, M1, 0.1),                 # max_rate coast
+    (J_SEED, [0.9, 0.3, -0.3], 2.0, M1, 0.1),  # max_rate coast
 ]
 
 
@@ -216,8 +217,15 @@ def test_schedule_consistency(J, e, phi_total, mmax, max_rate):
     y = np.zeros(2)
     edges = breakpoints(sched)
     for a, b in zip(edges[:-1], edges[1:]):
-        sol = solve_ivp(lambda tt, yy: [yy[1], sched.accel(tt)], (a, b), y, method="DOP853",
-                        rtol=1e-12, atol=1e-12, dense_output=True)
+        sol = solve_ivp(
+            lambda tt, yy: [yy[1], sched.accel(tt)],
+            (a, b),
+            y,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-12,
+            dense_output=True,
+        )
         tt = np.linspace(a, b, 9)[1:-1]
         np.testing.assert_allclose(sol.sol(tt)[0], sched.phi(tt), rtol=1e-9, atol=1e-10)
         np.testing.assert_allclose(sol.sol(tt)[1], sched.rate(tt), rtol=1e-9, atol=1e-10)
@@ -242,6 +250,33 @@ def test_gyroscopic_rate_limit_coast():
     t_coast = 0.5 * (res.switch_times[0] + res.switch_times[1])
     np.testing.assert_allclose(res.schedule.torque(t_coast), [0.0, 0.0, -1.0], atol=1e-12)
     assert [p.phase for p in res.schedule.pieces] == [Phase.ACCELERATE, Phase.COAST, Phase.BRAKE]
+
+
+def test_creeping_to_gyroscopic_limit():
+    """Acceleration ends on an axis whose u_hi -> 0 at the gyroscopic rate limit: the rate creeps
+    up to it asymptotically. Reference: time-domain solve_ivp of both phase-plane curves."""
+    J, e, phi_total, mmax = np.diag([17.0, 24.5, 8.0]), unit([0.45, -0.88, -0.14]), 5.5, np.array([0.25, 2.2, 0.2])
+    res = eigenaxis_min_time(J, e, phi_total, mmax)
+    sched = res.schedule
+    g = np.cross(e, J @ e)
+    s_lim = math.sqrt(np.min(mmax / np.abs(g)))
+    assert sched.peak_rate == pytest.approx(s_lim, rel=1e-7)  # approached asymptotically
+    assert len(res.switch_times) == 1
+    tmax = 1.2 * res.time
+    opts = dict(method="DOP853", rtol=1e-13, atol=1e-15, dense_output=True)
+    fwd = solve_ivp(lambda t, y: [y[1], admissible(J, e, mmax, y[1])[1]], (0, tmax), [0, 0], **opts)
+    bwd = solve_ivp(lambda t, y: [y[1], -admissible(J, e, mmax, y[1])[0]], (0, tmax), [0, 0], **opts)
+    sigma = lambda t: brentq(lambda x: bwd.sol(x)[0] - (phi_total - fwd.sol(t)[0]), 0, tmax, xtol=1e-14)  # noqa: E731
+    t1 = brentq(
+        lambda t: fwd.sol(t)[1] - bwd.sol(sigma(t))[1],
+        0.9 * res.switch_times[0],
+        1.02 * res.switch_times[0],
+        xtol=1e-14,
+    )
+    assert res.switch_times[0] == pytest.approx(t1, rel=1e-10)
+    assert res.time == pytest.approx(t1 + sigma(t1), rel=1e-10)
+    t = np.linspace(0.0, res.time, 50)
+    np.testing.assert_allclose(sched.rate(t[t < t1]), fwd.sol(t[t < t1])[1], rtol=1e-9)
 
 
 def test_max_rate_symmetric_trapezoid():
@@ -321,8 +356,9 @@ def test_fixed_time_fuel():
         # coast: constant rate, torque only compensates the gyroscopic term g s_c^2
         tc = np.linspace(t1, t2, 5, endpoint=False)
         np.testing.assert_allclose(sched.rate(tc), sched.peak_rate, rtol=1e-14)
-        np.testing.assert_allclose(sched.torque(tc), np.outer(np.ones(5), sched.g * sched.peak_rate**2),
-                                   rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(
+            sched.torque(tc), np.outer(np.ones(5), sched.g * sched.peak_rate**2), rtol=1e-12, atol=1e-15
+        )
         # phi continuous across the switches
         for ts in (t1, t2):
             assert sched.phi(ts * (1 - 1e-14)) == pytest.approx(sched.phi(ts), abs=1e-9)
@@ -370,7 +406,7 @@ def test_from_quaternions_body_frame():
     axis, angle = eigenaxis_from_quaternions(qc, qt)
     rc = Rotation.from_quat(np.roll(qc, -1))  # scipy is scalar-last; active matrix = S(q)^T
     rt = Rotation.from_quat(np.roll(qt, -1))
-    rel = (rc.inv() * rt).as_rotvec()         # rotation applied in body axes: R_t = R_c R_rel
+    rel = (rc.inv() * rt).as_rotvec()  # rotation applied in body axes: R_t = R_c R_rel
     np.testing.assert_allclose(axis * angle, rel, atol=1e-12)
     assert 0.0 <= angle <= math.pi
 

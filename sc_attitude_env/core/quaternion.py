@@ -52,7 +52,10 @@ def as_quaternion(q: ArrayLike, name: str = "quaternion") -> NDArray[np.float64]
     Raises ``ValueError`` naming ``name`` for a wrong shape, non-finite entries or a (near-)zero
     norm; returns a float64 unit quaternion otherwise.
     """
-    arr = np.asarray(q, dtype=np.float64)
+    try:
+        arr = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numbers (..., 4) (l0, l1, l2, l3), got {q!r}") from None
     if arr.shape[-1:] != (4,):
         raise ValueError(f"{name} must have shape (..., 4) (l0, l1, l2, l3), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -159,7 +162,10 @@ def quat_to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.fl
 
 def krylov_to_quat(angles: ArrayLike) -> NDArray[np.float64]:
     """Krylov angles ``(v, g, p)`` [rad] (pitch z, roll x, yaw y; seed 001 eq. 27) -> quaternion."""
-    a = np.asarray(angles, dtype=np.float64)
+    try:
+        a = np.asarray(angles, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"Krylov angles must be numbers (..., 3) (v, g, p) [rad], got {angles!r}") from None
     if a.shape[-1:] != (3,):
         raise ValueError(f"Krylov angles must have shape (..., 3) (v, g, p), got {a.shape}")
     if not np.all(np.isfinite(a)):

@@ -16,6 +16,8 @@ import numpy as np
 
 from sc_attitude_env.core.dynamics import MU_EARTH, gravity_gradient_coefficient, orbital_rate
 from sc_attitude_env.core.quaternion import as_quaternion
+from sc_attitude_env.core.validation import float_array as _float_array
+from sc_attitude_env.core.validation import validate_inertia
 
 __all__ = ["Frame", "ObsMode", "AttitudeConfig", "validate_inertia", "make_config"]
 
@@ -39,38 +41,9 @@ class ObsMode(str, Enum):
     defined on quaternions rather than attitudes needs it: the unwinding law (14)."""
 
 
-def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:
-    """Return a (3, 3) float64 inertia matrix [kg m^2] or raise ``ValueError`` naming ``name``.
-
-    Accepts 3 principal moments or a full 3x3 matrix. Requires finite entries, symmetry (relative
-    1e-9), positive definiteness and physical realisability: the principal moments satisfy the
-    triangle inequalities ``J1 + J2 >= J3`` (and permutations), to a relative 1e-9.
-    """
-    arr = np.asarray(inertia, dtype=np.float64)
-    if arr.shape == (3,):
-        arr = np.diag(arr)
-    if arr.shape != (3, 3):
-        raise ValueError(f"{name} must be 3 principal moments or a 3x3 matrix [kg m^2], got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    scale = float(np.max(np.abs(arr)))
-    if scale == 0.0 or not np.allclose(arr, arr.T, rtol=0.0, atol=1e-9 * scale):
-        raise ValueError(f"{name} must be symmetric and non-zero, got {arr.tolist()}")
-    arr = 0.5 * (arr + arr.T)
-    moments = np.linalg.eigvalsh(arr)
-    if moments[0] <= 0.0:
-        raise ValueError(
-            f"{name} must be positive definite (principal moments > 0), got moments {moments.tolist()}"
-        )
-    if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
-        raise ValueError(
-            f"{name} is not physical: principal moments {moments.tolist()} violate the triangle "
-            "inequality J1 + J2 >= J3"
-        )
-    return arr
-
-
 def _positive(name: str, value: Any, *, integer: bool = False, allow_zero: bool = False) -> float:
+    if isinstance(value, (bool, np.bool_)):  # float(True) == 1.0 would pass silently
+        raise ValueError(f"{name} must be a number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -164,7 +137,7 @@ class AttitudeConfig:
         J = validate_inertia(self.inertia)
         put("_inertia", J)
         put("inertia", _tuple(np.diag(J) if np.count_nonzero(J - np.diag(np.diag(J))) == 0 else J))
-        mt = np.asarray(self.max_torque, dtype=np.float64)
+        mt = _float_array(self.max_torque, "max_torque", "3 finite bounds > 0 [N m]")
         if mt.shape == ():
             mt = np.full(3, float(mt))
         if mt.shape != (3,) or not np.all(np.isfinite(mt)) or np.any(mt <= 0.0):
@@ -185,7 +158,7 @@ class AttitudeConfig:
                     raise ValueError(f"{name} must be one quaternion (4,), got shape {q.shape}")
                 put(name, _tuple(q))
         if self.initial_angle is not None:
-            a = np.asarray(self.initial_angle, dtype=np.float64)
+            a = _float_array(self.initial_angle, "initial_angle", "(min, max) [rad]")
             if a.shape != (2,) or not np.all(np.isfinite(a)) or not (0.0 <= a[0] <= a[1] <= math.pi):
                 raise ValueError(
                     f"initial_angle must be (min, max) with 0 <= min <= max <= pi [rad], got {self.initial_angle!r}"

@@ -6,6 +6,7 @@ draw the same numbers from the same seed. Randomness only from the generator pas
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,7 @@ RESET_OPTIONS = ("attitude", "target", "rate", "relative_rate")
 
 def attitude_option(value: Any, name: str) -> np.ndarray:
     """A quaternion (4,) or Krylov angles ``(v, g, p)`` (3,) [rad] -> unit quaternion (4,)."""
-    arr = np.asarray(value, dtype=np.float64)
+    arr = _float_array(value, name, "a quaternion (4,) or Krylov angles (3,) [rad]")
     if arr.shape == (3,):
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"options[{name!r}] Krylov angles must be finite, got {arr.tolist()}")
@@ -39,8 +40,15 @@ def attitude_option(value: Any, name: str) -> np.ndarray:
     )
 
 
+def _float_array(value: Any, name: str, what: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"options[{name!r}] must be {what}, got {value!r}") from None
+
+
 def _rate_option(value: Any, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=np.float64)
+    arr = _float_array(value, name, "3 finite body rates [rad/s]")
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ValueError(f"options[{name!r}] must be 3 finite body rates [rad/s], got {value!r}")
     return arr
@@ -57,6 +65,8 @@ def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[s
     Draw order (fixed, so seeds are reproducible): target, attitude, rate; an option given
     explicitly skips its draw.
     """
+    if options is not None and not isinstance(options, Mapping):
+        raise ValueError(f"options must be a dict with keys from {RESET_OPTIONS}, got {options!r}")
     options = {} if options is None else dict(options)
     unknown = sorted(set(options) - set(RESET_OPTIONS))
     if unknown:

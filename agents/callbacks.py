@@ -1,0 +1,271 @@
+"""Training callbacks: evaluation through the scoring harness, with a self-contained fallback.
+
+:class:`HarnessEvalCallback` runs every ``eval_freq`` environment steps a deterministic evaluation
+of the current policy on a small fixed set of episodes, appends one row to
+``<run_dir>/evaluations.csv`` and keeps the best model (``best_model.zip`` and, with
+``VecNormalize``, ``best_vecnormalize.pkl``). The evaluation goes through
+``agents.evaluate.evaluate`` (the scoring harness, slew suite subset) when it is importable and
+accepts the call; otherwise through :func:`fallback_evaluate`, which scores the same quantities on
+fixed-seed episodes of the evaluation env. The ``evaluator`` column of the CSV says which one
+produced each row.
+
+:class:`NormalizedPolicy` is the ``predict`` protocol (SB3's, also spoken by the baselines) for a
+model trained under ``VecNormalize``: it applies a frozen copy of the observation statistics.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecNormalize
+
+__all__ = [
+    "TRAINING_ONLY_FIELDS",
+    "EVAL_COLUMNS",
+    "NormalizedPolicy",
+    "eval_env_kwargs",
+    "fallback_evaluate",
+    "harness_evaluate",
+    "HarnessEvalCallback",
+]
+
+TRAINING_ONLY_FIELDS = frozenset({
+    "reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure",
+    "initial_angle", "initial_rate", "success_angle", "success_rate", "hold_time", "max_episode_steps",
+})
+"""Env kwargs that may differ between training and evaluation (reward weights, curriculum).
+
+Everything else (dynamics, ``control_dt``, observation) is the same at training and evaluation;
+the evaluation uses the env's defaults (or the suite's config) for these fields.
+"""
+
+EVAL_COLUMNS = (
+    "timesteps", "wall_time_s", "evaluator", "n_episodes", "success_rate", "mean_final_error_deg",
+    "mean_settle_time_s", "mean_settle_ratio", "mean_fuel", "mean_return",
+)
+
+
+def eval_env_kwargs(env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """Training env kwargs without the training-only fields (see :data:`TRAINING_ONLY_FIELDS`)."""
+    return {k: v for k, v in (env_kwargs or {}).items() if k not in TRAINING_ONLY_FIELDS}
+
+
+class NormalizedPolicy:
+    """``predict(obs, state, episode_start, deterministic) -> (action, state)`` of ``model``,
+    with observations normalised by a frozen copy of ``vec_normalize``'s statistics (or raw)."""
+
+    def __init__(self, model: Any, vec_normalize: VecNormalize | None = None):
+        self.model = model
+        self._rms = None
+        if vec_normalize is not None and vec_normalize.norm_obs:
+            self._rms = vec_normalize.obs_rms.copy()
+            self._clip = float(vec_normalize.clip_obs)
+            self._eps = float(vec_normalize.epsilon)
+
+    def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
+        if self._rms is None:
+            return obs
+        out = (obs - self._rms.mean) / np.sqrt(self._rms.var + self._eps)
+        return np.clip(out, -self._clip, self._clip).astype(np.float32)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        return self.model.predict(self.normalize_obs(np.asarray(obs, dtype=np.float32)), state, episode_start,
+                                  deterministic)
+
+
+def _min_time(cfg, q0: np.ndarray, target: np.ndarray) -> float:
+    """Eigenaxis minimum time [s] of the rest-to-rest slew q0 -> target (nan if unavailable)."""
+    try:
+        from baselines.eigenaxis import eigenaxis_from_quaternions, eigenaxis_min_time
+    except ImportError:
+        return math.nan
+    axis, angle = eigenaxis_from_quaternions(q0, target)
+    if angle <= 0.0:
+        return math.nan
+    return float(eigenaxis_min_time(cfg.inertia_matrix, axis, angle, cfg.max_torque_array).time)
+
+
+def fallback_evaluate(policy: Any, env_id: str, env_kwargs: dict[str, Any] | None = None, n_episodes: int = 32,
+                      seed: int = 12345) -> dict[str, float]:
+    """Deterministic episodes ``seed, seed+1, ...`` of ``env_id`` (the evaluation config), batched.
+
+    Returns ``success_rate``, ``mean_final_error_deg`` (error angle at the end of each episode),
+    ``mean_settle_time_s`` (successes only: time at success minus ``hold_time``, i.e. the time the
+    tolerance was entered for good), ``mean_settle_ratio`` (settle time / eigenaxis minimum time, on
+    rest-to-rest successes), ``mean_fuel`` [N m s], ``mean_return``.
+    """
+    import sc_attitude_env  # noqa: F401  (registers the ids)
+
+    envs = [gym.make(env_id, **(env_kwargs or {})) for _ in range(n_episodes)]
+    cfg = envs[0].unwrapped.config
+    obs = np.zeros((n_episodes,) + envs[0].observation_space.shape, dtype=np.float32)
+    t_min = np.full(n_episodes, math.nan)
+    for i, env in enumerate(envs):
+        obs[i], info = env.reset(seed=seed + i)
+        if cfg.initial_rate == 0.0 and not cfg.orbital:
+            t_min[i] = _min_time(cfg, info["attitude"], info["target"])
+    active = np.ones(n_episodes, dtype=bool)
+    success = np.zeros(n_episodes, dtype=bool)
+    final_err = np.zeros(n_episodes)
+    settle = np.full(n_episodes, math.nan)
+    fuel = np.zeros(n_episodes)
+    ret = np.zeros(n_episodes)
+    while active.any():
+        idx = np.flatnonzero(active)
+        actions, _ = policy.predict(obs[idx], deterministic=True)
+        for k, i in enumerate(idx):
+            o, r, term, trunc, info = envs[i].step(actions[k])
+            obs[i] = o
+            ret[i] += r
+            if term or trunc:
+                active[i] = False
+                success[i] = info["is_success"]
+                final_err[i] = math.degrees(info["error_angle"])
+                fuel[i] = info["fuel"]
+                if success[i]:
+                    settle[i] = info["time"] - cfg.hold_time
+    for env in envs:
+        env.close()
+    ratio = settle / t_min
+    return {
+        "n_episodes": n_episodes,
+        "success_rate": float(success.mean()),
+        "mean_final_error_deg": float(final_err.mean()),
+        "mean_settle_time_s": float(np.nanmean(settle)) if success.any() else math.nan,
+        "mean_settle_ratio": float(np.nanmean(ratio)) if np.isfinite(ratio).any() else math.nan,
+        "mean_fuel": float(fuel.mean()),
+        "mean_return": float(ret.mean()),
+    }
+
+
+VALIDATION_SEED = 1
+"""Suite generation seed of the evaluation during training: the best model is selected on a
+validation build of the suite (``get_suite(suite, n, seed=1)``), never on the canonical suite that
+the results table reports."""
+
+
+def harness_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
+                     seed: int | None = VALIDATION_SEED) -> dict[str, float] | None:
+    """Score ``policy`` with the scoring harness on the first ``n_episodes`` cases of ``suite``
+    regenerated from ``seed`` (None: the canonical suite).
+
+    Returns the same keys as :func:`fallback_evaluate`, or None when the harness is not importable
+    or does not accept the call (the caller then falls back).
+    """
+    try:
+        from agents import evaluate as harness
+    except Exception:  # noqa: BLE001  (harness absent or broken while being written)
+        return None
+    try:
+        res = harness.evaluate(policy, suite, episodes=n_episodes, seed=seed, keep_history=False)
+        return _summarise_harness(res, n_episodes)
+    except Exception:  # noqa: BLE001
+        return None
+
+
+def _summarise_harness(res: Any, n_episodes: int) -> dict[str, float]:
+    """Map a harness result onto the evaluation columns (see ``agents.evaluate``)."""
+    s = res.summary() if hasattr(res, "summary") else res
+    get = (lambda k: s.get(k, math.nan)) if isinstance(s, dict) else (lambda k: getattr(s, k, math.nan))
+    return {
+        "n_episodes": n_episodes,
+        "success_rate": float(get("success_rate")),
+        "mean_final_error_deg": float(get("mean_final_error_deg")),
+        "mean_settle_time_s": float(get("mean_settle_time_s")),
+        "mean_settle_ratio": float(get("mean_settle_ratio")),
+        "mean_fuel": float(get("mean_fuel")),
+        "mean_return": float(get("mean_return")),
+    }
+
+
+class HarnessEvalCallback(BaseCallback):
+    """Every ``eval_freq`` env steps: evaluate deterministically, log a CSV row, keep the best model.
+
+    Best = highest success rate, ties broken by lower mean settle ratio (or settle time), then by
+    lower mean final pointing error.
+    """
+
+    def __init__(self, run_dir: str | Path, env_id: str, env_kwargs: dict[str, Any] | None, eval_freq: int,
+                 n_episodes: int = 32, seed: int = 12345, suite: str = "slew", use_harness: bool = True,
+                 verbose: int = 1):
+        super().__init__(verbose)
+        self.run_dir = Path(run_dir)
+        self.env_id = env_id
+        self.env_kwargs = eval_env_kwargs(env_kwargs)
+        self.eval_freq = int(eval_freq)
+        self.n_episodes = int(n_episodes)
+        self.seed = int(seed)
+        self.suite = suite
+        self.use_harness = use_harness and env_id == "ScAttitude/Reorient-v0"
+        self.csv_path = self.run_dir / "evaluations.csv"
+        self.best_key: tuple | None = None
+        self._next = 0
+        self._t0 = time.perf_counter()
+        self._wall_offset = 0.0
+
+    def _init_callback(self) -> None:
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        if not self.csv_path.exists():
+            with self.csv_path.open("w", newline="") as f:
+                csv.writer(f).writerow(EVAL_COLUMNS)
+        else:  # resumed run: continue the wall clock and the best score
+            rows = list(csv.DictReader(self.csv_path.open()))
+            if rows:
+                self._wall_offset = float(rows[-1]["wall_time_s"])
+                for row in rows:
+                    self._update_best({k: float(row[k]) for k in ("success_rate", "mean_settle_ratio",
+                                                                   "mean_settle_time_s", "mean_final_error_deg")})
+        self._next = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+
+    def _key(self, r: dict[str, float]) -> tuple:
+        settle = r["mean_settle_ratio"] if math.isfinite(r["mean_settle_ratio"]) else r["mean_settle_time_s"]
+        settle = settle if math.isfinite(settle) else math.inf
+        return (r["success_rate"], -settle, -r["mean_final_error_deg"])
+
+    def _update_best(self, r: dict[str, float]) -> bool:
+        key = self._key(r)
+        if self.best_key is None or key > self.best_key:
+            self.best_key = key
+            return True
+        return False
+
+    def evaluate_now(self) -> dict[str, float]:
+        policy = NormalizedPolicy(self.model, self.model.get_vec_normalize_env())
+        res, evaluator = None, "fallback"
+        if self.use_harness:
+            res = harness_evaluate(policy, self.suite, self.n_episodes)
+            evaluator = f"harness:{self.suite}"
+        if res is None:
+            res = fallback_evaluate(policy, self.env_id, self.env_kwargs, self.n_episodes, self.seed)
+            evaluator = "fallback"
+        res = dict(res, evaluator=evaluator)
+        return res
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps < self._next:
+            return True
+        self._next += self.eval_freq
+        r = self.evaluate_now()
+        wall = self._wall_offset + time.perf_counter() - self._t0
+        row = dict(r, timesteps=self.num_timesteps, wall_time_s=round(wall, 2))
+        with self.csv_path.open("a", newline="") as f:
+            csv.writer(f).writerow([row[c] for c in EVAL_COLUMNS])
+        for k in ("success_rate", "mean_final_error_deg", "mean_settle_ratio", "mean_fuel"):
+            self.logger.record(f"eval/{k}", r[k])
+        if self._update_best(r):
+            self.model.save(self.run_dir / "best_model.zip")
+            vn = self.model.get_vec_normalize_env()
+            if vn is not None:
+                vn.save(str(self.run_dir / "best_vecnormalize.pkl"))
+        if self.verbose:
+            print(f"[eval] t={self.num_timesteps} wall={wall:.0f}s success={r['success_rate']:.3f} "
+                  f"err={r['mean_final_error_deg']:.3f}deg settle_ratio={r['mean_settle_ratio']:.3f} "
+                  f"fuel={r['mean_fuel']:.2f} ({r['evaluator']})", flush=True)
+        return True

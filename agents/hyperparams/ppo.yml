@@ -1,0 +1,22 @@
+# PPO hyperparameters, keyed by env id; the env's entry is merged over `default`
+# (python -m agents.train --algo ppo --env <id>; --hyperparams KEY=VALUE overrides).
+default:
+  policy: MlpPolicy
+  n_timesteps: 1.0e+6
+  n_envs: 16
+  normalize: {norm_obs: true, norm_reward: true}
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
+
+ScAttitude/Reorient-v0:
+  n_timesteps: 3.0e+6
+
+ScAttitude/Orbital-v0:
+  n_timesteps: 3.0e+6

@@ -1,0 +1,294 @@
+"""Episode metrics and their aggregates (pure NumPy; SciPy only for the t quantile).
+
+An episode is a :class:`History`: samples at the control instants ``t_0 = 0, t_1, ..., t_T``
+(after reset and after every step) and the torque held over each step. Every metric is a small
+function of arrays, testable on hand-made trajectories:
+
+| key | meaning | unit |
+|---|---|---|
+| ``success`` | the env's success: within tolerance (angle and rate) and held ``hold_time`` | 0/1 |
+| ``settle_time`` | first sample time after which the error angle and rate stay within tolerance to the end (None if the last sample is outside) | s |
+| ``settle_ratio`` | ``settle_time`` / minimum time of the shortest eigenaxis slew (rest-to-rest, bounded torque) | - |
+| ``final_error`` | error angle at the last sample | arcsec |
+| ``final_rate`` | ``|w_rel|`` at the last sample | deg/s |
+| ``unwinding_index`` | angle travelled (sum of the rotation angles between consecutive samples) / initial error angle (the shortest rotation, <= 180 deg) | - |
+| ``fuel`` | ``Q = int sum_i |M_i| dt`` (seed 000 eq. 13), torque held over each step | N m s |
+| ``peak_torque`` | ``max_t max_i |M_i|`` | N m |
+| ``peak_torque_ratio`` | ``max_t max_i |M_i| / M_max,i`` | - |
+| ``saturation`` | fraction of steps with some ``|M_i| >= 0.999 M_max,i`` | - |
+| ``episode_return`` | sum of the env's rewards | - |
+| ``duration`` | episode length | s |
+
+Aggregates over a suite: mean with a 95% Student-t interval over the episodes where the metric is
+defined (``settle_time`` and ``settle_ratio``: successful episodes only), and the success rate
+with a 95% Wilson score interval over all episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "ARCSEC_PER_RAD",
+    "SATURATION_THRESHOLD",
+    "Better",
+    "MetricInfo",
+    "METRICS",
+    "METRIC_KEYS",
+    "History",
+    "Aggregate",
+    "settle_time",
+    "path_angle",
+    "unwinding_index",
+    "fuel",
+    "peak_torque",
+    "saturation_fraction",
+    "episode_metrics",
+    "mean_interval",
+    "wilson_interval",
+    "aggregate",
+]
+
+ARCSEC_PER_RAD = 180.0 * 3600.0 / math.pi
+SATURATION_THRESHOLD = 0.999
+"""A torque component counts as saturated at ``|M_i| >= 0.999 M_max,i``."""
+
+
+class Better(str, Enum):
+    """Which direction of a metric is better (for the leaderboard's emphasis and the plots)."""
+
+    HIGHER = "higher"
+    LOWER = "lower"
+    NEUTRAL = "neutral"
+
+
+@dataclass(frozen=True)
+class MetricInfo:
+    key: str
+    label: str
+    unit: str
+    better: Better
+    fmt: str = ".3g"
+    description: str = ""
+
+
+METRICS: tuple[MetricInfo, ...] = (
+    MetricInfo("success", "Success", "%", Better.HIGHER, ".0f", "within tolerance and held"),
+    MetricInfo("settle_time", "Settle", "s", Better.LOWER, ".1f", "enters and stays within tolerance (successes)"),
+    MetricInfo("settle_ratio", "Settle/eig", "-", Better.LOWER, ".2f",
+               "settle time / eigenaxis minimum time (rest-to-rest slews, successes)"),
+    MetricInfo("final_error", "Final err", "arcsec", Better.LOWER, ".0f", "final pointing error"),
+    MetricInfo("final_rate", "Final rate", "deg/s", Better.LOWER, ".3f", "final |w_rel|"),
+    MetricInfo("unwinding_index", "Unwind", "-", Better.LOWER, ".2f", "angle travelled / shortest rotation"),
+    MetricInfo("fuel", "Fuel Q", "N m s", Better.LOWER, ".1f", "int sum|M_i| dt"),
+    MetricInfo("peak_torque", "Peak torque", "N m", Better.NEUTRAL, ".3g", "max |M_i|"),
+    MetricInfo("peak_torque_ratio", "Peak/Mmax", "-", Better.NEUTRAL, ".2f", "max |M_i| / M_max,i"),
+    MetricInfo("saturation", "Saturated", "%", Better.NEUTRAL, ".0f", "fraction of steps with an axis at its bound"),
+    MetricInfo("episode_return", "Return", "-", Better.HIGHER, ".1f", "sum of rewards"),
+    MetricInfo("duration", "Duration", "s", Better.NEUTRAL, ".1f", "episode length"),
+)
+METRIC_KEYS = tuple(m.key for m in METRICS)
+PERCENT_METRICS = frozenset({"success", "saturation"})
+"""Stored as fractions in [0, 1], shown as percent."""
+
+
+@dataclass
+class History:
+    """Time history of one episode (``T`` control steps, ``T + 1`` samples).
+
+    time: (T+1,) [s]; attitude: (T+1, 4) quaternions; error_angle: (T+1,) [rad];
+    rate_rel: (T+1, 3) ``w_rel`` [rad/s] body components; torque: (T, 3) applied torque held
+    over step k [N m]; reward: (T,); dt: control step [s]; fuel: (T+1,) the env's running
+    ``Q`` [N m s] (optional, for cross-checks).
+    """
+
+    time: NDArray[np.float64]
+    attitude: NDArray[np.float64]
+    error_angle: NDArray[np.float64]
+    rate_rel: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    reward: NDArray[np.float64]
+    dt: float
+    fuel: NDArray[np.float64] | None = None
+
+    @property
+    def steps(self) -> int:
+        return int(self.torque.shape[0])
+
+    @property
+    def rate_norm(self) -> NDArray[np.float64]:
+        return np.linalg.norm(self.rate_rel, axis=-1)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in vars(self).items()}
+
+
+# --- metrics of one trajectory -------------------------------------------------------------------
+
+
+def settle_time(time: ArrayLike, angle: ArrayLike, rate: ArrayLike | None, angle_tol: float,
+                rate_tol: float | None = None) -> float | None:
+    """First sample time after which ``angle <= angle_tol`` (and ``rate <= rate_tol``) holds at
+    every later sample; None if the last sample is outside the tolerance.
+
+    time, angle, rate: (N,) [s], [rad], [rad/s].
+    """
+    time = np.asarray(time, dtype=np.float64)
+    inside = np.asarray(angle, dtype=np.float64) <= angle_tol
+    if rate is not None and rate_tol is not None:
+        inside &= np.asarray(rate, dtype=np.float64) <= rate_tol
+    if inside.size == 0 or not inside[-1]:
+        return None
+    outside = np.flatnonzero(~inside)
+    first = 0 if outside.size == 0 else int(outside[-1]) + 1
+    return float(time[first])
+
+
+def path_angle(attitude: ArrayLike) -> float:
+    """Total angle travelled [rad]: sum of the rotation angles between consecutive attitudes.
+
+    attitude: (N, 4) quaternions (sign-insensitive); each step is the shortest rotation, exact
+    for steps below 180 deg (a chord of the path, so a lower bound of its length).
+    """
+    q = np.asarray(attitude, dtype=np.float64)
+    if q.shape[0] < 2:
+        return 0.0
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    p, r = q[:-1], q[1:]
+    c = np.abs(np.sum(p * r, axis=-1))
+    # |vec(conj(p) (x) r)| = |p0 r_v - r0 p_v - p_v x r_v|; 2 atan2(s, c) is accurate at small angles
+    v = p[:, :1] * r[:, 1:] - r[:, :1] * p[:, 1:] - np.cross(p[:, 1:], r[:, 1:])
+    s = np.linalg.norm(v, axis=-1)
+    return float(np.sum(2.0 * np.arctan2(s, c)))
+
+
+def unwinding_index(attitude: ArrayLike, initial_angle: float, min_angle: float = 1e-6) -> float | None:
+    """Angle travelled / initial shortest error angle (1 for a straight eigenaxis slew; about
+    ``(2 pi - a)/a`` for a law that turns the long way). None if ``initial_angle < min_angle`` [rad]."""
+    if not initial_angle >= min_angle:
+        return None
+    return path_angle(attitude) / float(initial_angle)
+
+
+def fuel(torque: ArrayLike, dt: float) -> float:
+    """``Q = sum_k sum_i |M_ik| dt`` [N m s] for torques (T, 3) held over steps of ``dt`` [s]."""
+    m = np.asarray(torque, dtype=np.float64)
+    return float(np.sum(np.abs(m)) * dt)
+
+
+def peak_torque(torque: ArrayLike, max_torque: ArrayLike | None = None) -> float:
+    """``max_k max_i |M_ik|`` [N m], or of ``|M_ik| / max_torque_i`` if ``max_torque`` (3,) is given."""
+    m = np.abs(np.asarray(torque, dtype=np.float64))
+    if m.size == 0:
+        return 0.0
+    if max_torque is not None:
+        m = m / np.asarray(max_torque, dtype=np.float64)
+    return float(np.max(m))
+
+
+def saturation_fraction(torque: ArrayLike, max_torque: ArrayLike, threshold: float = SATURATION_THRESHOLD) -> float:
+    """Fraction of steps with some ``|M_i| >= threshold * max_torque_i``; torque (T, 3)."""
+    m = np.abs(np.asarray(torque, dtype=np.float64))
+    if m.shape[0] == 0:
+        return 0.0
+    sat = np.any(m >= threshold * np.asarray(max_torque, dtype=np.float64), axis=-1)
+    return float(np.mean(sat))
+
+
+def episode_metrics(hist: History, *, success: bool, success_angle: float, success_rate: float,
+                    max_torque: ArrayLike, min_time: float | None = None) -> dict[str, float | None]:
+    """All metrics of one episode (see the module table); ``min_time`` [s]: eigenaxis minimum time."""
+    settle = settle_time(hist.time, hist.error_angle, hist.rate_norm, success_angle, success_rate)
+    settle = settle if success else None  # "enters and stays": only a completed hold counts
+    ratio = settle / min_time if settle is not None and min_time and min_time > 0.0 else None
+    return {
+        "success": float(bool(success)),
+        "settle_time": settle,
+        "settle_ratio": ratio,
+        "final_error": float(hist.error_angle[-1]) * ARCSEC_PER_RAD,
+        "final_rate": math.degrees(float(hist.rate_norm[-1])),
+        "unwinding_index": unwinding_index(hist.attitude, float(hist.error_angle[0])),
+        "fuel": fuel(hist.torque, hist.dt),
+        "peak_torque": peak_torque(hist.torque),
+        "peak_torque_ratio": peak_torque(hist.torque, max_torque),
+        "saturation": saturation_fraction(hist.torque, max_torque),
+        "episode_return": float(np.sum(hist.reward)),
+        "duration": float(hist.time[-1] - hist.time[0]),
+    }
+
+
+# --- aggregates ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Aggregate:
+    """Mean and 95% interval ``[lo, hi]`` over ``n`` defined values (of ``total`` episodes)."""
+
+    mean: float | None
+    lo: float | None
+    hi: float | None
+    n: int
+    total: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"mean": self.mean, "lo": self.lo, "hi": self.hi, "n": self.n, "total": self.total}
+
+
+def _t_quantile(p: float, dof: int) -> float:
+    from scipy.stats import t
+
+    return float(t.ppf(p, dof))
+
+
+def mean_interval(values: Sequence[float], confidence: float = 0.95) -> tuple[float | None, float | None, float | None]:
+    """Mean and Student-t interval of finite ``values``; (None, None, None) if empty, interval
+    collapsed to the mean for a single value or zero spread."""
+    x = np.asarray([v for v in values if v is not None and math.isfinite(v)], dtype=np.float64)
+    if x.size == 0:
+        return None, None, None
+    m = float(np.mean(x))
+    if x.size == 1:
+        return m, m, m
+    half = _t_quantile(0.5 + confidence / 2.0, x.size - 1) * float(np.std(x, ddof=1)) / math.sqrt(x.size)
+    return m, m - half, m + half
+
+
+def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float | None, float | None, float | None]:
+    """Rate ``k/n`` and its Wilson score interval (Wilson 1927); (None, None, None) if ``n = 0``."""
+    if n <= 0:
+        return None, None, None
+    from scipy.stats import norm
+
+    z = float(norm.ppf(0.5 + confidence / 2.0))
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n)) / denom
+    return p, max(0.0, centre - half), min(1.0, centre + half)
+
+
+def aggregate(per_episode: Iterable[dict[str, float | None]], keys: Sequence[str] = METRIC_KEYS) -> dict[str, Aggregate]:
+    """Aggregate episode metric dicts: Wilson interval for ``success``, t-interval otherwise.
+
+    An episode whose dict lacks a key (e.g. an episode that failed with an error) counts as a
+    failure for ``success`` and is left out of the other means.
+    """
+    rows = list(per_episode)
+    total = len(rows)
+    out: dict[str, Aggregate] = {}
+    for key in keys:
+        if key == "success":
+            k = sum(1 for r in rows if r.get("success"))
+            out[key] = Aggregate(*wilson_interval(k, total), n=total, total=total)
+            continue
+        vals = [r.get(key) for r in rows]
+        vals = [float(v) for v in vals if v is not None and math.isfinite(v)]
+        out[key] = Aggregate(*mean_interval(vals), n=len(vals), total=total)
+    return out

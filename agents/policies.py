@@ -1,0 +1,340 @@
+"""Policy registry: names -> factories that build a ``predict``-speaking policy for one scenario.
+
+Every policy the harness scores is a :class:`PolicySpec`: a name, a ``build(env, scenario)``
+factory returning an object with SB3's ``predict(obs, state, episode_start, deterministic) ->
+(action, state)``, the env kwargs it needs (``required_env_kwargs``: the harness makes each
+scenario's env with the scenario's config updated by them; dynamics are never changed, only
+e.g. the observation's quaternion sign) and an applicability rule ``applies(scenario)``
+(the leaderboard shows "n/a" where it is False).
+
+Sources of policies (:func:`resolve_policy`):
+
+* baseline names: ``lyapunov`` (seed 001 law 12), ``unwinding`` (law 14, signed quaternion),
+  ``orbital`` (laws 18/22/26), ``eigenaxis`` (seed 000 eigenaxis slew; rest-to-rest only), built
+  per scenario with ``Cls.from_env(env, **scenario.policy_kwargs[name])``; each applies to the
+  frames its class lists in ``frames``;
+* shipped trained agents: every ``agents/trained/<name>/model.zip`` (with ``config.yml`` giving
+  ``algo``, ``env_id``, ``env_kwargs``, and an optional ``vecnormalize.pkl``), by folder name;
+* a path to an SB3 model zip (algorithm from ``--algo``, a ``config.yml`` next to it, or the
+  zip's own data); a ``vecnormalize.pkl`` next to the zip is applied to the observations;
+* any object with ``predict`` (used as is on every scenario; honours an optional
+  ``required_env_kwargs`` attribute and an optional ``applies_to(scenario) -> bool`` method).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import pickle
+import zipfile
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.suites import Scenario
+
+__all__ = [
+    "BASELINES",
+    "TRAINED_DIR",
+    "SB3_ALGOS",
+    "PolicySpec",
+    "SB3Policy",
+    "baseline_spec",
+    "trained_agents",
+    "load_sb3",
+    "detect_algo",
+    "resolve_policy",
+    "default_policies",
+    "available_names",
+]
+
+TRAINED_DIR = Path(__file__).resolve().parent / "trained"
+"""Shipped trained agents: ``agents/trained/<name>/{model.zip, config.yml, vecnormalize.pkl}``."""
+
+SB3_ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg")
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """A named policy factory (see the module docstring).
+
+    ``build(env, scenario)`` returns an object with ``predict`` (or raises: the episode is then
+    reported as failed with the reason). ``kind``: ``"baseline"``, ``"trained"``, ``"sb3"`` or
+    ``"object"``; ``source``: a file path or import path, for the record.
+    """
+
+    name: str
+    build: Callable[[Any, Scenario], Any]
+    description: str = ""
+    required_env_kwargs: Mapping[str, Any] = field(default_factory=dict)
+    applies: Callable[[Scenario], bool] = lambda scenario: True
+    kind: str = "object"
+    source: str | None = None
+
+    def is_applicable(self, scenario: Scenario) -> bool:
+        """False if the scenario names the policies it is for and this is not one of them, or if
+        the policy's own rule rejects it."""
+        if scenario.policies is not None and self.name not in scenario.policies:
+            return False
+        return bool(self.applies(scenario))
+
+    @classmethod
+    def from_object(cls, policy: Any, name: str | None = None) -> PolicySpec:
+        """Wrap an object with ``predict`` (used as is for every scenario)."""
+        if not callable(getattr(policy, "predict", None)):
+            raise ValueError(f"policy must have a predict(obs, state, episode_start, deterministic) method, "
+                             f"got {type(policy).__name__}")
+        applies_to = getattr(policy, "applies_to", None)
+        return cls(
+            name=name or getattr(policy, "name", None) or type(policy).__name__,
+            build=lambda env, scenario: policy,
+            description=f"{type(policy).__name__} object",
+            required_env_kwargs=dict(getattr(policy, "required_env_kwargs", None) or {}),
+            applies=applies_to if callable(applies_to) else (lambda scenario: True),
+            kind="object",
+        )
+
+
+# --- baselines -----------------------------------------------------------------------------------
+
+BASELINES: dict[str, tuple[str, str]] = {
+    "lyapunov": ("baselines.lyapunov:LyapunovController", "seed 001 law (12): nearer of +-L_S, no unwinding"),
+    "unwinding": ("baselines.lyapunov:UnwindingController", "seed 001 law (14): signed quaternion, unwinds"),
+    "orbital": ("baselines.orbital:OrbitalController", "seed 001 laws (18)/(22)/(26): rate command + tau loop"),
+    "eigenaxis": ("baselines.slew:EigenaxisSlewController",
+                  "seed 000 minimum-time eigenaxis slew (rest-to-rest only)"),
+}
+"""Baseline name -> (``module:Class``, description)."""
+
+REST_TO_REST_ONLY = frozenset({"eigenaxis"})
+
+
+def _import_class(path: str) -> type:
+    """``module:Class``; tries ``from baselines import Class`` first (the package's public API)."""
+    module, cls_name = path.split(":")
+    try:
+        pkg = importlib.import_module(module.split(".")[0])
+        if hasattr(pkg, cls_name):
+            return getattr(pkg, cls_name)
+    except ImportError:
+        pass
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as exc:
+        raise ValueError(f"cannot import {module} for {cls_name}: {exc}") from exc
+    if not hasattr(mod, cls_name):
+        raise ValueError(f"{module} has no {cls_name} (baseline not available yet?)")
+    return getattr(mod, cls_name)
+
+
+def _frame_values(cls: type) -> tuple[str, ...]:
+    frames = getattr(cls, "frames", None)
+    if frames is None:
+        return ("inertial",)
+    return tuple(getattr(f, "value", f) for f in frames)
+
+
+def baseline_spec(name: str) -> PolicySpec:
+    """The registered baseline ``name``; ``ValueError`` if it is unknown or cannot be imported."""
+    if name not in BASELINES:
+        raise ValueError(f"unknown baseline {name!r}; baselines: {', '.join(BASELINES)}")
+    path, description = BASELINES[name]
+    cls = _import_class(path)
+    frames = _frame_values(cls)
+    rest_only = name in REST_TO_REST_ONLY or bool(getattr(cls, "rest_to_rest_only", False))
+
+    def applies(scenario: Scenario) -> bool:
+        return scenario.frame in frames and (scenario.rest_to_rest or not rest_only)
+
+    def build(env: Any, scenario: Scenario) -> Any:
+        gains = dict(scenario.policy_kwargs.get(name, {}))
+        return cls.from_env(env, **gains)
+
+    return PolicySpec(name, build, description, dict(getattr(cls, "required_env_kwargs", None) or {}), applies,
+                      "baseline", path)
+
+
+# --- SB3 models ----------------------------------------------------------------------------------
+
+
+class SB3Policy:
+    """An SB3 model behind the ``predict`` protocol, observations normalised by frozen
+    ``VecNormalize`` statistics when given (``(obs - mean)/sqrt(var + eps)`` clipped to ``clip_obs``)."""
+
+    def __init__(self, model: Any, vec_normalize: Any | None = None, name: str = "sb3"):
+        self.model = model
+        self.name = name
+        self._norm = None
+        if vec_normalize is not None and getattr(vec_normalize, "norm_obs", False):
+            rms = vec_normalize.obs_rms
+            self._norm = (np.asarray(rms.mean, np.float64), np.asarray(rms.var, np.float64),
+                          float(vec_normalize.epsilon), float(vec_normalize.clip_obs))
+
+    @property
+    def observation_shape(self) -> tuple[int, ...]:
+        return tuple(self.model.observation_space.shape)
+
+    def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
+        obs = np.asarray(obs, dtype=np.float32)
+        if self._norm is None:
+            return obs
+        mean, var, eps, clip = self._norm
+        return np.clip((obs - mean) / np.sqrt(var + eps), -clip, clip).astype(np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        return self.model.predict(self.normalize_obs(observation), state=state, episode_start=episode_start,
+                                  deterministic=deterministic)
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    if not path.is_file():
+        return {}
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except Exception as exc:  # noqa: BLE001
+        raise ValueError(f"cannot read {path}: {exc}") from exc
+    return data if isinstance(data, dict) else {}
+
+
+def detect_algo(zip_path: str | Path) -> str:
+    """The SB3 algorithm of a saved model, from the zip's ``data`` (policy class module and the
+    algorithm-specific hyperparameters it stores). ``ValueError`` if it cannot be told."""
+    path = Path(zip_path)
+    try:
+        with zipfile.ZipFile(path) as zf:
+            data = json.loads(zf.read("data"))
+    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path} is not a stable-baselines3 model zip (no readable 'data' entry: {exc})") from exc
+    module = str(data.get("policy_class", {}).get("__module__", ""))
+    for algo in ("sac", "td3", "ddpg", "dqn"):
+        if f"stable_baselines3.{algo}." in module:
+            return "td3" if algo == "ddpg" else algo  # DDPG models load as TD3 policies
+    if "clip_range" in data:
+        return "ppo"
+    if "gae_lambda" in data:
+        return "a2c"
+    if "target_entropy" in data:
+        return "sac"
+    if "policy_delay" in data:
+        return "td3"
+    raise ValueError(f"cannot tell the algorithm of {path} from its data; pass --algo ({', '.join(SB3_ALGOS)})")
+
+
+def _algo_class(algo: str) -> type:
+    algo = algo.lower()
+    if algo not in SB3_ALGOS:
+        raise ValueError(f"algo must be one of {', '.join(SB3_ALGOS)}, got {algo!r}")
+    import stable_baselines3 as sb3
+
+    return getattr(sb3, algo.upper())
+
+
+def _obs_dim(scenario: Scenario) -> int:
+    return 13 if scenario.frame == "orbital" else 7
+
+
+def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None, kind: str = "sb3") -> PolicySpec:
+    """A :class:`PolicySpec` for an SB3 model zip (loaded once, shared by all scenarios).
+
+    ``algo``: explicit, else ``config.yml`` next to the zip (key ``algo``), else
+    :func:`detect_algo`. ``vecnormalize.pkl`` (or ``<stem>_vecnormalize.pkl``,
+    ``best_vecnormalize.pkl`` for ``best_model.zip``) next to the zip is applied. The policy
+    applies to scenarios whose observation size matches the model's; ``config.yml``'s
+    ``env_kwargs.obs_mode`` becomes ``required_env_kwargs``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no model file {str(path)!r}; {available_names()}")
+    folder = path.parent
+    cfg = _read_yaml(folder / "config.yml")
+    algo = algo or cfg.get("algo") or detect_algo(path)
+    algo_cls = _algo_class(str(algo))
+    try:
+        model = algo_cls.load(str(path), device="cpu")
+    except Exception as exc:  # noqa: BLE001  (anything torch/zip/pickle raises)
+        raise ValueError(f"cannot load {path} as an SB3 {str(algo).upper()} model: {type(exc).__name__}: {exc}; "
+                         f"{available_names()}") from exc
+    vn = None
+    stem = path.stem
+    candidates = [folder / f"{stem.replace('model', 'vecnormalize')}.pkl", folder / f"{stem}_vecnormalize.pkl",
+                  folder / "vecnormalize.pkl"]
+    for cand in candidates:
+        if cand.is_file():
+            try:
+                with cand.open("rb") as f:
+                    vn = pickle.load(f)
+            except Exception as exc:  # noqa: BLE001
+                raise ValueError(f"cannot read VecNormalize statistics {cand}: {exc}") from exc
+            break
+    label = name or (folder.name if stem in ("model", "best_model") else stem)
+    policy = SB3Policy(model, vn, label)
+    obs_shape = policy.observation_shape
+    env_kwargs = cfg.get("env_kwargs") or {}
+    required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
+    env_id = cfg.get("env_id")
+
+    def applies(scenario: Scenario) -> bool:
+        return obs_shape == (_obs_dim(scenario),) and (env_id is None or env_id == scenario.env_id)
+
+    return PolicySpec(label, lambda env, scenario: policy,
+                      f"{str(algo).upper()} model {path}" + (" + VecNormalize" if vn is not None else ""),
+                      required, applies, kind, str(path))
+
+
+def trained_agents(root: str | Path = TRAINED_DIR) -> dict[str, Path]:
+    """Shipped trained agents: folder name -> ``model.zip`` under ``root`` (empty if none)."""
+    root = Path(root)
+    if not root.is_dir():
+        return {}
+    return {p.parent.name: p for p in sorted(root.glob("*/model.zip"))}
+
+
+def available_names() -> str:
+    """One sentence listing what can be asked for (for error messages)."""
+    trained = ", ".join(trained_agents()) or "none shipped"
+    return (f"known policies: baselines {', '.join(BASELINES)}; trained agents ({TRAINED_DIR}): {trained}; "
+            "or a path to an SB3 model .zip")
+
+
+def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None) -> PolicySpec:
+    """A :class:`PolicySpec` from a baseline name, a trained agent's name, a path to a zip, a
+    :class:`PolicySpec`, or any object with ``predict``. ``ValueError`` listing what exists otherwise."""
+    if isinstance(policy, PolicySpec):
+        return policy
+    if isinstance(policy, (str, Path)):
+        key = str(policy)
+        if key in BASELINES:
+            return baseline_spec(key)
+        trained = trained_agents()
+        if key in trained:
+            return load_sb3(trained[key], algo, name=key, kind="trained")
+        if key.endswith(".zip") or Path(key).is_file():
+            return load_sb3(key, algo, name=name)
+        raise ValueError(f"unknown policy {key!r}; {available_names()}")
+    return PolicySpec.from_object(policy, name)
+
+
+def default_policies() -> list[PolicySpec]:
+    """Every importable baseline and every shipped trained agent (what the bare command scores).
+
+    A baseline that cannot be imported (e.g. not written yet) is skipped with a warning.
+    """
+    import warnings
+
+    specs = []
+    for name in BASELINES:
+        try:
+            specs.append(baseline_spec(name))
+        except ValueError as exc:
+            warnings.warn(f"skipping baseline {name!r}: {exc}", stacklevel=2)
+    for name, path in trained_agents().items():
+        try:
+            specs.append(load_sb3(path, name=name, kind="trained"))
+        except ValueError as exc:
+            warnings.warn(f"skipping trained agent {name!r}: {exc}", stacklevel=2)
+    return specs

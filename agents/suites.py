@@ -1,0 +1,445 @@
+"""Fixed, seeded, versioned scenario suites: the episodes every policy is scored on.
+
+A :class:`Scenario` is one fully specified episode: env id, config (the
+:class:`~sc_attitude_env.envs.config.AttitudeConfig` fields that define the task, stated
+explicitly so that a change of the env's defaults cannot change a suite), reset options (initial
+attitude, target, initial rate), reset seed. A :class:`Suite` is a named, versioned tuple of
+scenarios. Suites are generated in code from fixed seeds (NumPy's ``PCG64`` via
+``default_rng([suite_seed, index])``, stable across machines and NumPy versions) and nothing is
+stored on disk; scenario ``i`` depends only on ``(suite_seed, i)``, so the first ``n`` scenarios
+of a longer suite are the same as those of a shorter one. Floats are rounded to 12 decimals so
+that the suite's JSON (and :meth:`Suite.fingerprint`) is identical everywhere.
+
+**Changing a suite (its scenarios, config or size) requires bumping its version**;
+``tests/test_suites.py`` pins each suite's version and fingerprint.
+
+Suites (``python -m agents.evaluate --describe`` prints this as markdown):
+
+* ``paper`` v1: the three numerical experiments of seed 001 (SPEC section 6) with their gains,
+  no torque bound (``max_torque = 1e6`` N m), ``J = diag(40, 20, 40)``, ``control_dt = 0.05`` s,
+  one RK4 step per control step.
+* ``slew`` v1: 50 rest-to-rest reorientations in the inertial frame, attitude and target uniform
+  on SO(3); every fifth scenario (10 of 50) is a slew of 170-179.5 deg. ``J = (40, 20, 30)``
+  kg m^2, ``|M_i| <= 1`` N m, tolerance 1 deg and 0.5 deg/s held 2 s, ``control_dt = 0.2`` s,
+  600 steps (120 s). Settle times are also compared with the eigenaxis minimum time.
+* ``tumble`` v1: 30 episodes starting with body rates uniform per axis in +-0.25 rad/s
+  (+-14.3 deg/s), random attitude and target: detumble, then acquire. Same spacecraft, 750 steps.
+* ``orbital`` v1: 24 acquisitions of an LVLH-relative attitude (``Orbital-v0``, R = 7070 km,
+  gravity gradient): targets cycle through 4 attitudes given by Krylov angles, random initial
+  attitude, ``w_rel = 0`` or up to 0.005 rad/s per axis; the hold must last 10 s. 750 steps.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from sc_attitude_env.core.quaternion import (
+    IDENTITY,
+    axis_angle_to_quat,
+    error_angle,
+    krylov_to_quat,
+    quat_mul,
+    random_quaternion,
+)
+
+__all__ = [
+    "REORIENT",
+    "ORBITAL",
+    "Scenario",
+    "Suite",
+    "SUITES",
+    "DEFAULT_SUITES",
+    "SUITE_SEEDS",
+    "get_suite",
+    "suite_names",
+    "describe_suites",
+    "paper_suite",
+    "slew_suite",
+    "tumble_suite",
+    "orbital_suite",
+]
+
+REORIENT = "ScAttitude/Reorient-v0"
+ORBITAL = "ScAttitude/Orbital-v0"
+
+_DECIMALS = 12
+
+
+def _freeze(value: Any) -> Any:
+    """Plain, immutable, JSON-able values: arrays/lists -> tuples of floats, dicts -> read-only."""
+    if isinstance(value, Mapping):
+        return MappingProxyType({str(k): _freeze(v) for k, v in value.items()})
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return tuple(_freeze(v) for v in value)
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return round(float(value), _DECIMALS)
+    if hasattr(value, "value") and isinstance(value.value, str):  # enums
+        return value.value
+    return value
+
+
+def _plain(value: Any) -> Any:
+    """Frozen values -> JSON-able builtins (read-only dicts -> dicts, tuples -> lists)."""
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One fully specified episode.
+
+    ``config``: :class:`AttitudeConfig` overrides of the env's default config (every field that
+    defines the task is given). ``options``: ``env.reset(options=...)``: ``attitude`` and
+    ``target`` (quaternions (4,), scalar first), ``rate`` (inertial body rate (3,) [rad/s]) or
+    ``relative_rate`` (relative to the reference frame). ``seed``: ``env.reset(seed=...)``.
+    ``policy_kwargs``: per-policy gain overrides (``{"lyapunov": {"alpha": 5.0}}``) that the
+    baseline factories pass to ``from_env``. ``policies``: if not None, only these registered
+    policy names are scored on this scenario (others are "n/a"). ``rest_to_rest``: starts at rest
+    relative to the reference frame. ``eigenaxis_reference``: the settle time is compared with
+    the minimum time of the shortest eigenaxis slew (bounded-torque rest-to-rest slews only).
+    ``meta``: descriptive numbers (not used by the harness).
+    """
+
+    name: str
+    env_id: str
+    config: Mapping[str, Any]
+    options: Mapping[str, Any]
+    seed: int
+    policy_kwargs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    policies: tuple[str, ...] | None = None
+    rest_to_rest: bool = False
+    eigenaxis_reference: bool = False
+    meta: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        put = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen dataclass)
+        for name in ("config", "options", "policy_kwargs", "meta"):
+            put(name, _freeze(getattr(self, name)))
+        if self.policies is not None:
+            put("policies", tuple(str(p) for p in self.policies))
+        put("seed", int(self.seed))
+
+    @property
+    def frame(self) -> str:
+        """``"inertial"`` or ``"orbital"``."""
+        return "orbital" if self.env_id == ORBITAL else str(self.config.get("frame", "inertial"))
+
+    def env_kwargs(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """Config overrides for ``gym.make(env_id, config=...)``, updated by ``extra``
+        (a policy's ``required_env_kwargs``, e.g. ``{"obs_mode": "signed"}``)."""
+        kw = _plain(self.config)
+        kw.update(extra or {})
+        return kw
+
+    def reset_options(self) -> dict[str, Any]:
+        """``options`` for ``env.reset`` as NumPy arrays."""
+        return {k: np.asarray(v, dtype=np.float64) for k, v in self.options.items()}
+
+    def make_env(self, extra: Mapping[str, Any] | None = None):
+        """A fresh env for this scenario (config updated by ``extra``), not yet reset."""
+        import gymnasium as gym
+
+        import sc_attitude_env  # noqa: F401  (registers the ids)
+
+        # The config goes through ``config=``: ``gym.make`` would take ``max_episode_steps`` for itself.
+        return gym.make(self.env_id, config=self.env_kwargs(extra))
+
+    def initial_error_angle(self) -> float:
+        """Initial error angle [rad] in [0, pi] (the shortest rotation to the target)."""
+        return float(error_angle(self.options["attitude"], self.options["target"]))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "env_id": self.env_id,
+            "config": _plain(self.config),
+            "options": _plain(self.options),
+            "seed": self.seed,
+            "policy_kwargs": _plain(self.policy_kwargs),
+            "policies": None if self.policies is None else list(self.policies),
+            "rest_to_rest": self.rest_to_rest,
+            "eigenaxis_reference": self.eigenaxis_reference,
+            "meta": _plain(self.meta),
+        }
+
+
+@dataclass(frozen=True)
+class Suite:
+    """A named, versioned list of scenarios. ``showcase``: the scenario drawn in the plots."""
+
+    name: str
+    version: int
+    description: str
+    scenarios: tuple[Scenario, ...]
+    showcase: str
+    seed: int | None = None
+    canonical: bool = True
+    """False when built with a non-default seed or size (results then carry that in the label)."""
+
+    def __len__(self) -> int:
+        return len(self.scenarios)
+
+    def __iter__(self):
+        return iter(self.scenarios)
+
+    @property
+    def label(self) -> str:
+        """``"slew v1"``, or ``"slew v1 (seed 7, 5 episodes)"`` for a non-canonical build."""
+        base = f"{self.name} v{self.version}"
+        return base if self.canonical else f"{base} (seed {self.seed}, {len(self)} episodes)"
+
+    def scenario(self, name: str) -> Scenario:
+        for sc in self.scenarios:
+            if sc.name == name:
+                return sc
+        raise KeyError(f"suite {self.name!r} has no scenario {name!r}")
+
+    def showcase_scenario(self) -> Scenario:
+        """The showcase scenario, or the first one if a truncated suite lost it."""
+        names = [sc.name for sc in self.scenarios]
+        return self.scenarios[names.index(self.showcase)] if self.showcase in names else self.scenarios[0]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "version": self.version,
+            "seed": self.seed,
+            "canonical": self.canonical,
+            "description": self.description,
+            "showcase": self.showcase,
+            "scenarios": [sc.to_dict() for sc in self.scenarios],
+        }
+
+    def fingerprint(self) -> str:
+        """SHA-256 (first 16 hex digits) of the suite's canonical JSON: equal on every machine."""
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# --- the spacecraft and task the suites share -------------------------------------------------
+
+SPACECRAFT = {
+    "inertia": (40.0, 20.0, 30.0),  # kg m^2, principal axes
+    "max_torque": (1.0, 1.0, 1.0),  # N m per axis
+    "control_dt": 0.2,  # s
+    "n_substeps": 2,
+    "max_rate": 1.0,  # rad/s (failure bound, observation scale)
+    "success_angle": math.radians(1.0),
+    "success_rate": math.radians(0.5),
+    "hold_time": 2.0,  # s
+}
+"""Realistic defaults of the ``slew``, ``tumble`` and ``orbital`` suites (Reorient-v0 defaults)."""
+
+SUITE_SEEDS = {"slew": 1001, "tumble": 2002, "orbital": 3003, "paper": 0}
+"""Canonical generation seeds (``paper`` has no random draw)."""
+
+SLEW_SIZE, TUMBLE_SIZE, ORBITAL_SIZE = 50, 30, 24
+TUMBLE_RATE = 0.25  # rad/s, per-axis bound of the initial rate (max |w| = 0.43 < max_rate)
+NEAR_PI_EVERY = 5  # every 5th slew is near 180 deg
+NEAR_PI_DEG = (170.0, 179.5)
+ORBITAL_TARGETS_DEG = ((0.0, 0.0, 0.0), (90.0, 0.0, 0.0), (0.0, 30.0, 0.0), (45.0, -20.0, 60.0))
+"""LVLH-relative targets (Krylov angles v, g, p [deg]); the first is the body on the orbital frame."""
+ORBITAL_RATE = 0.005  # rad/s, per-axis bound of the initial w_rel on odd scenarios
+
+
+def _unit_s3(rng: np.random.Generator) -> np.ndarray:
+    """Uniform on S^3 (both signs of the quaternion, so ``d0 = L_S . L`` has either sign)."""
+    q = rng.standard_normal(4)
+    return q / np.linalg.norm(q)
+
+
+def _unit_vector(rng: np.random.Generator) -> np.ndarray:
+    v = rng.standard_normal(3)
+    return v / np.linalg.norm(v)
+
+
+def _meta(q: np.ndarray, target: np.ndarray, **more: Any) -> dict[str, Any]:
+    return {
+        "initial_error_deg": math.degrees(float(error_angle(q, target))),
+        "long_way": bool(np.dot(q, target) < 0.0),  # the unwinding law (14) turns 2 pi - angle
+        **more,
+    }
+
+
+def slew_suite(n: int = SLEW_SIZE, seed: int | None = None) -> Suite:
+    """Rest-to-rest slews: attitude and target uniform on SO(3), every 5th one of 170-179.5 deg."""
+    base = SUITE_SEEDS["slew"] if seed is None else int(seed)
+    config = {"frame": "inertial", **SPACECRAFT, "max_episode_steps": 600}
+    scenarios = []
+    for i in range(n):
+        rng = np.random.default_rng([base, i])
+        target = random_quaternion(rng)
+        if i % NEAR_PI_EVERY == NEAR_PI_EVERY - 1:
+            angle = math.radians(rng.uniform(*NEAR_PI_DEG))
+            q = quat_mul(target, axis_angle_to_quat(_unit_vector(rng), angle))  # L = L_S (x) d
+            if rng.random() < 0.5:
+                q = -q
+            kind = "near-180"
+        else:
+            q = _unit_s3(rng)
+            kind = "uniform"
+        scenarios.append(Scenario(
+            name=f"slew-{i:03d}", env_id=REORIENT, config=config,
+            options={"attitude": q, "target": target, "rate": (0.0, 0.0, 0.0)}, seed=base * 1000 + i,
+            rest_to_rest=True, eigenaxis_reference=True, meta=_meta(q, target, kind=kind),
+        ))
+    canonical = seed is None and n == SLEW_SIZE
+    showcase = f"slew-{NEAR_PI_EVERY - 1:03d}"  # the first near-180 deg slew
+    return Suite("slew", 1, "rest-to-rest slews to targets uniform on SO(3) (1 in 5 of 170-179.5 deg)",
+                 tuple(scenarios), showcase, base, canonical)
+
+
+def tumble_suite(n: int = TUMBLE_SIZE, seed: int | None = None) -> Suite:
+    """Detumble and acquire: initial rates uniform per axis in +-0.25 rad/s, random attitude/target."""
+    base = SUITE_SEEDS["tumble"] if seed is None else int(seed)
+    config = {"frame": "inertial", **SPACECRAFT, "max_episode_steps": 750}
+    scenarios = []
+    for i in range(n):
+        rng = np.random.default_rng([base, i])
+        target = random_quaternion(rng)
+        q = _unit_s3(rng)
+        w = rng.uniform(-TUMBLE_RATE, TUMBLE_RATE, 3)
+        scenarios.append(Scenario(
+            name=f"tumble-{i:03d}", env_id=REORIENT, config=config,
+            options={"attitude": q, "target": target, "rate": w}, seed=base * 1000 + i,
+            meta=_meta(q, target, initial_rate_deg_s=math.degrees(float(np.linalg.norm(w)))),
+        ))
+    canonical = seed is None and n == TUMBLE_SIZE
+    return Suite("tumble", 1, "detumble from rates up to 0.25 rad/s per axis, then acquire a random target",
+                 tuple(scenarios), "tumble-000", base, canonical)
+
+
+def orbital_suite(n: int = ORBITAL_SIZE, seed: int | None = None) -> Suite:
+    """Acquire and hold LVLH-relative targets (gravity gradient on), random initial attitude."""
+    base = SUITE_SEEDS["orbital"] if seed is None else int(seed)
+    config = {"frame": "orbital", **SPACECRAFT, "hold_time": 10.0, "orbit_radius": 7_070_000.0,
+              "gravity_gradient": True, "max_episode_steps": 750}
+    scenarios = []
+    for i in range(n):
+        rng = np.random.default_rng([base, i])
+        target_deg = ORBITAL_TARGETS_DEG[i % len(ORBITAL_TARGETS_DEG)]
+        target = krylov_to_quat(np.radians(target_deg))
+        q = _unit_s3(rng)
+        w_rel = rng.uniform(-ORBITAL_RATE, ORBITAL_RATE, 3) if i % 2 else np.zeros(3)
+        scenarios.append(Scenario(
+            name=f"orbital-{i:03d}", env_id=ORBITAL, config=config,
+            options={"attitude": q, "target": target, "relative_rate": w_rel}, seed=base * 1000 + i,
+            rest_to_rest=not i % 2, meta=_meta(q, target, target_krylov_deg=target_deg),
+        ))
+    canonical = seed is None and n == ORBITAL_SIZE
+    return Suite("orbital", 1, "acquire and hold (10 s) an LVLH-relative attitude with gravity gradient",
+                 tuple(scenarios), "orbital-000", base, canonical)
+
+
+PAPER_CONFIG = {
+    "inertia": (40.0, 20.0, 40.0),  # seed 001 section 6
+    "max_torque": (1.0e6, 1.0e6, 1.0e6),  # "no torque bound"
+    "control_dt": 0.05,  # the paper's RK4 step
+    "n_substeps": 1,
+    "max_rate": 1.0,
+    "success_angle": math.radians(1.0),
+    "success_rate": math.radians(0.5),
+    "hold_time": 2.0,
+}
+PAPER_LYAPUNOV = ("lyapunov", "unwinding")
+
+
+def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """The experiments E1-E3 of seed 001 (SPEC section 6) with the paper's gains.
+
+    ``n`` keeps the first ``n`` experiments; ``seed`` is accepted for symmetry and ignored (the
+    experiments have no random draw).
+    """
+    s3 = math.sqrt(3.0)
+    e1_q = np.array([-s3 / 2.0, 0.0, 0.0, 0.5])  # 300 deg about z
+    e2_target = krylov_to_quat(np.radians([90.0, 60.0, 120.0]))  # = (0, -sqrt2, 2 sqrt2, sqrt6)/4
+    e3_q = krylov_to_quat(np.radians([90.0, -90.0, 120.0]))
+    gains_e1 = {"alpha": 5.0, "K": 30.0, "rho": 1.0}
+    gains_e2 = {"alpha": 3.0, "K": 30.0, "rho": 1.0}
+    inertial = {"frame": "inertial", **PAPER_CONFIG, "max_episode_steps": 4000}  # 200 s
+    orbital = {"frame": "orbital", **PAPER_CONFIG, "orbit_radius": 7_070_000.0, "gravity_gradient": True,
+               "max_episode_steps": 8000}  # 400 s
+    scenarios = (
+        Scenario("E1", REORIENT, inertial, {"attitude": e1_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)}, 1,
+                 policy_kwargs={p: gains_e1 for p in PAPER_LYAPUNOV}, policies=PAPER_LYAPUNOV,
+                 rest_to_rest=True, meta=_meta(e1_q, IDENTITY, experiment="seed 001 E1: 300 deg about z")),
+        Scenario("E2", REORIENT, inertial, {"attitude": IDENTITY, "target": e2_target, "rate": (0.0, 0.0, 0.0)}, 2,
+                 policy_kwargs={p: gains_e2 for p in PAPER_LYAPUNOV}, policies=PAPER_LYAPUNOV,
+                 rest_to_rest=True,
+                 meta=_meta(IDENTITY, e2_target, experiment="seed 001 E2: Krylov (90, 60, 120) deg")),
+        Scenario("E3", ORBITAL, orbital, {"attitude": e3_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)}, 3,
+                 policy_kwargs={"orbital": {"tau": 40.0, "gain": 1.0}}, policies=("orbital",),
+                 meta=_meta(e3_q, IDENTITY, experiment="seed 001 E3: orbital, Krylov (90, -90, 120) deg, w0 = 0")),
+    )
+    canonical = n is None or n >= len(scenarios)
+    if n is not None:
+        scenarios = scenarios[: max(0, int(n))]
+    return Suite("paper", 1, "seed 001 experiments E1-E3: no torque bound, the paper's gains",
+                 scenarios, "E1", SUITE_SEEDS["paper"], canonical)
+
+
+SUITES = {"paper": paper_suite, "slew": slew_suite, "tumble": tumble_suite, "orbital": orbital_suite}
+"""Suite builders by name: ``builder(n=None, seed=None) -> Suite``."""
+
+DEFAULT_SUITES = ("slew", "tumble", "orbital", "paper")
+"""What ``python -m agents.evaluate`` runs without ``--suite``."""
+
+
+def suite_names() -> tuple[str, ...]:
+    return tuple(SUITES)
+
+
+def get_suite(suite: str | Suite, episodes: int | None = None, seed: int | None = None) -> Suite:
+    """The suite ``suite`` (a name or a :class:`Suite`), optionally with ``episodes`` scenarios
+    (the first ones of the same sequence) or regenerated from another ``seed``.
+
+    Raises ``ValueError`` listing the known suites for an unknown name.
+    """
+    if isinstance(suite, Suite):
+        if episodes is None or episodes >= len(suite):
+            return suite
+        return Suite(suite.name, suite.version, suite.description, suite.scenarios[:episodes], suite.showcase,
+                     suite.seed, False)
+    if suite not in SUITES:
+        raise ValueError(f"unknown suite {suite!r}; known suites: {', '.join(SUITES)}")
+    if episodes is not None and (not isinstance(episodes, (int, np.integer)) or episodes < 1):
+        raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
+    builder = SUITES[suite]
+    if suite == "paper":
+        return builder(episodes, seed)
+    return builder(builder.__defaults__[0] if episodes is None else int(episodes), seed)
+
+
+def describe_suites(names: tuple[str, ...] = DEFAULT_SUITES) -> str:
+    """Markdown description of the suites (versions, sizes, fingerprints, defaults) for the README."""
+    lines = ["| suite | version | episodes | env | fingerprint | description |", "|---|---|---|---|---|---|"]
+    for name in names:
+        s = get_suite(name)
+        envs = sorted({sc.env_id for sc in s})
+        lines.append(f"| `{name}` | {s.version} | {len(s)} | {', '.join(envs)} | `{s.fingerprint()}` | "
+                     f"{s.description} |")
+    sp = SPACECRAFT
+    lines += [
+        "",
+        f"Spacecraft of `slew`, `tumble`, `orbital`: J = diag{sp['inertia']} kg m^2, |M_i| <= "
+        f"{sp['max_torque'][0]:g} N m per axis, control_dt = {sp['control_dt']} s ({sp['n_substeps']} RK4 substeps), "
+        f"tolerance {math.degrees(sp['success_angle']):g} deg and {math.degrees(sp['success_rate']):g} deg/s held "
+        f"{sp['hold_time']:g} s (10 s in `orbital`), failure above {sp['max_rate']} rad/s. "
+        f"`paper`: J = diag{PAPER_CONFIG['inertia']}, no torque bound (1e6 N m), control_dt = 0.05 s, 1 substep.",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,372 @@
+"""Train a PPO or SAC agent on an attitude env (stable-baselines3, torch on CPU).
+
+Usage::
+
+    python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --seed 0 \\
+        [--n-timesteps 2e6] [--n-envs 16] [--hyperparams gamma=0.995 n_steps=256] \\
+        [--env-kwargs reward_torque=0.02 initial_angle=[0,1.0]] [--output-dir runs] [--run-name NAME] \\
+        [--eval-freq 50000] [--eval-episodes 32] [--checkpoint-freq 200000] [--resume CKPT.zip]
+
+Hyperparameters live in ``agents/hyperparams/<algo>.yml``, keyed by env id, with a ``default``
+entry (rl-baselines3-zoo style); the env's entry is merged over ``default`` and ``--hyperparams``
+over both. Override values are parsed as YAML (``net_arch=[64,64]``, ``gamma=0.995``,
+``learning_rate=lin_3e-4``). Special keys (not SB3 arguments): ``n_timesteps``, ``n_envs``,
+``normalize`` (bool or ``VecNormalize`` kwargs), ``env_kwargs``, ``policy``, ``features`` (name of a
+feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwargs.activation_fn`` is a
+name (``tanh``, ``relu``, ``elu``).
+
+Outputs in ``<output-dir>/<run-name>/``: ``model.zip`` (final), ``vecnormalize.pkl`` (if used),
+``config.yml`` (resolved: algo, env_id, env_kwargs, hyperparams, seed, timesteps, ...),
+``command.txt``, ``git_revision.txt``, ``train_time_s.txt``, ``evaluations.csv`` and
+``best_model.zip`` (+ ``best_vecnormalize.pkl``) from :class:`agents.callbacks.HarnessEvalCallback`,
+``checkpoints/`` and ``tb/`` (TensorBoard, when installed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import os
+import platform
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+ALGOS = ("ppo", "sac")
+HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
+SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "features", "features_kwargs")
+ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
+FEATURES = ("multiscale",)
+"""Named feature extractors: ``multiscale`` = :class:`agents.features.MultiScaleExtractor`."""
+VEC_ENVS = ("auto", "native", "dummy", "subproc")
+
+
+class ConfigError(ValueError):
+    """Bad command line or hyperparameter file (message names the offending input and the valid choices)."""
+
+
+# -- parsing ----------------------------------------------------------------------------------------
+def parse_overrides(items: list[str] | None, what: str) -> dict[str, Any]:
+    """``["a=1", "b=[1,2]"]`` -> ``{"a": 1, "b": [1, 2]}`` (values parsed as YAML)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ConfigError(f"{what}: expected key=value, got {item!r} (e.g. {what} gamma=0.99)")
+        key, _, raw = item.partition("=")
+        key = key.strip()
+        if not key:
+            raise ConfigError(f"{what}: empty key in {item!r}")
+        try:
+            out[key] = yaml.safe_load(raw) if raw.strip() else None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{what}: cannot parse value of {key!r}: {raw!r} ({exc})") from None
+    return out
+
+
+def _algo_class(algo: str):
+    from stable_baselines3 import PPO, SAC
+
+    return {"ppo": PPO, "sac": SAC}[algo]
+
+
+def valid_hyperparams(algo: str) -> list[str]:
+    params = inspect.signature(_algo_class(algo).__init__).parameters
+    skip = {"self", "env", "policy", "tensorboard_log", "verbose", "seed", "device", "_init_setup_model"}
+    return sorted([p for p in params if p not in skip] + list(SPECIAL_KEYS))
+
+
+def load_hyperparams(algo: str, env_id: str, overrides: dict[str, Any], path: Path | None = None) -> dict[str, Any]:
+    """``default`` entry, then the env's entry, then ``overrides`` (``env_kwargs`` dicts are merged)."""
+    path = path or HYPERPARAMS_DIR / f"{algo}.yml"
+    table = yaml.safe_load(path.read_text()) or {}
+    if "default" not in table:
+        raise ConfigError(f"{path}: missing 'default' entry")
+    hp: dict[str, Any] = {}
+    for layer in (table["default"], table.get(env_id) or {}, overrides):
+        for k, v in layer.items():
+            if k in ("env_kwargs", "policy_kwargs", "features_kwargs") and isinstance(v, dict):
+                hp[k] = {**hp.get(k, {}), **v}
+            else:
+                hp[k] = v
+    valid = valid_hyperparams(algo)
+    unknown = sorted(set(hp) - set(valid))
+    if unknown:
+        raise ConfigError(f"unknown {algo} hyperparameter(s) {unknown}; valid: {', '.join(valid)}")
+    return hp
+
+
+def check_env_id(env_id: str) -> None:
+    import sc_attitude_env
+
+    if env_id not in sc_attitude_env.ENV_IDS:
+        raise ConfigError(f"unknown env id {env_id!r}; valid: {', '.join(sc_attitude_env.ENV_IDS)}")
+
+
+def check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
+    """Build one env so that unknown or invalid kwargs fail before training starts."""
+    import gymnasium as gym
+
+    try:
+        gym.make(env_id, **env_kwargs).close()
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(f"env kwargs: {exc}") from None
+
+
+# -- building -----------------------------------------------------------------------------------------
+def _schedule(value: Any) -> Any:
+    """``"lin_3e-4"`` -> linear schedule from 3e-4 to 0 (zoo convention)."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        v0 = float(value[4:])
+        return lambda progress: progress * v0
+    return value
+
+
+def sb3_kwargs(algo: str, hp: dict[str, Any]) -> dict[str, Any]:
+    """Hyperparameters -> SB3 constructor kwargs (names resolved to objects)."""
+    import torch.nn as nn
+
+    kw = {k: v for k, v in hp.items() if k not in SPECIAL_KEYS}
+    for k in ("learning_rate", "clip_range"):
+        if k in kw:
+            kw[k] = _schedule(kw[k])
+    for k in ("batch_size", "n_steps", "n_epochs", "buffer_size", "learning_starts", "gradient_steps"):
+        if k in kw and isinstance(kw[k], float):
+            kw[k] = int(kw[k])
+    if isinstance(kw.get("train_freq"), list):
+        kw["train_freq"] = tuple(kw["train_freq"])
+    pk = dict(kw.get("policy_kwargs") or {})
+    if "activation_fn" in pk:
+        acts = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU, "leaky_relu": nn.LeakyReLU, "silu": nn.SiLU}
+        if pk["activation_fn"] not in acts:
+            raise ConfigError(f"policy_kwargs.activation_fn must be one of {ACTIVATIONS}, got {pk['activation_fn']!r}")
+        pk["activation_fn"] = acts[pk["activation_fn"]]
+    feats = hp.get("features")
+    if feats:
+        if feats not in FEATURES:
+            raise ConfigError(f"features must be one of {FEATURES} or null, got {feats!r}")
+        from agents.features import MultiScaleExtractor
+
+        pk["features_extractor_class"] = MultiScaleExtractor
+        pk["features_extractor_kwargs"] = dict(hp.get("features_kwargs") or {})
+    if pk:
+        kw["policy_kwargs"] = pk
+    return kw
+
+
+def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any], kind: str = "auto"):
+    """The training VecEnv: the native vector env adapter when available (``auto``/``native``),
+    else SB3's ``DummyVecEnv`` of Monitor-wrapped single envs. Returns ``(venv, kind_used)``."""
+    from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    if kind in ("auto", "native"):
+        try:
+            from sc_attitude_env.sb3 import make_sb3_vec_env
+
+            return make_sb3_vec_env(env_id, n_envs, seed, **env_kwargs), "native"
+        except ImportError:
+            if kind == "native":
+                raise ConfigError("--vec-env native: sc_attitude_env.sb3 is not available") from None
+    cls = SubprocVecEnv if kind == "subproc" else DummyVecEnv
+    return sb3_make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=cls), (
+        "subproc" if kind == "subproc" else "dummy")
+
+
+def git_revision() -> str:
+    root = Path(__file__).resolve().parent.parent
+    try:
+        rev = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=12"], cwd=root, check=True,
+                             capture_output=True, text=True).stdout.strip()
+        return rev or "unknown"
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _plain(obj: Any) -> Any:
+    """YAML-safe copy (tuples -> lists, numpy scalars -> Python)."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):
+        return obj.item()
+    if hasattr(obj, "value") and not isinstance(obj, (int, float, str, bool)):  # enums
+        return obj.value
+    return obj
+
+
+# -- CLI ----------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", required=True, help=f"one of {', '.join(ALGOS)}")
+    p.add_argument("--env", required=True, help="env id, e.g. ScAttitude/Reorient-v0")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--n-timesteps", type=float, default=None, help="total env steps (overrides the YAML)")
+    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (overrides the YAML)")
+    p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="hyperparameter overrides (YAML values)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="env kwargs overrides (AttitudeConfig fields, YAML values)")
+    p.add_argument("--hyperparams-file", type=Path, default=None, help="YAML file instead of hyperparams/<algo>.yml")
+    p.add_argument("--output-dir", type=Path, default=Path("runs"))
+    p.add_argument("--run-name", default=None, help="default: <algo>-<env>-s<seed>")
+    p.add_argument("--eval-freq", type=float, default=50_000, help="env steps between evaluations (0: none)")
+    p.add_argument("--eval-episodes", type=int, default=32)
+    p.add_argument("--no-harness", action="store_true", help="evaluate with the fallback, never the harness")
+    p.add_argument("--checkpoint-freq", type=float, default=200_000, help="env steps between checkpoints (0: none)")
+    p.add_argument("--resume", type=Path, default=None, help="checkpoint .zip to continue training from")
+    p.add_argument("--vec-env", default="auto", choices=VEC_ENVS)
+    p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=None,
+                   help="show a progress bar (default: when stderr is a terminal)")
+    p.add_argument("--verbose", type=int, default=0)
+    return p
+
+
+def resolve(args: argparse.Namespace) -> dict[str, Any]:
+    """Validate the command line; return the resolved run config (raises :class:`ConfigError`)."""
+    algo = args.algo.lower()
+    if algo not in ALGOS:
+        raise ConfigError(f"unknown algo {args.algo!r}; valid: {', '.join(ALGOS)}")
+    check_env_id(args.env)
+    hp_over = parse_overrides(args.hyperparams, "--hyperparams")
+    env_over = parse_overrides(args.env_kwargs, "--env-kwargs")
+    hp = load_hyperparams(algo, args.env, hp_over, args.hyperparams_file)
+    env_kwargs = {**(hp.pop("env_kwargs", None) or {}), **env_over}
+    check_env_kwargs(args.env, env_kwargs)
+    n_timesteps = int(float(args.n_timesteps if args.n_timesteps is not None else hp.pop("n_timesteps", 1e6)))
+    hp.pop("n_timesteps", None)
+    n_envs = int(args.n_envs if args.n_envs is not None else hp.pop("n_envs", 1))
+    hp.pop("n_envs", None)
+    if n_timesteps <= 0 or n_envs <= 0:
+        raise ConfigError(f"n_timesteps and n_envs must be > 0, got {n_timesteps}, {n_envs}")
+    sb3_kwargs(algo, hp)  # validates names early
+    slug = args.env.split("/")[-1].split("-")[0].lower()
+    return {
+        "algo": algo,
+        "env_id": args.env,
+        "env_kwargs": env_kwargs,
+        "hyperparams": hp,
+        "seed": int(args.seed),
+        "n_timesteps": n_timesteps,
+        "n_envs": n_envs,
+        "run_name": args.run_name or f"{algo}-{slug}-s{args.seed}",
+    }
+
+
+def train(args: argparse.Namespace, argv: list[str]) -> Path:
+    cfg = resolve(args)
+    import torch
+
+    torch.set_num_threads(max(1, args.threads))
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.callbacks import HarnessEvalCallback
+
+    run_dir = args.output_dir / cfg["run_name"]
+    run_dir.mkdir(parents=True, exist_ok=True)
+    hp = dict(cfg["hyperparams"])
+    normalize = hp.get("normalize", False)
+    algo_cls = _algo_class(cfg["algo"])
+    venv, vec_kind = make_vec_env(cfg["env_id"], cfg["n_envs"], cfg["seed"], cfg["env_kwargs"], args.vec_env)
+    if normalize:
+        nkw = dict(normalize) if isinstance(normalize, dict) else {}
+        nkw.setdefault("gamma", hp.get("gamma", 0.99))
+        if args.resume is not None:
+            vn_path = _resume_vecnormalize(args.resume)
+            venv = VecNormalize.load(str(vn_path), venv)
+            venv.training = True
+        else:
+            venv = VecNormalize(venv, **nkw)
+    try:
+        import tensorboard  # noqa: F401
+
+        tb = str(run_dir / "tb")
+    except ImportError:
+        tb = None
+    if args.resume is not None:
+        model = algo_cls.load(args.resume, env=venv, tensorboard_log=tb, device="cpu")
+        replay = args.resume.with_name(args.resume.stem.replace("_steps", "") + "_replay_buffer.pkl")
+        if cfg["algo"] == "sac" and replay.exists():
+            model.load_replay_buffer(replay)
+    else:
+        model = algo_cls(hp.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], device="cpu", tensorboard_log=tb,
+                         verbose=args.verbose, **sb3_kwargs(cfg["algo"], hp))
+    revision = git_revision()
+    command = "python -m agents.train " + " ".join(shlex.quote(a) for a in argv)
+    config_out = {
+        "algo": cfg["algo"], "env_id": cfg["env_id"], "env_kwargs": _plain(cfg["env_kwargs"]),
+        "hyperparams": _plain(hp), "seed": cfg["seed"], "n_timesteps": cfg["n_timesteps"], "n_envs": cfg["n_envs"],
+        "normalize": bool(normalize), "vec_env": vec_kind, "torch_threads": max(1, args.threads),
+        "git_revision": revision, "resumed_from": str(args.resume) if args.resume else None,
+        "python": platform.python_version(), "torch": str(torch.__version__),
+        "stable_baselines3": __import__("stable_baselines3").__version__,
+    }
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config_out, sort_keys=False))
+    (run_dir / "command.txt").write_text(command + "\n")
+    (run_dir / "git_revision.txt").write_text(revision + "\n")
+
+    callbacks = []
+    if args.eval_freq and args.eval_freq > 0:
+        callbacks.append(HarnessEvalCallback(run_dir, cfg["env_id"], cfg["env_kwargs"], int(args.eval_freq),
+                                             args.eval_episodes, use_harness=not args.no_harness))
+    if args.checkpoint_freq and args.checkpoint_freq > 0:
+        callbacks.append(CheckpointCallback(max(1, int(args.checkpoint_freq) // cfg["n_envs"]),
+                                            str(run_dir / "checkpoints"), name_prefix="rl_model",
+                                            save_vecnormalize=bool(normalize),
+                                            save_replay_buffer=False))
+    progress = args.progress_bar if args.progress_bar is not None else sys.stderr.isatty()
+    t0 = time.perf_counter()
+    model.learn(cfg["n_timesteps"] - (model.num_timesteps if args.resume else 0), callback=CallbackList(callbacks),
+                progress_bar=progress, reset_num_timesteps=args.resume is None, tb_log_name=cfg["run_name"])
+    elapsed = time.perf_counter() - t0
+    prev = 0.0
+    if args.resume is not None and (run_dir / "train_time_s.txt").exists():
+        prev = float((run_dir / "train_time_s.txt").read_text().split()[0])
+    model.save(run_dir / "model.zip")
+    if normalize:
+        model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
+    (run_dir / "train_time_s.txt").write_text(f"{prev + elapsed:.1f}\n")
+    venv.close()
+    print(f"saved {run_dir}/model.zip after {model.num_timesteps} steps in {elapsed:.0f} s "
+          f"({model.num_timesteps / max(elapsed, 1e-9):.0f} steps/s, vec env {vec_kind})")
+    return run_dir
+
+
+def _resume_vecnormalize(ckpt: Path) -> Path:
+    """VecNormalize statistics saved with a checkpoint (``rl_model_<N>_steps.zip`` ->
+    ``rl_model_vecnormalize_<N>_steps.pkl``) or next to a final/best model."""
+    stem = ckpt.stem
+    candidates = []
+    if stem.startswith("rl_model_") and stem.endswith("_steps"):
+        candidates.append(ckpt.with_name(stem.replace("rl_model_", "rl_model_vecnormalize_") + ".pkl"))
+    candidates += [ckpt.with_name(stem.replace("model", "vecnormalize") + ".pkl"), ckpt.with_name("vecnormalize.pkl")]
+    for c in candidates:
+        if c.exists():
+            return c
+    raise ConfigError(f"--resume {ckpt}: no VecNormalize statistics found (looked for {[str(c) for c in candidates]})")
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.resume is not None and not args.resume.exists():
+        parser.error(f"--resume {args.resume}: file not found")
+    try:
+        train(args, argv)
+    except ConfigError as exc:
+        parser.error(str(exc))
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    sys.exit(main())

@@ -1,0 +1,298 @@
+"""Shared machinery of the scripted baselines: the SB3 ``predict`` protocol, the plant model, saturation.
+
+Every baseline answers stable-baselines3's
+
+    predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)
+
+on the env's own observation, so that ``stable_baselines3.common.evaluation.evaluate_policy`` (or
+any harness that drives a trained agent) runs it unchanged:
+
+* ``observation``: ``(obs_dim,)`` for one env or ``(n_envs, obs_dim)`` for a batch; the layout of
+  :class:`sc_attitude_env.envs.attitude.AttitudeEnv` (``[0:4]`` error quaternion
+  ``d = conj(L_S) (x) L``, ``[4:7]`` ``w_rel / max_rate``, orbital env only ``[7:10]`` ``s2`` and
+  ``[10:13]`` ``s3``). Non-finite entries raise ``ValueError`` naming ``observation``.
+* ``action``: float32 normalised torque ``u = M_c / max_torque`` saturated to ``[-1, 1]``, same
+  leading shape as ``observation`` (``(3,)`` or ``(n_envs, 3)``).
+* ``state``: per-env memory (``None`` for memoryless laws). It is returned and must be passed
+  back on the next call, exactly as for a recurrent SB3 policy; ``episode_start`` (bool per env,
+  or ``None``) resets an env's memory. ``state=None`` means "every env starts an episode".
+* ``deterministic`` is accepted and ignored: the laws are deterministic.
+
+A baseline uses only what the env exposes publicly: the observation and ``env.unwrapped.config``
+(an :class:`~sc_attitude_env.envs.config.AttitudeConfig`), read once by :func:`plant_from_env`.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode, validate_inertia
+
+__all__ = [
+    "AttitudePolicy",
+    "PlantModel",
+    "Saturation",
+    "env_config",
+    "plant_from_env",
+    "as_gain_matrix",
+    "unit_quaternion",
+]
+
+
+class Saturation(str, enum.Enum):
+    """How a torque demand beyond the per-axis bounds is turned into an admissible action."""
+
+    CLIP = "clip"
+    """Clip each axis to ``[-1, 1]`` independently (what the env itself does to any action)."""
+    SCALE = "scale"
+    """Scale the whole normalised vector down by its largest component: keeps the direction."""
+
+
+@dataclass(frozen=True)
+class PlantModel:
+    """What a controller may know about the plant: the env's public configuration, as arrays.
+
+    ``inertia`` (3, 3) [kg m^2]; ``max_torque`` (3,) [N m]; ``max_rate`` [rad/s] (observation
+    scale of the rates); ``control_dt`` [s]; ``frame``; ``wstar3`` [rad/s] orbital rate (0 in the
+    inertial frame); ``gg_coefficient`` ``3 mu/R^3`` [1/s^2] (0 if the gravity gradient is off);
+    ``obs_mode``.
+    """
+
+    inertia: NDArray[np.float64]
+    max_torque: NDArray[np.float64]
+    max_rate: float
+    control_dt: float
+    frame: Frame
+    wstar3: float
+    gg_coefficient: float
+    obs_mode: ObsMode
+
+    @property
+    def obs_dim(self) -> int:
+        return 13 if self.frame is Frame.ORBITAL else 7
+
+    @classmethod
+    def from_config(cls, cfg: AttitudeConfig) -> PlantModel:
+        return cls(
+            inertia=cfg.inertia_matrix,
+            max_torque=cfg.max_torque_array,
+            max_rate=float(cfg.max_rate),
+            control_dt=float(cfg.control_dt),
+            frame=cfg.frame,
+            wstar3=float(cfg.wstar3),
+            gg_coefficient=float(cfg.gg_coefficient),
+            obs_mode=cfg.obs_mode,
+        )
+
+
+def env_config(env: Any) -> AttitudeConfig:
+    """The public :class:`AttitudeConfig` of ``env``.
+
+    Accepts an ``AttitudeConfig``, a Gymnasium env (possibly wrapped: ``env.unwrapped.config``),
+    a vector env exposing ``config``, or an SB3 ``VecEnv`` (``env.get_attr("config")[0]``; all
+    sub-envs are assumed to share the configuration).
+    """
+    if isinstance(env, AttitudeConfig):
+        return env
+    for getter in (
+        lambda e: e.unwrapped.config,
+        lambda e: e.config,
+        lambda e: e.get_attr("config")[0],
+    ):
+        try:
+            cfg = getter(env)
+        except Exception:  # noqa: BLE001 -- try the next way of reaching the public config
+            continue
+        if isinstance(cfg, AttitudeConfig):
+            return cfg
+    raise ValueError(
+        f"env must be an AttitudeConfig or an sc_attitude_env env (single, vector or SB3 VecEnv) "
+        f"exposing a public `config`, got {type(env).__name__}"
+    )
+
+
+def plant_from_env(env: Any) -> PlantModel:
+    """:class:`PlantModel` from an env (see :func:`env_config`)."""
+    return PlantModel.from_config(env_config(env))
+
+
+def _vector3(value: ArrayLike, name: str, *, positive: bool = True) -> NDArray[np.float64]:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape == ():
+        arr = np.full(3, float(arr))
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0.0)):
+        rng = "finite and > 0" if positive else "finite"
+        raise ValueError(f"{name} must be a scalar or 3 values, {rng}, got {value!r}")
+    return arr
+
+
+def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {value!r}") from None
+    if not np.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
+        raise ValueError(f"{name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+    return v
+
+
+def as_gain_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """A symmetric positive-definite (3, 3) gain from a scalar ``k`` (``k I``), 3 diagonal entries or a matrix."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape == ():
+        arr = float(arr) * np.eye(3)
+    elif arr.shape == (3,):
+        arr = np.diag(arr)
+    if arr.shape != (3, 3) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a scalar, 3 diagonal values or a symmetric 3x3 matrix, got {value!r}")
+    scale = float(np.max(np.abs(arr)))
+    if scale == 0.0 or not np.allclose(arr, arr.T, rtol=0.0, atol=1e-12 * scale):
+        raise ValueError(f"{name} must be symmetric positive definite, got {arr.tolist()}")
+    arr = 0.5 * (arr + arr.T)
+    if np.linalg.eigvalsh(arr)[0] <= 0.0:
+        raise ValueError(f"{name} must be symmetric positive definite (eigenvalues > 0), got {arr.tolist()}")
+    return arr
+
+
+def unit_quaternion(d: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Normalise ``(n, 4)`` quaternions; a (near-)zero row becomes the identity (no NaN from any input)."""
+    norm = np.linalg.norm(d, axis=-1, keepdims=True)
+    ok = norm > 1e-12
+    out = np.where(ok, d / np.where(ok, norm, 1.0), 0.0)
+    out[~ok[:, 0], 0] = 1.0
+    return out
+
+
+class AttitudePolicy:
+    """Base class of the scripted baselines: the SB3 ``predict`` protocol around a torque law.
+
+    Subclasses implement :meth:`torque` (the physical control law, N m, unsaturated) on a batch
+    of observations; the base class validates the observation, handles single vs batched input,
+    ``state``/``episode_start`` bookkeeping, and normalises and saturates the torque.
+
+    Parameters common to all baselines: ``inertia`` (3 moments or (3, 3)) [kg m^2],
+    ``max_torque`` (scalar or (3,)) [N m], ``max_rate`` [rad/s] (the env's rate scale in the
+    observation), ``saturation`` (:class:`Saturation`).
+    """
+
+    #: env kwargs a baseline needs beyond the defaults (``gym.make(id, **required_env_kwargs)``).
+    required_env_kwargs: dict[str, Any] = {}
+    #: frames the law is defined for.
+    frames: tuple[Frame, ...] = (Frame.INERTIAL,)
+
+    def __init__(
+        self,
+        inertia: ArrayLike,
+        max_torque: ArrayLike,
+        max_rate: float,
+        *,
+        frame: Frame | str = Frame.INERTIAL,
+        saturation: Saturation | str = Saturation.CLIP,
+    ) -> None:
+        self.inertia = validate_inertia(inertia)
+        self.max_torque = _vector3(max_torque, "max_torque")
+        self.max_rate = _positive(max_rate, "max_rate")
+        try:
+            self.frame = Frame(frame)
+        except ValueError:
+            raise ValueError(f"frame must be one of {[f.value for f in Frame]}, got {frame!r}") from None
+        if self.frame not in self.frames:
+            raise ValueError(
+                f"{type(self).__name__} is defined for frame(s) {[f.value for f in self.frames]}, got {self.frame.value!r}"
+            )
+        try:
+            self.saturation = Saturation(saturation)
+        except ValueError:
+            raise ValueError(f"saturation must be one of {[s.value for s in Saturation]}, got {saturation!r}") from None
+        self.obs_dim = 13 if self.frame is Frame.ORBITAL else 7
+
+    # ---------------------------------------------------------------- construction from an env
+    @classmethod
+    def _check_plant(cls, plant: PlantModel) -> None:
+        """Raise ``ValueError`` if the env's configuration does not suit the law."""
+        if plant.frame not in cls.frames:
+            raise ValueError(
+                f"{cls.__name__} is defined for frame(s) {[f.value for f in cls.frames]}; the env's frame is "
+                f"{plant.frame.value!r}"
+            )
+        want = cls.required_env_kwargs.get("obs_mode")
+        if want is not None and plant.obs_mode is not ObsMode(want):
+            raise ValueError(
+                f"{cls.__name__} needs the env created with obs_mode={ObsMode(want).value!r} "
+                f"(e.g. gym.make(id, obs_mode={ObsMode(want).value!r})); the env's obs_mode is {plant.obs_mode.value!r}"
+            )
+
+    # ---------------------------------------------------------------- the law (subclasses)
+    def torque(
+        self, obs: NDArray[np.float64], state: Any, episode_start: NDArray[np.bool_]
+    ) -> tuple[NDArray[np.float64], Any]:
+        """Control torque ``(n, 3)`` [N m] (before saturation) for observations ``(n, obs_dim)``.
+
+        ``state`` is the previous memory (``None`` at the first call) and ``episode_start`` a
+        ``(n,)`` bool array; returns the torque and the new memory.
+        """
+        raise NotImplementedError
+
+    # ---------------------------------------------------------------- the SB3 protocol
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: ArrayLike | None = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], Any]:
+        """SB3 ``predict``: normalised, saturated float32 torque for one or a batch of observations."""
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        if single:
+            obs = obs[None, :]
+        if obs.ndim != 2 or obs.shape[1] != self.obs_dim:
+            raise ValueError(
+                f"observation must have shape ({self.obs_dim},) or (n_envs, {self.obs_dim}) for the "
+                f"{self.frame.value} frame, got {np.shape(observation)}"
+            )
+        if not np.all(np.isfinite(obs)):
+            raise ValueError(f"observation must be finite, got {np.asarray(observation).tolist()}")
+        n = obs.shape[0]
+        if state is None:
+            starts = np.ones(n, dtype=np.bool_)
+        elif episode_start is None:
+            starts = np.zeros(n, dtype=np.bool_)
+        else:
+            starts = np.broadcast_to(np.asarray(episode_start, dtype=np.bool_).reshape(-1), (n,)).copy()
+        torque, new_state = self.torque(obs, state, starts)
+        return self.normalise(torque, single), new_state
+
+    def normalise(self, torque: NDArray[np.float64], single: bool = False) -> NDArray[np.float32]:
+        """Torque ``(n, 3)`` [N m] -> action ``u = M / max_torque`` saturated to ``[-1, 1]`` (float32)."""
+        u = torque / self.max_torque
+        u = np.where(np.isfinite(u), u, 0.0)  # defensive: a law never returns NaN from finite input
+        if self.saturation is Saturation.SCALE:
+            peak = np.max(np.abs(u), axis=-1, keepdims=True)
+            u = u / np.maximum(peak, 1.0)
+        u = np.clip(u, -1.0, 1.0).astype(np.float32)
+        return u[0] if single else u
+
+    # ---------------------------------------------------------------- observation helpers
+    def split(self, obs: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+        """Named parts of a batch of observations, rates in rad/s and the quaternion normalised.
+
+        ``d`` (n, 4), ``w_rel`` (n, 3) [rad/s]; orbital frame also ``s2``, ``s3`` (n, 3) (unit).
+        """
+        out = {"d": unit_quaternion(obs[:, 0:4]), "w_rel": obs[:, 4:7] * self.max_rate}
+        if self.obs_dim == 13:
+            out["s2"] = obs[:, 7:10]
+            out["s3"] = obs[:, 10:13]
+        return out
+
+    def gyroscopic(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``w x (J w)`` (n, 3) [N m]."""
+        return np.cross(w, w @ self.inertia.T)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(inertia={np.round(self.inertia, 6).tolist()}, max_torque={self.max_torque.tolist()})"
