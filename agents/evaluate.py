@@ -161,7 +161,8 @@ def eigenaxis_reference_time(scenario: Scenario, cfg: Any) -> float | None:
     None when the scenario asks for none or the eigenaxis module is unavailable."""
     if not scenario.eigenaxis_reference:
         return None
-    key = (tuple(np.ravel(cfg.inertia)), tuple(cfg.max_torque), scenario.options["attitude"], scenario.options["target"])
+    opts = scenario.options
+    key = (tuple(np.ravel(cfg.inertia)), tuple(cfg.max_torque), opts["attitude"], opts["target"])
     if key not in _MIN_TIME_CACHE:
         try:
             from baselines.eigenaxis import eigenaxis_from_quaternions, eigenaxis_min_time
@@ -391,7 +392,9 @@ class Leaderboard:
                 res = self.results.get(sname, {})
                 if not any(r.applicable for r in res.values()):
                     continue
-                paths.append(P.plot_showcase(suite, res, out / f"showcase_{sname}.png"))
+                for k, sc in enumerate(suite.showcase_scenarios()):
+                    name = f"showcase_{sname}.png" if k == 0 else f"showcase_{sname}_{sc.name}.png"
+                    paths.append(P.plot_showcase(suite, res, out / name, sc))
                 paths.append(P.plot_metrics(suite, res, out / f"metrics_{sname}.png"))
         return [p for p in paths if p is not None]
 
@@ -424,7 +427,8 @@ def format_aggregate(key: str, a: Aggregate | None) -> str:
     if key == "success":
         return f"{mean:.0f} [{a.lo * scale:.0f}, {a.hi * scale:.0f}]"
     half = (a.hi - a.lo) * scale / 2.0
-    text = f"{mean:{info.fmt}}" + (f" ±{half:{info.fmt}}" if a.n > 1 and half > 0 else "")
+    shown = a.n > 1 and half > 1e-3 * abs(mean)  # no "1 ±0.0002" for quantities pinned at a bound
+    text = f"{mean:{info.fmt}}" + (f" ±{half:{info.fmt}}" if shown else "")
     if a.n < a.total:
         text += f" ({a.n})"
     return text
@@ -449,8 +453,37 @@ def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequenc
         if r.errors:
             notes.append(f"- {spec.name}: {len(r.errors)} failed episode(s), e.g. {r.errors[0].scenario}: "
                          f"{r.errors[0].reason}")
+    if len(suite) <= PER_EPISODE_MAX:
+        lines += ["", episode_table(suite, results, policies, keys)]
     if notes:
         lines += ["", *notes]
+    return "\n".join(lines)
+
+
+PER_EPISODE_MAX = 5
+"""Suites this small (``paper``) also get a table of every episode."""
+
+
+def _format_value(key: str, v: float | None) -> str:
+    if v is None:
+        return "–"
+    info = next(m for m in METRICS if m.key == key)
+    return f"{v * (100.0 if key in PERCENT_METRICS else 1.0):{info.fmt}}"
+
+
+def episode_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequence[PolicySpec],
+                  keys: Sequence[str]) -> str:
+    """Markdown table with one row per (scenario, policy) episode."""
+    head = ["Scenario", "Policy", "Status"] + [f"{m.label} [{m.unit}]" for k in keys for m in METRICS if m.key == k]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for sc in suite:
+        for spec in policies:
+            r = results.get(spec.name)
+            ep = r.episode(sc.name) if r is not None else None
+            if ep is None:
+                continue
+            cells = [sc.name, spec.name, ep.status.value] + [_format_value(k, ep.metrics.get(k)) for k in keys]
+            lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -510,7 +543,8 @@ def _parser() -> argparse.ArgumentParser:
                    help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)})")
     p.add_argument("--policy", nargs="+", metavar="NAME_OR_ZIP",
                    help="policies: baseline names (lyapunov unwinding orbital eigenaxis), shipped agents "
-                        "(agents/trained/<name>), or paths to SB3 model zips (default: all baselines and shipped agents)")
+                        "(agents/trained/<name>), or paths to SB3 model zips "
+                        "(default: all baselines and shipped agents)")
     p.add_argument("--episodes", type=int, metavar="N", help="first N scenarios of each suite (default: all)")
     p.add_argument("--seed", type=int, help="regenerate the suites from this seed (default: the canonical seeds)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default: results)")

@@ -4,20 +4,20 @@ An episode is a :class:`History`: samples at the control instants ``t_0 = 0, t_1
 (after reset and after every step) and the torque held over each step. Every metric is a small
 function of arrays, testable on hand-made trajectories:
 
-| key | meaning | unit |
-|---|---|---|
-| ``success`` | the env's success: within tolerance (angle and rate) and held ``hold_time`` | 0/1 |
-| ``settle_time`` | first sample time after which the error angle and rate stay within tolerance to the end (None if the last sample is outside) | s |
-| ``settle_ratio`` | ``settle_time`` / minimum time of the shortest eigenaxis slew (rest-to-rest, bounded torque) | - |
-| ``final_error`` | error angle at the last sample | arcsec |
-| ``final_rate`` | ``|w_rel|`` at the last sample | deg/s |
-| ``unwinding_index`` | angle travelled (sum of the rotation angles between consecutive samples) / initial error angle (the shortest rotation, <= 180 deg) | - |
-| ``fuel`` | ``Q = int sum_i |M_i| dt`` (seed 000 eq. 13), torque held over each step | N m s |
-| ``peak_torque`` | ``max_t max_i |M_i|`` | N m |
-| ``peak_torque_ratio`` | ``max_t max_i |M_i| / M_max,i`` | - |
-| ``saturation`` | fraction of steps with some ``|M_i| >= 0.999 M_max,i`` | - |
-| ``episode_return`` | sum of the env's rewards | - |
-| ``duration`` | episode length | s |
+* ``success`` [0/1]: the env's success: within tolerance (angle and rate) and held ``hold_time``;
+* ``settle_time`` [s]: first sample time after which the error angle and rate stay within
+  tolerance to the end (successful episodes only; None otherwise);
+* ``settle_ratio`` [-]: ``settle_time`` / minimum time of the shortest eigenaxis slew
+  (rest-to-rest slews with bounded torque);
+* ``final_error`` [arcsec]: error angle at the last sample;
+* ``final_rate`` [deg/s]: ``|w_rel|`` at the last sample;
+* ``unwinding_index`` [-]: angle travelled (sum of the rotation angles between consecutive
+  samples) / initial error angle (the shortest rotation, <= 180 deg): about 1 for a direct slew
+  (slightly less, as the episode ends inside the tolerance), ``(2 pi - a)/a`` for the long way;
+* ``fuel`` [N m s]: ``Q = int sum_i |M_i| dt`` (seed 000 eq. 13), torque held over each step;
+* ``peak_torque`` [N m]: ``max_t max_i |M_i|``; ``peak_torque_ratio`` [-]: of ``|M_i| / M_max,i``;
+* ``saturation`` [0-1]: fraction of steps with some ``|M_i| >= 0.999 M_max,i``;
+* ``episode_return`` [-]: sum of the env's rewards; ``duration`` [s]: episode length.
 
 Aggregates over a suite: mean with a 95% Student-t interval over the episodes where the metric is
 defined (``settle_time`` and ``settle_ratio``: successful episodes only), and the success rate
@@ -260,7 +260,8 @@ def mean_interval(values: Sequence[float], confidence: float = 0.95) -> tuple[fl
     return m, m - half, m + half
 
 
-def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float | None, float | None, float | None]:
+def wilson_interval(successes: int, n: int,
+                    confidence: float = 0.95) -> tuple[float | None, float | None, float | None]:
     """Rate ``k/n`` and its Wilson score interval (Wilson 1927); (None, None, None) if ``n = 0``."""
     if n <= 0:
         return None, None, None
@@ -271,10 +272,13 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[f
     denom = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1.0 - p) / n + z * z / (4 * n * n)) / denom
-    return p, max(0.0, centre - half), min(1.0, centre + half)
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == n else min(1.0, centre + half)  # exact at the ends (no rounding)
+    return p, lo, hi
 
 
-def aggregate(per_episode: Iterable[dict[str, float | None]], keys: Sequence[str] = METRIC_KEYS) -> dict[str, Aggregate]:
+def aggregate(per_episode: Iterable[dict[str, float | None]],
+              keys: Sequence[str] = METRIC_KEYS) -> dict[str, Aggregate]:
     """Aggregate episode metric dicts: Wilson interval for ``success``, t-interval otherwise.
 
     An episode whose dict lacks a key (e.g. an episode that failed with an error) counts as a

@@ -29,9 +29,10 @@ PLOT_METRICS = ("success", "settle_time", "settle_ratio", "final_error", "unwind
                 "episode_return")
 
 
-def plot_showcase(suite: Suite, results: Mapping[str, Any], path: str | Path) -> Path | None:
-    """Time histories of every applicable policy on ``suite.showcase_scenario()``; None if none ran it."""
-    sc = suite.showcase_scenario()
+def plot_showcase(suite: Suite, results: Mapping[str, Any], path: str | Path, scenario: Any = None) -> Path | None:
+    """Time histories of every policy that ran ``scenario`` (default: the suite's first showcase
+    scenario); None if none ran it."""
+    sc = suite.showcase_scenarios()[0] if scenario is None else scenario
     runs = [(name, r.episode(sc.name)) for name, r in results.items()]
     runs = [(name, ep) for name, ep in runs if ep is not None and ep.history is not None and ep.history.steps > 0]
     if not runs:

@@ -286,9 +286,10 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
                       required, applies, kind, str(path))
 
 
-def trained_agents(root: str | Path = TRAINED_DIR) -> dict[str, Path]:
-    """Shipped trained agents: folder name -> ``model.zip`` under ``root`` (empty if none)."""
-    root = Path(root)
+def trained_agents(root: str | Path | None = None) -> dict[str, Path]:
+    """Shipped trained agents: folder name -> ``model.zip`` under ``root`` (default
+    :data:`TRAINED_DIR`; empty if none)."""
+    root = Path(TRAINED_DIR if root is None else root)
     if not root.is_dir():
         return {}
     return {p.parent.name: p for p in sorted(root.glob("*/model.zip"))}
@@ -297,7 +298,7 @@ def trained_agents(root: str | Path = TRAINED_DIR) -> dict[str, Path]:
 def available_names() -> str:
     """One sentence listing what can be asked for (for error messages)."""
     trained = ", ".join(trained_agents()) or "none shipped"
-    return (f"known policies: baselines {', '.join(BASELINES)}; trained agents ({TRAINED_DIR}): {trained}; "
+    return (f"known policies: baselines {', '.join(BASELINES)}; trained agents (agents/trained/): {trained}; "
             "or a path to an SB3 model .zip")
 
 

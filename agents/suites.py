@@ -180,13 +180,13 @@ class Scenario:
 
 @dataclass(frozen=True)
 class Suite:
-    """A named, versioned list of scenarios. ``showcase``: the scenario drawn in the plots."""
+    """A named, versioned list of scenarios. ``showcase``: the scenario(s) drawn in the plots."""
 
     name: str
     version: int
     description: str
     scenarios: tuple[Scenario, ...]
-    showcase: str
+    showcase: str | tuple[str, ...]
     seed: int | None = None
     canonical: bool = True
     """False when built with a non-default seed or size (results then carry that in the label)."""
@@ -209,10 +209,11 @@ class Suite:
                 return sc
         raise KeyError(f"suite {self.name!r} has no scenario {name!r}")
 
-    def showcase_scenario(self) -> Scenario:
-        """The showcase scenario, or the first one if a truncated suite lost it."""
-        names = [sc.name for sc in self.scenarios]
-        return self.scenarios[names.index(self.showcase)] if self.showcase in names else self.scenarios[0]
+    def showcase_scenarios(self) -> list[Scenario]:
+        """The showcase scenarios present in the suite, or the first scenario if a truncated suite lost them."""
+        wanted = (self.showcase,) if isinstance(self.showcase, str) else tuple(self.showcase)
+        found = [sc for sc in self.scenarios if sc.name in wanted]
+        return found or list(self.scenarios[:1])
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -221,7 +222,7 @@ class Suite:
             "seed": self.seed,
             "canonical": self.canonical,
             "description": self.description,
-            "showcase": self.showcase,
+            "showcase": self.showcase if isinstance(self.showcase, str) else list(self.showcase),
             "scenarios": [sc.to_dict() for sc in self.scenarios],
         }
 
@@ -390,7 +391,7 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
     if n is not None:
         scenarios = scenarios[: max(0, int(n))]
     return Suite("paper", 1, "seed 001 experiments E1-E3: no torque bound, the paper's gains",
-                 scenarios, "E1", SUITE_SEEDS["paper"], canonical)
+                 scenarios, ("E1", "E3"), SUITE_SEEDS["paper"], canonical)
 
 
 SUITES = {"paper": paper_suite, "slew": slew_suite, "tumble": tumble_suite, "orbital": orbital_suite}

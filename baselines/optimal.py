@@ -32,22 +32,37 @@ the torques: the eigenaxis slew is a stationary point of the NLP whenever the pr
 reflection symmetry (e.g. a principal-axis rotation), and IPOPT started exactly on it would not
 leave it. Mesh refinement: a coarse solve (``N/3`` intervals) warm-starts the fine one, which is
 cheaper and more robust than a cold fine solve on bang-bang solutions. No regularisation of the
-torque is used: the objective is ``T`` alone (IPOPT copes with the bang-bang structure; a tiny
-smoothness penalty ``rho sum |dU|^2`` is available, ``smoothing=``, and changes ``T`` by less than
-``1e-6`` relative for ``rho = 1e-6`` in the reference case).
+torque is used: the objective is ``T`` alone (IPOPT copes with the bang-bang structure). A
+smoothness penalty ``rho sum |dU|^2`` is available (``smoothing=``); in the reference case below
+``rho = 1e-6`` leaves ``T`` unchanged to 1e-8 relative, ``1e-4`` adds 1.7e-5, ``1e-2`` adds 4e-3.
 
-Result (``python -m baselines.optimal``): symmetric body ``J = I``, unit bounds, 180 deg about a
-principal axis: ``T = 3.2431`` (N = 80) against the eigenaxis ``2 sqrt(pi) = 3.5449``, i.e.
-8.5 % faster (ratio 0.9149), which reproduces Bilimoria & Wie's 3.243. Solving it takes about
-0.3 s (N = 60, 2 RK4 sub-steps, one core of a shared 2-core machine).
+Results (``python -m baselines.optimal [--intervals N ...]``), symmetric body ``J = I``, unit
+bounds, 180 deg about a principal axis, rest to rest; eigenaxis ``2 sqrt(pi) = 3.54491``:
+
+    N       20       30       40       60       80       160      240
+    T       3.28545  3.24391  3.24415  3.24343  3.24310  3.24309  3.24309
+    ratio   0.9268   0.9151   0.9152   0.9150   0.9149   0.9149   0.9149
+
+i.e. 8.5 % faster than the eigenaxis slew, reproducing Bilimoria & Wie's 3.243. Same body,
+90 deg: ratio 0.9659; 17 deg: 0.9949. Random slews of the env's default body (J = 40, 20, 30,
+unit bounds): ratios 0.92-0.97. For the symmetric body turned about ``(1, 1, 1)`` or
+``(1, 1, 0)`` the eigenaxis slew (all the axes it uses saturated together) is already optimal:
+no faster manoeuvre is found from any start tried. Because ``T_N >= T*`` (a mesh only restricts
+the controls), the discrete optimum can exceed the eigenaxis time there by the mesh error: 0 for
+an even ``N`` (the switch falls on a node), 1.3e-4 relative for ``N = 61``.
+
+Solve time (one core of a shared 2-core machine): 0.1-0.5 s per slew at ``N = 60`` with 2 RK4
+sub-steps (20-50 IPOPT iterations per stage), plus ~0.1 s once per mesh size to build the NLP and
+~1 s to import CasADi; ``N = 160``: 0.6 s, ``N = 240``: 2.6 s. The env-grid plan of
+:func:`optimal_grid_slew` (``K ~ 60-100`` steps of 0.2 s) adds one solve of the same size.
 
 Verification: :meth:`OptimalSlew.verify` re-integrates the piecewise-constant torques with the
 env's own integrator and reports the final pointing error [deg] and rate error [rad/s].
 
 Env grid: the env holds the torque over ``control_dt``; :func:`optimal_grid_slew` re-solves the
-problem on exactly that grid (``K`` steps of ``control_dt``, the smallest ``K`` that is feasible,
-found from the free-time solution) so that playing its torques in the env reaches the target to
-solver precision. :class:`OptimalSlewController` plays them with a small feedback trim.
+problem on exactly that grid (``K`` steps of ``control_dt``, the smallest ``K`` for which the
+``K``-interval optimum fits, i.e. at most about one step longer than the optimum) so that playing
+its torques in the env reaches the target to solver precision. :class:`OptimalSlewController` plays them with a small feedback trim.
 
 Cache: solutions are stored as ``.npz`` files in ``$SC_ATTITUDE_CACHE/optimal`` (default
 ``$XDG_CACHE_HOME/sc_attitude_env/optimal`` or ``~/.cache/sc_attitude_env/optimal``), keyed by a
@@ -907,7 +922,9 @@ class OptimalSlewController(AttitudePolicy):
         """The grid slew for one observation ``(7,)`` taken at the start of a manoeuvre."""
         obs = np.asarray(observation, dtype=np.float64).reshape(-1)
         if obs.shape != (self.obs_dim,) or not np.all(np.isfinite(obs)):
-            raise ValueError(f"observation must be {self.obs_dim} finite numbers, got {np.asarray(observation).tolist()}")
+            raise ValueError(
+                f"observation must be {self.obs_dim} finite numbers, got {np.asarray(observation).tolist()}"
+            )
         parts = self.split(obs[None, :])
         return self._plan(parts["d"][0], parts["w_rel"][0])
 

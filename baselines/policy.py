@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode, validate_inertia
+from sc_attitude_env.core.validation import validate_inertia
+from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode
 
 __all__ = [
     "AttitudePolicy",

@@ -125,6 +125,9 @@ class EigenaxisSlewController(AttitudePolicy):
     per call. :meth:`plan` computes the plan for an observation without stepping.
     """
 
+    #: the schedule is planned from rest (harnesses skip scenarios with an initial rate).
+    rest_to_rest_only = True
+
     def __init__(
         self,
         inertia: ArrayLike,

@@ -12,6 +12,8 @@ from gymnasium.envs.registration import register, registry
 
 __version__ = "0.1.0"
 
+DEFAULT_MAX_EPISODE_STEPS = 500
+
 ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0")
 
 _ENTRY = {
@@ -25,9 +27,9 @@ for _id, (_single, _vector) in _ENTRY.items():
             id=_id,
             entry_point=f"sc_attitude_env.envs.attitude:{_single}",
             vector_entry_point=f"sc_attitude_env.envs.vector:{_vector}",
-            # The env truncates itself at config.max_episode_steps, so that the single env and the
-            # native vector env agree; no TimeLimit wrapper is added.
-            max_episode_steps=None,
+            # 500 control steps (100 s at the default control_dt): TimeLimit for gym.make, the
+            # ``max_episode_steps`` argument of the native vector env for gym.make_vec.
+            max_episode_steps=DEFAULT_MAX_EPISODE_STEPS,
         )
 
-__all__ = ["ENV_IDS", "__version__"]
+__all__ = ["DEFAULT_MAX_EPISODE_STEPS", "ENV_IDS", "__version__"]

@@ -116,13 +116,10 @@ def test_make_config_and_replace():
         ("control_dt", INF, "control_dt"),
         ("control_dt", "fast", "control_dt must be a number"),
         ("control_dt", True, "control_dt must be a number"),
-        ("max_episode_steps", True, "max_episode_steps must be a number"),
         ("n_substeps", 0, "n_substeps must be an integer > 0"),
         ("n_substeps", 2.5, "n_substeps must be an integer"),
         ("n_substeps", -1, "n_substeps"),
         ("hold_time", -1.0, "hold_time must be a finite number >= 0"),
-        ("max_episode_steps", 0, "max_episode_steps must be an integer > 0"),
-        ("max_episode_steps", 10.5, "max_episode_steps"),
         # orbit
         ("orbit_radius", 0.0, "orbit_radius must be a finite number > 0"),
         ("orbit_radius", -7e6, "orbit_radius"),
@@ -173,12 +170,23 @@ def test_unknown_fields_raise_everywhere():
 
 
 def test_gym_make_kwargs_reach_the_config():
-    env = gym.make("ScAttitude/Orbital-v0", inertia=(10.0, 12.0, 15.0), max_torque=(0.1, 0.2, 0.3), control_dt=0.5,
-                   n_substeps=5, orbit_radius=6.9e6)
+    env = gym.make(
+        "ScAttitude/Orbital-v0",
+        inertia=(10.0, 12.0, 15.0),
+        max_torque=(0.1, 0.2, 0.3),
+        control_dt=0.5,
+        n_substeps=5,
+        orbit_radius=6.9e6,
+    )
     cfg = env.unwrapped.config
     assert cfg.frame is Frame.ORBITAL
     assert (cfg.inertia, cfg.max_torque, cfg.control_dt, cfg.n_substeps, cfg.orbit_radius) == (
-        (10.0, 12.0, 15.0), (0.1, 0.2, 0.3), 0.5, 5, 6.9e6)
+        (10.0, 12.0, 15.0),
+        (0.1, 0.2, 0.3),
+        0.5,
+        5,
+        6.9e6,
+    )
     # config= object, config= dict, and keyword overrides on top
     base = AttitudeConfig(frame="orbital", max_rate=0.3)
     env = gym.make("ScAttitude/Reorient-v0", config=base, control_dt=0.1)

@@ -1,10 +1,16 @@
 """The numba dynamics kernel against an independent reference and physical invariants.
 
-Measured on this code (seed-fixed states, |w| <= 0.87 rad/s, random full inertia 2..60 kg m^2,
-torque <= 1 N m), RK4 with h = 0.1 s against DOP853 (rtol = atol = 1e-12):
-one control step (0.2 s, 2 substeps) ~2e-9; 10 s (100 steps) ~8e-7. Torque-free over 2000 s
-(h = 0.05 s): relative kinetic-energy drift <~2e-9, inertial angular momentum <~1e-8. The bounds
-asserted below keep a margin of about 10x over these.
+Tolerances, measured on this code and asserted with a margin of about 10x:
+
+* RK4 against DOP853 (rtol = atol = 1e-12) from random states (|w_i| <= 0.5 rad/s, random full
+  physical inertia with moments 2..60 kg m^2, torque <= 1 N m): one control step (0.2 s in 2 steps
+  of h = 0.1 s) <= 1.3e-9 in L and w; 10 s at h = 0.1 s 1.3e-8 (up to 8e-7 for other random
+  states); the error falls 16x per halving of h. Through the env step: 5.7e-10 after 1 s.
+* Torque-free over 2000 s: relative drift of the kinetic energy and of the inertial angular
+  momentum <= 1.2e-8 at h = 0.02 s over the whole hypothesis range (worst corner: moments
+  (31, 31, 2), |w| = 0.87 rad/s); 1.1e-6 at h = 0.05 s for that corner. For the default inertia
+  (40, 20, 30) at the env's h = 0.1 s: <= 1.6e-7 (energy) and 1e-7 (momentum) for |w| <= 0.87 rad/s.
+* Orbital Jacobi integral over one orbit at h = 0.5 s: ~1e-13 relative.
 """
 
 from __future__ import annotations
@@ -72,7 +78,7 @@ def test_rk4_matches_dop853_one_control_step(ref, frame):
         q_ref, w_ref = ref.solve(q, w, m, J, 0.2, wstar3, ggc)
         q1, w1 = D.rk4_step(q, w, m, J, 0.2, 2, wstar3, ggc)  # h = 0.1 s
         worst = max(worst, ref.same_quaternion(q1[0], q_ref), np.abs(w1[0] - w_ref).max())
-    assert worst < 2e-8, worst  # measured ~2e-9
+    assert worst < 2e-8, worst  # measured 1.3e-9
 
 
 @pytest.mark.parametrize("frame", FRAMES)
@@ -88,7 +94,7 @@ def test_rk4_matches_dop853_long_run_and_is_fourth_order(ref, frame):
     for n in (50, 100, 200):  # h = 0.2, 0.1, 0.05 s
         q1, w1 = D.rk4_step(q, w, m, J, 10.0, n, wstar3, ggc)
         errors.append(max(ref.same_quaternion(q1[0], q_ref), np.abs(w1[0] - w_ref).max()))
-    assert errors[1] < 1e-6, errors  # h = 0.1 s over 10 s
+    assert errors[1] < 2e-7, errors  # h = 0.1 s over 10 s: measured 1.3e-8
     # global error ~ h^4: halving h divides it by ~16
     for coarse, fine in zip(errors, errors[1:]):
         assert 10.0 < coarse / fine < 22.0, errors
@@ -119,6 +125,7 @@ def test_rk4_step_batch_and_substeps_consistent(ref):
 moment = st.floats(1.0, 30.0)
 rate = st.floats(-0.5, 0.5)
 rotation = st.tuples(*[st.floats(-1, 1)] * 4).filter(lambda v: np.linalg.norm(v) > 0.1)
+nonzero_rate = st.tuples(rate, rate, rate).filter(lambda v: np.linalg.norm(v) > 1e-3)
 
 
 def _inertia(a, b, c, r):
@@ -128,23 +135,32 @@ def _inertia(a, b, c, r):
     return 0.5 * (J + J.T)
 
 
-@settings(max_examples=12, deadline=None)
-@given(moment, moment, moment, rotation, rotation, st.tuples(rate, rate, rate))
-def test_torque_free_conserves_energy_and_inertial_momentum(a, b, c, r, q, w):
-    J = _inertia(a, b, c, r)
-    q = np.array(q) / np.linalg.norm(q)
-    w = np.array(w)
+def _drift(J, q, w, t, n):
+    """Relative change of kinetic energy and of H = S(L)^T J w (inertial components), torque-free."""
     energy0 = 0.5 * w @ J @ w
-    h0 = dcm(q).T @ J @ w  # H in inertial components: S(L)^T J w
-    q1, w1 = D.rk4_step(q, w, np.zeros(3), J, 2000.0, 40_000)  # long run, h = 0.05 s
+    h0 = dcm(q).T @ J @ w
+    q1, w1 = D.rk4_step(q, w, np.zeros(3), J, t, n)
     q1, w1 = q1[0], w1[0]
     assert abs(np.linalg.norm(q1) - 1.0) < 1e-14
-    energy1 = 0.5 * w1 @ J @ w1
-    h1 = dcm(q1).T @ J @ w1
-    scale_e = max(energy0, 1e-12)
-    scale_h = max(np.linalg.norm(h0), 1e-12)
-    assert abs(energy1 - energy0) <= 2e-8 * scale_e + 1e-15, (energy0, energy1)
-    assert np.linalg.norm(h1 - h0) <= 1e-7 * scale_h + 1e-15, (h0, h1)
+    de = abs(0.5 * w1 @ J @ w1 - energy0) / max(energy0, 1e-300)
+    dh = np.linalg.norm(dcm(q1).T @ J @ w1 - h0) / max(np.linalg.norm(h0), 1e-300)
+    return de, dh
+
+
+@settings(max_examples=12, deadline=None)
+@given(moment, moment, moment, rotation, rotation, nonzero_rate)
+def test_torque_free_conserves_energy_and_inertial_momentum(a, b, c, r, q, w):
+    J = _inertia(a, b, c, r)
+    de, dh = _drift(J, np.array(q) / np.linalg.norm(q), np.array(w), 2000.0, 100_000)  # h = 0.02 s
+    assert de <= 2e-7 and dh <= 2e-7, (de, dh)  # measured worst 1.2e-8 / 1.0e-8
+
+
+@pytest.mark.parametrize("w", [(0.3, -0.4, 0.2), (0.01, 0.5, 0.02), (0.5, 0.5, 0.5)])
+def test_torque_free_conservation_at_the_env_step(w):
+    # default inertia, the env's integration step h = 0.1 s, 2000 s (10000 control steps)
+    J = np.diag([40.0, 20.0, 30.0])
+    de, dh = _drift(J, axis_angle_to_quat([1.0, 2.0, 3.0], 1.0), np.array(w), 2000.0, 20_000)
+    assert de <= 2e-6 and dh <= 1e-6, (de, dh)  # measured <= 1.6e-7 / 1.0e-7
 
 
 @settings(max_examples=12, deadline=None)
@@ -152,7 +168,10 @@ def test_torque_free_conserves_energy_and_inertial_momentum(a, b, c, r, q, w):
 def test_quaternion_stays_unit_under_control(a, b, c, r, q, w, m):
     J = _inertia(a, b, c, r)
     q = np.array(q) / np.linalg.norm(q)
-    q1, _ = D.rk4_step(q, np.array(w), 2.0 * np.array(m), J, 100.0, 1000, WSTAR, GGC)
+    # 20 s of up to 1 N m per axis on moments >= 2 kg m^2: |w| < 18 rad/s, h |w| < 1 (RK4 stable;
+    # RK4 diverges for h |w| > ~2.8, which a 100 s run with h = 0.1 s reaches)
+    q1, w1 = D.rk4_step(q, np.array(w), 2.0 * np.array(m), J, 20.0, 400, WSTAR, GGC)
+    assert np.all(np.isfinite(w1))
     assert abs(np.linalg.norm(q1[0]) - 1.0) < 1e-14
 
 

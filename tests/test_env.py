@@ -141,7 +141,7 @@ def test_L_and_minus_L_are_the_same_attitude(env_id, obs_mode):
 @IDS
 def test_env_step_matches_dop853(ref, env_id):
     """Full symmetric physical inertia, per-axis bounds, clipped action: the env state after each
-    control step against DOP853 of the reference model (errors measured ~1e-9 per 1 s)."""
+    control step against DOP853 of the reference model (measured 5.7e-10 after 5 steps)."""
     rng = np.random.default_rng(2024)
     J = ref.random_inertia(rng)
     max_torque = np.array([0.5, 1.0, 2.0])
@@ -166,7 +166,7 @@ def test_env_step_matches_dop853(ref, env_id):
 def test_orbital_env_gravity_gradient_equilibrium():
     """Principal axes on the orbital axes, at rest in the orbital frame, no control: stays put."""
     env = gym.make(
-        ORBITAL, target=IDENTITY, initial_attitude=IDENTITY, hold_time=1e4, config={"max_episode_steps": 10_000}
+        ORBITAL, target=IDENTITY, initial_attitude=IDENTITY, hold_time=1e4, max_episode_steps=10_000
     )
     obs, info = env.reset(seed=0)
     np.testing.assert_array_equal(obs[4:7], 0.0)
@@ -205,8 +205,9 @@ def test_reset_options_quaternion_and_krylov(env_id):
     target_angles = np.array([0.3, -0.2, 1.0])
     obs, info = env.reset(seed=0, options={"attitude": angles, "target": target_angles})
     np.testing.assert_allclose(info["attitude"], krylov_to_quat(angles), atol=1e-15)
-    np.testing.assert_allclose(info["attitude"], 0.25 * np.array([0, -math.sqrt(2), 2 * math.sqrt(2), math.sqrt(6)]),
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        info["attitude"], 0.25 * np.array([0, -math.sqrt(2), 2 * math.sqrt(2), math.sqrt(6)]), atol=1e-15
+    )
     np.testing.assert_allclose(info["target"], krylov_to_quat(target_angles), atol=1e-15)
     d = quat_canonical(error_quaternion(info["attitude"], info["target"]))
     np.testing.assert_allclose(obs[:4], d, atol=1e-7)
@@ -246,8 +247,7 @@ def test_orbital_env_at_rest_in_orbital_frame_observes_zero_rate():
         obs, info = env.reset(seed=seed)
         np.testing.assert_allclose(obs[4:7], 0.0, rtol=0, atol=1e-15)
         assert info["relative_rate_norm"] < 1e-15
-        np.testing.assert_allclose(info["rate"], env.unwrapped.config.wstar3 * dcm(info["attitude"])[:, 2],
-                                   atol=1e-18)
+        np.testing.assert_allclose(info["rate"], env.unwrapped.config.wstar3 * dcm(info["attitude"])[:, 2], atol=1e-18)
         assert np.linalg.norm(info["rate"]) == pytest.approx(abs(env.unwrapped.config.wstar3), rel=1e-12)
 
 
@@ -305,13 +305,25 @@ def test_info_fuel_torque_time_and_reward(env_id):
         fuel += np.abs(u * max_torque).sum() * cfg.control_dt  # Q = int sum|M_i| dt
         assert info["fuel"] == pytest.approx(fuel, rel=1e-14)
         assert info["time"] == pytest.approx(k * cfg.control_dt, rel=1e-14)
-        expected = -(cfg.reward_angle * info["error_angle"] / math.pi
-                     + cfg.reward_rate * min(info["relative_rate_norm"] / cfg.max_rate, 1.0)
-                     + cfg.reward_torque * np.abs(u).sum() / 3.0)
+        expected = -(
+            cfg.reward_angle * info["error_angle"] / math.pi
+            + cfg.reward_rate * min(info["relative_rate_norm"] / cfg.max_rate, 1.0)
+            + cfg.reward_torque * np.abs(u).sum() / 3.0
+        )
         assert reward == pytest.approx(expected, rel=1e-12)
         assert not terminated and not truncated
-        assert set(info) == {"attitude", "rate", "target", "error_angle", "relative_rate_norm", "torque",
-                             "time", "fuel", "is_success", "is_failure"}
+        assert set(info) == {
+            "attitude",
+            "rate",
+            "target",
+            "error_angle",
+            "relative_rate_norm",
+            "torque",
+            "time",
+            "fuel",
+            "is_success",
+            "is_failure",
+        }
 
 
 @IDS
@@ -365,19 +377,26 @@ def test_failure_when_torque_spins_past_max_rate():
 
 @IDS
 def test_truncation_at_max_episode_steps(env_id):
-    for env in (gym.make(env_id, max_episode_steps=7), gym.make(env_id, config={"max_episode_steps": 7})):
-        env.reset(seed=0, options={"attitude": IDENTITY, "target": axis_angle_to_quat([1, 0, 0], 2.0)})
-        for k in range(1, 8):
-            _, _, terminated, truncated, _ = env.step(np.zeros(3))
-            assert not terminated
-            assert truncated == (k == 7)
+    env = gym.make(env_id, max_episode_steps=7)
+    env.reset(seed=0, options={"attitude": IDENTITY, "target": axis_angle_to_quat([1, 0, 0], 2.0)})
+    for k in range(1, 8):
+        _, _, terminated, truncated, _ = env.step(np.zeros(3))
+        assert not terminated
+        assert truncated == (k == 7)
 
 
-@pytest.mark.xfail(strict=True, reason="gym.make consumes max_episode_steps itself (TimeLimit); the config keeps "
-                   "500 and the env truncates there. Pass config={'max_episode_steps': N}. Reported.")
-def test_make_max_episode_steps_above_default_reaches_the_config():
-    env = gym.make(REORIENT, max_episode_steps=600)
-    assert env.unwrapped.config.max_episode_steps == 600
+@IDS
+def test_registered_episode_length_and_longer_ones(env_id):
+    assert gym.spec(env_id).max_episode_steps == 500
+    env = gym.make(env_id, max_episode_steps=600)  # above the registered 500: nothing else caps it
+    env.reset(seed=0, options={"attitude": IDENTITY, "target": axis_angle_to_quat([1, 0, 0], 2.0)})
+    truncated = [env.step(np.zeros(3))[3] for _ in range(600)]
+    assert truncated.index(True) == 599
+
+
+def test_max_episode_steps_is_not_a_config_field():
+    with pytest.raises(ValueError, match="max_episode_steps is an argument of gym.make"):
+        gym.make(REORIENT, config={"max_episode_steps": 7})
 
 
 # --- rendering --------------------------------------------------------------------------------

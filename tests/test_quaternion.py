@@ -15,8 +15,10 @@ from sc_attitude_env.core import quaternion as Q
 SQ2, SQ6 = math.sqrt(2.0), math.sqrt(6.0)
 
 finite = st.floats(-1.0, 1.0, allow_nan=False)
-quats = st.tuples(finite, finite, finite, finite).filter(lambda q: np.linalg.norm(q) > 1e-3).map(
-    lambda q: np.array(q) / np.linalg.norm(q)
+quats = (
+    st.tuples(finite, finite, finite, finite)
+    .filter(lambda q: np.linalg.norm(q) > 1e-3)
+    .map(lambda q: np.array(q) / np.linalg.norm(q))
 )
 vectors = st.tuples(finite, finite, finite).map(np.array)
 
@@ -196,8 +198,12 @@ def test_krylov_round_trip_from_angles():
     rng = np.random.default_rng(27)
     n = 2000
     angles = np.stack(
-        [rng.uniform(-math.pi, math.pi, n), rng.uniform(-0.499 * math.pi, 0.499 * math.pi, n),
-         rng.uniform(-math.pi, math.pi, n)], axis=-1
+        [
+            rng.uniform(-math.pi, math.pi, n),
+            rng.uniform(-0.499 * math.pi, 0.499 * math.pi, n),
+            rng.uniform(-math.pi, math.pi, n),
+        ],
+        axis=-1,
     )
     back = Q.quat_to_krylov(Q.krylov_to_quat(angles))
     assert back.shape == (n, 3)

@@ -99,8 +99,9 @@ class AttitudeEnv(gym.Env):
 
     ## Episode end
     ``terminated``: success (``theta <= success_angle`` and ``|w_rel| <= success_rate`` held for
-    ``hold_time``) or failure (``|w_rel| > max_rate``). ``truncated``: ``max_episode_steps``
-    control steps (the env truncates itself, so single and vector envs agree).
+    ``hold_time``) or failure (``|w_rel| > max_rate``). ``truncated``: after ``max_episode_steps``
+    control steps (registered: 500), by ``TimeLimit`` for ``gym.make(id, max_episode_steps=N)`` and
+    by the native vector env itself for ``gym.make_vec(id, num_envs, max_episode_steps=N)``.
 
     ## Info
     ``attitude``, ``rate`` (inertial ``w``), ``target``, ``error_angle`` [rad],
@@ -133,15 +134,19 @@ class AttitudeEnv(gym.Env):
         self._trunc = np.zeros(1, dtype=np.bool_)
         self._status = np.zeros(1, dtype=np.int8)
         self._action = np.zeros((1, 3))
+        self._needs_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._state[0] = initial_state(self.config, self.np_random, options)
         K.observe_batch(self._state, self._params, self._obs)
         self._status[0] = K.RUNNING
+        self._needs_reset = False
         return self._obs[0].copy(), make_info(self._state[0], K.RUNNING)
 
     def step(self, action):
+        if self._needs_reset:
+            raise gym.error.ResetNeeded("call reset() before step()")
         a = self._action
         if np.shape(action) != (3,):
             raise ValueError(f"action must have shape (3,), got {np.shape(action)}")

@@ -113,8 +113,6 @@ class AttitudeConfig:
     """Success tolerance on ``|w_rel|`` [rad/s]."""
     hold_time: float = 2.0
     """Both tolerances must hold this long [s] for success (terminates the episode)."""
-    max_episode_steps: int = 500
-    """Truncation after this many control steps."""
     reward_angle: float = 1.0
     """Weight of ``-theta/pi`` per step."""
     reward_rate: float = 0.1
@@ -168,9 +166,17 @@ class AttitudeConfig:
         for name in ("max_rate", "success_angle", "success_rate"):
             put(name, _positive(name, getattr(self, name)))
         put("hold_time", _positive("hold_time", self.hold_time, allow_zero=True))
-        put("max_episode_steps", _positive("max_episode_steps", self.max_episode_steps, integer=True))
         for name in ("reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure"):
             put(name, _positive(name, getattr(self, name), allow_zero=True))
+        # RK4 is accurate for a rotation of well under 1 rad per integration step and diverges near
+        # 2.8 rad: bound the step by the largest rate an episode can reach before it fails.
+        h = self.control_dt / self.n_substeps
+        if self.max_rate * h > 1.0:
+            raise ValueError(
+                f"max_rate * control_dt / n_substeps must be <= 1 rad per RK4 step, got "
+                f"{self.max_rate} * {self.control_dt} / {self.n_substeps} = {self.max_rate * h:.3g}: "
+                "raise n_substeps or lower control_dt or max_rate"
+            )
         if self.initial_rate * math.sqrt(3.0) >= self.max_rate:
             raise ValueError(
                 f"initial_rate must be < max_rate/sqrt(3) = {self.max_rate / math.sqrt(3.0):.4g} rad/s "
@@ -219,7 +225,12 @@ def make_config(base: AttitudeConfig | None = None, **overrides: Any) -> Attitud
     """``base`` with ``overrides`` applied; unknown names raise a ``ValueError`` listing the valid ones."""
     unknown = sorted(set(overrides) - set(_FIELDS))
     if unknown:
-        raise ValueError(f"unknown config option(s) {unknown}; valid options: {', '.join(_FIELDS)}")
+        hint = (
+            " (max_episode_steps is an argument of gym.make / gym.make_vec / the vector env, not a config field)"
+            if "max_episode_steps" in unknown
+            else ""
+        )
+        raise ValueError(f"unknown config option(s) {unknown}; valid options: {', '.join(_FIELDS)}{hint}")
     values = {} if base is None else {k: getattr(base, k) for k in _FIELDS}
     values.update(overrides)
     return AttitudeConfig(**values)

@@ -2,10 +2,23 @@
 
 The single env is a batch of one; the vector env is a batch of N. Both call :func:`step_batch`
 and :func:`observe_batch`, so their numbers are identical by construction. The physics itself is
-:func:`sc_attitude_env.core.dynamics.propagate_one`; this module adds only the task.
+the RK4 step of :mod:`sc_attitude_env.core.dynamics` (the scalar ``_rk4`` that
+:func:`~sc_attitude_env.core.dynamics.propagate_one` repeats ``n_substeps`` times); this module
+adds only the task.
 
 Per-env state is one float64 row (``state[i, :]``), the task parameters one float64 vector
 (``params``), both laid out by the index constants below and built by :func:`pack_params`.
+
+Speed (see ``benchmarks/``). There is one implementation of the per-env step,
+:func:`_step_block`, which steps up to ``LANES`` consecutive rows; :func:`step_batch` runs it over
+the batch serially, or in parallel over the threads of numba's pool (``prange``) from
+``PARALLEL_MIN_ROWS`` rows on. Inside a block the rows are copied to a small structure-of-arrays
+scratch so that LLVM vectorises the integration across rows (SIMD); the RK4 arithmetic per row is
+unchanged (no fast-math, no reassociation), so the numbers are bit-for-bit those of a row-by-row
+loop, for every batch size and thread count. Arrays are handed to the inner loops as
+*unmanaged* views (:func:`_unmanaged`): that removes the atomic reference counting numba would
+otherwise do on every row view and every inlined call taking an array, which cost more than the
+physics.
 """
 
 from __future__ import annotations
@@ -14,8 +27,9 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.extending import intrinsic
 
-from sc_attitude_env.core.dynamics import propagate_one
+from sc_attitude_env.core.dynamics import _rk4
 from sc_attitude_env.envs.config import AttitudeConfig, ObsMode
 
 # --- state row layout ---------------------------------------------------------------------------
@@ -36,11 +50,45 @@ PARAMS_DIM = 38
 # --- status codes returned per env --------------------------------------------------------------
 RUNNING, SUCCESS, FAILURE = 0, 1, 2
 
-_jit = nb.njit(cache=True, nogil=True)
+# --- batch execution ----------------------------------------------------------------------------
+LANES = 16
+"""Rows stepped together by :func:`_step_block` (the SIMD width of the integration, with room)."""
+PARALLEL_MIN_ROWS = 4096
+"""From this batch size on, :func:`step_batch` spreads the blocks over numba's thread pool."""
+_NX = 12  # scratch rows per lane: q0..q3, w0..w2, torque m0..m2, sum|u|, sum|M|
+_CHUNK_BLOCKS = 32  # blocks per parallel work item (512 rows)
+
+# error_model="numpy": no ZeroDivisionError branches (every divisor is validated > 0 by the config),
+# which lets LLVM vectorise the loops. Same IEEE results.
+_jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+_jit_parallel = nb.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 
 
-def pack_params(cfg: AttitudeConfig) -> np.ndarray:
-    """The config as the flat float64 vector the kernels read."""
+@intrinsic
+def _unmanaged(typingctx, arr):
+    """The same array (data, shape, strides) without its reference-counted owner (meminfo = NULL).
+
+    Numba increments and decrements the owner's count, atomically, for every view (``state[i]``)
+    and every array passed to an inlined function; with a NULL owner those calls fold away. Only
+    valid while the original array is alive, i.e. within the call of the kernel that makes it.
+    """
+
+    def codegen(context, builder, sig, args):
+        src = context.make_array(sig.args[0])(context, builder, args[0])
+        out = context.make_array(sig.return_type)(context, builder)
+        context.populate_array(out, data=src.data, shape=src.shape, strides=src.strides,
+                               itemsize=src.itemsize, meminfo=None)
+        return out._getvalue()
+
+    return arr(arr), codegen
+
+
+def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np.ndarray:
+    """The config as the flat float64 vector the kernels read.
+
+    ``max_episode_steps``: truncate after that many control steps (the vector env); ``None``: never
+    (the single env, which ``gym.make`` wraps in ``TimeLimit``).
+    """
     p = np.zeros(PARAMS_DIM)
     J = cfg.inertia_matrix
     p[P_J:P_J + 9] = J.ravel()
@@ -55,7 +103,7 @@ def pack_params(cfg: AttitudeConfig) -> np.ndarray:
     p[P_SANG] = cfg.success_angle
     p[P_SRATE] = cfg.success_rate
     p[P_HOLD] = cfg.hold_time
-    p[P_MAXSTEPS] = cfg.max_episode_steps
+    p[P_MAXSTEPS] = np.inf if max_episode_steps is None else max_episode_steps
     p[P_RANG] = cfg.reward_angle
     p[P_RRATE] = cfg.reward_rate
     p[P_RTORQUE] = cfg.reward_torque
@@ -108,8 +156,127 @@ def _observe(s, p, obs):
 @_jit
 def observe_batch(state, params, obs):
     """Observation of every row (reset, and the step after integration)."""
+    state, params, obs = _unmanaged(state), _unmanaged(params), _unmanaged(obs)
     for i in range(state.shape[0]):
         _observe(state[i], params, obs[i])
+
+
+@_jit
+def _task(s, p, obs, m0, m1, m2, usum, msum):
+    """After integration: bookkeeping, observation, reward and episode end of one row.
+
+    ``m`` is the applied torque [N m], ``usum = sum|u_i|``, ``msum = sum|M_i|``. Returns
+    ``(reward, status)``.
+    """
+    dt = p[P_DT]
+    s[14], s[15], s[16] = m0, m1, m2
+    s[TIME] += dt
+    s[FUEL] += msum * dt  # seed 000 eq. (13), torque constant over the step
+    s[STEPS] += 1.0
+    angle, rate = _observe(s, p, obs)
+    if angle <= p[P_SANG] and rate <= p[P_SRATE]:
+        s[HOLD] += dt
+    else:
+        s[HOLD] = 0.0
+    r = -(p[P_RANG] * angle / math.pi
+          + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0)
+          + p[P_RTORQUE] * usum / 3.0)
+    st = RUNNING
+    if rate > p[P_MAXRATE]:
+        st = FAILURE
+        r -= p[P_RFAIL]
+    elif s[HOLD] >= p[P_HOLD] - 1e-9 * dt:
+        st = SUCCESS
+        r += p[P_RSUCC]
+    return r, st
+
+
+@_jit
+def _step_block(state, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv):
+    """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``), in place.
+
+    The one implementation used for every batch size, serial or parallel. ``x`` is a scratch of
+    ``_NX * LANES`` floats; ``J``, ``Jinv`` the (3, 3) views of ``params``.
+    """
+    L = LANES
+    # scale the action: M_c = clip(u, -1, 1) * max_torque
+    for b in range(nrows):
+        i = i0 + b
+        usum = 0.0
+        msum = 0.0
+        for j in range(3):
+            u = min(1.0, max(-1.0, action[i, j]))
+            m = u * params[P_MT + j]
+            x[(7 + j) * L + b] = m
+            usum += abs(u)
+            msum += abs(m)
+        x[10 * L + b] = usum
+        x[11 * L + b] = msum
+        for k in range(7):
+            x[k * L + b] = state[i, k]
+    # integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane; this
+    # innermost loop over rows is what LLVM vectorises)
+    ws, ggc, h = params[P_WSTAR], params[P_GGC], params[P_H]
+    for _ in range(int(params[P_NSUB])):
+        for b in range(nrows):
+            (x[b], x[L + b], x[2 * L + b], x[3 * L + b],
+             x[4 * L + b], x[5 * L + b], x[6 * L + b]) = _rk4(
+                x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
+                x[7 * L + b], x[8 * L + b], x[9 * L + b], J, Jinv, ws, ggc, h,
+            )
+    # write back, observe, reward, terminate
+    for b in range(nrows):
+        i = i0 + b
+        s = state[i]
+        for k in range(7):
+            s[k] = x[k * L + b]
+        r, st = _task(s, params, obs[i], x[7 * L + b], x[8 * L + b], x[9 * L + b], x[10 * L + b], x[11 * L + b])
+        reward[i] = r
+        status[i] = st
+        terminated[i] = st != RUNNING
+        truncated[i] = (st == RUNNING) and s[STEPS] >= params[P_MAXSTEPS]
+
+
+@_jit
+def _first_nonfinite(action):
+    """Index of the first row of ``action`` with a non-finite entry, or -1."""
+    n = action.shape[0]
+    flag = False
+    for i in range(n):  # branch-free scan (vectorised): x - x is 0 for finite x, NaN otherwise
+        t = (action[i, 0] - action[i, 0]) + (action[i, 1] - action[i, 1]) + (action[i, 2] - action[i, 2])
+        flag |= t != t
+    if flag:
+        for i in range(n):
+            for j in range(3):
+                if not math.isfinite(action[i, j]):
+                    return i
+    return -1
+
+
+@_jit
+def _step_serial(state, action, params, obs, reward, terminated, truncated, status):
+    J = params[P_J:P_J + 9].reshape((3, 3))
+    Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
+    x = np.empty(_NX * LANES)
+    n = state.shape[0]
+    for i0 in range(0, n, LANES):
+        _step_block(state, action, params, obs, reward, terminated, truncated, status,
+                    i0, min(LANES, n - i0), x, J, Jinv)
+
+
+@_jit_parallel
+def _step_parallel(state, action, params, obs, reward, terminated, truncated, status):
+    n = state.shape[0]
+    nblocks = (n + LANES - 1) // LANES
+    nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
+    for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
+        J = params[P_J:P_J + 9].reshape((3, 3))
+        Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
+        x = np.empty(_NX * LANES)
+        for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
+            i0 = blk * LANES
+            _step_block(state, action, params, obs, reward, terminated, truncated, status,
+                        i0, min(LANES, n - i0), x, J, Jinv)
 
 
 @_jit
@@ -117,50 +284,17 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     """Advance every env one control step in place.
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
-    is stepped then). ``action`` (N, 3) is the normalised torque, clipped to [-1, 1].
+    is stepped then). ``action`` (N, 3) is the normalised torque, clipped to [-1, 1]. Serial below
+    ``PARALLEL_MIN_ROWS`` rows, parallel from there on; the numbers do not depend on it.
     """
-    n = state.shape[0]
-    for i in range(n):
-        for j in range(3):
-            if not math.isfinite(action[i, j]):
-                return i
-    J = params[P_J:P_J + 9].reshape((3, 3))
-    Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
-    h = params[P_H]
-    nsub = int(params[P_NSUB])
-    dt = params[P_DT]
-    m = np.empty(3)
-    for i in range(n):
-        s = state[i]
-        usum = 0.0
-        msum = 0.0
-        for j in range(3):
-            u = min(1.0, max(-1.0, action[i, j]))
-            m[j] = u * params[P_MT + j]
-            usum += abs(u)
-            msum += abs(m[j])
-        propagate_one(s[0:4], s[4:7], m, J, Jinv, params[P_WSTAR], params[P_GGC], h, nsub)
-        s[14], s[15], s[16] = m[0], m[1], m[2]
-        s[TIME] += dt
-        s[FUEL] += msum * dt  # seed 000 eq. (13), torque constant over the step
-        s[STEPS] += 1.0
-        angle, rate = _observe(s, params, obs[i])
-        if angle <= params[P_SANG] and rate <= params[P_SRATE]:
-            s[HOLD] += dt
-        else:
-            s[HOLD] = 0.0
-        r = -(params[P_RANG] * angle / math.pi
-              + params[P_RRATE] * min(rate / params[P_MAXRATE], 1.0)
-              + params[P_RTORQUE] * usum / 3.0)
-        st = RUNNING
-        if rate > params[P_MAXRATE]:
-            st = FAILURE
-            r -= params[P_RFAIL]
-        elif s[HOLD] >= params[P_HOLD] - 1e-9 * dt:
-            st = SUCCESS
-            r += params[P_RSUCC]
-        reward[i] = r
-        status[i] = st
-        terminated[i] = st != RUNNING
-        truncated[i] = (st == RUNNING) and s[STEPS] >= params[P_MAXSTEPS]
+    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
+    truncated, status = _unmanaged(truncated), _unmanaged(status)
+    bad = _first_nonfinite(action)
+    if bad >= 0:
+        return bad
+    if state.shape[0] >= PARALLEL_MIN_ROWS:
+        _step_parallel(state, action, params, obs, reward, terminated, truncated, status)
+    else:
+        _step_serial(state, action, params, obs, reward, terminated, truncated, status)
     return -1
