@@ -334,8 +334,9 @@ class Leaderboard:
                       f"(sc-attitude-env {m.get('package_version', '?')}, git {m.get('git_revision', '?')}, "
                       f"{m.get('wall_time_s', 0):.0f} s).", ""]
         parts += ["Cells: mean ± 95% t-interval half-width over the episodes where the metric is defined "
-                  "(settle time and its ratio: successful episodes); success: rate [95% Wilson interval]. "
-                  "`n/a`: the policy does not apply to the suite.", ""]
+                  "(settle time and its ratio: successful episodes; a count in parentheses when that is not "
+                  "every episode); success: rate [95% Wilson interval], in percent. `n/a`: the policy does not "
+                  "apply to the suite. Suites of at most 5 episodes are shown episode by episode.", ""]
         for sname, suite in self.suites.items():
             parts += [suite_table(suite, self.results.get(sname, {}), self.policies), ""]
         return "\n".join(parts)
@@ -438,23 +439,32 @@ def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequenc
     """Markdown section of one suite: heading, description, one row per policy."""
     keys = [k for k in TABLE_METRICS if k != "settle_ratio" or any(sc.eigenaxis_reference for sc in suite)]
     head = ["Policy", "n"] + [f"{m.label} [{m.unit}]" for k in keys for m in METRICS if m.key == k] + ["Errors"]
-    lines = [f"## {suite.label}: {len(suite)} episodes (fingerprint `{suite.fingerprint()}`)", "",
-             suite.description + ". Counts in parentheses: episodes where the metric is defined.", "",
+    size = f": {len(suite)} episodes" if suite.canonical else ""
+    lines = [f"## {suite.label}{size} (fingerprint `{suite.fingerprint()}`)", "",
+             suite.description + ".", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     notes = []
+    small = len(suite) <= PER_EPISODE_MAX
+    if small:  # a mean over a handful of different experiments means little: show each episode
+        lines = lines[:4] + [episode_table(suite, results, policies, keys)]
     for spec in policies:
         r = results.get(spec.name)
         if r is None or not r.applicable:
-            lines.append("| " + " | ".join([spec.name, "–"] + ["n/a"] * len(keys) + ["–"]) + " |")
+            if not small:
+                lines.append("| " + " | ".join([spec.name, "–"] + ["n/a"] * len(keys) + ["–"]) + " |")
             continue
         agg = r.aggregates
         cells = [spec.name, str(len(r.episodes))] + [format_aggregate(k, agg[k]) for k in keys] + [str(len(r.errors))]
-        lines.append("| " + " | ".join(cells) + " |")
+        if not small:
+            lines.append("| " + " | ".join(cells) + " |")
         if r.errors:
             notes.append(f"- {spec.name}: {len(r.errors)} failed episode(s), e.g. {r.errors[0].scenario}: "
                          f"{r.errors[0].reason}")
-    if len(suite) <= PER_EPISODE_MAX:
-        lines += ["", episode_table(suite, results, policies, keys)]
+    if small:
+        shown = {spec.name for spec in policies if results.get(spec.name) and results[spec.name].applicable}
+        missing = [spec.name for spec in policies if spec.name not in shown]
+        if missing:
+            lines += ["", f"n/a: {', '.join(missing)}."]
     if notes:
         lines += ["", *notes]
     return "\n".join(lines)
@@ -582,6 +592,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(describe_suites(tuple(args.suite) if args.suite else DEFAULT_SUITES))
         return 0
     os.environ.setdefault("MPLBACKEND", "Agg")
+    # One torch thread: batch-of-one inference is several times faster than with a thread pool
+    # (SAC 0.4 ms vs 13 ms per step on a loaded 2-core machine). Set before torch is imported.
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
     try:
         if args.episodes is not None and args.episodes < 1:
             raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
@@ -596,7 +611,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not board.policies:
         print(f"error: no policy to score; {available_names()}", file=sys.stderr)
         return 2
-    board.meta["command"] = "python -m agents.evaluate " + " ".join(argv if argv is not None else sys.argv[1:])
+    board.meta["command"] = " ".join(["python -m agents.evaluate", *(argv if argv is not None else sys.argv[1:])])
     paths = board.write(args.out, plots=not args.no_plots)
     print(board.markdown())
     print("\nwrote " + ", ".join(str(p) for p in paths))

@@ -207,6 +207,7 @@ def episode_metrics(hist: History, *, success: bool, success_angle: float, succe
     """All metrics of one episode (see the module table); ``min_time`` [s]: eigenaxis minimum time."""
     settle = settle_time(hist.time, hist.error_angle, hist.rate_norm, success_angle, success_rate)
     settle = settle if success else None  # "enters and stays": only a completed hold counts
+    settle = None if settle is None else round(settle, 9)  # the env's clock sums dt: 11.99999999999999
     ratio = settle / min_time if settle is not None and min_time and min_time > 0.0 else None
     return {
         "success": float(bool(success)),
@@ -220,7 +221,7 @@ def episode_metrics(hist: History, *, success: bool, success_angle: float, succe
         "peak_torque_ratio": peak_torque(hist.torque, max_torque),
         "saturation": saturation_fraction(hist.torque, max_torque),
         "episode_return": float(np.sum(hist.reward)),
-        "duration": float(hist.time[-1] - hist.time[0]),
+        "duration": round(float(hist.time[-1] - hist.time[0]), 9),
     }
 
 

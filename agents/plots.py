@@ -39,7 +39,7 @@ def plot_showcase(suite: Suite, results: Mapping[str, Any], path: str | Path, sc
         return None
     tol = math.degrees(float(sc.config.get("success_angle", math.radians(1.0))))
     ncol = len(runs)
-    fig, axes = plt.subplots(3, ncol, figsize=(3.6 * ncol + 0.8, 7.5), sharex="col", squeeze=False)
+    fig, axes = plt.subplots(3, ncol, figsize=(max(5.0, 3.6 * ncol + 0.8), 7.5), sharex="col", squeeze=False)
     for j, (name, ep) in enumerate(runs):
         h = ep.history
         ax = axes[0, j]

@@ -2,13 +2,14 @@
 
 A :class:`Scenario` is one fully specified episode: env id, config (the
 :class:`~sc_attitude_env.envs.config.AttitudeConfig` fields that define the task, stated
-explicitly so that a change of the env's defaults cannot change a suite), reset options (initial
-attitude, target, initial rate), reset seed. A :class:`Suite` is a named, versioned tuple of
-scenarios. Suites are generated in code from fixed seeds (NumPy's ``PCG64`` via
-``default_rng([suite_seed, index])``, stable across machines and NumPy versions) and nothing is
-stored on disk; scenario ``i`` depends only on ``(suite_seed, i)``, so the first ``n`` scenarios
-of a longer suite are the same as those of a shorter one. Floats are rounded to 12 decimals so
-that the suite's JSON (and :meth:`Suite.fingerprint`) is identical everywhere.
+explicitly so that a change of the env's defaults cannot change a suite), episode length, reset
+options (initial attitude, target, initial rate), reset seed. A :class:`Suite` is a named,
+versioned tuple of scenarios. Suites are generated in code from fixed seeds (NumPy's ``PCG64``
+via ``default_rng([suite_seed, index])``, the same on every machine; the pinned fingerprints in
+the tests would catch a change of NumPy's streams) and nothing is stored on disk. Scenario ``i``
+depends only on ``(suite_seed, i)``, so the first ``n`` scenarios of a longer suite are those of
+a shorter one. Floats are rounded to 12 decimals so that the suite's JSON (and
+:meth:`Suite.fingerprint`) is identical everywhere.
 
 **Changing a suite (its scenarios, config or size) requires bumping its version**;
 ``tests/test_suites.py`` pins each suite's version and fingerprint.
@@ -36,7 +37,6 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -73,10 +73,25 @@ ORBITAL = "ScAttitude/Orbital-v0"
 _DECIMALS = 12
 
 
+class FrozenDict(dict):
+    """A read-only dict (hashable, picklable): the mappings of a frozen :class:`Scenario`."""
+
+    def _readonly(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("scenario mappings are read-only; build a new Scenario instead")
+
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _readonly  # type: ignore[assignment]
+
+    def __hash__(self) -> int:  # type: ignore[override]
+        return hash(tuple(sorted(self.items())))
+
+    def __reduce__(self):
+        return (FrozenDict, (dict(self),))
+
+
 def _freeze(value: Any) -> Any:
     """Plain, immutable, JSON-able values: arrays/lists -> tuples of floats, dicts -> read-only."""
     if isinstance(value, Mapping):
-        return MappingProxyType({str(k): _freeze(v) for k, v in value.items()})
+        return FrozenDict({str(k): _freeze(v) for k, v in value.items()})
     if isinstance(value, (list, tuple, np.ndarray)):
         return tuple(_freeze(v) for v in value)
     if isinstance(value, (bool, np.bool_)):
@@ -104,7 +119,8 @@ class Scenario:
     """One fully specified episode.
 
     ``config``: :class:`AttitudeConfig` overrides of the env's default config (every field that
-    defines the task is given). ``options``: ``env.reset(options=...)``: ``attitude`` and
+    defines the task is given). ``max_episode_steps``: truncation (a ``gym.make`` argument, not a
+    config field). ``options``: ``env.reset(options=...)``: ``attitude`` and
     ``target`` (quaternions (4,), scalar first), ``rate`` (inertial body rate (3,) [rad/s]) or
     ``relative_rate`` (relative to the reference frame). ``seed``: ``env.reset(seed=...)``.
     ``policy_kwargs``: per-policy gain overrides (``{"lyapunov": {"alpha": 5.0}}``) that the
@@ -120,6 +136,7 @@ class Scenario:
     config: Mapping[str, Any]
     options: Mapping[str, Any]
     seed: int
+    max_episode_steps: int = 500
     policy_kwargs: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     policies: tuple[str, ...] | None = None
     rest_to_rest: bool = False
@@ -133,6 +150,9 @@ class Scenario:
         if self.policies is not None:
             put("policies", tuple(str(p) for p in self.policies))
         put("seed", int(self.seed))
+        put("max_episode_steps", int(self.max_episode_steps))
+        if self.max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be >= 1, got {self.max_episode_steps}")
 
     @property
     def frame(self) -> str:
@@ -156,8 +176,7 @@ class Scenario:
 
         import sc_attitude_env  # noqa: F401  (registers the ids)
 
-        # The config goes through ``config=``: ``gym.make`` would take ``max_episode_steps`` for itself.
-        return gym.make(self.env_id, config=self.env_kwargs(extra))
+        return gym.make(self.env_id, config=self.env_kwargs(extra), max_episode_steps=self.max_episode_steps)
 
     def initial_error_angle(self) -> float:
         """Initial error angle [rad] in [0, pi] (the shortest rotation to the target)."""
@@ -170,6 +189,7 @@ class Scenario:
             "config": _plain(self.config),
             "options": _plain(self.options),
             "seed": self.seed,
+            "max_episode_steps": self.max_episode_steps,
             "policy_kwargs": _plain(self.policy_kwargs),
             "policies": None if self.policies is None else list(self.policies),
             "rest_to_rest": self.rest_to_rest,
@@ -280,7 +300,7 @@ def _meta(q: np.ndarray, target: np.ndarray, **more: Any) -> dict[str, Any]:
 def slew_suite(n: int = SLEW_SIZE, seed: int | None = None) -> Suite:
     """Rest-to-rest slews: attitude and target uniform on SO(3), every 5th one of 170-179.5 deg."""
     base = SUITE_SEEDS["slew"] if seed is None else int(seed)
-    config = {"frame": "inertial", **SPACECRAFT, "max_episode_steps": 600}
+    config = {"frame": "inertial", **SPACECRAFT}
     scenarios = []
     for i in range(n):
         rng = np.random.default_rng([base, i])
@@ -297,7 +317,7 @@ def slew_suite(n: int = SLEW_SIZE, seed: int | None = None) -> Suite:
         scenarios.append(Scenario(
             name=f"slew-{i:03d}", env_id=REORIENT, config=config,
             options={"attitude": q, "target": target, "rate": (0.0, 0.0, 0.0)}, seed=base * 1000 + i,
-            rest_to_rest=True, eigenaxis_reference=True, meta=_meta(q, target, kind=kind),
+            max_episode_steps=600, rest_to_rest=True, eigenaxis_reference=True, meta=_meta(q, target, kind=kind),
         ))
     canonical = seed is None and n == SLEW_SIZE
     showcase = f"slew-{NEAR_PI_EVERY - 1:03d}"  # the first near-180 deg slew
@@ -308,7 +328,7 @@ def slew_suite(n: int = SLEW_SIZE, seed: int | None = None) -> Suite:
 def tumble_suite(n: int = TUMBLE_SIZE, seed: int | None = None) -> Suite:
     """Detumble and acquire: initial rates uniform per axis in +-0.25 rad/s, random attitude/target."""
     base = SUITE_SEEDS["tumble"] if seed is None else int(seed)
-    config = {"frame": "inertial", **SPACECRAFT, "max_episode_steps": 750}
+    config = {"frame": "inertial", **SPACECRAFT}
     scenarios = []
     for i in range(n):
         rng = np.random.default_rng([base, i])
@@ -317,7 +337,7 @@ def tumble_suite(n: int = TUMBLE_SIZE, seed: int | None = None) -> Suite:
         w = rng.uniform(-TUMBLE_RATE, TUMBLE_RATE, 3)
         scenarios.append(Scenario(
             name=f"tumble-{i:03d}", env_id=REORIENT, config=config,
-            options={"attitude": q, "target": target, "rate": w}, seed=base * 1000 + i,
+            options={"attitude": q, "target": target, "rate": w}, seed=base * 1000 + i, max_episode_steps=750,
             meta=_meta(q, target, initial_rate_deg_s=math.degrees(float(np.linalg.norm(w)))),
         ))
     canonical = seed is None and n == TUMBLE_SIZE
@@ -329,7 +349,7 @@ def orbital_suite(n: int = ORBITAL_SIZE, seed: int | None = None) -> Suite:
     """Acquire and hold LVLH-relative targets (gravity gradient on), random initial attitude."""
     base = SUITE_SEEDS["orbital"] if seed is None else int(seed)
     config = {"frame": "orbital", **SPACECRAFT, "hold_time": 10.0, "orbit_radius": 7_070_000.0,
-              "gravity_gradient": True, "max_episode_steps": 750}
+              "gravity_gradient": True}
     scenarios = []
     for i in range(n):
         rng = np.random.default_rng([base, i])
@@ -340,6 +360,7 @@ def orbital_suite(n: int = ORBITAL_SIZE, seed: int | None = None) -> Suite:
         scenarios.append(Scenario(
             name=f"orbital-{i:03d}", env_id=ORBITAL, config=config,
             options={"attitude": q, "target": target, "relative_rate": w_rel}, seed=base * 1000 + i,
+            max_episode_steps=750,
             rest_to_rest=not i % 2, meta=_meta(q, target, target_krylov_deg=target_deg),
         ))
     canonical = seed is None and n == ORBITAL_SIZE
@@ -372,18 +393,20 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
     e3_q = krylov_to_quat(np.radians([90.0, -90.0, 120.0]))
     gains_e1 = {"alpha": 5.0, "K": 30.0, "rho": 1.0}
     gains_e2 = {"alpha": 3.0, "K": 30.0, "rho": 1.0}
-    inertial = {"frame": "inertial", **PAPER_CONFIG, "max_episode_steps": 4000}  # 200 s
-    orbital = {"frame": "orbital", **PAPER_CONFIG, "orbit_radius": 7_070_000.0, "gravity_gradient": True,
-               "max_episode_steps": 8000}  # 400 s
+    inertial = {"frame": "inertial", **PAPER_CONFIG}
+    orbital = {"frame": "orbital", **PAPER_CONFIG, "orbit_radius": 7_070_000.0, "gravity_gradient": True}
     scenarios = (
         Scenario("E1", REORIENT, inertial, {"attitude": e1_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)}, 1,
+                 4000,  # 200 s
                  policy_kwargs={p: gains_e1 for p in PAPER_LYAPUNOV}, policies=PAPER_LYAPUNOV,
                  rest_to_rest=True, meta=_meta(e1_q, IDENTITY, experiment="seed 001 E1: 300 deg about z")),
         Scenario("E2", REORIENT, inertial, {"attitude": IDENTITY, "target": e2_target, "rate": (0.0, 0.0, 0.0)}, 2,
+                 4000,
                  policy_kwargs={p: gains_e2 for p in PAPER_LYAPUNOV}, policies=PAPER_LYAPUNOV,
                  rest_to_rest=True,
                  meta=_meta(IDENTITY, e2_target, experiment="seed 001 E2: Krylov (90, 60, 120) deg")),
         Scenario("E3", ORBITAL, orbital, {"attitude": e3_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)}, 3,
+                 8000,  # 400 s
                  policy_kwargs={"orbital": {"tau": 40.0, "gain": 1.0}}, policies=("orbital",),
                  meta=_meta(e3_q, IDENTITY, experiment="seed 001 E3: orbital, Krylov (90, -90, 120) deg, w0 = 0")),
     )

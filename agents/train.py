@@ -17,7 +17,7 @@ name (``tanh``, ``relu``, ``elu``).
 
 Outputs in ``<output-dir>/<run-name>/``: ``model.zip`` (final), ``vecnormalize.pkl`` (if used),
 ``config.yml`` (resolved: algo, env_id, env_kwargs, hyperparams, seed, timesteps, ...),
-``command.txt``, ``git_revision.txt``, ``train_time_s.txt``, ``evaluations.csv`` and
+``command.txt``, ``git_revision.txt``, ``train_time_s.txt`` (wall) and ``train_cpu_s.txt`` (process CPU), ``evaluations.csv`` and
 ``best_model.zip`` (+ ``best_vecnormalize.pkl``) from :class:`agents.callbacks.HarnessEvalCallback`,
 ``checkpoints/`` and ``tb/`` (TensorBoard, when installed).
 """
@@ -323,19 +323,24 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
                                             save_vecnormalize=bool(normalize),
                                             save_replay_buffer=False))
     progress = args.progress_bar if args.progress_bar is not None else sys.stderr.isatty()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model.learn(cfg["n_timesteps"] - (model.num_timesteps if args.resume else 0), callback=CallbackList(callbacks),
                 progress_bar=progress, reset_num_timesteps=args.resume is None, tb_log_name=cfg["run_name"])
-    elapsed = time.perf_counter() - t0
-    prev = 0.0
+    elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
+    prev = prev_cpu = 0.0
     if args.resume is not None and (run_dir / "train_time_s.txt").exists():
         prev = float((run_dir / "train_time_s.txt").read_text().split()[0])
+        if (run_dir / "train_cpu_s.txt").exists():
+            prev_cpu = float((run_dir / "train_cpu_s.txt").read_text().split()[0])
     model.save(run_dir / "model.zip")
     if normalize:
         model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
+    # wall time of model.learn (evaluations and checkpoints included) and the process CPU time
+    # (the machine may be shared: CPU time ~ wall time on an otherwise idle core)
     (run_dir / "train_time_s.txt").write_text(f"{prev + elapsed:.1f}\n")
+    (run_dir / "train_cpu_s.txt").write_text(f"{prev_cpu + cpu:.1f}\n")
     venv.close()
-    print(f"saved {run_dir}/model.zip after {model.num_timesteps} steps in {elapsed:.0f} s "
+    print(f"saved {run_dir}/model.zip after {model.num_timesteps} steps in {elapsed:.0f} s wall, {cpu:.0f} s CPU "
           f"({model.num_timesteps / max(elapsed, 1e-9):.0f} steps/s, vec env {vec_kind})")
     return run_dir
 

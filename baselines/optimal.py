@@ -44,17 +44,18 @@ bounds, 180 deg about a principal axis, rest to rest; eigenaxis ``2 sqrt(pi) = 3
     ratio   0.9268   0.9151   0.9152   0.9150   0.9149   0.9149   0.9149
 
 i.e. 8.5 % faster than the eigenaxis slew, reproducing Bilimoria & Wie's 3.243. Same body,
-90 deg: ratio 0.9659; 17 deg: 0.9949. Random slews of the env's default body (J = 40, 20, 30,
-unit bounds): ratios 0.92-0.97. For the symmetric body turned about ``(1, 1, 1)`` or
-``(1, 1, 0)`` the eigenaxis slew (all the axes it uses saturated together) is already optimal:
-no faster manoeuvre is found from any start tried. Because ``T_N >= T*`` (a mesh only restricts
-the controls), the discrete optimum can exceed the eigenaxis time there by the mesh error: 0 for
-an even ``N`` (the switch falls on a node), 1.3e-4 relative for ``N = 61``.
+90 deg: ratio 0.9659; 17 deg: 0.9949. 20 uniformly random slews (N = 60): env default body
+(J = 40, 20, 30, unit bounds) ratio mean 0.917 (0.806-0.988); J = I mean 0.923 (0.873-0.985).
+For the symmetric body turned about ``(1, 1, 1)`` or ``(1, 1, 0)`` the eigenaxis slew (all the
+axes it uses saturated together) is already optimal: no faster manoeuvre is found from any
+start tried. Because ``T_N >= T*`` (a mesh only restricts the controls), the discrete optimum
+can exceed the eigenaxis time there by the mesh error: 0 for an even ``N`` (the switch falls on
+a node), 1.3e-4 relative for ``N = 61``.
 
-Solve time (one core of a shared 2-core machine): 0.1-0.5 s per slew at ``N = 60`` with 2 RK4
-sub-steps (20-50 IPOPT iterations per stage), plus ~0.1 s once per mesh size to build the NLP and
-~1 s to import CasADi; ``N = 160``: 0.6 s, ``N = 240``: 2.6 s. The env-grid plan of
-:func:`optimal_grid_slew` (``K ~ 60-100`` steps of 0.2 s) adds one solve of the same size.
+Solve time (one core of a shared 2-core machine): 0.1-0.8 s per slew at ``N = 60`` with 2 RK4
+sub-steps (median 0.3 s; 20-50 IPOPT iterations per stage), plus ~0.1 s once per mesh size to
+build the NLP and ~1 s to import CasADi; ``N = 160``: 0.6 s, ``N = 240``: 2.6 s. The env-grid
+plan of :func:`optimal_grid_slew` (``K ~ 60-100`` steps of 0.2 s) adds one solve of that size.
 
 Verification: :meth:`OptimalSlew.verify` re-integrates the piecewise-constant torques with the
 env's own integrator and reports the final pointing error [deg] and rate error [rad/s].
@@ -62,7 +63,8 @@ env's own integrator and reports the final pointing error [deg] and rate error [
 Env grid: the env holds the torque over ``control_dt``; :func:`optimal_grid_slew` re-solves the
 problem on exactly that grid (``K`` steps of ``control_dt``, the smallest ``K`` for which the
 ``K``-interval optimum fits, i.e. at most about one step longer than the optimum) so that playing
-its torques in the env reaches the target to solver precision. :class:`OptimalSlewController` plays them with a small feedback trim.
+its torques in the env reaches the target to solver precision. :class:`OptimalSlewController`
+plays them with a small feedback trim.
 
 Cache: solutions are stored as ``.npz`` files in ``$SC_ATTITUDE_CACHE/optimal`` (default
 ``$XDG_CACHE_HOME/sc_attitude_env/optimal`` or ``~/.cache/sc_attitude_env/optimal``), keyed by a
@@ -511,37 +513,84 @@ def _solve_nlp(J, mmax, x0, qf, wf, n, n_substeps, guess_T, guess_X, guess_U, *,
 # --------------------------------------------------------------------------------------------
 
 
-def _eigenaxis_guess(J, mmax, q0, qf, w0, wf, n, max_rate):
-    """(T, X (7, n+1), U (3, n)) along the eigenaxis, and the eigenaxis time (rest-to-rest) or None."""
-    axis, angle = eigenaxis_from_quaternions(q0, qf)
+def _brake(J, mmax, q0, w0, t_ref):
+    """Simulated saturated braking from ``(q0, w0)`` to rest (env RK4, step ``t_ref/50``).
+
+    Returns node times (m+1,), attitudes (m+1, 4), rates (m+1, 3) and torques (m, 3) [N m];
+    the last rate is set to 0 (the braking law converges exponentially at the end).
+    """
+    h = t_ref / 50.0
+    ts, qs, ws, ms = [0.0], [q0], [w0], []
+    q, w = q0, w0
+    for _ in range(100_000):
+        if np.linalg.norm(w) * t_ref < 1e-6:
+            break
+        m = np.clip(np.cross(w, J @ w) - J @ w / h, -mmax, mmax)  # deadbeat when unsaturated
+        qb, wb = rk4_step(q, w, m, J, h, 1)
+        q, w = qb[0], wb[0]
+        ts.append(ts[-1] + h)
+        qs.append(q)
+        ws.append(w)
+        ms.append(m)
+    ws[-1] = np.zeros(3)
+    return np.array(ts), np.array(qs), np.array(ws), np.array(ms).reshape(-1, 3)
+
+
+def _guess(J, mmax, q0, qf, w0, wf, n, max_rate):
+    """Initial guess ``(T, X (7, n+1), U (3, n))`` and the eigenaxis time (rest-to-rest) or None.
+
+    Rest to rest: the exact eigenaxis slew. From a rate ``w0`` to rest: brake to rest first
+    (simulated), then the eigenaxis slew from where the body stopped -- an admissible manoeuvre,
+    so IPOPT starts from a nearly feasible point. To a non-zero ``wf``: the eigenaxis slew with
+    the rates blended linearly from ``w0`` to ``wf``. The torques are then perturbed slightly to
+    break the symmetry of the eigenaxis slew (see the module docstring).
+    """
+    t_ref = _time_scale(J, mmax)
     rest = not (np.any(w0) or np.any(wf))
-    t_eig = None
-    if angle > 0.0:
-        sched = eigenaxis_min_time(J, axis, angle, mmax, max_rate).schedule
-        T = sched.time
-        if rest:
-            t_eig = T
-        tau = np.linspace(0.0, 1.0, n + 1)
-        mid = 0.5 * (tau[:-1] + tau[1:])
-        phi = np.asarray(sched.phi(tau * T))
-        rate = np.asarray(sched.rate(tau * T))
-        U = (np.asarray(sched.torque(mid * T)) / mmax).T
+    brake = bool(np.any(w0)) and not np.any(wf)
+    if brake:
+        bt, bq, bw, bm = _brake(J, mmax, q0, w0, t_ref)
+        tb, qb = float(bt[-1]), bq[-1]
     else:
-        T = _time_scale(J, mmax)
-        tau = np.linspace(0.0, 1.0, n + 1)
-        mid = 0.5 * (tau[:-1] + tau[1:])
-        phi = np.zeros(n + 1)
-        rate = np.zeros(n + 1)
-        U = np.zeros((3, n))
-        if rest:
-            t_eig = 0.0
+        tb, qb = 0.0, q0
+    axis, angle = eigenaxis_from_quaternions(qb, qf)
+    sched = eigenaxis_min_time(J, axis, angle, mmax, max_rate).schedule if angle > 0.0 else None
+    t_slew = 0.0 if sched is None else float(sched.time)
+    t_eig = t_slew if rest else None
+    T = tb + t_slew
+    if T <= 0.0:
+        T = t_ref
+    tau = np.linspace(0.0, 1.0, n + 1)
+    t_node = tau * T
+    t_mid = 0.5 * (t_node[:-1] + t_node[1:])
+    # eigenaxis part (times measured from the end of the braking)
+    s_node = np.clip(t_node - tb, 0.0, None)
+    s_mid = np.clip(t_mid - tb, 0.0, None)
+    if sched is not None:
+        phi = np.asarray(sched.phi(s_node))
+        rate = np.asarray(sched.rate(s_node))
+        M = np.asarray(sched.torque(s_mid)).reshape(n, 3)
+    else:
+        phi, rate, M = np.zeros(n + 1), np.zeros(n + 1), np.zeros((n, 3))
     r = np.concatenate([np.cos(0.5 * phi)[None], np.sin(0.5 * phi)[None] * axis[:, None]])
     X = np.empty((7, n + 1))
-    X[0:4] = quat_mul(q0, r.T).T                               # q(t) = q0 (x) r(phi(t))
-    X[4:7] = axis[:, None] * rate + np.outer(w0, 1.0 - tau) + np.outer(wf, tau)
-    # Break the symmetry of the eigenaxis slew (see the module docstring): deterministic, small.
+    X[0:4] = quat_mul(qb, r.T).T                               # q(t) = q_b (x) r(phi(t))
+    X[4:7] = axis[:, None] * rate
+    if brake:
+        early = t_node < tb
+        for i in range(4):
+            X[i, early] = np.interp(t_node[early], bt, bq[:, i])
+        for i in range(3):
+            X[4 + i, early] = np.interp(t_node[early], bt, bw[:, i])
+        X[0:4, early] /= np.linalg.norm(X[0:4, early], axis=0)
+        k = np.minimum(np.searchsorted(bt, t_mid, side="right") - 1, len(bm) - 1)
+        M = np.where((t_mid < tb)[:, None], bm[np.maximum(k, 0)], M)
+    elif not rest:
+        X[4:7] += np.outer(w0, 1.0 - tau) + np.outer(wf, tau)
+    U = M.T / mmax[:, None]
     freq = np.array([1.0, 2.0, 3.0])
-    U = np.clip(U + _PERTURB * np.sin(np.pi * np.outer(freq, mid) + np.array([[0.3], [1.1], [2.0]])), -1.0, 1.0)
+    U = np.clip(U + _PERTURB * np.sin(np.pi * np.outer(freq, tau[:-1] + 0.5 / n) + np.array([[0.3], [1.1], [2.0]])),
+                -1.0, 1.0)
     return T, X, U, t_eig
 
 
@@ -644,7 +693,7 @@ def optimal_min_time(
     # Coarse solve from the eigenaxis guess, then the fine mesh from the coarse solution.
     n_coarse = max(8, n // 3)
     stages = [n_coarse, n] if n >= 2 * n_coarse else [n]
-    T_g, X_g, U_g, t_eig = _eigenaxis_guess(J, mmax, q0, qf, w0, wf, stages[0], max_rate)
+    T_g, X_g, U_g, t_eig = _guess(J, mmax, q0, qf, w0, wf, stages[0], max_rate)
     seconds, iters, raw = 0.0, 0, None
     for m in stages:
         if raw is not None:
@@ -656,7 +705,7 @@ def optimal_min_time(
         iters += raw.iterations
     if not _ok(J, mmax, x0, qf, wf, raw, nsub):
         # Retry once cold on the fine mesh (a bad coarse optimum can mislead the fine one).
-        T_g, X_g, U_g, _ = _eigenaxis_guess(J, mmax, q0, qf, w0, wf, n, max_rate)
+        T_g, X_g, U_g, _ = _guess(J, mmax, q0, qf, w0, wf, n, max_rate)
         raw = _solve_nlp(J, mmax, x0, qf, wf, n, nsub, T_g, X_g, U_g, rho=float(smoothing),
                          max_rate=max_rate, tol=tol)
         seconds += raw.seconds
@@ -734,19 +783,20 @@ def optimal_grid_slew(
     X_src, U_src, T_src = ref.states.T, ref.torques.T / mmax[:, None], ref.time
     K = max(1, math.ceil(ref.time / (dt * stretch) - 1e-9))
     raw = None
-    for _ in range(8):
+    for _ in range(10):
         X_g, U_g = _transfer(X_src, U_src, K)
         raw = _solve_nlp(J, mmax, x0, qf, wf, K, nsub, T_src, X_g, U_g, max_rate=ref.meta.get("max_rate"))
         seconds += raw.seconds
         iters += raw.iterations
         if not _ok(J, mmax, x0, qf, wf, raw, nsub):
-            raise OptimalSolveError(f"IPOPT failed on the {K}-step grid (status {raw.status})")
+            K += 1  # too few steps to shape the manoeuvre at all (short slews): try one more
+            continue
         if raw.T <= K * dt * stretch * (1.0 + 1e-12):
             break
         X_src, U_src, T_src = raw.X, raw.U, raw.T
         K = max(K + 1, math.ceil(raw.T / (dt * stretch) - 1e-9))
     else:
-        raise OptimalSolveError(f"no feasible grid found near {K} steps of {dt} s")
+        raise OptimalSolveError(f"no feasible {dt} s grid found up to {K} steps (last status {raw.status})")
     T = K * dt
     c = T / raw.T  # stretch factor >= 1
     if rest:
@@ -754,6 +804,8 @@ def optimal_grid_slew(
         X[4:7] /= c
         U = raw.U / c**2
         status = raw.status
+        if not _ok(J, mmax, x0, qf, wf, _Raw(T, X, U, status, 0, 0.0), nsub):  # exact up to rounding
+            raise OptimalSolveError(f"the stretched {K}-step plan misses the target (status {status})")
     else:
         for _ in range(3):
             fixed = _solve_nlp(J, mmax, x0, qf, wf, K, nsub, T, raw.X, raw.U / c**2, fixed_T=T,
@@ -785,26 +837,36 @@ def optimal_reference(
     target: ArrayLike,
     rate: ArrayLike | None = None,
     *,
+    rate_bound: bool = True,
     n_intervals: int = 60,
     cache: bool | str | os.PathLike | None = True,
 ) -> OptimalSlew:
-    """Minimum-time slew of an inertial-frame env task, for the scoring harness.
+    """Minimum-time slew of an inertial-frame env task: the reference of the scoring harness.
 
     ``config``: an :class:`~sc_attitude_env.envs.config.AttitudeConfig` or an env (its inertia,
-    ``max_torque`` and ``n_substeps`` are used); ``attitude``, ``target``: (4,) as in ``info``;
-    ``rate``: initial inertial body rate [rad/s] (default 0). The dynamics do not depend on the
-    reference attitude in the inertial frame, so the problem is solved from the error quaternion
-    ``d = conj(target) (x) attitude`` (canonical ``d0 >= 0``) to the identity; the cache then hits
-    for every target with the same relative attitude. ``result.time`` is the minimum time [s],
-    ``result.ratio`` its ratio to the eigenaxis slew (rest-to-rest).
+    ``max_torque``, ``n_substeps`` and ``max_rate`` are used); ``attitude``, ``target``: (4,) as
+    in ``info``; ``rate``: initial inertial body rate [rad/s] (default 0). The dynamics do not
+    depend on the reference attitude in the inertial frame, so the problem is solved from the
+    error quaternion ``d = conj(target) (x) attitude`` (canonical ``d0 >= 0``) to the identity at
+    rest; the cache then hits for every target with the same relative attitude.
+
+    ``rate_bound``: the env fails above ``config.max_rate``, so if the unconstrained optimum
+    exceeds it (at a node) the problem is re-solved with ``|w| <= max_rate`` (and the eigenaxis
+    time of the result is the one under the same bound). ``result.time`` is the minimum time [s],
+    ``result.ratio`` its ratio to the eigenaxis slew (rest-to-rest), ``result.meta["max_rate"]``
+    the bound used (None if inactive).
     """
     config = env_config(config)
     if config.orbital:
         raise ValueError("optimal_reference supports the inertial frame only (config.frame='inertial')")
     d = quat_mul(quat_conj(as_quaternion(target, "target")), as_quaternion(attitude, "attitude"))
     d = d if d[0] >= 0.0 else -d
-    return optimal_min_time(config.inertia_matrix, config.max_torque_array, d, IDENTITY, rate, None,
-                            n_intervals=n_intervals, n_substeps=config.n_substeps, cache=cache)
+    kw = dict(n_intervals=n_intervals, n_substeps=config.n_substeps, cache=cache)
+    J, mmax = config.inertia_matrix, config.max_torque_array
+    result = optimal_min_time(J, mmax, d, IDENTITY, rate, None, **kw)
+    if rate_bound and result.n_intervals and np.max(np.linalg.norm(result.states[:, 4:], axis=1)) > config.max_rate:
+        result = optimal_min_time(J, mmax, d, IDENTITY, rate, None, max_rate=config.max_rate, **kw)
+    return result
 
 
 # --------------------------------------------------------------------------------------------

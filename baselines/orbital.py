@@ -30,8 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, plant_from_env
-from sc_attitude_env.core.quaternion import quat_mul
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, cross, plant_from_env, qmul
 from sc_attitude_env.envs.config import Frame
 
 __all__ = ["OrbitalController", "commanded_rate", "commanded_rate_rate", "DEFAULT_TAU", "DEFAULT_GAIN"]
@@ -60,9 +59,9 @@ def commanded_rate_rate(
     """
     frame_rate = wstar3 * s3
     w = w_rel + frame_rate
-    dw = quat_mul(d, np.concatenate([np.zeros((d.shape[0], 1)), w_rel], axis=1))
+    dw = qmul(d, np.concatenate([np.zeros((d.shape[0], 1)), w_rel], axis=1))
     kin = d[:, :1] * dw[:, 1:] - d[:, 1:] * np.sum(d[:, 1:] * w_rel, axis=1, keepdims=True)
-    return -np.cross(w, frame_rate) - 0.5 * gain * kin
+    return -cross(w, frame_rate) - 0.5 * gain * kin
 
 
 class OrbitalController(AttitudePolicy):
@@ -163,7 +162,7 @@ class OrbitalController(AttitudePolicy):
         w = w_rel + self.wstar3 * s3
         w_c = commanded_rate(d, s3, self.wstar3, self.gain)  # seed 001 eq. (18)/(25)
         dw_c = commanded_rate_rate(d, w_rel, s3, self.wstar3, self.gain)  # eq. (26)
-        m_g = self.gg_coefficient * np.cross(s2, s2 @ J.T)  # seed 001 eq. (5)
+        m_g = self.gg_coefficient * cross(s2, s2 @ J.T)  # seed 001 eq. (5)
         # seed 001 eq. (22)
         m = -m_g + self.gyroscopic(w) + dw_c @ J.T - (w - w_c) @ J.T / self.tau
         return m, None

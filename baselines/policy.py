@@ -42,6 +42,8 @@ __all__ = [
     "plant_from_env",
     "as_gain_matrix",
     "unit_quaternion",
+    "cross",
+    "qmul",
 ]
 
 
@@ -169,6 +171,23 @@ def unit_quaternion(d: NDArray[np.float64]) -> NDArray[np.float64]:
     return out
 
 
+def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise ``a x b`` for ``(n, 3)`` arrays (``np.cross`` is ~10x slower on small batches)."""
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def qmul(p: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise Hamilton product ``p (x) q`` of ``(n, 4)`` quaternions (scalar first)."""
+    out = np.empty(p.shape if p.shape == q.shape else np.broadcast_shapes(p.shape, q.shape))
+    out[..., 0] = p[..., 0] * q[..., 0] - np.sum(p[..., 1:] * q[..., 1:], axis=-1)
+    out[..., 1:] = p[..., :1] * q[..., 1:] + q[..., :1] * p[..., 1:] + cross(p[..., 1:], q[..., 1:])
+    return out
+
+
 class AttitudePolicy:
     """Base class of the scripted baselines: the SB3 ``predict`` protocol around a torque law.
 
@@ -293,7 +312,7 @@ class AttitudePolicy:
 
     def gyroscopic(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
         """``w x (J w)`` (n, 3) [N m]."""
-        return np.cross(w, w @ self.inertia.T)
+        return cross(w, w @ self.inertia.T)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(inertia={np.round(self.inertia, 6).tolist()}, max_torque={self.max_torque.tolist()})"

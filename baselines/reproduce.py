@@ -46,9 +46,8 @@ import sc_attitude_env  # noqa: F401  (registers the env ids)
 from baselines.eigenaxis import eigenaxis_closed_form, eigenaxis_from_quaternions, eigenaxis_min_time, fuel
 from baselines.lyapunov import LyapunovController, UnwindingController
 from baselines.orbital import OrbitalController
-from baselines.policy import AttitudePolicy
+from baselines.policy import AttitudePolicy, cross, qmul
 from baselines.slew import EigenaxisSlewController
-from sc_attitude_env.core.dynamics import derivatives
 from sc_attitude_env.core.quaternion import (
     axis_angle_to_quat,
     dcm,
@@ -74,6 +73,8 @@ __all__ = [
     "experiment_e3",
     "experiment_slew",
     "run_all",
+    "format_table",
+    "write_outputs",
     "main",
 ]
 
@@ -147,13 +148,20 @@ def run_env(config: AttitudeConfig, policy: AttitudePolicy, options: dict[str, A
     return Trajectory(np.array(ts), np.array(qs), np.array(ws), np.array(ms), np.array(info["target"]), info["fuel"])
 
 
+def _columns_23(q: NDArray) -> tuple[NDArray, NDArray]:
+    """Second and third columns of ``S(L)`` (SPEC section 1) for a quaternion (4,)."""
+    q0, q1, q2, q3 = q
+    s2 = np.array([2.0 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2.0 * (q2 * q3 - q0 * q1)])
+    s3 = np.array([2.0 * (q1 * q3 - q0 * q2), 2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3])
+    return s2, s3
+
+
 def observe(q: NDArray, w: NDArray, target: NDArray, config: AttitudeConfig) -> NDArray[np.float64]:
-    """The env's observation of the state ``(q, w)`` (as documented in ``AttitudeEnv``), in float64."""
-    d = quat_mul(quat_conj(target), q)
-    if config.obs_mode is not ObsMode.SIGNED:
-        d = quat_canonical(d)
-    s = dcm(q)
-    s2, s3 = s[:, 1], s[:, 2]
+    """The env's observation of the state ``q`` (4,), ``w`` (3,) (as documented in ``AttitudeEnv``), float64."""
+    d = qmul(quat_conj(target)[None], np.asarray(q, dtype=np.float64)[None])[0]
+    if config.obs_mode is not ObsMode.SIGNED and d[0] < 0.0:
+        d = -d
+    s2, s3 = _columns_23(q)
     w_rel = w - config.wstar3 * s3
     parts = [d, np.clip(w_rel / config.max_rate, -1.0, 1.0)]
     if config.orbital:
@@ -175,15 +183,20 @@ def simulate_in_stage(
     beyond the policy's own saturation.
     """
     J = config.inertia_matrix
+    J_inv = np.linalg.inv(J)
     h = config.control_dt
     ws3, ggc = config.wstar3, config.gg_coefficient
     mt = config.max_torque_array
 
     def f(q: NDArray, w: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+        # SPEC section 2, written out independently of the env's numba kernel
         u, _ = policy.predict(observe(q, w, target, config))
         m = np.asarray(u, dtype=np.float64) * mt
-        dq, dw = derivatives(q, w, m, J, ws3, ggc)
-        return dq[0], dw[0], m
+        s2, s3 = _columns_23(q)
+        w_rel = w - ws3 * s3
+        dq = 0.5 * qmul(q[None], np.concatenate([[0.0], w_rel])[None])[0]
+        torque = m - cross(w[None], (J @ w)[None])[0] + ggc * cross(s2[None], (J @ s2)[None])[0]
+        return dq, J_inv @ torque, m
 
     n = int(round(duration / h))
     q, w = np.array(q0, dtype=np.float64), np.array(w0, dtype=np.float64)
@@ -244,7 +257,7 @@ def _zoh_vs_stage(env_tr: Trajectory, stage_tr: Trajectory) -> float:
     return float(np.max(np.abs(env_tr.q[:n] - stage_tr.q[:n])))
 
 
-def experiment_e1(duration: float = 100.0) -> Experiment:
+def experiment_e1(duration: float = 120.0) -> Experiment:
     """Seed 001 E1: law (12) turns 60 deg to (-1,0,0,0); law (14) turns 300 deg to (1,0,0,0)."""
     cfg = paper_config(Frame.INERTIAL, obs_mode=ObsMode.SIGNED)
     q0 = np.array([-math.sqrt(3.0) / 2.0, 0.0, 0.0, 0.5])
@@ -265,7 +278,7 @@ def experiment_e1(duration: float = 100.0) -> Experiment:
         exp.traj[key] = tr
         exp.traj[key + "_stage"] = st
         exp.rows += [
-            (f"law {law} angle travelled", f"{paper_turn:.0f} deg", f"{turned:.3f} deg (path {_path_angle_deg(tr):.3f})", "deg"),
+            (f"law {law} angle travelled", f"{paper_turn:.0f}", f"{turned:.3f} (path {_path_angle_deg(tr):.3f})", "deg"),
             (f"law {law} final attitude", _fmt_q(np.array(paper_q)), _fmt_q(tr.q[-1]), ""),
             (f"law {law} final rate", "0", f"{np.degrees(np.linalg.norm(tr.w[-1])):.2e}", "deg/s"),
         ]
@@ -327,7 +340,7 @@ def experiment_e2(duration: float = 200.0) -> Experiment:
     return exp
 
 
-def experiment_e3(duration: float = 600.0) -> Experiment:
+def experiment_e3(duration: float = 400.0) -> Experiment:
     """Seed 001 E3: orbital law (22)/(26), tau = 40 s, R = 7070 km, Krylov (90, -90, 120) deg."""
     cfg = paper_config(Frame.ORBITAL, gravity_gradient=True)
     target = np.array([1.0, 0.0, 0.0, 0.0])
@@ -369,8 +382,9 @@ def experiment_e3(duration: float = 600.0) -> Experiment:
 
 SLEW_INERTIA = (40.0, 20.0, 30.0)
 """Inertia of the slew case [kg m^2] (``ScAttitude/Reorient-v0``'s default)."""
-SLEW_AXIS = np.array([0.3, 0.5, 0.81])
-"""Body axis of the slew case (not principal: the gyroscopic torque must be compensated)."""
+SLEW_AXIS = np.array([1.0, 0.4, 0.6])
+"""Body axis of the slew case: not principal (the gyroscopic torque must be compensated), and one
+axis (x) binds throughout, so that the closed form (29) applies and can be checked."""
 SLEW_ANGLE = math.radians(150.0)
 """Angle of the slew case [rad]."""
 
@@ -438,15 +452,14 @@ def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
         "min_time_exact_s": exact.time,
         "switch_times_exact_s": list(exact.switch_times),
         "min_time_closed_form_s": None if closed is None else closed.time,
-        "symmetric_limit_s": 2.0 * math.sqrt(ang * float(np.max(np.abs(J @ ax) / mt))),
         **results,
     }
     mn, fx = results["min_time"], results["fixed_time"]
     exp.rows += [
         ("min time, exact phase plane", "-", f"{exact.time:.4f} (switch {', '.join(f'{s:.3f}' for s in exact.switch_times)})", "s"),
-        ("min time, closed form (29)", "T_m", "n/a (several axes bind)" if closed is None else f"{closed.time:.4f}", "s"),
+        ("min time, closed form (29)", "eq. (29)", "n/a (several axes bind)" if closed is None else f"{closed.time:.4f}", "s"),
         ("planned (95 % torque)", "-", f"{mn['planned_time_s']:.4f}", "s"),
-        ("arrival within 1 deg, 0.5 deg/s", "T_m", f"{mn['arrival_time_s']:.2f}", "s"),
+        ("arrival within 1 deg, 0.5 deg/s", f"T_m = {exact.time:.2f}", f"{mn['arrival_time_s']:.2f}", "s"),
         ("pointing error at planned end", "0", f"{mn['error_at_planned_end_deg']:.3f}", "deg"),
         ("max |M_i| / M_max,i", "<= 1", f"{mn['max_torque_fraction']:.4f} (demand {mn['max_demand_fraction']:.4f})", ""),
         (f"fixed time {fixed_time_factor:g} T_m: arrival", f"{fx['planned_time_s']:.2f}", f"{fx['arrival_time_s']:.2f}", "s"),
@@ -483,7 +496,7 @@ def _figures(exps: dict[str, Experiment], out: Path) -> list[str]:
         ax[0].plot(tr.t, _z_angle_deg(tr.q), "k" + style, label=label)
         for i, c in enumerate("rgb"):
             ax[1].plot(tr.t, np.degrees(tr.w[:, i]), c + style, label=f"w{i + 1} {label}")
-    ax[0].set(xlabel="t [s]", ylabel="theta [deg]", title="E1 (figs. 1): angle about z")
+    ax[0].set(xlabel="t [s]", ylabel="theta [deg]", title="E1 (fig. 1): angle about z")
     ax[1].set(xlabel="t [s]", ylabel="w [deg/s]", title="E1 (fig. 2): body rates")
     ax[0].legend()
     ax[1].legend(fontsize=7, ncol=2)
@@ -537,7 +550,7 @@ def run_all() -> dict[str, Experiment]:
     return {"E1": experiment_e1(), "E2": experiment_e2(), "E3": experiment_e3(), "S": experiment_slew()}
 
 
-def _table(exps: dict[str, Experiment]) -> str:
+def format_table(exps: dict[str, Experiment]) -> str:
     lines = []
     w0 = max(len(r[0]) for e in exps.values() for r in e.rows)
     w1 = max(len(r[1]) for e in exps.values() for r in e.rows)
@@ -561,6 +574,23 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
+def write_outputs(exps: dict[str, Experiment], out: Path, plots: bool = True, wall_time: float | None = None) -> list[Path]:
+    """Write ``reproduce.json`` (and the PNG figures) into ``out``; return the files written."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [Path(f) for f in _figures(exps, out)] if plots else []
+    payload = {e.name: _jsonable(e.numbers) for e in exps.values()}
+    payload["notes"] = {
+        "env": "paper runs: max_torque 1e6 N m, control_dt 0.05 s, n_substeps 1 (RK4 0.05 s), zero-order hold; "
+        "'max_abs_quaternion_diff_zoh_vs_in_stage' compares with the law evaluated in every RK4 stage",
+        "durations_s": {k: e.extra.get("duration") for k, e in exps.items() if "duration" in e.extra},
+        "wall_time_s": wall_time,
+    }
+    path = out / "reproduce.json"
+    path.write_text(json.dumps(payload, indent=2))
+    return [path, *files]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m baselines.reproduce",
@@ -571,19 +601,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     exps = run_all()
-    print(_table(exps))
-    args.out.mkdir(parents=True, exist_ok=True)
-    files = [] if args.no_plots else _figures(exps, args.out)
-    payload = {e.name: _jsonable(e.numbers) for e in exps.values()}
-    payload["notes"] = {
-        "env": "paper runs: max_torque 1e6 N m, control_dt 0.05 s, n_substeps 1 (RK4 0.05 s), zero-order hold; "
-        "'max_abs_quaternion_diff_zoh_vs_in_stage' compares with the law evaluated in every RK4 stage",
-        "durations_s": {k: e.extra.get("duration") for k, e in exps.items() if "duration" in e.extra},
-        "wall_time_s": time.perf_counter() - t0,
-    }
-    path = args.out / "reproduce.json"
-    path.write_text(json.dumps(payload, indent=2))
-    print(f"\nwrote {path}" + (f" and {len(files)} figures in {args.out}" if files else ""))
+    print(format_table(exps))
+    files = write_outputs(exps, args.out, plots=not args.no_plots, wall_time=time.perf_counter() - t0)
+    print(f"\nwrote {', '.join(str(f) for f in files)}")
     print(f"wall time {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -138,6 +138,9 @@ def test_verify_with_env_integrator_hits_target():
         q, w = qb[0], wb[0]
         assert np.allclose(np.concatenate([q, w]), r.states[k + 1], atol=1e-8)
     assert np.all(np.abs(r.torques) <= r.max_torque * (1.0 + 1e-9))
+    # zero-order-hold lookup
+    assert np.array_equal(r.torque(r.times[:-1] + 1e-12), r.torques)
+    assert np.array_equal(r.torque([-1.0, r.time, r.time + 1.0]), np.zeros((3, 3)))
 
 
 @needs_casadi
@@ -162,6 +165,19 @@ def test_initial_and_final_rates():
     chk = r.verify()
     assert chk.final_error_deg < 1e-6 and chk.final_rate_error < 1e-8
     assert np.allclose(r.states[0, 4:], w0) and np.allclose(r.states[-1, 4:], wf, atol=1e-8)
+
+
+@needs_casadi
+def test_stop_and_return_no_slower_than_single_axis_bang_bang():
+    """J = I at the target spinning at v about x: the single-axis time-optimal stop-and-return
+    (double integrator) takes v + sqrt(2) v = 0.7243 s for v = 0.3; with all three axes the
+    optimum may only be faster (measured 0.7219)."""
+    v = 0.3
+    r = optimal_min_time(EYE, EYE, IDENTITY, IDENTITY, w0=(v, 0.0, 0.0), n_intervals=30, cache=False)
+    assert r.time <= (v + math.sqrt(2.0) * v) * (1.0 + 1e-6)
+    assert r.time > 0.95 * (v + math.sqrt(2.0) * v)
+    chk = r.verify()
+    assert chk.final_error_deg < 1e-6 and chk.final_rate_error < 1e-8
 
 
 @needs_casadi
@@ -279,6 +295,26 @@ def test_controller_protocol_batch_state_and_reset():
         ctrl.predict(np.zeros(5))
 
 
+@needs_casadi
+def test_controller_falls_back_to_capture_law_if_the_solver_fails(monkeypatch):
+    def fail(*args, **kwargs):
+        raise OptimalSolveError("status Maximum_Iterations_Exceeded")
+
+    monkeypatch.setattr(opt, "optimal_grid_slew", fail)
+    env = gym.make("ScAttitude/Reorient-v0", initial_angle=(0.2, 0.3))
+    ctrl = OptimalSlewController.from_env(env)
+    obs, _ = env.reset(seed=0)
+    with pytest.warns(RuntimeWarning, match="capture law"):
+        action, state = ctrl.predict(obs)
+    assert state[0].plan.n_intervals == 0 and state[0].plan.status == "Failed"
+    for _ in range(300):  # the capture law alone still brings a small slew in
+        obs, _, term, trunc, info = env.step(action)
+        if term or trunc:
+            break
+        action, state = ctrl.predict(obs, state)
+    assert info["is_success"]
+
+
 def test_controller_rejects_orbital_env():
     pytest.importorskip("casadi")
     env = gym.make("ScAttitude/Orbital-v0")
@@ -297,6 +333,17 @@ def test_optimal_reference_from_env_config():
     b = optimal_reference(env.unwrapped.config, quat_mul(p, q0), quat_mul(p, target), n_intervals=24)
     assert a.time == pytest.approx(b.time, rel=1e-6)
     assert a.time < a.eigenaxis_time
+
+
+@needs_casadi
+def test_optimal_reference_respects_env_rate_bound():
+    """J = I, 180 deg: the free optimum peaks at ~1.6 rad/s, above the env's max_rate = 1."""
+    env = gym.make("ScAttitude/Reorient-v0", inertia=EYE.tolist())
+    free = optimal_reference(env, IDENTITY, Q_Z180, rate_bound=False, n_intervals=24)
+    bounded = optimal_reference(env, IDENTITY, Q_Z180, n_intervals=24)
+    assert free.meta["max_rate"] is None and bounded.meta["max_rate"] == 1.0
+    assert np.max(np.linalg.norm(bounded.states[:, 4:], axis=1)) <= 1.0 + 1e-7
+    assert free.time < bounded.time < bounded.eigenaxis_time   # eigenaxis under the same bound: 1 + pi
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,10 +1,15 @@
 # PPO hyperparameters, keyed by env id; the env's entry is merged over `default`
 # (python -m agents.train --algo ppo --env <id>; --hyperparams KEY=VALUE overrides).
+# `features: multiscale` = agents.features.MultiScaleExtractor: obs, tanh(10 obs), tanh(100 obs), so
+# that the fine-pointing signal (~0.009 at 1 deg) is resolved; the obs are already in [-1, 1], so
+# VecNormalize only normalises the reward (running-observation statistics did not learn at all in
+# 2M steps, runs/explore/A).
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+6
   n_envs: 16
-  normalize: {norm_obs: true, norm_reward: true}
+  features: multiscale
+  normalize: {norm_obs: false, norm_reward: true}
   n_steps: 256
   batch_size: 512
   n_epochs: 10

@@ -1,10 +1,12 @@
 # SAC hyperparameters, keyed by env id; the env's entry is merged over `default`
 # (python -m agents.train --algo sac --env <id>; --hyperparams KEY=VALUE overrides).
+# `features: multiscale`: see ppo.yml.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+5
   n_envs: 4
-  normalize: {norm_obs: true, norm_reward: false}
+  features: multiscale
+  normalize: false
   learning_rate: 3.0e-4
   buffer_size: 300000
   learning_starts: 10000

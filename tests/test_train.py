@@ -1,0 +1,172 @@
+"""Training CLI (agents.train): smoke runs, outputs, reload + harness scoring, resume, bad input,
+learning curves, and the shipped agents' documented scores."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("torch")
+
+from agents import train  # noqa: E402
+
+ENV = "ScAttitude/Reorient-v0"
+TRAINED = Path(__file__).resolve().parent.parent / "agents" / "trained"
+SHIPPED = ("ppo-reorient", "sac-reorient")
+
+
+def _run(tmp_path: Path, *extra: str, algo: str = "ppo", name: str = "run") -> Path:
+    argv = ["--algo", algo, "--env", ENV, "--seed", "3", "--output-dir", str(tmp_path), "--run-name", name,
+            "--no-progress-bar", "--eval-episodes", "2", *extra]
+    train.main(argv)
+    return tmp_path / name
+
+
+PPO_TINY = ("--n-timesteps", "256", "--n-envs", "2", "--eval-freq", "128", "--checkpoint-freq", "128",
+            "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1")
+
+
+def test_ppo_smoke_outputs_and_reload(tmp_path):
+    run = _run(tmp_path, *PPO_TINY, "--env-kwargs", "reward_torque=0.2")
+    for f in ("model.zip", "vecnormalize.pkl", "config.yml", "command.txt", "git_revision.txt", "train_time_s.txt",
+              "evaluations.csv", "best_model.zip"):
+        assert (run / f).exists(), f
+    cfg = yaml.safe_load((run / "config.yml").read_text())
+    assert cfg["algo"] == "ppo" and cfg["env_id"] == ENV and cfg["seed"] == 3 and cfg["n_timesteps"] == 256
+    assert cfg["env_kwargs"] == {"reward_torque": 0.2}
+    assert cfg["hyperparams"]["n_steps"] == 64  # the override reached the resolved config
+    assert "--algo ppo" in (run / "command.txt").read_text()
+    assert float((run / "train_time_s.txt").read_text()) > 0.0
+    rows = list(csv.DictReader((run / "evaluations.csv").open()))
+    assert [int(r["timesteps"]) for r in rows] == [128, 256]
+    assert all(0.0 <= float(r["success_rate"]) <= 1.0 for r in rows)
+    assert any((run / "checkpoints").glob("rl_model_*_steps.zip"))
+
+    # a saved model reloads and is scored by the harness (policy registry path: zip + vecnormalize.pkl)
+    evaluate = pytest.importorskip("agents.evaluate")
+    res = evaluate.evaluate(str(run / "model.zip"), "slew", episodes=2, keep_history=False)
+    s = res.summary()
+    assert s["n_episodes"] == 2 and s["n_errors"] == 0
+    assert 0.0 <= s["success_rate"] <= 1.0
+
+    # and through NormalizedPolicy (what the training callback scores) the actions agree
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.callbacks import NormalizedPolicy
+    from agents.policies import resolve_policy
+
+    model = PPO.load(run / "model.zip", device="cpu")
+    import gymnasium as gym
+
+    env = gym.make(ENV)
+    import pickle
+
+    vn = pickle.loads((run / "vecnormalize.pkl").read_bytes())
+    assert isinstance(vn, VecNormalize)
+    ours = NormalizedPolicy(model, vn)
+    obs, _ = env.reset(seed=0)
+    theirs = resolve_policy(str(run / "model.zip")).build(env, None)
+    np.testing.assert_allclose(ours.predict(obs)[0], theirs.predict(obs)[0], atol=1e-6)
+
+
+def test_resume_from_checkpoint(tmp_path):
+    run = _run(tmp_path, *PPO_TINY)
+    ckpt = sorted((run / "checkpoints").glob("rl_model_*_steps.zip"))[0]
+    t0 = float((run / "train_time_s.txt").read_text())
+    train.main(["--algo", "ppo", "--env", ENV, "--output-dir", str(tmp_path), "--run-name", "run", "--no-progress-bar",
+                "--n-timesteps", "384", "--n-envs", "2", "--eval-freq", "0", "--checkpoint-freq", "0",
+                "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1", "--resume", str(ckpt)])
+    cfg = yaml.safe_load((run / "config.yml").read_text())
+    assert cfg["resumed_from"] == str(ckpt)
+    assert float((run / "train_time_s.txt").read_text()) > t0
+    from stable_baselines3 import PPO
+
+    assert PPO.load(run / "model.zip", device="cpu").num_timesteps >= 384
+
+
+def test_sac_smoke(tmp_path):
+    run = _run(tmp_path, "--n-timesteps", "300", "--n-envs", "2", "--eval-freq", "300", "--checkpoint-freq", "0",
+               "--hyperparams", "learning_starts=100", "batch_size=32", "buffer_size=1000", algo="sac")
+    assert (run / "model.zip").exists() and (run / "best_model.zip").exists()
+    cfg = yaml.safe_load((run / "config.yml").read_text())
+    assert cfg["algo"] == "sac" and cfg["hyperparams"]["features"] == "multiscale"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--algo", "dqn", "--env", ENV], "unknown algo 'dqn'; valid: ppo, sac"),
+        (["--algo", "ppo", "--env", "ScAttitude/Nope-v0"], "unknown env id 'ScAttitude/Nope-v0'; valid: ScAttitude/Reorient-v0"),
+        (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_steps"], "expected key=value, got 'n_steps'"),
+        (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_stepz=3"], "unknown ppo hyperparameter(s) ['n_stepz']; valid:"),
+        (["--algo", "ppo", "--env", ENV, "--env-kwargs", "reward_tork=1"], "unknown config option(s) ['reward_tork']"),
+        (["--algo", "ppo", "--env", ENV, "--env-kwargs", "control_dt=-1"], "control_dt must be"),
+        (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_steps=[1"], "cannot parse value of 'n_steps'"),
+        (["--algo", "ppo", "--env", ENV, "--hyperparams", "features=magic"], "features must be one of"),
+    ],
+)
+def test_bad_cli_input(argv, message, capsys):
+    with pytest.raises(SystemExit) as exc:
+        train.main(argv + ["--output-dir", "/nonexistent/never-written"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+
+
+def test_bad_cli_input_lists_valid_env_kwargs(capsys):
+    with pytest.raises(SystemExit):
+        train.main(["--algo", "sac", "--env", ENV, "--env-kwargs", "foo=1"])
+    err = capsys.readouterr().err
+    assert "reward_torque" in err and "initial_angle" in err
+
+
+def test_hyperparams_files_resolve():
+    for algo in train.ALGOS:
+        for env_id in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"):
+            hp = train.load_hyperparams(algo, env_id, {})
+            train.sb3_kwargs(algo, hp)
+            assert "n_timesteps" in hp and "n_envs" in hp
+
+
+def test_learning_curves(tmp_path):
+    from agents.callbacks import EVAL_COLUMNS
+    from agents.learning_curves import aggregate, main, read_evaluations
+
+    for seed in range(3):
+        d = tmp_path / f"s{seed}"
+        d.mkdir()
+        with (d / "evaluations.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(EVAL_COLUMNS)
+            for k in range(1, 5 + seed):
+                w.writerow([k * 100, k, "fallback", 8, min(1.0, 0.2 * k + 0.1 * seed), 10.0 / k, 20, 1.2, 25, -10])
+    runs = [read_evaluations(tmp_path / f"s{s}") for s in range(3)]
+    t, mean, lo, hi = aggregate(runs, "success_rate")
+    assert list(t) == [100, 200, 300, 400]  # clipped to the shortest run
+    assert np.all(lo <= mean) and np.all(mean <= hi)
+    out = tmp_path / "lc.png"
+    assert main([str(tmp_path / f"s{s}") for s in range(3)] + ["--label", "PPO", "--out", str(out)]) == 0
+    assert out.stat().st_size > 1000
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_agent_reaches_documented_success(name):
+    folder = TRAINED / name
+    if not (folder / "model.zip").exists():
+        pytest.skip(f"{name} not shipped")
+    for f in ("config.yml", "command.txt", "git_revision.txt", "train_time_s.txt", "README.md", "scores.json"):
+        assert (folder / f).exists(), f
+    cfg = yaml.safe_load((folder / "config.yml").read_text())
+    assert cfg["env_id"] == ENV
+    documented = json.loads((folder / "scores.json").read_text())["subset"]
+    evaluate = pytest.importorskip("agents.evaluate")
+    res = evaluate.evaluate(name, documented["suite"], episodes=documented["episodes"], keep_history=False)
+    assert res.summary()["success_rate"] >= documented["success_rate"] - 1e-9
