@@ -3,11 +3,12 @@
 :class:`HarnessEvalCallback` runs every ``eval_freq`` environment steps a deterministic evaluation
 of the current policy on a small fixed set of episodes, appends one row to
 ``<run_dir>/evaluations.csv`` and keeps the best model (``best_model.zip`` and, with
-``VecNormalize``, ``best_vecnormalize.pkl``). The evaluation goes through
-``agents.evaluate.evaluate`` (the scoring harness, slew suite subset) when it is importable and
-accepts the call; otherwise through :func:`fallback_evaluate`, which scores the same quantities on
-fixed-seed episodes of the evaluation env. The ``evaluator`` column of the CSV says which one
-produced each row.
+``VecNormalize``, ``best_vecnormalize.pkl``). When the scoring harness is importable the episodes
+are the harness's own scenarios (:func:`suite_evaluate`: a validation build of the ``slew`` suite,
+generation seed :data:`VALIDATION_SEED`, so that the best model is not selected on the canonical
+suite the results report), run batched with the harness's metric definitions; otherwise
+:func:`fallback_evaluate` scores the same quantities on fixed-seed episodes of the evaluation env.
+The ``evaluator`` column of the CSV says which one produced each row.
 
 :class:`NormalizedPolicy` is the ``predict`` protocol (SB3's, also spoken by the baselines) for a
 model trained under ``VecNormalize``: it applies a frozen copy of the observation statistics.
@@ -32,6 +33,7 @@ __all__ = [
     "NormalizedPolicy",
     "eval_env_kwargs",
     "fallback_evaluate",
+    "suite_evaluate",
     "harness_evaluate",
     "HarnessEvalCallback",
 ]
@@ -92,57 +94,80 @@ def _min_time(cfg, q0: np.ndarray, target: np.ndarray) -> float:
     return float(eigenaxis_min_time(cfg.inertia_matrix, axis, angle, cfg.max_torque_array).time)
 
 
-def fallback_evaluate(policy: Any, env_id: str, env_kwargs: dict[str, Any] | None = None, n_episodes: int = 32,
-                      seed: int = 12345) -> dict[str, float]:
-    """Deterministic episodes ``seed, seed+1, ...`` of ``env_id`` (the evaluation config), batched.
+def _run_batched(policy: Any, envs: list, resets: list[dict[str, Any]], min_times: list[float | None]) -> dict:
+    """Run one deterministic episode in each env (in lockstep, one batched ``predict`` per step).
 
-    Returns ``success_rate``, ``mean_final_error_deg`` (error angle at the end of each episode),
-    ``mean_settle_time_s`` (successes only: time at success minus ``hold_time``, i.e. the time the
-    tolerance was entered for good), ``mean_settle_ratio`` (settle time / eigenaxis minimum time, on
-    rest-to-rest successes), ``mean_fuel`` [N m s], ``mean_return``.
+    ``resets``: ``env.reset`` kwargs per env. Metrics as the harness defines them
+    (:mod:`agents.metrics`): settle time = first sample time after which the error angle and
+    ``|w_rel|`` stay within tolerance to the end (successes only); fuel = ``info["fuel"]``.
     """
-    import sc_attitude_env  # noqa: F401  (registers the ids)
-
-    envs = [gym.make(env_id, **(env_kwargs or {})) for _ in range(n_episodes)]
+    n = len(envs)
     cfg = envs[0].unwrapped.config
-    obs = np.zeros((n_episodes,) + envs[0].observation_space.shape, dtype=np.float32)
-    t_min = np.full(n_episodes, math.nan)
-    for i, env in enumerate(envs):
-        obs[i], info = env.reset(seed=seed + i)
-        if cfg.initial_rate == 0.0 and not cfg.orbital:
-            t_min[i] = _min_time(cfg, info["attitude"], info["target"])
-    active = np.ones(n_episodes, dtype=bool)
-    success = np.zeros(n_episodes, dtype=bool)
-    final_err = np.zeros(n_episodes)
-    settle = np.full(n_episodes, math.nan)
-    fuel = np.zeros(n_episodes)
-    ret = np.zeros(n_episodes)
+    obs = np.zeros((n,) + envs[0].observation_space.shape, dtype=np.float32)
+    last_out = np.zeros(n)  # time of the last sample outside the tolerance
+    for i, (env, kw) in enumerate(zip(envs, resets)):
+        obs[i], info = env.reset(**kw)
+    active = np.ones(n, dtype=bool)
+    success = np.zeros(n, dtype=bool)
+    final_err = np.zeros(n)
+    settle = np.full(n, math.nan)
+    fuel = np.zeros(n)
+    ret = np.zeros(n)
     while active.any():
         idx = np.flatnonzero(active)
         actions, _ = policy.predict(obs[idx], deterministic=True)
         for k, i in enumerate(idx):
+            c = envs[i].unwrapped.config
             o, r, term, trunc, info = envs[i].step(actions[k])
             obs[i] = o
             ret[i] += r
+            if not (info["error_angle"] <= c.success_angle and info["relative_rate_norm"] <= c.success_rate):
+                last_out[i] = info["time"]
             if term or trunc:
                 active[i] = False
                 success[i] = info["is_success"]
                 final_err[i] = math.degrees(info["error_angle"])
                 fuel[i] = info["fuel"]
                 if success[i]:
-                    settle[i] = info["time"] - cfg.hold_time
-    for env in envs:
-        env.close()
+                    settle[i] = last_out[i] + c.control_dt
+    t_min = np.array([math.nan if t is None else t for t in min_times], dtype=np.float64)
     ratio = settle / t_min
     return {
-        "n_episodes": n_episodes,
+        "n_episodes": n,
         "success_rate": float(success.mean()),
         "mean_final_error_deg": float(final_err.mean()),
         "mean_settle_time_s": float(np.nanmean(settle)) if success.any() else math.nan,
         "mean_settle_ratio": float(np.nanmean(ratio)) if np.isfinite(ratio).any() else math.nan,
         "mean_fuel": float(fuel.mean()),
         "mean_return": float(ret.mean()),
+        "config": cfg,
     }
+
+
+def fallback_evaluate(policy: Any, env_id: str, env_kwargs: dict[str, Any] | None = None, n_episodes: int = 32,
+                      seed: int = 12345) -> dict[str, float]:
+    """Deterministic episodes ``seed, seed+1, ...`` of ``env_id`` (the evaluation config), batched.
+
+    Returns ``success_rate``, ``mean_final_error_deg`` (error angle at the end of each episode),
+    ``mean_settle_time_s`` (successes only), ``mean_settle_ratio`` (settle time / eigenaxis minimum
+    time, rest-to-rest inertial episodes), ``mean_fuel`` [N m s], ``mean_return``.
+    """
+    import sc_attitude_env  # noqa: F401  (registers the ids)
+
+    envs = [gym.make(env_id, **(env_kwargs or {})) for _ in range(n_episodes)]
+    cfg = envs[0].unwrapped.config
+    min_times: list[float | None] = []
+    for i, env in enumerate(envs):  # the same reset the batch run does, to read the initial state
+        _, info = env.reset(seed=seed + i)
+        rest = cfg.initial_rate == 0.0 and not cfg.orbital
+        min_times.append(_min_time(cfg, info["attitude"], info["target"]) if rest else None)
+    try:
+        res = _run_batched(policy, envs, [{"seed": seed + i} for i in range(n_episodes)], min_times)
+    finally:
+        for env in envs:
+            env.close()
+    res.pop("config")
+    return res
 
 
 VALIDATION_SEED = 1
@@ -151,38 +176,55 @@ validation build of the suite (``get_suite(suite, n, seed=1)``), never on the ca
 the results table reports."""
 
 
+def suite_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
+                   seed: int | None = VALIDATION_SEED) -> dict[str, float] | None:
+    """The harness's scenarios (``agents.suites``: the first ``n_episodes`` of ``suite`` generated
+    from ``seed``, None = canonical), each in its own env with the scenario's config, seed and
+    reset options, run batched (one ``predict`` per step for all episodes, ~10x faster than the
+    harness's episode-by-episode loop), with the harness's metric definitions and eigenaxis
+    reference times. Returns the keys of :func:`fallback_evaluate`, or None if the harness is not
+    importable."""
+    try:
+        from agents.evaluate import eigenaxis_reference_time
+        from agents.suites import get_suite
+    except Exception:  # noqa: BLE001  (harness absent or broken while being written)
+        return None
+    scenarios = list(get_suite(suite, n_episodes, seed))
+    envs = [sc.make_env() for sc in scenarios]
+    try:
+        cfgs = [env.unwrapped.config for env in envs]
+        min_times = [eigenaxis_reference_time(sc, c) for sc, c in zip(scenarios, cfgs)]
+        resets = [{"seed": sc.seed, "options": sc.reset_options()} for sc in scenarios]
+        res = _run_batched(policy, envs, resets, min_times)
+    finally:
+        for env in envs:
+            env.close()
+    res.pop("config")
+    res["n_episodes"] = len(scenarios)
+    return res
+
+
 def harness_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
                      seed: int | None = VALIDATION_SEED) -> dict[str, float] | None:
-    """Score ``policy`` with the scoring harness on the first ``n_episodes`` cases of ``suite``
-    regenerated from ``seed`` (None: the canonical suite).
+    """Score ``policy`` with the scoring harness itself (``agents.evaluate.evaluate``, episode by
+    episode) on the first ``n_episodes`` cases of ``suite`` regenerated from ``seed``.
 
-    Returns the same keys as :func:`fallback_evaluate`, or None when the harness is not importable
-    or does not accept the call (the caller then falls back).
+    Returns the keys of :func:`fallback_evaluate`, or None when the harness is not importable.
     """
     try:
         from agents import evaluate as harness
-    except Exception:  # noqa: BLE001  (harness absent or broken while being written)
-        return None
-    try:
-        res = harness.evaluate(policy, suite, episodes=n_episodes, seed=seed, keep_history=False)
-        return _summarise_harness(res, n_episodes)
     except Exception:  # noqa: BLE001
         return None
+    res = harness.evaluate(policy, suite, episodes=n_episodes, seed=seed, keep_history=False)
+    return _summarise_harness(res, n_episodes)
 
 
 def _summarise_harness(res: Any, n_episodes: int) -> dict[str, float]:
-    """Map a harness result onto the evaluation columns (see ``agents.evaluate``)."""
-    s = res.summary() if hasattr(res, "summary") else res
-    get = (lambda k: s.get(k, math.nan)) if isinstance(s, dict) else (lambda k: getattr(s, k, math.nan))
-    return {
-        "n_episodes": n_episodes,
-        "success_rate": float(get("success_rate")),
-        "mean_final_error_deg": float(get("mean_final_error_deg")),
-        "mean_settle_time_s": float(get("mean_settle_time_s")),
-        "mean_settle_ratio": float(get("mean_settle_ratio")),
-        "mean_fuel": float(get("mean_fuel")),
-        "mean_return": float(get("mean_return")),
-    }
+    """Map a harness result onto the evaluation columns (``SuiteResult.summary()``)."""
+    s = res.summary()
+    keys = ("success_rate", "mean_final_error_deg", "mean_settle_time_s", "mean_settle_ratio", "mean_fuel",
+            "mean_return")
+    return {"n_episodes": int(s["n_episodes"]), **{k: float(s[k]) for k in keys}}
 
 
 class HarnessEvalCallback(BaseCallback):
@@ -240,8 +282,8 @@ class HarnessEvalCallback(BaseCallback):
         policy = NormalizedPolicy(self.model, self.model.get_vec_normalize_env())
         res, evaluator = None, "fallback"
         if self.use_harness:
-            res = harness_evaluate(policy, self.suite, self.n_episodes)
-            evaluator = f"harness:{self.suite}"
+            res = suite_evaluate(policy, self.suite, self.n_episodes)
+            evaluator = f"suite:{self.suite}:seed{VALIDATION_SEED}"
         if res is None:
             res = fallback_evaluate(policy, self.env_id, self.env_kwargs, self.n_episodes, self.seed)
             evaluator = "fallback"

@@ -9,6 +9,10 @@ function of arrays, testable on hand-made trajectories:
   tolerance to the end (successful episodes only; None otherwise);
 * ``settle_ratio`` [-]: ``settle_time`` / minimum time of the shortest eigenaxis slew
   (rest-to-rest slews with bounded torque);
+* ``settle_ratio_opt`` [-]: ``settle_time`` / true minimum time of the rest-to-rest slew with
+  per-axis torque bounds (trajectory optimisation, :func:`baselines.optimal.optimal_reference`;
+  needs CasADi). The optimum is never slower than the eigenaxis slew, so
+  ``settle_ratio_opt >= settle_ratio`` for the same episode;
 * ``final_error`` [arcsec]: error angle at the last sample;
 * ``final_rate`` [deg/s]: ``|w_rel|`` at the last sample;
 * ``unwinding_index`` [-]: angle travelled (sum of the rotation angles between consecutive
@@ -20,7 +24,7 @@ function of arrays, testable on hand-made trajectories:
 * ``episode_return`` [-]: sum of the env's rewards; ``duration`` [s]: episode length.
 
 Aggregates over a suite: mean with a 95% Student-t interval over the episodes where the metric is
-defined (``settle_time`` and ``settle_ratio``: successful episodes only), and the success rate
+defined (``settle_time`` and the ratios: successful episodes only), and the success rate
 with a 95% Wilson score interval over all episodes.
 """
 
@@ -84,6 +88,8 @@ METRICS: tuple[MetricInfo, ...] = (
     MetricInfo("settle_time", "Settle", "s", Better.LOWER, ".1f", "enters and stays within tolerance (successes)"),
     MetricInfo("settle_ratio", "Settle/eig", "-", Better.LOWER, ".2f",
                "settle time / eigenaxis minimum time (rest-to-rest slews, successes)"),
+    MetricInfo("settle_ratio_opt", "Settle/opt", "-", Better.LOWER, ".2f",
+               "settle time / minimum time with per-axis torque bounds (optimiser; rest-to-rest slews, successes)"),
     MetricInfo("final_error", "Final err", "arcsec", Better.LOWER, ".0f", "final pointing error"),
     MetricInfo("final_rate", "Final rate", "deg/s", Better.LOWER, ".3f", "final |w_rel|"),
     MetricInfo("unwinding_index", "Unwind", "-", Better.LOWER, ".2f", "angle travelled / shortest rotation"),
@@ -202,17 +208,23 @@ def saturation_fraction(torque: ArrayLike, max_torque: ArrayLike, threshold: flo
     return float(np.mean(sat))
 
 
+def _ratio(settle: float | None, reference: float | None) -> float | None:
+    return settle / reference if settle is not None and reference and reference > 0.0 else None
+
+
 def episode_metrics(hist: History, *, success: bool, success_angle: float, success_rate: float,
-                    max_torque: ArrayLike, min_time: float | None = None) -> dict[str, float | None]:
-    """All metrics of one episode (see the module table); ``min_time`` [s]: eigenaxis minimum time."""
+                    max_torque: ArrayLike, min_time: float | None = None,
+                    optimal_time: float | None = None) -> dict[str, float | None]:
+    """All metrics of one episode (see the module table); ``min_time`` [s]: eigenaxis minimum
+    time, ``optimal_time`` [s]: minimum time with per-axis torque bounds (None: no ratio)."""
     settle = settle_time(hist.time, hist.error_angle, hist.rate_norm, success_angle, success_rate)
     settle = settle if success else None  # "enters and stays": only a completed hold counts
     settle = None if settle is None else round(settle, 9)  # the env's clock sums dt: 11.99999999999999
-    ratio = settle / min_time if settle is not None and min_time and min_time > 0.0 else None
     return {
         "success": float(bool(success)),
         "settle_time": settle,
-        "settle_ratio": ratio,
+        "settle_ratio": _ratio(settle, min_time),
+        "settle_ratio_opt": _ratio(settle, optimal_time),
         "final_error": float(hist.error_angle[-1]) * ARCSEC_PER_RAD,
         "final_rate": math.degrees(float(hist.rate_norm[-1])),
         "unwinding_index": unwinding_index(hist.attitude, float(hist.error_angle[0])),

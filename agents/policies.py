@@ -10,9 +10,11 @@ e.g. the observation's quaternion sign) and an applicability rule ``applies(scen
 Sources of policies (:func:`resolve_policy`):
 
 * baseline names: ``lyapunov`` (seed 001 law 12), ``unwinding`` (law 14, signed quaternion),
-  ``orbital`` (laws 18/22/26), ``eigenaxis`` (seed 000 eigenaxis slew; rest-to-rest only), built
-  per scenario with ``Cls.from_env(env, **scenario.policy_kwargs[name])``; each applies to the
-  frames its class lists in ``frames``;
+  ``orbital`` (laws 18/22/26), ``eigenaxis`` (seed 000 eigenaxis slew; rest-to-rest only),
+  ``optimal`` (the minimum-time slew with per-axis torque bounds played on the env's grid,
+  :class:`baselines.optimal.OptimalSlewController`; rest-to-rest only; needs CasADi, see
+  :func:`casadi_missing`), built per scenario with ``Cls.from_env(env,
+  **scenario.policy_kwargs[name])``; each applies to the frames its class lists in ``frames``;
 * shipped trained agents: every ``agents/trained/<name>/model.zip`` (with ``config.yml`` giving
   ``algo``, ``env_id``, ``env_kwargs``, and an optional ``vecnormalize.pkl``), by folder name;
 * a path to an SB3 model zip (algorithm from ``--algo``, a ``config.yml`` next to it, or the
@@ -42,7 +44,9 @@ __all__ = [
     "SB3_ALGOS",
     "PolicySpec",
     "SB3Policy",
+    "NEEDS_CASADI",
     "baseline_spec",
+    "casadi_missing",
     "trained_agents",
     "load_sb3",
     "detect_algo",
@@ -106,10 +110,24 @@ BASELINES: dict[str, tuple[str, str]] = {
     "orbital": ("baselines.orbital:OrbitalController", "seed 001 laws (18)/(22)/(26): rate command + tau loop"),
     "eigenaxis": ("baselines.slew:EigenaxisSlewController",
                   "seed 000 minimum-time eigenaxis slew (rest-to-rest only)"),
+    "optimal": ("baselines.optimal:OptimalSlewController",
+                "minimum-time slew with per-axis torque bounds (CasADi/IPOPT), rest-to-rest only"),
 }
 """Baseline name -> (``module:Class``, description)."""
 
-REST_TO_REST_ONLY = frozenset({"eigenaxis"})
+REST_TO_REST_ONLY = frozenset({"eigenaxis", "optimal"})
+NEEDS_CASADI = frozenset({"optimal"})
+"""Baselines that need the optional CasADi solver (skipped by :func:`default_policies` without it)."""
+
+
+def casadi_missing() -> str | None:
+    """None if the minimum-time optimiser can solve (CasADi with IPOPT importable), else the
+    reason with the install hint (:data:`baselines.optimal.INSTALL_HINT`)."""
+    try:
+        import baselines.optimal as optimal
+    except ImportError as exc:  # the module itself imports without CasADi
+        return f"baselines.optimal cannot be imported: {exc}"
+    return None if optimal.is_available() else f"CasADi is not installed; {optimal.INSTALL_HINT}"
 
 
 def _import_class(path: str) -> type:
@@ -142,6 +160,10 @@ def baseline_spec(name: str) -> PolicySpec:
     if name not in BASELINES:
         raise ValueError(f"unknown baseline {name!r}; baselines: {', '.join(BASELINES)}")
     path, description = BASELINES[name]
+    if name in NEEDS_CASADI:
+        missing = casadi_missing()
+        if missing is not None:
+            raise ValueError(f"baseline {name!r} is not available: {missing}")
     cls = _import_class(path)
     frames = _frame_values(cls)
     rest_only = name in REST_TO_REST_ONLY or bool(getattr(cls, "rest_to_rest_only", False))
@@ -320,15 +342,20 @@ def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None
     return PolicySpec.from_object(policy, name)
 
 
-def default_policies() -> list[PolicySpec]:
+def default_policies(optimal: bool = True) -> list[PolicySpec]:
     """Every importable baseline and every shipped trained agent (what the bare command scores).
 
-    A baseline that cannot be imported (e.g. not written yet) is skipped with a warning.
+    A baseline that cannot be imported (e.g. not written yet) is skipped with a warning; those of
+    :data:`NEEDS_CASADI` are skipped silently when CasADi is missing (the leaderboard says so) or
+    when ``optimal`` is False.
     """
     import warnings
 
     specs = []
+    skip_optional = not optimal or casadi_missing() is not None
     for name in BASELINES:
+        if name in NEEDS_CASADI and skip_optional:
+            continue
         try:
             specs.append(baseline_spec(name))
         except ValueError as exc:

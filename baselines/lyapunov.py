@@ -121,12 +121,12 @@ class LyapunovController(_QuaternionFeedback):
     Default gains (``alpha = 8 N m``, ``K = 20 I N m s``, ``rho = 1``) were tuned on
     ``ScAttitude/Reorient-v0`` (``J = diag(40, 20, 30)``, 1 N m per axis, ``control_dt = 0.2 s``)
     by a grid over ``alpha in [1, 24]``, ``K in [5, 40]``, minimising the mean time to success
-    over 50 random episodes (all succeed; mean 23 s, worst 30-34 s; the eigenaxis minimum time of
-    a 180 deg turn about the 40 kg m^2 axis is 22.4 s). In a large turn the torques saturate and
-    ``-K w`` brakes the body before it overshoots; near the target the closed loop per axis is
-    ``J theta'' = -(alpha/2) theta - K theta'`` with damping ratio 0.8-1.1 for these inertias,
+    over 50 random episodes: all 50 succeed (mean 24 s, worst 31 s; the eigenaxis minimum time
+    of a 180 deg turn about the 40 kg m^2 axis is 22.4 s). In a large turn the torques saturate
+    and ``-K w`` brakes the body before it overshoots; near the target the closed loop per axis
+    is ``J theta'' = -(alpha/2) theta - K theta'`` with damping ratio 0.8-1.1 for these inertias,
     well sampled at 0.2 s (``K dt / J <= 0.2``). The paper's values (``alpha = 5``, ``K = 30``)
-    also succeed but take about three times longer.
+    also succeed on all 50 but take 2.5 times longer (mean 58 s).
     """
 
     def __init__(

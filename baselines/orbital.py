@@ -123,13 +123,17 @@ class OrbitalController(AttitudePolicy):
             self.wstar3 = float(wstar3)
             self.gg_coefficient = float(gg_coefficient)
         except (TypeError, ValueError):
-            raise ValueError(f"wstar3 and gg_coefficient must be finite numbers, got {wstar3!r}, {gg_coefficient!r}") from None
+            raise ValueError(
+                f"wstar3 and gg_coefficient must be finite numbers, got {wstar3!r}, {gg_coefficient!r}"
+            ) from None
         if not (np.isfinite(self.wstar3) and np.isfinite(self.gg_coefficient) and self.gg_coefficient >= 0.0):
             raise ValueError(
                 f"wstar3 must be finite and gg_coefficient finite and >= 0, got {wstar3!r}, {gg_coefficient!r}"
             )
         if self.frame is Frame.INERTIAL and (self.wstar3 != 0.0 or self.gg_coefficient != 0.0):
-            raise ValueError("in the inertial frame wstar3 and gg_coefficient must be 0 (the observation has no s2, s3)")
+            raise ValueError(
+                "in the inertial frame wstar3 and gg_coefficient must be 0 (the observation has no s2, s3)"
+            )
 
     @classmethod
     def from_env(cls, env: Any, **gains: Any) -> OrbitalController:

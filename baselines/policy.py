@@ -223,7 +223,8 @@ class AttitudePolicy:
             raise ValueError(f"frame must be one of {[f.value for f in Frame]}, got {frame!r}") from None
         if self.frame not in self.frames:
             raise ValueError(
-                f"{type(self).__name__} is defined for frame(s) {[f.value for f in self.frames]}, got {self.frame.value!r}"
+                f"{type(self).__name__} is defined for frame(s) {[f.value for f in self.frames]}, "
+                f"got {self.frame.value!r}"
             )
         try:
             self.saturation = Saturation(saturation)
@@ -315,4 +316,5 @@ class AttitudePolicy:
         return cross(w, w @ self.inertia.T)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(inertia={np.round(self.inertia, 6).tolist()}, max_torque={self.max_torque.tolist()})"
+        name = type(self).__name__
+        return f"{name}(inertia={np.round(self.inertia, 6).tolist()}, max_torque={self.max_torque.tolist()})"

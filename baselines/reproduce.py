@@ -50,7 +50,6 @@ from baselines.policy import AttitudePolicy, cross, qmul
 from baselines.slew import EigenaxisSlewController
 from sc_attitude_env.core.quaternion import (
     axis_angle_to_quat,
-    dcm,
     error_angle,
     krylov_to_quat,
     quat_canonical,
@@ -82,6 +81,7 @@ PAPER_INERTIA = (40.0, 20.0, 40.0)
 """Seed 001's inertia ``diag(40, 20, 40)`` [kg m^2]."""
 PAPER_DT = 0.05
 """Seed 001's RK4 step [s]."""
+_ZOH_KEY = "max_abs_quaternion_diff_zoh_vs_in_stage"
 UNBOUNDED = 1.0e6
 """Torque bound [N m] standing in for "no bound" (the laws never come near it)."""
 
@@ -278,7 +278,12 @@ def experiment_e1(duration: float = 120.0) -> Experiment:
         exp.traj[key] = tr
         exp.traj[key + "_stage"] = st
         exp.rows += [
-            (f"law {law} angle travelled", f"{paper_turn:.0f}", f"{turned:.3f} (path {_path_angle_deg(tr):.3f})", "deg"),
+            (
+                f"law {law} angle travelled",
+                f"{paper_turn:.0f}",
+                f"{turned:.3f} (path {_path_angle_deg(tr):.3f})",
+                "deg",
+            ),
             (f"law {law} final attitude", _fmt_q(np.array(paper_q)), _fmt_q(tr.q[-1]), ""),
             (f"law {law} final rate", "0", f"{np.degrees(np.linalg.norm(tr.w[-1])):.2e}", "deg/s"),
         ]
@@ -292,10 +297,17 @@ def experiment_e1(duration: float = 120.0) -> Experiment:
                 "final_attitude": tr.q[-1].tolist(),
                 "final_rate_deg_s": float(np.degrees(np.linalg.norm(tr.w[-1]))),
                 "final_error_angle_deg": float(np.degrees(error_angle(tr.q[-1], target))),
-                "max_abs_quaternion_diff_zoh_vs_in_stage": _zoh_vs_stage(tr, st),
+                _ZOH_KEY: _zoh_vs_stage(tr, st),
             },
         }
-    exp.rows.append(("ZOH vs in-stage law, max |dq|", "-", f"{max(exp.numbers[k]['measured']['max_abs_quaternion_diff_zoh_vs_in_stage'] for k in ('law12', 'law14')):.1e}", ""))
+    exp.rows.append(
+        (
+            "ZOH vs in-stage law, max |dq|",
+            "-",
+            f"{max(exp.numbers[k]['measured'][_ZOH_KEY] for k in ('law12', 'law14')):.1e}",
+            "",
+        )
+    )
     exp.extra["duration"] = duration
     return exp
 
@@ -333,7 +345,7 @@ def experiment_e2(duration: float = 200.0) -> Experiment:
             "time_within_1deg_s": t_1deg,
             "angle_travelled_deg": _path_angle_deg(tr),
             "initial_error_angle_deg": float(err[0]),
-            "max_abs_quaternion_diff_zoh_vs_in_stage": _zoh_vs_stage(tr, st),
+            _ZOH_KEY: _zoh_vs_stage(tr, st),
         },
     }
     exp.extra["duration"] = duration
@@ -373,7 +385,7 @@ def experiment_e3(duration: float = 400.0) -> Experiment:
             "final_error_angle_deg": float(err[-1]),
             "final_rate_deg_s": w_final.tolist(),
             "time_within_1deg_s": t_1deg,
-            "max_abs_quaternion_diff_zoh_vs_in_stage": _zoh_vs_stage(tr, st),
+            _ZOH_KEY: _zoh_vs_stage(tr, st),
         },
     }
     exp.extra["duration"] = duration
@@ -423,7 +435,11 @@ def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
             qs.append(info["attitude"])
             ws.append(info["rate"])
             ms.append(info["torque"])
-            if t_arrive is None and info["error_angle"] <= cfg.success_angle and info["relative_rate_norm"] <= cfg.success_rate:
+            if (
+                t_arrive is None
+                and info["error_angle"] <= cfg.success_angle
+                and info["relative_rate_norm"] <= cfg.success_rate
+            ):
                 t_arrive = info["time"]
             if terminated or truncated:
                 break
@@ -447,8 +463,14 @@ def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
         }
         exp.extra[key + "_plan"] = plan
     exp.numbers = {
-        "case": {"inertia": list(SLEW_INERTIA), "axis": ax.tolist(), "angle_deg": math.degrees(ang),
-                 "max_torque": mt.tolist(), "control_dt": cfg.control_dt, "torque_margin": 0.95},
+        "case": {
+            "inertia": list(SLEW_INERTIA),
+            "axis": ax.tolist(),
+            "angle_deg": math.degrees(ang),
+            "max_torque": mt.tolist(),
+            "control_dt": cfg.control_dt,
+            "torque_margin": 0.95,
+        },
         "min_time_exact_s": exact.time,
         "switch_times_exact_s": list(exact.switch_times),
         "min_time_closed_form_s": None if closed is None else closed.time,
@@ -456,15 +478,39 @@ def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
     }
     mn, fx = results["min_time"], results["fixed_time"]
     exp.rows += [
-        ("min time, exact phase plane", "-", f"{exact.time:.4f} (switch {', '.join(f'{s:.3f}' for s in exact.switch_times)})", "s"),
-        ("min time, closed form (29)", "eq. (29)", "n/a (several axes bind)" if closed is None else f"{closed.time:.4f}", "s"),
+        (
+            "min time, exact phase plane",
+            "-",
+            f"{exact.time:.4f} (switch {', '.join(f'{s:.3f}' for s in exact.switch_times)})",
+            "s",
+        ),
+        (
+            "min time, closed form (29)",
+            "eq. (29)",
+            "n/a (several axes bind)" if closed is None else f"{closed.time:.4f}",
+            "s",
+        ),
         ("planned (95 % torque)", "-", f"{mn['planned_time_s']:.4f}", "s"),
         ("arrival within 1 deg, 0.5 deg/s", f"T_m = {exact.time:.2f}", f"{mn['arrival_time_s']:.2f}", "s"),
         ("pointing error at planned end", "0", f"{mn['error_at_planned_end_deg']:.3f}", "deg"),
-        ("max |M_i| / M_max,i", "<= 1", f"{mn['max_torque_fraction']:.4f} (demand {mn['max_demand_fraction']:.4f})", ""),
-        (f"fixed time {fixed_time_factor:g} T_m: arrival", f"{fx['planned_time_s']:.2f}", f"{fx['arrival_time_s']:.2f}", "s"),
-        ("fuel min-time vs fixed-time (to planned end)", "Q_fixed < Q_min",
-         f"{mn['fuel_until_planned_end_Nms']:.3f} vs {fx['fuel_until_planned_end_Nms']:.3f}", "N m s"),
+        (
+            "max |M_i| / M_max,i",
+            "<= 1",
+            f"{mn['max_torque_fraction']:.4f} (demand {mn['max_demand_fraction']:.4f})",
+            "",
+        ),
+        (
+            f"fixed time {fixed_time_factor:g} T_m: arrival",
+            f"T3 = {fx['planned_time_s']:.2f}",
+            f"{fx['arrival_time_s']:.2f}",
+            "s",
+        ),
+        (
+            "fuel min-time vs fixed-time (to planned end)",
+            "Q_fixed < Q_min",
+            f"{mn['fuel_until_planned_end_Nms']:.3f} vs {fx['fuel_until_planned_end_Nms']:.3f}",
+            "N m s",
+        ),
     ]
     return exp
 
@@ -504,7 +550,10 @@ def _figures(exps: dict[str, Experiment], out: Path) -> list[str]:
         a.grid(alpha=0.3)
     save(fig, "e1_law12_vs_law14.png")
 
-    for name, key, title in (("E2", "law12", "E2 (figs. 3-4): law (12)"), ("E3", "orbital", "E3 (figs. 5-6): law (22)/(26)")):
+    for name, key, title in (
+        ("E2", "law12", "E2 (figs. 3-4): law (12)"),
+        ("E3", "orbital", "E3 (figs. 5-6): law (22)/(26)"),
+    ):
         tr = exps[name].traj[key]
         fig, ax = plt.subplots(1, 2, figsize=(11, 4))
         for j in range(4):
@@ -524,7 +573,9 @@ def _figures(exps: dict[str, Experiment], out: Path) -> list[str]:
         plan = sl.extra[key + "_plan"]
         tr = sl.traj[key]
         tt = np.linspace(0.0, plan.duration, 400)
-        ax[0].plot(np.degrees(plan.schedule.phi(tt)), np.degrees(plan.schedule.rate(tt)), color, label=f"{key} schedule")
+        ax[0].plot(
+            np.degrees(plan.schedule.phi(tt)), np.degrees(plan.schedule.rate(tt)), color, label=f"{key} schedule"
+        )
         # measured: rotation from the start about the axis, and the rate along it
         r = quat_mul(quat_conj(tr.q[0]), tr.q)
         phi = 2.0 * np.arctan2(r[:, 1:] @ plan.axis, r[:, 0])
@@ -574,7 +625,9 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
-def write_outputs(exps: dict[str, Experiment], out: Path, plots: bool = True, wall_time: float | None = None) -> list[Path]:
+def write_outputs(
+    exps: dict[str, Experiment], out: Path, plots: bool = True, wall_time: float | None = None
+) -> list[Path]:
     """Write ``reproduce.json`` (and the PNG figures) into ``out``; return the files written."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

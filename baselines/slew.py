@@ -76,8 +76,9 @@ class SlewPlan:
     ``angle`` ``Phi`` [rad]; ``schedule`` the :class:`~baselines.eigenaxis.EigenaxisSchedule`
     (``None`` if ``Phi`` is ~0); ``mode`` the mode actually used (a ``duration`` shorter than the
     minimum time falls back to :attr:`SlewMode.MIN_TIME`); ``t`` the clock [s] (time of the next
-    step's start); ``closed_form_time`` [s] the seed's closed form (29) when it applies (one axis
-    binds throughout; checked against the exact schedule), else ``None``.
+    step's start); ``closed_form_time`` [s] the seed's closed form (29) with the planning bounds
+    when it applies (one axis binds throughout), else ``None``; it equals ``duration`` (the
+    exact phase-plane time) to rounding, which the tests check.
     """
 
     d_start: NDArray[np.float64]
@@ -184,7 +185,9 @@ class EigenaxisSlewController(AttitudePolicy):
         """The slew plan for one observation ``(7,)`` taken at rest at the start of a manoeuvre."""
         obs = np.asarray(observation, dtype=np.float64).reshape(-1)
         if obs.shape != (self.obs_dim,) or not np.all(np.isfinite(obs)):
-            raise ValueError(f"observation must be {self.obs_dim} finite numbers, got {np.asarray(observation).tolist()}")
+            raise ValueError(
+                f"observation must be {self.obs_dim} finite numbers, got {np.asarray(observation).tolist()}"
+            )
         return self._plan(self.split(obs[None, :])["d"][0])
 
     def _plan(self, d: NDArray[np.float64]) -> SlewPlan:
@@ -253,6 +256,13 @@ class EigenaxisSlewController(AttitudePolicy):
             m_gyro = np.cross(w[i], J @ w[i]) - np.cross(w_ref_b, J @ w_ref_b)
             m_trim = -J @ (wn * wn * theta_err + 2.0 * zeta * wn * (w[i] - w_ref_b))
             out[i] = m_ff + m_gyro + m_trim
-            plans[i] = SlewPlan(plan.d_start, plan.axis, plan.angle, plan.schedule, plan.mode,
-                                plan.t + self.control_dt, plan.closed_form_time)
+            plans[i] = SlewPlan(
+                plan.d_start,
+                plan.axis,
+                plan.angle,
+                plan.schedule,
+                plan.mode,
+                plan.t + self.control_dt,
+                plan.closed_form_time,
+            )
         return out, plans
