@@ -5,6 +5,7 @@ Usage::
     python -m agents.evaluate                      # all baselines + shipped agents, default suites
     python -m agents.evaluate --suite slew --policy lyapunov eigenaxis --episodes 10
     python -m agents.evaluate --policy runs/ppo_x/model.zip [--algo ppo] --out results/ppo_x
+    python -m agents.evaluate --no-optimal         # without the CasADi optimum (reference and policy)
     python -m agents.evaluate --list               # suites and policies
     python -m agents.evaluate --describe           # the suites as a markdown table (README)
 
@@ -23,6 +24,13 @@ policy's ``required_env_kwargs``), reset with the scenario's seed and options, s
 ``deterministic=True`` until termination or truncation, recording the time history from ``info``.
 A policy that raises, or returns a non-finite action or one of the wrong shape, yields a failed
 episode (status ``error``) with the reason; the run goes on.
+
+Rest-to-rest slews (scenarios with ``eigenaxis_reference``) are compared with two minimum times:
+the eigenaxis slew of seed 000 (``Settle/eig``, closed form) and, when CasADi is installed, the
+true minimum-time slew with per-axis torque bounds (``Settle/opt``; :func:`optimal_references`,
+solved once per scenario before the policies run and cached on disk by
+:mod:`baselines.optimal`). Without CasADi the leaderboard says that the optimal reference and the
+``optimal`` policy were skipped, and everything else is unchanged.
 """
 
 from __future__ import annotations
@@ -53,7 +61,7 @@ from agents.metrics import (
     aggregate,
     episode_metrics,
 )
-from agents.policies import PolicySpec, available_names, default_policies, resolve_policy
+from agents.policies import PolicySpec, available_names, casadi_missing, default_policies, resolve_policy
 from agents.suites import DEFAULT_SUITES, SUITES, Scenario, Suite, get_suite
 
 __all__ = [
@@ -61,6 +69,10 @@ __all__ = [
     "EpisodeResult",
     "SuiteResult",
     "Leaderboard",
+    "OPTIMAL_INTERVALS",
+    "OptimalReferences",
+    "optimal_references",
+    "eigenaxis_reference_time",
     "run_episode",
     "evaluate",
     "evaluate_all",
@@ -106,6 +118,8 @@ class SuiteResult:
     episodes: list[EpisodeResult]
     not_applicable: list[str] = field(default_factory=list)
     spec: PolicySpec | None = None
+    references: OptimalReferences | None = None
+    """The optimal reference times the ``settle_ratio_opt`` of these episodes used (if any)."""
 
     @property
     def applicable(self) -> bool:
@@ -124,8 +138,9 @@ class SuiteResult:
 
     def summary(self) -> dict[str, float]:
         """Flat means (NaN when undefined), e.g. for training logs: ``success_rate``,
-        ``mean_final_error_deg``, ``mean_settle_time_s``, ``mean_settle_ratio``, ``mean_fuel``,
-        ``mean_return``, ``mean_unwinding_index``, ``n_episodes``, ``n_errors``."""
+        ``mean_final_error_deg``, ``mean_settle_time_s``, ``mean_settle_ratio``,
+        ``mean_settle_ratio_opt``, ``mean_fuel``, ``mean_return``, ``mean_unwinding_index``,
+        ``n_episodes``, ``n_errors``."""
         agg = self.aggregates
         val = lambda k, scale=1.0: math.nan if agg[k].mean is None else agg[k].mean * scale  # noqa: E731
         return {
@@ -135,6 +150,7 @@ class SuiteResult:
             "mean_final_error_deg": val("final_error", 1.0 / 3600.0),
             "mean_settle_time_s": val("settle_time"),
             "mean_settle_ratio": val("settle_ratio"),
+            "mean_settle_ratio_opt": val("settle_ratio_opt"),
             "mean_fuel": val("fuel"),
             "mean_return": val("episode_return"),
             "mean_unwinding_index": val("unwinding_index"),
@@ -176,6 +192,91 @@ def eigenaxis_reference_time(scenario: Scenario, cfg: Any) -> float | None:
     return _MIN_TIME_CACHE[key]
 
 
+OPTIMAL_INTERVALS = 40
+"""Shooting intervals of the optimal reference. Measured on ``slew`` v1 (50 scenarios): within
+0.045% (mean 0.027%) of the best optimum found with 20, 30, 40, 60 or 120 intervals on every
+scenario, 0.3 s per solve; 60 intervals take 1.5 times as long and land twice in a local optimum
+1.2% slower, 30 intervals once 1.1% slower."""
+
+_OPTIMAL_MEMO: dict[tuple, tuple[float | None, str | None, bool]] = {}
+
+
+@dataclass
+class OptimalReferences:
+    """Minimum times of a suite's rest-to-rest slews with per-axis torque bounds.
+
+    ``times[scenario]`` [s] (None where the solve failed, reason in ``errors``),
+    ``eigenaxis[scenario]`` [s] the eigenaxis minimum time of the same slew, ``n_intervals`` of
+    the transcription, ``seconds`` wall time of computing them [s], ``solved`` how many were
+    solved (not read from the cache), ``skipped`` why none was computed (CasADi missing), else None.
+    """
+
+    times: dict[str, float | None] = field(default_factory=dict)
+    eigenaxis: dict[str, float | None] = field(default_factory=dict)
+    errors: dict[str, str] = field(default_factory=dict)
+    n_intervals: int = OPTIMAL_INTERVALS
+    seconds: float = 0.0
+    solved: int = 0
+    skipped: str | None = None
+
+    @property
+    def available(self) -> bool:
+        """True if at least one scenario has an optimal time."""
+        return any(t is not None for t in self.times.values())
+
+    def get(self, scenario: str) -> float | None:
+        return self.times.get(scenario)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"solver": "baselines.optimal.optimal_reference (CasADi/IPOPT)", "n_intervals": self.n_intervals,
+                "wall_time_s": round(self.seconds, 2), "solved": self.solved, "skipped": self.skipped,
+                "optimal_time_s": dict(self.times), "eigenaxis_time_s": dict(self.eigenaxis),
+                "errors": dict(self.errors)}
+
+
+def optimal_references(suite: Suite, n_intervals: int = OPTIMAL_INTERVALS) -> OptimalReferences:
+    """The minimum time [s] of every rest-to-rest slew of ``suite`` (scenarios with
+    ``eigenaxis_reference`` in the inertial frame) by :func:`baselines.optimal.optimal_reference`
+    (with the env's rate bound; ``n_intervals`` shooting intervals).
+
+    Each scenario is solved once per process (memo) and once per machine (the disk cache of
+    :mod:`baselines.optimal`, see :func:`baselines.optimal.cache_dir`). A failed solve gives None
+    and the reason in ``errors``; without CasADi nothing is solved and ``skipped`` says why.
+    """
+    refs = OptimalReferences(n_intervals=int(n_intervals))
+    scenarios = [sc for sc in suite if sc.eigenaxis_reference and sc.frame == "inertial"]
+    if not scenarios:
+        return refs
+    missing = casadi_missing()
+    if missing is not None:
+        refs.skipped = missing
+        return refs
+    from baselines.optimal import optimal_reference
+
+    t0 = time.perf_counter()
+    for sc in scenarios:
+        env = sc.make_env()
+        cfg = env.unwrapped.config
+        env.close()
+        refs.eigenaxis[sc.name] = eigenaxis_reference_time(sc, cfg)
+        opts = sc.options
+        key = (tuple(np.ravel(cfg.inertia)), tuple(cfg.max_torque), cfg.n_substeps, cfg.max_rate,
+               opts["attitude"], opts["target"], refs.n_intervals)
+        if key not in _OPTIMAL_MEMO:
+            try:
+                r = optimal_reference(cfg, opts["attitude"], opts["target"], n_intervals=refs.n_intervals)
+                _OPTIMAL_MEMO[key] = (float(r.time), None, not r.from_cache)
+            except Exception as exc:  # noqa: BLE001  (solver failure: no reference, the run goes on)
+                _OPTIMAL_MEMO[key] = (None, f"{type(exc).__name__}: {exc}", True)
+            refs.solved += _OPTIMAL_MEMO[key][2]
+        t, err, _ = _OPTIMAL_MEMO[key]
+        refs.times[sc.name] = t
+        if err is not None:
+            refs.errors[sc.name] = err
+    refs.seconds = time.perf_counter() - t0
+    return refs
+
+
 class _PolicyError(Exception):
     pass
 
@@ -213,8 +314,10 @@ def _history(infos: list[dict[str, Any]], rewards: list[float], cfg: Any) -> His
     )
 
 
-def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True) -> EpisodeResult | None:
-    """Run ``spec`` on ``scenario``; None if the policy does not apply (n/a)."""
+def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True,
+                optimal_time: float | None = None) -> EpisodeResult | None:
+    """Run ``spec`` on ``scenario``; None if the policy does not apply (n/a). ``optimal_time``
+    [s]: the scenario's optimal reference time (for ``settle_ratio_opt``), if any."""
     if not spec.is_applicable(scenario):
         return None
     try:
@@ -260,7 +363,7 @@ def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True)
         hist = _history(infos, rewards, cfg)
         metrics = episode_metrics(hist, success=status is EpisodeStatus.SUCCESS, success_angle=cfg.success_angle,
                                   success_rate=cfg.success_rate, max_torque=cfg.max_torque_array,
-                                  min_time=eigenaxis_reference_time(scenario, cfg))
+                                  min_time=eigenaxis_reference_time(scenario, cfg), optimal_time=optimal_time)
         return EpisodeResult(scenario.name, status, metrics, None, hist if keep_history else None)
     finally:
         env.close()
@@ -280,7 +383,8 @@ def _progress(total: int, enabled: bool | None, desc: str):
 
 def evaluate(policy: Any, suite: str | Suite = "slew", *, episodes: int | None = None, n_episodes: int | None = None,
              seed: int | None = None, name: str | None = None, algo: str | None = None,
-             keep_history: bool = True, progress: bool | None = False, _bar: Any = None) -> SuiteResult:
+             keep_history: bool = True, progress: bool | None = False, optimal: bool | OptimalReferences = False,
+             _bar: Any = None) -> SuiteResult:
     """Score ``policy`` on ``suite``.
 
     ``policy``: a baseline name (``"lyapunov"``, ``"unwinding"``, ``"orbital"``, ``"eigenaxis"``), a
@@ -289,17 +393,21 @@ def evaluate(policy: Any, suite: str | Suite = "slew", *, episodes: int | None =
     state)`` (used as is; its optional ``required_env_kwargs`` and ``applies_to(scenario)`` are
     honoured). ``suite``: a name (see :data:`agents.suites.SUITES`) or a :class:`Suite`;
     ``episodes`` (alias ``n_episodes``) keeps the first that many scenarios, ``seed`` regenerates
-    the suite from another seed. Returns a :class:`SuiteResult`.
+    the suite from another seed. ``optimal``: True computes the optimal reference times of the
+    suite (:func:`optimal_references`; CasADi, or a warm cache) for ``settle_ratio_opt``, or pass
+    the :class:`OptimalReferences` to use; False (default): no ``settle_ratio_opt``. Returns a
+    :class:`SuiteResult`.
     """
     spec = resolve_policy(policy, algo=algo, name=name)
     if n_episodes is not None and episodes is None:
         episodes = n_episodes
     suite = get_suite(suite, episodes, seed)
+    refs = optimal_references(suite) if optimal is True else (optimal or None)
     bar = _bar if _bar is not None else _progress(len(suite), progress, f"{spec.name}/{suite.name}")
     eps, na = [], []
     try:
         for scenario in suite:
-            res = run_episode(spec, scenario, keep_history)
+            res = run_episode(spec, scenario, keep_history, None if refs is None else refs.get(scenario.name))
             if res is None:
                 na.append(scenario.name)
             else:
@@ -310,7 +418,7 @@ def evaluate(policy: Any, suite: str | Suite = "slew", *, episodes: int | None =
     finally:
         if bar is not None and _bar is None:
             bar.close()
-    return SuiteResult(suite, spec.name, eps, na, spec)
+    return SuiteResult(suite, spec.name, eps, na, spec, refs)
 
 
 # --- leaderboard ---------------------------------------------------------------------------------
@@ -324,6 +432,10 @@ class Leaderboard:
     policies: list[PolicySpec]
     results: dict[str, dict[str, SuiteResult]]
     meta: dict[str, Any] = field(default_factory=dict)
+    references: dict[str, OptimalReferences] = field(default_factory=dict)
+    """Optimal reference times per suite (suites with rest-to-rest slews)."""
+    notes: list[str] = field(default_factory=list)
+    """Printed under the heading (e.g. what was skipped and why)."""
 
     # ---- text
     def markdown(self) -> str:
@@ -333,12 +445,22 @@ class Leaderboard:
             parts += [f"Generated {m.get('timestamp', '')} by `{m.get('command', '')}` "
                       f"(sc-attitude-env {m.get('package_version', '?')}, git {m.get('git_revision', '?')}, "
                       f"{m.get('wall_time_s', 0):.0f} s).", ""]
+        parts += [f"**Note**: {n}" for n in self.notes] + ([""] if self.notes else [])
         parts += ["Cells: mean ± 95% t-interval half-width over the episodes where the metric is defined "
-                  "(settle time and its ratio: successful episodes; a count in parentheses when that is not "
+                  "(settle time and its ratios: successful episodes; a count in parentheses when that is not "
                   "every episode); success: rate [95% Wilson interval], in percent. `n/a`: the policy does not "
                   "apply to the suite. Suites of at most 5 episodes are shown episode by episode.", ""]
+        if any(r.available for r in self.references.values()):
+            n = next(r.n_intervals for r in self.references.values() if r.available)
+            parts += ["Rest-to-rest slews: `Settle/eig` is the settle time over the minimum time of the eigenaxis "
+                      "slew (seed 000), `Settle/opt` over the true minimum time with per-axis torque bounds "
+                      f"(trajectory optimisation, CasADi/IPOPT, {n} intervals, the env's rate bound; it turns about "
+                      "a moving axis and is faster than the eigenaxis slew, so `Settle/opt` >= `Settle/eig`). "
+                      "The settle time is when the error enters the tolerance for good, so a policy that flies "
+                      "the optimum can score slightly below 1.", ""]
         for sname, suite in self.suites.items():
-            parts += [suite_table(suite, self.results.get(sname, {}), self.policies), ""]
+            parts += [suite_table(suite, self.results.get(sname, {}), self.policies, self.references.get(sname)),
+                      ""]
         return "\n".join(parts)
 
     def rows(self) -> list[dict[str, Any]]:
@@ -367,6 +489,11 @@ class Leaderboard:
                              "episodes": len(s), "fingerprint": s.fingerprint(), "description": s.description,
                              "scenarios": [sc.name for sc in s]}
                          for n, s in self.suites.items()}
+        for n, refs in self.references.items():
+            if n in out["suites"]:
+                out["suites"][n]["optimal_reference"] = refs.to_dict()
+        if self.notes:
+            out["notes"] = list(self.notes)
         out["policies"] = {p.name: {"kind": p.kind, "description": p.description, "source": p.source,
                                     "required_env_kwargs": dict(p.required_env_kwargs)} for p in self.policies}
         out["metrics"] = {m.key: {"label": m.label, "unit": m.unit, "better": m.better.value,
@@ -414,8 +541,8 @@ def _json_safe(x: Any) -> Any:
     return x
 
 
-TABLE_METRICS = ("success", "settle_time", "settle_ratio", "final_error", "final_rate", "unwinding_index", "fuel",
-                 "peak_torque", "saturation")
+TABLE_METRICS = ("success", "settle_time", "settle_ratio", "settle_ratio_opt", "final_error", "final_rate",
+                 "unwinding_index", "fuel", "peak_torque", "saturation")
 """Columns of the markdown table (the CSV and JSON have every metric)."""
 
 
@@ -435,9 +562,23 @@ def format_aggregate(key: str, a: Aggregate | None) -> str:
     return text
 
 
-def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequence[PolicySpec]) -> str:
-    """Markdown section of one suite: heading, description, one row per policy."""
-    keys = [k for k in TABLE_METRICS if k != "settle_ratio" or any(sc.eigenaxis_reference for sc in suite)]
+def _table_keys(suite: Suite, references: OptimalReferences | None) -> list[str]:
+    """Columns of the suite: the ratios only where the suite has their reference times."""
+    keys = []
+    for k in TABLE_METRICS:
+        if k == "settle_ratio" and not any(sc.eigenaxis_reference for sc in suite):
+            continue
+        if k == "settle_ratio_opt" and not (references is not None and references.available):
+            continue
+        keys.append(k)
+    return keys
+
+
+def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequence[PolicySpec],
+                references: OptimalReferences | None = None) -> str:
+    """Markdown section of one suite: heading, description, one row per policy (``Settle/opt``
+    only with ``references``)."""
+    keys = _table_keys(suite, references)
     head = ["Policy", "n"] + [f"{m.label} [{m.unit}]" for k in keys for m in METRICS if m.key == k] + ["Errors"]
     size = f": {len(suite)} episodes" if suite.canonical else ""
     lines = [f"## {suite.label}{size} (fingerprint `{suite.fingerprint()}`)", "",
@@ -465,6 +606,19 @@ def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequenc
         missing = [spec.name for spec in policies if spec.name not in shown]
         if missing:
             lines += ["", f"n/a: {', '.join(missing)}."]
+    if references is not None and references.available:
+        t = [v for v in references.times.values() if v is not None]
+        e = [references.eigenaxis.get(k) for k, v in references.times.items() if v is not None]
+        ratio = [a / b for a, b in zip(t, e) if b]
+        fresh = f", {references.solved} solved now" if references.solved else ", all from the cache"
+        notes.append(f"- Optimal reference: {len(t)} of {len(suite)} scenarios, minimum time {min(t):.1f}-"
+                     f"{max(t):.1f} s" + (f", {min(ratio):.3f}-{max(ratio):.3f} (mean {np.mean(ratio):.3f}) of the "
+                                          "eigenaxis time" if ratio else "")
+                     + f" ({references.seconds:.1f} s{fresh}).")
+        if references.errors:
+            name, reason = next(iter(references.errors.items()))
+            notes.append(f"- The optimal reference failed on {len(references.errors)} scenario(s) (no `Settle/opt` "
+                         f"there), e.g. {name}: {reason}")
     if notes:
         lines += ["", *notes]
     return "\n".join(lines)
@@ -508,22 +662,50 @@ def _git_revision() -> str:
 
 def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | Suite] | None = None, *,
                  episodes: int | None = None, seed: int | None = None, algo: str | None = None,
-                 keep_history: bool = True, progress: bool | None = None) -> Leaderboard:
+                 keep_history: bool = True, progress: bool | None = None, optimal: bool = True) -> Leaderboard:
     """Every policy on every suite (defaults: :func:`~agents.policies.default_policies` on
-    :data:`~agents.suites.DEFAULT_SUITES`), with one progress bar over all episodes."""
+    :data:`~agents.suites.DEFAULT_SUITES`), with one progress bar over all episodes.
+
+    ``optimal``: compute the optimal reference of each suite with rest-to-rest slews once
+    (:func:`optimal_references`, before the policies run; all policies share it) and include the
+    ``optimal`` policy in the defaults, when CasADi is installed; otherwise (or with False) both
+    are left out and, for a missing CasADi, :attr:`Leaderboard.notes` says so with the install hint.
+    """
     t0 = time.perf_counter()
-    specs = default_policies() if policies is None else [resolve_policy(p, algo=algo) for p in policies]
+    missing = casadi_missing() if optimal else None
+    use_optimal = optimal and missing is None
+    specs = (default_policies(optimal=use_optimal) if policies is None
+             else [resolve_policy(p, algo=algo) for p in policies])
     names = [s.name for s in specs]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise ValueError(f"policy names must be unique, got {dup} more than once")
     suite_objs = [get_suite(s, episodes, seed) for s in (DEFAULT_SUITES if suites is None else suites)]
+    references: dict[str, OptimalReferences] = {}
+    notes: list[str] = []
+    has_reference = [s for s in suite_objs if any(sc.eigenaxis_reference and sc.frame == "inertial" for sc in s)]
+    if optimal and missing is None:
+        for suite in has_reference:
+            if progress is not False and sys.stderr.isatty():
+                print(f"optimal reference of {suite.name} ({len(suite)} scenarios; cached after the first run)...",
+                      file=sys.stderr, flush=True)
+            references[suite.name] = optimal_references(suite)
+    elif missing is not None:
+        skipped = []
+        if has_reference:
+            skipped.append("the optimal reference (`Settle/opt` column)")
+        if policies is None:
+            skipped.append("the `optimal` policy")
+        if skipped:
+            notes.append(f"Skipped {' and '.join(skipped)}: {missing}.")
     total = sum(len(s) for s in suite_objs) * len(specs)
     bar = _progress(total, progress, "evaluate")
     results: dict[str, dict[str, SuiteResult]] = {}
     try:
         for suite in suite_objs:
-            results[suite.name] = {spec.name: evaluate(spec, suite, keep_history=keep_history, _bar=bar)
+            refs = references.get(suite.name)
+            results[suite.name] = {spec.name: evaluate(spec, suite, keep_history=keep_history, optimal=refs or False,
+                                                       _bar=bar)
                                    for spec in specs}
     finally:
         if bar is not None:
@@ -538,7 +720,15 @@ def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | S
         "numpy": np.__version__,
         "wall_time_s": round(time.perf_counter() - t0, 2),
     }
-    return Leaderboard({s.name: s for s in suite_objs}, specs, results, meta)
+    if references:
+        meta["optimal_reference_wall_time_s"] = round(sum(r.seconds for r in references.values()), 2)
+        try:
+            import casadi
+
+            meta["casadi"] = casadi.__version__
+        except ImportError:  # pragma: no cover  (references only exist with CasADi)
+            pass
+    return Leaderboard({s.name: s for s in suite_objs}, specs, results, meta, references, notes)
 
 
 # --- command line --------------------------------------------------------------------------------
@@ -552,7 +742,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--suite", nargs="+", metavar="NAME",
                    help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)})")
     p.add_argument("--policy", nargs="+", metavar="NAME_OR_ZIP",
-                   help="policies: baseline names (lyapunov unwinding orbital eigenaxis), shipped agents "
+                   help="policies: baseline names (lyapunov unwinding orbital eigenaxis optimal), shipped agents "
                         "(agents/trained/<name>), or paths to SB3 model zips "
                         "(default: all baselines and shipped agents)")
     p.add_argument("--episodes", type=int, metavar="N", help="first N scenarios of each suite (default: all)")
@@ -561,21 +751,25 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--algo", help="SB3 algorithm of the model zips (default: detected)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-optimal", action="store_true",
+                   help="skip the CasADi minimum-time reference (Settle/opt) and the optimal policy")
     p.add_argument("--list", action="store_true", help="list suites and policies, then exit")
     p.add_argument("--describe", action="store_true", help="print the suites as markdown, then exit")
     return p
 
 
 def _list() -> str:
-    from agents.policies import BASELINES, trained_agents
+    from agents.policies import BASELINES, NEEDS_CASADI, trained_agents
 
     lines = ["Suites:"]
     for name in SUITES:
         s = get_suite(name)
         lines.append(f"  {name:8s} v{s.version}  {len(s):3d} episodes  {s.description}")
     lines.append("Policies:")
+    missing = casadi_missing()
     for name, (path, desc) in BASELINES.items():
-        lines.append(f"  {name:10s} {desc}  [{path}]")
+        unavailable = "  (unavailable: CasADi is not installed)" if name in NEEDS_CASADI and missing else ""
+        lines.append(f"  {name:10s} {desc}  [{path}]{unavailable}")
     trained = trained_agents()
     lines.append("Trained agents: " + (", ".join(trained) if trained else "none shipped (agents/trained/*/model.zip)"))
     return "\n".join(lines)
@@ -604,7 +798,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if s not in SUITES:
                 raise ValueError(f"unknown suite {s!r}; known suites: {', '.join(SUITES)}")
         board = evaluate_all(args.policy, args.suite, episodes=args.episodes, seed=args.seed, algo=args.algo,
-                             progress=False if args.no_progress else None)
+                             progress=False if args.no_progress else None, optimal=not args.no_optimal)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

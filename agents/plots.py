@@ -25,8 +25,8 @@ from agents.suites import Suite  # noqa: E402
 __all__ = ["plot_showcase", "plot_metrics"]
 
 AXES = ("x", "y", "z")
-PLOT_METRICS = ("success", "settle_time", "settle_ratio", "final_error", "unwinding_index", "fuel", "saturation",
-                "episode_return")
+PLOT_METRICS = ("success", "settle_time", "settle_ratio", "settle_ratio_opt", "final_error", "unwinding_index", "fuel",
+                "saturation", "episode_return")
 
 
 def plot_showcase(suite: Suite, results: Mapping[str, Any], path: str | Path, scenario: Any = None) -> Path | None:

@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core.quaternion import cross
+from sc_attitude_env.core.quaternion import quat_mul as qmul
 from sc_attitude_env.core.validation import validate_inertia
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode
 
@@ -168,23 +170,6 @@ def unit_quaternion(d: NDArray[np.float64]) -> NDArray[np.float64]:
     ok = norm > 1e-12
     out = np.where(ok, d / np.where(ok, norm, 1.0), 0.0)
     out[~ok[:, 0], 0] = 1.0
-    return out
-
-
-def cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Row-wise ``a x b`` for ``(n, 3)`` arrays (``np.cross`` is ~10x slower on small batches)."""
-    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
-
-
-def qmul(p: NDArray[np.float64], q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Row-wise Hamilton product ``p (x) q`` of ``(n, 4)`` quaternions (scalar first)."""
-    out = np.empty(p.shape if p.shape == q.shape else np.broadcast_shapes(p.shape, q.shape))
-    out[..., 0] = p[..., 0] * q[..., 0] - np.sum(p[..., 1:] * q[..., 1:], axis=-1)
-    out[..., 1:] = p[..., :1] * q[..., 1:] + q[..., :1] * p[..., 1:] + cross(p[..., 1:], q[..., 1:])
     return out
 
 

@@ -57,6 +57,7 @@ from sc_attitude_env.core.quaternion import (
     quat_mul,
     quat_normalize,
 )
+from sc_attitude_env.envs.attitude import observe
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode, make_config
 
 __all__ = [
@@ -156,19 +157,6 @@ def _columns_23(q: NDArray) -> tuple[NDArray, NDArray]:
     return s2, s3
 
 
-def observe(q: NDArray, w: NDArray, target: NDArray, config: AttitudeConfig) -> NDArray[np.float64]:
-    """The env's observation of the state ``q`` (4,), ``w`` (3,) (as documented in ``AttitudeEnv``), float64."""
-    d = qmul(quat_conj(target)[None], np.asarray(q, dtype=np.float64)[None])[0]
-    if config.obs_mode is not ObsMode.SIGNED and d[0] < 0.0:
-        d = -d
-    s2, s3 = _columns_23(q)
-    w_rel = w - config.wstar3 * s3
-    parts = [d, np.clip(w_rel / config.max_rate, -1.0, 1.0)]
-    if config.orbital:
-        parts += [s2, s3]
-    return np.concatenate(parts)
-
-
 def simulate_in_stage(
     config: AttitudeConfig,
     policy: AttitudePolicy,
@@ -190,7 +178,7 @@ def simulate_in_stage(
 
     def f(q: NDArray, w: NDArray) -> tuple[NDArray, NDArray, NDArray]:
         # SPEC section 2, written out independently of the env's numba kernel
-        u, _ = policy.predict(observe(q, w, target, config))
+        u, _ = policy.predict(observe(config, q, w, target, np.float64))
         m = np.asarray(u, dtype=np.float64) * mt
         s2, s3 = _columns_23(q)
         w_rel = w - ws3 * s3

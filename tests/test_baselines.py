@@ -32,8 +32,8 @@ from baselines.eigenaxis import eigenaxis_closed_form, eigenaxis_from_quaternion
 from baselines.eigenaxis import eigenaxis_min_time as eigenaxis_min_time_module
 from baselines.orbital import commanded_rate, commanded_rate_rate
 from baselines.policy import Saturation, env_config
-from baselines.reproduce import observe
 from sc_attitude_env.core.quaternion import axis_angle_to_quat, error_angle, quat_conj, quat_mul
+from sc_attitude_env.envs.attitude import observe
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode, make_config
 
 REORIENT = "ScAttitude/Reorient-v0"
@@ -57,7 +57,7 @@ def _random_states(rng, n, rate=0.3):
 
 
 def _obs(q, w, t, cfg):
-    return np.array([observe(qi, wi, ti, cfg) for qi, wi, ti in zip(q, w, t)])
+    return np.array([observe(cfg, qi, wi, ti, np.float64) for qi, wi, ti in zip(q, w, t)])
 
 
 def _raw(policy, obs):

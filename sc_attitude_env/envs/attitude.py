@@ -26,6 +26,25 @@ def observation_space(cfg: AttitudeConfig) -> gym.spaces.Box:
 ACTION_SPACE = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
 
 
+def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float32) -> np.ndarray:
+    """The env's observation of states ``attitude`` (..., 4), inertial ``rate`` (..., 3), ``target`` (..., 4).
+
+    Exactly what the env returns (same compiled code), for controllers or references that
+    propagate states themselves. Returns ``(..., obs_dim)`` of ``dtype`` (the env's is float32;
+    float64 keeps full precision for reference computations).
+    """
+    a = np.asarray(attitude, dtype=np.float64)
+    batch = np.broadcast_shapes(a.shape[:-1], np.shape(rate)[:-1], np.shape(target)[:-1])
+    state = np.zeros(batch + (K.STATE_DIM,))
+    state[..., K.Q] = a
+    state[..., K.W] = rate
+    state[..., K.TGT] = target
+    flat = state.reshape(-1, K.STATE_DIM)
+    obs = np.zeros((flat.shape[0], cfg.obs_dim), dtype=dtype)
+    K.observe_batch(flat, K.pack_params(cfg), obs)
+    return obs.reshape(batch + (cfg.obs_dim,))
+
+
 def build_config(default: AttitudeConfig, config: AttitudeConfig | dict | None, overrides: dict) -> AttitudeConfig:
     """Resolve ``config=`` and keyword overrides against an env's default config."""
     if isinstance(config, AttitudeConfig):

@@ -206,14 +206,16 @@ class AttitudeConfig:
     @property
     def gg_coefficient(self) -> float:
         """``3 mu/R^3`` [1/s^2] if the gravity gradient is applied, else 0."""
-        return gravity_gradient_coefficient(self.orbit_radius, self.mu) if self.orbital and self.gravity_gradient else 0.0
+        if not (self.orbital and self.gravity_gradient):
+            return 0.0
+        return gravity_gradient_coefficient(self.orbit_radius, self.mu)
 
     @property
     def obs_dim(self) -> int:
         """7 in the inertial frame (d, w), 13 in the orbital frame (d, w_rel, s2, s3)."""
         return 13 if self.orbital else 7
 
-    def replace(self, **changes: Any) -> "AttitudeConfig":
+    def replace(self, **changes: Any) -> AttitudeConfig:
         """A validated copy with some fields changed (unknown names raise ``ValueError``)."""
         return make_config(self, **changes)
 
