@@ -311,3 +311,24 @@ class HarnessEvalCallback(BaseCallback):
                   f"err={r['mean_final_error_deg']:.3f}deg settle_ratio={r['mean_settle_ratio']:.3f} "
                   f"fuel={r['mean_fuel']:.2f} ({r['evaluator']})", flush=True)
         return True
+
+
+class StopOnWallTime(BaseCallback):
+    """Stop training once ``max_seconds`` of wall time have passed since training started
+    (checked every step; the model is then saved as usual)."""
+
+    def __init__(self, max_seconds: float, verbose: int = 1):
+        super().__init__(verbose)
+        self.max_seconds = float(max_seconds)
+        self._t0 = 0.0
+
+    def _on_training_start(self) -> None:
+        self._t0 = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if time.perf_counter() - self._t0 < self.max_seconds:
+            return True
+        if self.verbose:
+            print(f"[budget] stopping at {self.num_timesteps} steps: wall-time budget of {self.max_seconds:.0f} s "
+                  "reached", flush=True)
+        return False

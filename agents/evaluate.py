@@ -195,8 +195,9 @@ def eigenaxis_reference_time(scenario: Scenario, cfg: Any) -> float | None:
 OPTIMAL_INTERVALS = 40
 """Shooting intervals of the optimal reference. Measured on ``slew`` v1 (50 scenarios): within
 0.045% (mean 0.027%) of the best optimum found with 20, 30, 40, 60 or 120 intervals on every
-scenario, 0.3 s per solve; 60 intervals take 1.5 times as long and land twice in a local optimum
-1.2% slower, 30 intervals once 1.1% slower."""
+scenario; median 0.2-0.3 s, at most 0.7 s per solve (one core of a loaded 2-core machine, 12-15 s
+for the 50). 60 intervals take 1.5 times as long and land twice in a local optimum 1.2% slower,
+30 intervals once 1.1% slower, 120 intervals (3 times as long) once 0.9% slower."""
 
 _OPTIMAL_MEMO: dict[tuple, tuple[float | None, str | None, bool]] = {}
 
@@ -228,10 +229,14 @@ class OptimalReferences:
         return self.times.get(scenario)
 
     def to_dict(self) -> dict[str, Any]:
+        """The reproducible part (times, settings); the run's cost is in :meth:`cost`."""
         return {"solver": "baselines.optimal.optimal_reference (CasADi/IPOPT)", "n_intervals": self.n_intervals,
-                "wall_time_s": round(self.seconds, 2), "solved": self.solved, "skipped": self.skipped,
-                "optimal_time_s": dict(self.times), "eigenaxis_time_s": dict(self.eigenaxis),
+                "skipped": self.skipped, "optimal_time_s": dict(self.times), "eigenaxis_time_s": dict(self.eigenaxis),
                 "errors": dict(self.errors)}
+
+    def cost(self) -> dict[str, Any]:
+        """Wall time [s] and number of solves (not from the cache) of this computation."""
+        return {"wall_time_s": round(self.seconds, 2), "solved": self.solved, "scenarios": len(self.times)}
 
 
 def optimal_references(suite: Suite, n_intervals: int = OPTIMAL_INTERVALS) -> OptimalReferences:
@@ -394,8 +399,8 @@ def evaluate(policy: Any, suite: str | Suite = "slew", *, episodes: int | None =
     honoured). ``suite``: a name (see :data:`agents.suites.SUITES`) or a :class:`Suite`;
     ``episodes`` (alias ``n_episodes``) keeps the first that many scenarios, ``seed`` regenerates
     the suite from another seed. ``optimal``: True computes the optimal reference times of the
-    suite (:func:`optimal_references`; CasADi, or a warm cache) for ``settle_ratio_opt``, or pass
-    the :class:`OptimalReferences` to use; False (default): no ``settle_ratio_opt``. Returns a
+    suite (:func:`optimal_references`; needs CasADi, else no ratio) for ``settle_ratio_opt``, or
+    pass the :class:`OptimalReferences` to use; False (default): no ``settle_ratio_opt``. Returns a
     :class:`SuiteResult`.
     """
     spec = resolve_policy(policy, algo=algo, name=name)
@@ -721,7 +726,7 @@ def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | S
         "wall_time_s": round(time.perf_counter() - t0, 2),
     }
     if references:
-        meta["optimal_reference_wall_time_s"] = round(sum(r.seconds for r in references.values()), 2)
+        meta["optimal_reference"] = {n: r.cost() for n, r in references.items()}
         try:
             import casadi
 

@@ -221,6 +221,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-harness", action="store_true", help="evaluate with the fallback, never the harness")
     p.add_argument("--checkpoint-freq", type=float, default=200_000, help="env steps between checkpoints (0: none)")
     p.add_argument("--resume", type=Path, default=None, help="checkpoint .zip to continue training from")
+    p.add_argument("--time-budget", type=float, default=None, metavar="MINUTES",
+                   help="stop training after this much wall time (the steps reached are saved in config.yml)")
     p.add_argument("--vec-env", default="auto", choices=VEC_ENVS)
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=None,
@@ -268,7 +270,7 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
-    from agents.callbacks import HarnessEvalCallback
+    from agents.callbacks import HarnessEvalCallback, StopOnWallTime
 
     run_dir = args.output_dir / cfg["run_name"]
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -322,6 +324,10 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
                                             str(run_dir / "checkpoints"), name_prefix="rl_model",
                                             save_vecnormalize=bool(normalize),
                                             save_replay_buffer=False))
+    if args.time_budget is not None:
+        if args.time_budget <= 0:
+            raise ConfigError(f"--time-budget must be > 0 minutes, got {args.time_budget}")
+        callbacks.append(StopOnWallTime(60.0 * args.time_budget))
     progress = args.progress_bar if args.progress_bar is not None else sys.stderr.isatty()
     t0, c0 = time.perf_counter(), time.process_time()
     model.learn(cfg["n_timesteps"] - (model.num_timesteps if args.resume else 0), callback=CallbackList(callbacks),
@@ -333,6 +339,10 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
         if (run_dir / "train_cpu_s.txt").exists():
             prev_cpu = float((run_dir / "train_cpu_s.txt").read_text().split()[0])
     model.save(run_dir / "model.zip")
+    config_out["trained_timesteps"] = int(model.num_timesteps)
+    config_out["train_time_s"] = round(prev + elapsed, 1)
+    config_out["train_cpu_s"] = round(prev_cpu + cpu, 1)
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config_out, sort_keys=False))
     if normalize:
         model.get_vec_normalize_env().save(str(run_dir / "vecnormalize.pkl"))
     # wall time of model.learn (evaluations and checkpoints included) and the process CPU time

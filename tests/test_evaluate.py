@@ -13,6 +13,9 @@ from agents.evaluate import EpisodeStatus, evaluate, evaluate_all, main
 from agents.metrics import fuel
 from agents.policies import PolicySpec, detect_algo, resolve_policy
 from agents.suites import get_suite
+from baselines.optimal import is_available
+
+HAS_CASADI = is_available()
 
 LYAPUNOV_SLEW_SUCCESS = 1.0
 """Stated success rate of the Lyapunov baseline (default gains) on ``slew`` v1: all 50 episodes."""
@@ -56,6 +59,12 @@ class SeesSign:
         if episode_start is not None and episode_start[0]:
             self.first.append(np.array(obs))
         return np.zeros(3), None
+
+
+@pytest.fixture(autouse=True)
+def _private_cache(tmp_path_factory, monkeypatch):
+    """Optimal solutions (reference, ``optimal`` policy) go to a per-session cache, not the user's."""
+    monkeypatch.setenv("SC_ATTITUDE_CACHE", str(tmp_path_factory.getbasetemp() / "optimal-cache"))
 
 
 # --- the baselines on the suites -----------------------------------------------------------------
@@ -152,7 +161,7 @@ def test_bad_policies_are_failed_episodes_not_crashes(policy, reason):
 
 
 def test_unknown_names_list_what_exists(tmp_path):
-    with pytest.raises(ValueError, match="baselines lyapunov, unwinding, orbital, eigenaxis"):
+    with pytest.raises(ValueError, match="baselines lyapunov, unwinding, orbital, eigenaxis, optimal"):
         resolve_policy("lqr")
     with pytest.raises(ValueError, match="known suites"):
         evaluate("lyapunov", "slow")
@@ -217,8 +226,9 @@ def test_command_end_to_end(tmp_path, capsys):
     out = tmp_path / "res"
     assert main(["--suite", "slew", "paper", "--episodes", "2", "--out", str(out), "--no-progress"]) == 0
     printed = capsys.readouterr().out
-    for name in ("lyapunov", "unwinding", "orbital", "eigenaxis"):
+    for name in ("lyapunov", "unwinding", "orbital", "eigenaxis") + (("optimal",) if HAS_CASADI else ()):
         assert f"| {name} |" in printed
+    assert ("Settle/opt [-]" in printed) == HAS_CASADI
     for f in ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "showcase_slew.png", "metrics_slew.png",
               "showcase_paper.png"):
         assert (out / f).is_file() and (out / f).stat().st_size > 0, f

@@ -130,10 +130,12 @@ def test_episode_metrics_of_a_hand_made_slew():
     rate = [0, 2, 2, 2, 2, 0.2, 0.0, 0.0]
     torque = [[0, 0, 1.0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, -1.0], [0, 0, -0.2], [0, 0, 0]]
     h = _history(angle, rate, torque)
-    m = episode_metrics(h, success=True, success_angle=DEG, success_rate=0.5 * DEG, max_torque=[1, 1, 1], min_time=2.5)
+    m = episode_metrics(h, success=True, success_angle=DEG, success_rate=0.5 * DEG, max_torque=[1, 1, 1], min_time=2.5,
+                        optimal_time=2.0)
     assert m["success"] == 1.0
     assert m["settle_time"] == 5.0
     assert m["settle_ratio"] == pytest.approx(2.0)
+    assert m["settle_ratio_opt"] == pytest.approx(2.5)
     assert m["final_error"] == pytest.approx(0.5 * DEG * ARCSEC_PER_RAD) and m["final_error"] == pytest.approx(1800.0)
     assert m["final_rate"] == pytest.approx(0.0)
     assert m["unwinding_index"] == pytest.approx(9.5 / 10.0)  # the path is the angle history
@@ -145,6 +147,10 @@ def test_episode_metrics_of_a_hand_made_slew():
     # the same trajectory scored as a failure has no settle time
     m = episode_metrics(h, success=False, success_angle=DEG, success_rate=0.5 * DEG, max_torque=[1, 1, 1])
     assert m["settle_time"] is None and m["settle_ratio"] is None and m["success"] == 0.0
+    assert m["settle_ratio_opt"] is None
+    # no reference time (or a zero one): no ratio
+    m = episode_metrics(h, success=True, success_angle=DEG, success_rate=0.5 * DEG, max_torque=[1, 1, 1], min_time=0.0)
+    assert m["settle_time"] == 5.0 and m["settle_ratio"] is None and m["settle_ratio_opt"] is None
 
 
 # --- aggregates ----------------------------------------------------------------------------------

@@ -20,8 +20,15 @@ default:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
 
+# Shipped agents/trained/ppo-reorient: reward_torque 0.25 (5x the env default) trades a little
+# slew time for fuel (with 0.05 the agent reached the eigenaxis time ratio 1.19 but used 12% more
+# fuel than the Lyapunov law); 5 epochs of 4 minibatches per 4096-step rollout halve the update
+# cost (the shared 2-core machine is compute-bound in PPO.train).
 ScAttitude/Reorient-v0:
-  n_timesteps: 3.0e+6
+  n_timesteps: 1.5e+6
+  n_epochs: 5
+  batch_size: 1024
+  env_kwargs: {reward_torque: 0.25}
 
 ScAttitude/Orbital-v0:
   n_timesteps: 3.0e+6

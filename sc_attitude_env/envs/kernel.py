@@ -55,13 +55,13 @@ LANES = 16
 """Rows stepped together by :func:`_step_block` (the SIMD width of the integration, with room)."""
 PARALLEL_MIN_ROWS = 4096
 """From this batch size on, :func:`step_batch` spreads the blocks over numba's thread pool."""
-_NX = 12  # scratch rows per lane: q0..q3, w0..w2, torque m0..m2, sum|u|, sum|M|
 _CHUNK_BLOCKS = 32  # blocks per parallel work item (512 rows)
 
 # error_model="numpy": no ZeroDivisionError branches (every divisor is validated > 0 by the config),
 # which lets LLVM vectorise the loops. Same IEEE results.
 _jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 _jit_parallel = nb.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+_jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 
 
 @intrinsic
@@ -114,20 +114,21 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
     return p
 
 
-@_jit
-def _observe(s, p, obs):
-    """Fill ``obs`` for one state row; store error angle and |w_rel| in the row; return them."""
-    q0, q1, q2, q3 = s[0], s[1], s[2], s[3]
-    t0, t1, t2, t3 = s[7], s[8], s[9], s[10]
+@_jit_inline
+def _obs_values(q0, q1, q2, q3, w0, w1, w2, t0, t1, t2, t3, ws, inv_max_rate, signed):
+    """Observation of one state from scalars: pure arithmetic, no branches (vectorisable).
+
+    Returns ``(d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate)``: the error
+    quaternion, the clipped scaled relative rate, columns 2 and 3 of ``S(L)``, ``|vec d|`` and
+    ``|w_rel|`` [rad/s].
+    """
     # d = conj(L_S) (x) L  (SPEC section 4: d0 = L_S.L, vec d = -B(L)^T L_S)
     d0 = t0 * q0 + t1 * q1 + t2 * q2 + t3 * q3
     d1 = t0 * q1 - q0 * t1 - (t2 * q3 - t3 * q2)
     d2 = t0 * q2 - q0 * t2 - (t3 * q1 - t1 * q3)
     d3 = t0 * q3 - q0 * t3 - (t1 * q2 - t2 * q1)
-    if p[P_SIGNED] == 0.0 and d0 < 0.0:  # canonical representative, sign(0) = +1
+    if not signed and d0 < 0.0:  # canonical representative, sign(0) = +1
         d0, d1, d2, d3 = -d0, -d1, -d2, -d3
-    w0, w1, w2 = s[4], s[5], s[6]
-    ws = p[P_WSTAR]
     # columns 2 and 3 of S(L): local vertical and orbit normal in body axes
     s2x = 2.0 * (q1 * q2 + q0 * q3)
     s2y = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
@@ -136,21 +137,60 @@ def _observe(s, p, obs):
     s3y = 2.0 * (q2 * q3 + q0 * q1)
     s3z = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
     r0, r1, r2 = w0 - ws * s3x, w1 - ws * s3y, w2 - ws * s3z
-    inv = 1.0 / p[P_MAXRATE]
-    obs[0], obs[1], obs[2], obs[3] = d0, d1, d2, d3
     # rates scaled by max_rate; clipped only on a failing (terminal) step where |w_rel| > max_rate
-    obs[4] = min(1.0, max(-1.0, r0 * inv))
-    obs[5] = min(1.0, max(-1.0, r1 * inv))
-    obs[6] = min(1.0, max(-1.0, r2 * inv))
-    if p[P_ORBITAL] != 0.0:
-        obs[7], obs[8], obs[9] = s2x, s2y, s2z
-        obs[10], obs[11], obs[12] = s3x, s3y, s3z
+    o4 = min(1.0, max(-1.0, r0 * inv_max_rate))
+    o5 = min(1.0, max(-1.0, r1 * inv_max_rate))
+    o6 = min(1.0, max(-1.0, r2 * inv_max_rate))
     vn = math.sqrt(d1 * d1 + d2 * d2 + d3 * d3)
-    angle = 2.0 * math.atan2(vn, abs(d0))
     rate = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+    return d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate
+
+
+@_jit_inline
+def _error_angle(vn, d0):
+    """Rotation angle [rad] of the error quaternion ``d`` from ``|vec d|`` and ``d0`` (in [0, pi])."""
+    return 2.0 * math.atan2(vn, abs(d0))
+
+
+@_jit_inline
+def _reward_status(angle, rate, usum, hold, p):
+    """Reward, status and new hold time [s] of one env after a step (scalars in, scalars out).
+
+    ``angle`` error angle [rad], ``rate`` ``|w_rel|`` [rad/s], ``usum = sum|u_i|``, ``hold`` the
+    time already spent inside the tolerances [s].
+    """
+    dt = p[P_DT]
+    if angle <= p[P_SANG] and rate <= p[P_SRATE]:
+        hold += dt
+    else:
+        hold = 0.0
+    r = -(p[P_RANG] * angle / math.pi
+          + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0)
+          + p[P_RTORQUE] * usum / 3.0)
+    st = RUNNING
+    if rate > p[P_MAXRATE]:
+        st = FAILURE
+        r -= p[P_RFAIL]
+    elif hold >= p[P_HOLD] - 1e-9 * dt:
+        st = SUCCESS
+        r += p[P_RSUCC]
+    return r, st, hold
+
+
+@_jit
+def _observe(s, p, obs):
+    """Fill ``obs`` for one state row; store error angle and |w_rel| in the row; return them."""
+    v = _obs_values(s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
+                    p[P_WSTAR], 1.0 / p[P_MAXRATE], p[P_SIGNED] != 0.0)
+    for k in range(7):
+        obs[k] = v[k]
+    if p[P_ORBITAL] != 0.0:
+        for k in range(7, 13):
+            obs[k] = v[k]
+    angle = _error_angle(v[13], v[0])
     s[ANGLE] = angle
-    s[RATE] = rate
-    return angle, rate
+    s[RATE] = v[14]
+    return angle, v[14]
 
 
 @_jit
@@ -161,34 +201,9 @@ def observe_batch(state, params, obs):
         _observe(state[i], params, obs[i])
 
 
-@_jit
-def _task(s, p, obs, m0, m1, m2, usum, msum):
-    """After integration: bookkeeping, observation, reward and episode end of one row.
-
-    ``m`` is the applied torque [N m], ``usum = sum|u_i|``, ``msum = sum|M_i|``. Returns
-    ``(reward, status)``.
-    """
-    dt = p[P_DT]
-    s[14], s[15], s[16] = m0, m1, m2
-    s[TIME] += dt
-    s[FUEL] += msum * dt  # seed 000 eq. (13), torque constant over the step
-    s[STEPS] += 1.0
-    angle, rate = _observe(s, p, obs)
-    if angle <= p[P_SANG] and rate <= p[P_SRATE]:
-        s[HOLD] += dt
-    else:
-        s[HOLD] = 0.0
-    r = -(p[P_RANG] * angle / math.pi
-          + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0)
-          + p[P_RTORQUE] * usum / 3.0)
-    st = RUNNING
-    if rate > p[P_MAXRATE]:
-        st = FAILURE
-        r -= p[P_RFAIL]
-    elif s[HOLD] >= p[P_HOLD] - 1e-9 * dt:
-        st = SUCCESS
-        r += p[P_RSUCC]
-    return r, st
+# scratch rows of a block (x[k * LANES + lane])
+_XQ, _XM, _XU, _XMS, _XT, _XO, _XVN, _XRATE, _XANG = 0, 7, 10, 11, 12, 16, 29, 30, 31
+_NX = 32
 
 
 @_jit
@@ -196,10 +211,16 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
     """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``), in place.
 
     The one implementation used for every batch size, serial or parallel. ``x`` is a scratch of
-    ``_NX * LANES`` floats; ``J``, ``Jinv`` the (3, 3) views of ``params``.
+    ``_NX * LANES`` floats; ``J``, ``Jinv`` the (3, 3) views of ``params``. Each phase is a loop
+    over the rows (lanes) of the block; the arithmetic ones (integration, observation) are
+    vectorised by LLVM, the others touch the rows' memory.
     """
+    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
+    truncated, status = _unmanaged(truncated), _unmanaged(status)
+    x, J, Jinv = _unmanaged(x), _unmanaged(J), _unmanaged(Jinv)
     L = LANES
-    # scale the action: M_c = clip(u, -1, 1) * max_torque
+    # 1. load the rows, scale the action: M_c = clip(u, -1, 1) * max_torque
     for b in range(nrows):
         i = i0 + b
         usum = 0.0
@@ -207,34 +228,61 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
         for j in range(3):
             u = min(1.0, max(-1.0, action[i, j]))
             m = u * params[P_MT + j]
-            x[(7 + j) * L + b] = m
+            x[(_XM + j) * L + b] = m
             usum += abs(u)
             msum += abs(m)
-        x[10 * L + b] = usum
-        x[11 * L + b] = msum
+        x[_XU * L + b] = usum
+        x[_XMS * L + b] = msum
         for k in range(7):
-            x[k * L + b] = state[i, k]
-    # integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane; this
-    # innermost loop over rows is what LLVM vectorises)
+            x[(_XQ + k) * L + b] = state[i, k]
+        for k in range(4):
+            x[(_XT + k) * L + b] = state[i, 7 + k]
+    # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, ggc, h = params[P_WSTAR], params[P_GGC], params[P_H]
     for _ in range(int(params[P_NSUB])):
         for b in range(nrows):
             (x[b], x[L + b], x[2 * L + b], x[3 * L + b],
              x[4 * L + b], x[5 * L + b], x[6 * L + b]) = _rk4(
                 x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
-                x[7 * L + b], x[8 * L + b], x[9 * L + b], J, Jinv, ws, ggc, h,
+                x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b], J, Jinv, ws, ggc, h,
             )
-    # write back, observe, reward, terminate
+    # 3. observe (= _observe, lane by lane)
+    inv = 1.0 / params[P_MAXRATE]
+    signed = params[P_SIGNED] != 0.0
+    for b in range(nrows):
+        v = _obs_values(x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
+                        x[_XT * L + b], x[(_XT + 1) * L + b], x[(_XT + 2) * L + b], x[(_XT + 3) * L + b],
+                        ws, inv, signed)
+        for k in range(13):
+            x[(_XO + k) * L + b] = v[k]
+        x[_XVN * L + b] = v[13]
+        x[_XRATE * L + b] = v[14]
+    for b in range(nrows):  # libm atan2: scalar
+        x[_XANG * L + b] = _error_angle(x[_XVN * L + b], x[_XO * L + b])
+    # 4. store: state row, observation, reward, episode end
+    nobs = obs.shape[1]
+    dt = params[P_DT]
     for b in range(nrows):
         i = i0 + b
         s = state[i]
         for k in range(7):
-            s[k] = x[k * L + b]
-        r, st = _task(s, params, obs[i], x[7 * L + b], x[8 * L + b], x[9 * L + b], x[10 * L + b], x[11 * L + b])
+            s[k] = x[(_XQ + k) * L + b]
+        for j in range(3):
+            s[14 + j] = x[(_XM + j) * L + b]
+        s[TIME] += dt
+        s[FUEL] += x[_XMS * L + b] * dt  # seed 000 eq. (13), torque constant over the step
+        s[STEPS] += 1.0
+        angle = x[_XANG * L + b]
+        rate = x[_XRATE * L + b]
+        s[ANGLE] = angle
+        s[RATE] = rate
+        for k in range(nobs):
+            obs[i, k] = x[(_XO + k) * L + b]
+        r, st, s[HOLD] = _reward_status(angle, rate, x[_XU * L + b], s[HOLD], params)
         reward[i] = r
         status[i] = st
         terminated[i] = st != RUNNING
-        truncated[i] = (st == RUNNING) and s[STEPS] >= params[P_MAXSTEPS]
+        truncated[i] = s[STEPS] >= params[P_MAXSTEPS]  # as gymnasium's TimeLimit: also on a terminal step
 
 
 @_jit
@@ -254,10 +302,13 @@ def _first_nonfinite(action):
 
 
 @_jit
-def _step_serial(state, action, params, obs, reward, terminated, truncated, status):
+def _step_serial(state, action, params, obs, reward, terminated, truncated, status, scratch):
+    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
+    truncated, status = _unmanaged(truncated), _unmanaged(status)
+    x = _unmanaged(scratch)[0]
     J = params[P_J:P_J + 9].reshape((3, 3))
     Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
-    x = np.empty(_NX * LANES)
     n = state.shape[0]
     for i0 in range(0, n, LANES):
         _step_block(state, action, params, obs, reward, terminated, truncated, status,
@@ -265,14 +316,18 @@ def _step_serial(state, action, params, obs, reward, terminated, truncated, stat
 
 
 @_jit_parallel
-def _step_parallel(state, action, params, obs, reward, terminated, truncated, status):
+def _step_parallel(state, action, params, obs, reward, terminated, truncated, status, scratch):
+    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
+    truncated, status = _unmanaged(truncated), _unmanaged(status)
+    scratch = _unmanaged(scratch)
+    J = params[P_J:P_J + 9].reshape((3, 3))
+    Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
     n = state.shape[0]
     nblocks = (n + LANES - 1) // LANES
-    nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
+    nchunks = scratch.shape[0]
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
-        J = params[P_J:P_J + 9].reshape((3, 3))
-        Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
-        x = np.empty(_NX * LANES)
+        x = scratch[c]
         for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
             i0 = blk * LANES
             _step_block(state, action, params, obs, reward, terminated, truncated, status,
@@ -293,8 +348,12 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
-    if state.shape[0] >= PARALLEL_MIN_ROWS:
-        _step_parallel(state, action, params, obs, reward, terminated, truncated, status)
+    n = state.shape[0]
+    if n >= PARALLEL_MIN_ROWS:
+        nchunks = (n + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
+        scratch = np.empty((nchunks, _NX * LANES))  # owned here, alive for the call
+        _step_parallel(state, action, params, obs, reward, terminated, truncated, status, scratch)
     else:
-        _step_serial(state, action, params, obs, reward, terminated, truncated, status)
+        scratch = np.empty((1, _NX * LANES))
+        _step_serial(state, action, params, obs, reward, terminated, truncated, status, scratch)
     return -1
