@@ -758,6 +758,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-optimal", action="store_true",
                    help="skip the CasADi minimum-time reference (Settle/opt) and the optimal policy")
+    p.add_argument("--readme", type=Path, metavar="PATH",
+                   help="also replace the leaderboard section of this markdown file (between "
+                        f"{README_START} and {README_END}), e.g. README.md")
     p.add_argument("--list", action="store_true", help="list suites and policies, then exit")
     p.add_argument("--describe", action="store_true", help="print the suites as markdown, then exit")
     return p
@@ -778,6 +781,25 @@ def _list() -> str:
     trained = trained_agents()
     lines.append("Trained agents: " + (", ".join(trained) if trained else "none shipped (agents/trained/*/model.zip)"))
     return "\n".join(lines)
+
+
+README_START = "<!-- leaderboard:start -->"
+README_END = "<!-- leaderboard:end -->"
+
+
+def update_readme(path: str | Path, markdown: str) -> None:
+    """Replace the text between the leaderboard markers of ``path`` with ``markdown``.
+
+    Headings are demoted two levels so that the leaderboard nests under the README's own section.
+    Raises ``ValueError`` if the markers are missing or out of order.
+    """
+    path = Path(path)
+    text = path.read_text()
+    start, end = text.find(README_START), text.find(README_END)
+    if start < 0 or end < start:
+        raise ValueError(f"{path} has no '{README_START}' ... '{README_END}' section to replace")
+    body = "\n".join("##" + line if line.startswith("#") else line for line in markdown.splitlines())
+    path.write_text(text[: start + len(README_START)] + "\n" + body.strip() + "\n" + text[end:])
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -812,6 +834,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     board.meta["command"] = " ".join(["python -m agents.evaluate", *(argv if argv is not None else sys.argv[1:])])
     paths = board.write(args.out, plots=not args.no_plots)
+    if args.readme is not None:
+        try:
+            update_readme(args.readme, board.markdown())
+        except (OSError, ValueError) as exc:
+            print(f"error: --readme: {exc}", file=sys.stderr)
+            return 2
+        paths.append(args.readme)
     print(board.markdown())
     print("\nwrote " + ", ".join(str(p) for p in paths))
     return 0

@@ -250,3 +250,19 @@ def test_command_bad_input(tmp_path, capsys):
     assert "lyapunov" in capsys.readouterr().err
     assert main(["--list"]) == 0
     assert "slew" in capsys.readouterr().out
+
+
+def test_update_readme_replaces_only_the_marked_section(tmp_path):
+    from agents.evaluate import README_END, README_START, update_readme
+
+    readme = tmp_path / "README.md"
+    readme.write_text(f"# Title\n\nbefore\n{README_START}\nold table\n{README_END}\nafter\n")
+    update_readme(readme, "# Leaderboard\n\n## slew v1\n\n| a | b |\n|---|---|\n| 1 | 2 |\n")
+    text = readme.read_text()
+    assert "old table" not in text
+    assert text.startswith("# Title\n\nbefore\n")
+    assert text.endswith(f"{README_END}\nafter\n")
+    assert "### Leaderboard" in text and "#### slew v1" in text and "| 1 | 2 |" in text
+    readme.write_text("no markers here\n")
+    with pytest.raises(ValueError, match="leaderboard:start"):
+        update_readme(readme, "# x")
