@@ -251,8 +251,12 @@ class HarnessEvalCallback(BaseCallback):
         self._next = 0
         self._t0 = time.perf_counter()
         self._wall_offset = 0.0
+        self._initialised = False
 
     def _init_callback(self) -> None:
+        if self._initialised:  # a later stage of the same training (curriculum): keep going
+            return
+        self._initialised = True
         self.run_dir.mkdir(parents=True, exist_ok=True)
         if not self.csv_path.exists():
             with self.csv_path.open("w", newline="") as f:
@@ -323,7 +327,8 @@ class StopOnWallTime(BaseCallback):
         self._t0 = 0.0
 
     def _on_training_start(self) -> None:
-        self._t0 = time.perf_counter()
+        if not self._t0:  # not again in a later curriculum stage
+            self._t0 = time.perf_counter()
 
     def _on_step(self) -> bool:
         if time.perf_counter() - self._t0 < self.max_seconds:

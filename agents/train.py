@@ -15,11 +15,19 @@ over both. Override values are parsed as YAML (``net_arch=[64,64]``, ``gamma=0.9
 feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwargs.activation_fn`` is a
 name (``tanh``, ``relu``, ``elu``).
 
+``curriculum`` is a list of ``{at: <env steps>, env_kwargs: {...}}`` stages: at each ``at`` the
+training envs are rebuilt with those env kwargs (reward weights and curriculum fields only, see
+:data:`agents.callbacks.TRAINING_ONLY_FIELDS`; VecNormalize statistics kept).
+
 Outputs in ``<output-dir>/<run-name>/``: ``model.zip`` (final), ``vecnormalize.pkl`` (if used),
-``config.yml`` (resolved: algo, env_id, env_kwargs, hyperparams, seed, timesteps, ...),
-``command.txt``, ``git_revision.txt``, ``train_time_s.txt`` (wall) and ``train_cpu_s.txt`` (process CPU), ``evaluations.csv`` and
-``best_model.zip`` (+ ``best_vecnormalize.pkl``) from :class:`agents.callbacks.HarnessEvalCallback`,
-``checkpoints/`` and ``tb/`` (TensorBoard, when installed).
+``config.yml`` (resolved: algo, env_id, env_kwargs, hyperparams, seed, timesteps, steps reached,
+times, ...), ``command.txt``, ``git_revision.txt``, ``train_time_s.txt`` (wall) and
+``train_cpu_s.txt`` (process CPU), ``evaluations.csv`` and ``best_model.zip`` (+
+``best_vecnormalize.pkl``) from :class:`agents.callbacks.HarnessEvalCallback`, ``checkpoints/``
+(every ``--checkpoint-freq`` steps, with VecNormalize statistics; ``--resume`` continues from one)
+and ``tb/`` (TensorBoard, when installed). ``--time-budget MINUTES`` stops training early (the
+steps reached are recorded). Bad input (unknown algo, env id, hyperparameter or env kwarg, an
+override without ``=``) exits with status 2 and a message listing the valid choices.
 """
 
 from __future__ import annotations
@@ -39,7 +47,8 @@ import yaml
 
 ALGOS = ("ppo", "sac")
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
-SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "features", "features_kwargs")
+SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "features", "features_kwargs",
+                "curriculum")
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
 """Named feature extractors: ``multiscale`` = :class:`agents.features.MultiScaleExtractor`."""
@@ -115,6 +124,35 @@ def check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
         gym.make(env_id, **env_kwargs).close()
     except (ValueError, TypeError) as exc:
         raise ConfigError(f"env kwargs: {exc}") from None
+
+
+def check_curriculum(env_id: str, env_kwargs: dict[str, Any], stages: Any, n_timesteps: int) -> list[dict[str, Any]]:
+    """``curriculum``: a list of ``{at: <env steps>, env_kwargs: {...}}`` stages, applied in order of
+    ``at`` (the envs are rebuilt with ``env_kwargs`` updated, VecNormalize statistics kept). Only
+    training-only fields (reward weights, curriculum fields; see
+    :data:`agents.callbacks.TRAINING_ONLY_FIELDS`) may change."""
+    from agents.callbacks import TRAINING_ONLY_FIELDS
+
+    if not stages:
+        return []
+    if not isinstance(stages, list) or not all(isinstance(st, dict) and set(st) == {"at", "env_kwargs"}
+                                               for st in stages):
+        raise ConfigError(f"curriculum must be a list of {{at: steps, env_kwargs: {{...}}}}, got {stages!r}")
+    out, kw = [], dict(env_kwargs)
+    for st in sorted(stages, key=lambda st: float(st["at"])):
+        at = int(float(st["at"]))
+        if at <= 0:
+            raise ConfigError(f"curriculum stage at {at} must be > 0 env steps")
+        if at >= n_timesteps:  # never reached (e.g. a short smoke run): dropped
+            print(f"note: curriculum stage at {at} >= n_timesteps {n_timesteps} is dropped", file=sys.stderr)
+            continue
+        bad = sorted(set(st["env_kwargs"]) - TRAINING_ONLY_FIELDS)
+        if bad:
+            raise ConfigError(f"curriculum may only change {sorted(TRAINING_ONLY_FIELDS)}, got {bad}")
+        kw = {**kw, **st["env_kwargs"]}
+        check_env_kwargs(env_id, kw)
+        out.append({"at": at, "env_kwargs": dict(st["env_kwargs"])})
+    return out
 
 
 # -- building -----------------------------------------------------------------------------------------
@@ -249,6 +287,9 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     if n_timesteps <= 0 or n_envs <= 0:
         raise ConfigError(f"n_timesteps and n_envs must be > 0, got {n_timesteps}, {n_envs}")
     sb3_kwargs(algo, hp)  # validates names early
+    hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps)
+    if not hp["curriculum"]:
+        hp.pop("curriculum")
     slug = args.env.split("/")[-1].split("-")[0].lower()
     return {
         "algo": algo,
@@ -330,8 +371,26 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
         callbacks.append(StopOnWallTime(60.0 * args.time_budget))
     progress = args.progress_bar if args.progress_bar is not None else sys.stderr.isatty()
     t0, c0 = time.perf_counter(), time.process_time()
-    model.learn(cfg["n_timesteps"] - (model.num_timesteps if args.resume else 0), callback=CallbackList(callbacks),
-                progress_bar=progress, reset_num_timesteps=args.resume is None, tb_log_name=cfg["run_name"])
+    # stages: (end step, env kwargs) - one model.learn per stage, envs rebuilt between stages
+    stages, kw = [], dict(cfg["env_kwargs"])
+    for st in hp.get("curriculum") or []:
+        stages.append((st["at"], dict(kw)))
+        kw = {**kw, **st["env_kwargs"]}
+    stages.append((cfg["n_timesteps"], kw))
+    callback = CallbackList(callbacks)
+    first = True
+    for end, stage_kwargs in stages:
+        if model.num_timesteps >= end:
+            continue
+        if stage_kwargs != cfg["env_kwargs"] or not first:
+            venv = _rebuild_venv(model, cfg, stage_kwargs, args.vec_env)
+        if len(stages) > 1:
+            print(f"[curriculum] steps {model.num_timesteps}..{end}: env kwargs {stage_kwargs}", flush=True)
+        model.learn(end - model.num_timesteps, callback=callback, progress_bar=progress,
+                    reset_num_timesteps=first and args.resume is None, tb_log_name=cfg["run_name"])
+        first = False
+        if model.num_timesteps < end:  # stopped early (time budget)
+            break
     elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
     prev = prev_cpu = 0.0
     if args.resume is not None and (run_dir / "train_time_s.txt").exists():
@@ -353,6 +412,25 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     print(f"saved {run_dir}/model.zip after {model.num_timesteps} steps in {elapsed:.0f} s wall, {cpu:.0f} s CPU "
           f"({model.num_timesteps / max(elapsed, 1e-9):.0f} steps/s, vec env {vec_kind})")
     return run_dir
+
+
+def _rebuild_venv(model: Any, cfg: dict[str, Any], env_kwargs: dict[str, Any], kind: str):
+    """New training envs with ``env_kwargs`` (curriculum stage), keeping VecNormalize statistics."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    old = model.get_env()
+    seed = cfg["seed"] + model.num_timesteps  # fresh episodes, still determined by the seed
+    venv, _ = make_vec_env(cfg["env_id"], cfg["n_envs"], seed, env_kwargs, kind)
+    if isinstance(old, VecNormalize):
+        new = VecNormalize(venv, training=True, norm_obs=old.norm_obs, norm_reward=old.norm_reward,
+                           clip_obs=old.clip_obs, clip_reward=old.clip_reward, gamma=old.gamma, epsilon=old.epsilon)
+        for attr in ("obs_rms", "ret_rms"):
+            if attr in vars(old):
+                setattr(new, attr, vars(old)[attr])
+        venv = new
+    model.set_env(venv)
+    old.close()
+    return venv
 
 
 def _resume_vecnormalize(ckpt: Path) -> Path:

@@ -20,15 +20,16 @@ default:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
 
-# Shipped agents/trained/ppo-reorient: reward_torque 0.25 (5x the env default) trades a little
-# slew time for fuel (with 0.05 the agent reached the eigenaxis time ratio 1.19 but used 12% more
-# fuel than the Lyapunov law); 5 epochs of 4 minibatches per 4096-step rollout halve the update
-# cost (the shared 2-core machine is compute-bound in PPO.train).
+# Shipped agents/trained/ppo-reorient. Reward curriculum: the env's default torque weight 0.05 for
+# the first 500k steps (learns to slew and hold; with 0.25 from the start the agent had not learnt to
+# move after 250k steps, runs/failed-t25-e5), then 0.25 (5x) to trade a little slew time for fuel
+# (with 0.05 throughout it reached the eigenaxis time ratio 1.19 but used 12% more fuel than the
+# Lyapunov law, runs/explore/B_ppo_ms).
 ScAttitude/Reorient-v0:
-  n_timesteps: 1.5e+6
-  n_epochs: 5
-  batch_size: 1024
-  env_kwargs: {reward_torque: 0.25}
+  n_timesteps: 1.2e+6
+  env_kwargs: {reward_torque: 0.05}
+  curriculum:
+    - {at: 5.0e+5, env_kwargs: {reward_torque: 0.25}}
 
 ScAttitude/Orbital-v0:
   n_timesteps: 3.0e+6

@@ -54,8 +54,12 @@ RUNNING, SUCCESS, FAILURE = 0, 1, 2
 LANES = 16
 """Rows stepped together by :func:`_step_block` (the SIMD width of the integration, with room)."""
 PARALLEL_MIN_ROWS = 4096
-"""From this batch size on, :func:`step_batch` spreads the blocks over numba's thread pool."""
-_CHUNK_BLOCKS = 32  # blocks per parallel work item (512 rows)
+"""From this batch size on, :func:`step_batch` spreads the blocks over numba's thread pool.
+
+Below it the parallel gain is under ~0.1 ms per step on 2 cores. On cores busy with other
+processes a parallel step can instead wait for a descheduled worker thread (several ms); the
+vector env therefore measures both paths and keeps the faster (``parallel=None``)."""
+_CHUNK_BLOCKS = 16  # blocks per parallel work item (256 rows)
 
 # error_model="numpy": no ZeroDivisionError branches (every divisor is validated > 0 by the config),
 # which lets LLVM vectorise the loops. Same IEEE results.
@@ -180,17 +184,16 @@ def _reward_status(angle, rate, usum, hold, p):
 @_jit
 def _observe(s, p, obs):
     """Fill ``obs`` for one state row; store error angle and |w_rel| in the row; return them."""
-    v = _obs_values(s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
-                    p[P_WSTAR], 1.0 / p[P_MAXRATE], p[P_SIGNED] != 0.0)
-    for k in range(7):
-        obs[k] = v[k]
+    d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate = _obs_values(
+        s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
+        p[P_WSTAR], 1.0 / p[P_MAXRATE], p[P_SIGNED] != 0.0)
+    obs[0], obs[1], obs[2], obs[3], obs[4], obs[5], obs[6] = d0, d1, d2, d3, o4, o5, o6
     if p[P_ORBITAL] != 0.0:
-        for k in range(7, 13):
-            obs[k] = v[k]
-    angle = _error_angle(v[13], v[0])
+        obs[7], obs[8], obs[9], obs[10], obs[11], obs[12] = s2x, s2y, s2z, s3x, s3y, s3z
+    angle = _error_angle(vn, d0)
     s[ANGLE] = angle
-    s[RATE] = v[14]
-    return angle, v[14]
+    s[RATE] = rate
+    return angle, rate
 
 
 @_jit
@@ -250,13 +253,13 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0
     for b in range(nrows):
-        v = _obs_values(x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
-                        x[_XT * L + b], x[(_XT + 1) * L + b], x[(_XT + 2) * L + b], x[(_XT + 3) * L + b],
-                        ws, inv, signed)
-        for k in range(13):
-            x[(_XO + k) * L + b] = v[k]
-        x[_XVN * L + b] = v[13]
-        x[_XRATE * L + b] = v[14]
+        o = _XO * L + b
+        (x[o], x[o + L], x[o + 2 * L], x[o + 3 * L], x[o + 4 * L], x[o + 5 * L], x[o + 6 * L],
+         x[o + 7 * L], x[o + 8 * L], x[o + 9 * L], x[o + 10 * L], x[o + 11 * L], x[o + 12 * L],
+         x[_XVN * L + b], x[_XRATE * L + b]) = _obs_values(
+            x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
+            x[_XT * L + b], x[(_XT + 1) * L + b], x[(_XT + 2) * L + b], x[(_XT + 3) * L + b],
+            ws, inv, signed)
     for b in range(nrows):  # libm atan2: scalar
         x[_XANG * L + b] = _error_angle(x[_XVN * L + b], x[_XO * L + b])
     # 4. store: state row, observation, reward, episode end
@@ -335,12 +338,13 @@ def _step_parallel(state, action, params, obs, reward, terminated, truncated, st
 
 
 @_jit
-def step_batch(state, action, params, obs, reward, terminated, truncated, status):
+def step_batch(state, action, params, obs, reward, terminated, truncated, status, parallel_min_rows=PARALLEL_MIN_ROWS):
     """Advance every env one control step in place.
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
     is stepped then). ``action`` (N, 3) is the normalised torque, clipped to [-1, 1]. Serial below
-    ``PARALLEL_MIN_ROWS`` rows, parallel from there on; the numbers do not depend on it.
+    ``parallel_min_rows`` rows (default :data:`PARALLEL_MIN_ROWS`), parallel from there on; the
+    numbers do not depend on it.
     """
     state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
@@ -349,7 +353,7 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     if bad >= 0:
         return bad
     n = state.shape[0]
-    if n >= PARALLEL_MIN_ROWS:
+    if n >= parallel_min_rows:
         nchunks = (n + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
         scratch = np.empty((nchunks, _NX * LANES))  # owned here, alive for the call
         _step_parallel(state, action, params, obs, reward, terminated, truncated, status, scratch)

@@ -1,0 +1,68 @@
+"""Shared helpers of the benchmark scripts: machine description, timing, table printing."""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable, Sequence
+
+
+def machine() -> str:
+    """One line: CPU model, cores, load average, Python and library versions."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    import gymnasium
+    import numba
+    import numpy
+
+    load = "n/a"
+    if hasattr(os, "getloadavg"):
+        load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    return (f"{cpu}, {os.cpu_count()} logical CPUs, load average {load}; Python {platform.python_version()}, "
+            f"numpy {numpy.__version__}, numba {numba.__version__} ({numba.config.NUMBA_NUM_THREADS} threads), "
+            f"gymnasium {gymnasium.__version__}")
+
+
+def best_of(fn: Callable[[], float], rounds: int) -> list[float]:
+    """Run ``fn`` (returns a rate) ``rounds`` times; the list of results."""
+    return [fn() for _ in range(rounds)]
+
+
+def rate(step: Callable[[], int], min_time: float) -> float:
+    """Calls of ``step`` (each returns the number of env steps it made) per second, over >= ``min_time`` s."""
+    steps = 0
+    t0 = time.perf_counter()
+    while True:
+        steps += step()
+        dt = time.perf_counter() - t0
+        if dt >= min_time:
+            return steps / dt
+
+
+def median(values: Sequence[float]) -> float:
+    return statistics.median(values)
+
+
+def fmt_rate(x: float) -> str:
+    if x != x:  # NaN: not measured
+        return "-"
+    for unit, scale in (("G", 1e9), ("M", 1e6), ("k", 1e3)):
+        if x >= scale:
+            return f"{x / scale:.3g}{unit}"
+    return f"{x:.3g}"
+
+
+def table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    """A Markdown table."""
+    cells = [[str(c) for c in header]] + [[str(c) for c in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
+    lines = ["| " + " | ".join(c.ljust(w) for c, w in zip(cells[0], widths)) + " |",
+             "|" + "|".join("-" * (w + 2) for w in widths) + "|"]
+    lines += ["| " + " | ".join(c.rjust(w) for c, w in zip(r, widths)) + " |" for r in cells[1:]]
+    return "\n".join(lines)

@@ -1,0 +1,205 @@
+"""Vector env steps/s at N = 1 ... 65536 against Gymnasium's CartPoleVectorEnv and SyncVectorEnv.
+
+Measured in one run, in interleaved rounds; each ratio is the median over rounds of the two rates
+measured in the same round. Variants of the native env (``ScAttitude/Reorient-v0``, random
+actions in [-1, 1], registered episode length 500):
+
+* ``native``: defaults of ``gym.make_vec`` (``info_mode="full"``, autoreset in the same step);
+* ``minimal``: ``info_mode="minimal"`` (no per-step state copy for ``info``);
+* ``no resets``: minimal, and ``max_episode_steps=None`` (episodes rarely end: the step alone);
+* ``nsub=1``: minimal with ``n_substeps=1`` (one RK4 step per control step; not the default);
+* ``kernel serial`` / ``kernel parallel``: ``kernel.step_batch``'s two paths on a bare state
+  array (no env, no resets), which set ``kernel.PARALLEL_MIN_ROWS``.
+
+References: ``CartPoleVectorEnv`` (steps counted as Gymnasium's ``benchmark_vector_step`` does:
+not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the single env
+(``gym.make_vec(..., vectorization_mode="sync")``). Also the memory per sub-env.
+
+    python benchmarks/bench_vector.py            # ~2 min
+    python benchmarks/bench_vector.py --quick    # N <= 8192, ~40 s
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import tracemalloc
+
+import gymnasium as gym
+import numba
+import numpy as np
+from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _common as C  # noqa: E402
+
+import sc_attitude_env  # noqa: E402,F401
+from sc_attitude_env.envs import kernel as K  # noqa: E402
+from sc_attitude_env.envs.config import AttitudeConfig  # noqa: E402
+from sc_attitude_env.envs.vector import ReorientVectorEnv  # noqa: E402
+
+ENV_ID = "ScAttitude/Reorient-v0"
+BANK = 8  # pre-drawn action batches, cycled
+
+
+def native_stepper(n: int, rng: np.random.Generator, **kwargs):
+    env = ReorientVectorEnv(num_envs=n, **kwargs)
+    env.reset(seed=0)
+    actions = rng.uniform(-1.0, 1.0, (BANK, n, 3)).astype(np.float32)
+    k = 0
+
+    def step() -> int:
+        nonlocal k
+        env.step(actions[k % BANK])
+        k += 1
+        return n
+
+    step()
+    return step, env
+
+
+def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
+    cfg = AttitudeConfig()
+    env = ReorientVectorEnv(num_envs=n, max_episode_steps=None)  # for a realistic initial state
+    env.reset(seed=0)
+    state, p = env._state, K.pack_params(cfg)
+    obs = np.zeros((n, cfg.obs_dim), np.float32)
+    out = (obs, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, np.int8))
+    actions = rng.uniform(-1.0, 1.0, (BANK, n, 3))
+    nchunks = -(-n // (K.LANES * K._CHUNK_BLOCKS))
+    scratch = np.empty((nchunks if parallel else 1, K._NX * K.LANES))
+    fn = K._step_parallel if parallel else K._step_serial
+    k = 0
+
+    def step() -> int:
+        nonlocal k
+        fn(state, actions[k % BANK], p, *out, scratch)
+        k += 1
+        return n
+
+    step()
+    return step
+
+
+def cartpole_stepper(n: int, rng: np.random.Generator):
+    env = CartPoleVectorEnv(num_envs=n)
+    env.reset(seed=0)
+    actions = rng.integers(0, 2, (BANK, n))
+    prev_done = np.zeros(n, dtype=bool)
+    k = 0
+
+    def step() -> int:
+        nonlocal k, prev_done
+        _, _, term, trunc, _ = env.step(actions[k % BANK])
+        k += 1
+        made = n - int(np.count_nonzero(prev_done))
+        prev_done = term | trunc
+        return made
+
+    step()
+    return step
+
+
+def sync_stepper(n: int, rng: np.random.Generator):
+    env = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync")
+    env.reset(seed=0)
+    actions = rng.uniform(-1.0, 1.0, (BANK, n, 3)).astype(np.float32)
+    prev_done = np.zeros(n, dtype=bool)
+    k = 0
+
+    def step() -> int:
+        nonlocal k, prev_done
+        _, _, term, trunc, _ = env.step(actions[k % BANK])
+        k += 1
+        made = n - int(np.count_nonzero(prev_done))  # SyncVectorEnv autoresets on the next step
+        prev_done = term | trunc
+        return made
+
+    step()
+    return step
+
+
+def rss_bytes() -> int:
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        return 0
+
+
+def memory(n: int) -> tuple[float, float, float]:
+    """Bytes per sub-env: the env's arrays, tracemalloc of construct + reset, RSS growth."""
+    rss0 = rss_bytes()
+    tracemalloc.start()
+    env = ReorientVectorEnv(num_envs=n)
+    env.reset(seed=0)
+    traced = tracemalloc.get_traced_memory()[0]
+    tracemalloc.stop()
+    rss = rss_bytes() - rss0
+    return env.array_nbytes() / n, traced / n, rss / n
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--quick", action="store_true", help="N <= 8192, 2 short rounds")
+    p.add_argument("--sizes", type=int, nargs="*", default=None)
+    p.add_argument("--rounds", type=int, default=None)
+    p.add_argument("--min-time", type=float, default=None, help="seconds per measurement")
+    p.add_argument("--sync-max", type=int, default=None, help="largest N for SyncVectorEnv")
+    args = p.parse_args(argv)
+    sizes = args.sizes or ([1, 64, 1024, 8192] if args.quick else [1, 64, 1024, 8192, 65536])
+    rounds = args.rounds or (2 if args.quick else 3)
+    min_time = args.min_time or (0.15 if args.quick else 0.3)
+    sync_max = args.sync_max if args.sync_max is not None else (1024 if args.quick else 8192)
+    print(f"# vector env steps/s: {ENV_ID}, {rounds} rounds x >= {min_time} s per measurement")
+    print(f"# machine: {C.machine()}")
+    print(f"# kernel: LANES={K.LANES}, PARALLEL_MIN_ROWS={K.PARALLEL_MIN_ROWS}")
+    rng = np.random.default_rng(0)
+    names = ("native", "minimal", "no resets", "nsub=1", "kernel serial", "kernel parallel", "CartPoleVectorEnv",
+             "SyncVectorEnv")
+    rows, goal = [], {}
+    for n in sizes:
+        steppers = {
+            "native": native_stepper(n, rng)[0],
+            "minimal": native_stepper(n, rng, info_mode="minimal")[0],
+            "no resets": native_stepper(n, rng, info_mode="minimal", max_episode_steps=None)[0],
+            "nsub=1": native_stepper(n, rng, info_mode="minimal", n_substeps=1)[0],
+            "kernel serial": kernel_stepper(n, rng, parallel=False),
+            "kernel parallel": kernel_stepper(n, rng, parallel=True),
+            "CartPoleVectorEnv": cartpole_stepper(n, rng),
+        }
+        if n <= sync_max:
+            steppers["SyncVectorEnv"] = sync_stepper(n, rng)
+        rates: dict[str, list[float]] = {k: [] for k in steppers}
+        for _ in range(rounds):
+            for k, step in steppers.items():
+                rates[k].append(C.rate(step, min_time))
+        med = {k: C.median(v) for k, v in rates.items()}
+
+        def ratio(a: str, b: str) -> str:
+            if a not in rates or b not in rates:
+                return "-"
+            return f"{C.median([x / y for x, y in zip(rates[a], rates[b])]):.2f}x"
+
+        rows.append([n] + [C.fmt_rate(med.get(k, math.nan)) for k in names]
+                    + [ratio("native", "CartPoleVectorEnv"), ratio("minimal", "CartPoleVectorEnv"),
+                       ratio("no resets", "CartPoleVectorEnv"), ratio("native", "SyncVectorEnv")])
+        goal[n] = ratio("native", "CartPoleVectorEnv"), ratio("minimal", "CartPoleVectorEnv")
+        del steppers
+        print(f"  N={n} done", flush=True)
+    print()
+    print(C.table(("N",) + names + ("native / CartPole", "minimal / CartPole", "no resets / CartPole",
+                                    "native / Sync"), rows))
+    print(f"\nthreading layer: {numba.threading_layer()}, {numba.get_num_threads()} threads")
+    if 8192 in goal:
+        print(f"goal >= 1.0x CartPoleVectorEnv at N=8192: native {goal[8192][0]}, minimal info {goal[8192][1]}")
+    n_mem = max(sizes)
+    arrays, traced, rss = memory(n_mem)
+    print(f"\nmemory per sub-env at N={n_mem}: arrays {arrays:.0f} B; tracemalloc (construct + reset, incl. the "
+          f"per-sub-env generator) {traced:.0f} B; RSS growth {rss:.0f} B")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,353 @@
+"""The native vector env: equals N single envs number for number (both autoreset modes, across
+episode ends), autoreset semantics, seeding, reset masks, info modes, bad input, and the kernel's
+serial and parallel paths."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import sc_attitude_env
+from sc_attitude_env.envs import kernel as K
+from sc_attitude_env.envs.vector import AttitudeVectorEnv, InfoMode, OrbitalVectorEnv, ReorientVectorEnv
+
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
+INFO_KEYS = ("attitude", "rate", "target", "error_angle", "relative_rate_norm", "torque", "time", "fuel",
+             "is_success", "is_failure")
+
+# Episodes that end often and in all three ways: success (start within 0.01 rad of the target at
+# rest, tolerance 0.05 rad held 2 steps), failure (20 N m torques against max_rate 0.5 rad/s) and
+# truncation after 12 steps.
+ENDS = dict(initial_angle=(0.0, 0.01), success_angle=0.05, success_rate=0.02, hold_time=0.4,
+            max_torque=(20.0, 20.0, 20.0), max_rate=0.5)
+T_MAX = 12
+
+
+def mixed_actions(rng: np.random.Generator, steps: int, n: int, block: int = 6) -> np.ndarray:
+    """float32 actions (steps, n, 3): per sub-env, blocks of ``block`` steps of zero torque, small
+    random torques, or one full-scale torque held (which fails within a few steps)."""
+    nb = -(-steps // block)
+    regime = rng.integers(0, 3, (nb, n, 1))
+    held = rng.choice([-1.0, 1.0], (nb, n, 3))
+    small = 0.3 * rng.uniform(-1.0, 1.0, (nb * block, n, 3))
+    a = np.where(regime == 2, held, 0.0).repeat(block, axis=0) + np.where(regime == 1, 1.0, 0.0).repeat(block, axis=0) * small
+    return a[:steps].astype(np.float32)
+
+
+def assert_info_row(vinfo: dict, i: int, info: dict) -> None:
+    assert set(info) == set(INFO_KEYS)
+    for k in INFO_KEYS:
+        assert vinfo["_" + k][i], k
+        np.testing.assert_array_equal(vinfo[k][i], info[k], err_msg=k)
+
+
+def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps: int = 240, seed: int = 11, **kw):
+    """Step the vector env and n single envs (``gym.make`` + ``TimeLimit``) with the same seeds
+    and actions, asserting exact equality of everything; return the counts of episode ends."""
+    venv = gym.make_vec(env_id, num_envs=n, max_episode_steps=T_MAX, autoreset_mode=mode, **kw)
+    envs = [gym.make(env_id, max_episode_steps=T_MAX, **kw) for _ in range(n)]
+    vobs, vinfo = venv.reset(seed=seed)
+    for i, env in enumerate(envs):
+        obs, info = env.reset(seed=seed + i)
+        np.testing.assert_array_equal(vobs[i], obs)
+        assert_info_row(vinfo, i, info)
+    actions = mixed_actions(np.random.default_rng(seed), steps, n)
+    pending = np.zeros(n, dtype=bool)  # NEXT_STEP: sub-envs to reset on this step
+    ends = {"success": 0, "failure": 0, "truncation": 0}
+    for t in range(steps):
+        vobs, vrew, vterm, vtrunc, vinfo = venv.step(actions[t])
+        assert vobs.dtype == np.float32 and venv.observation_space.contains(vobs)
+        for i, env in enumerate(envs):
+            if mode is AutoresetMode.NEXT_STEP and pending[i]:
+                obs, info = env.reset()
+                rew, term, trunc = 0.0, False, False
+            else:
+                obs, rew, term, trunc, info = env.step(actions[t, i])
+            assert vrew[i] == rew and vterm[i] == term and vtrunc[i] == trunc, (t, i)
+            if term or trunc:
+                ends["success"] += info["is_success"]
+                ends["failure"] += info["is_failure"]
+                ends["truncation"] += trunc and not term
+            if mode is AutoresetMode.SAME_STEP:
+                if term or trunc:
+                    assert vinfo["_final_obs"][i] and vinfo["_final_info"][i]
+                    np.testing.assert_array_equal(vinfo["final_obs"][i], obs)
+                    assert_info_row(vinfo["final_info"], i, info)
+                    obs, info = env.reset()
+                elif "final_obs" in vinfo:
+                    assert not vinfo["_final_obs"][i] and not vinfo["_final_info"][i]
+            np.testing.assert_array_equal(vobs[i], obs, err_msg=f"step {t} sub-env {i}")
+            assert_info_row(vinfo, i, info)
+            pending[i] = term or trunc
+    return ends
+
+
+# --- equivalence with single envs --------------------------------------------------------------
+
+
+@IDS
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_vector_env_equals_single_envs(env_id, mode):
+    ends = run_against_single_envs(env_id, mode, **ENDS)
+    # every way of ending happened several times, so autoresets were exercised
+    assert ends["success"] >= 5 and ends["failure"] >= 5 and ends["truncation"] >= 5, ends
+
+
+def test_vector_env_equals_single_envs_default_config_and_orbital_rates():
+    # registered defaults (uniform SO(3) attitudes and targets) and an orbital env with initial rates
+    run_against_single_envs(REORIENT, AutoresetMode.SAME_STEP, n=3, steps=30)
+    run_against_single_envs(ORBITAL, AutoresetMode.SAME_STEP, n=3, steps=30, initial_rate=0.02, obs_mode="signed")
+
+
+def test_kernel_parallel_path_equals_row_by_row():
+    """From PARALLEL_MIN_ROWS rows on, step_batch runs in parallel: same numbers as rows stepped alone."""
+    n = K.PARALLEL_MIN_ROWS + 37
+    venv = OrbitalVectorEnv(num_envs=n, initial_rate=0.02, max_episode_steps=None, info_mode="minimal")
+    venv.reset(seed=3)
+    state0 = venv._state.copy()
+    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (3, n, 3))
+    for a in actions:
+        venv.step(a)
+    p = venv._params
+    rows = state0.copy()
+    for a in actions:  # batches of one row: the serial path
+        for i in range(n):
+            out = (np.zeros((1, 13), np.float32), np.zeros(1), np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, np.int8))
+            assert K.step_batch(rows[i:i + 1], a[i:i + 1], p, *out) == -1
+    np.testing.assert_array_equal(venv._state, rows)
+
+
+# --- autoreset semantics -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("info_mode", list(InfoMode))
+def test_same_step_autoreset_gives_final_obs_and_fresh_episode(info_mode):
+    venv = ReorientVectorEnv(num_envs=3, max_episode_steps=3, info_mode=info_mode)
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP
+    obs0, _ = venv.reset(seed=1)
+    a = np.full((3, 3), 0.5)
+    for _ in range(2):
+        obs, rew, term, trunc, info = venv.step(a)
+        assert "final_obs" not in info and not trunc.any()
+    last_obs = obs
+    obs, rew, term, trunc, info = venv.step(a)
+    assert trunc.all() and not term.any()
+    assert info["_final_obs"].all() and info["_final_info"].all()
+    assert info["final_obs"].shape == (3, 7) and info["final_obs"].dtype == np.float32
+    assert not np.array_equal(info["final_obs"], last_obs)  # the third step's observation ...
+    assert not np.array_equal(obs, info["final_obs"])  # ... is not the returned (reset) one
+    assert rew.shape == (3,) and np.all(rew < 0.0)  # reward of the ending step, not 0
+    if info_mode is InfoMode.FULL:
+        np.testing.assert_allclose(info["final_info"]["time"], 0.6)
+        np.testing.assert_array_equal(info["time"], 0.0)  # the new episodes' reset info
+        np.testing.assert_array_equal(info["torque"], 0.0)
+    else:
+        assert set(info) == {"is_success", "_is_success", "is_failure", "_is_failure", "final_obs", "_final_obs",
+                             "final_info", "_final_info"}
+    # the new episodes start fresh: the same as a reset without seed of single envs, and run 3 steps
+    for _ in range(2):
+        obs, rew, term, trunc, info = venv.step(a)
+        assert not trunc.any()
+    assert venv.step(a)[3].all()
+
+
+def test_next_step_autoreset_ignores_action_and_returns_reset():
+    venv = ReorientVectorEnv(num_envs=2, max_episode_steps=2, autoreset_mode="NextStep")
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    venv.reset(seed=4)
+    venv.step(np.zeros((2, 3)))
+    obs, rew, term, trunc, info = venv.step(np.zeros((2, 3)))
+    assert trunc.all() and "final_obs" not in info
+    # the reset step: action ignored (even NaN would be), reward 0, not done, time 0
+    obs, rew, term, trunc, info = venv.step(np.full((2, 3), np.nan))
+    np.testing.assert_array_equal(rew, 0.0)
+    assert not term.any() and not trunc.any()
+    np.testing.assert_array_equal(info["time"], 0.0)
+    single = gym.make(REORIENT)
+    single.reset(seed=4)
+    np.testing.assert_array_equal(obs[0], single.reset()[0])  # second episode of sub-env 0
+
+
+def test_disabled_autoreset_needs_masked_reset():
+    venv = ReorientVectorEnv(num_envs=3, max_episode_steps=1, autoreset_mode=AutoresetMode.DISABLED)
+    venv.reset(seed=0)
+    obs1, _, _, trunc, info = venv.step(np.zeros((3, 3)))
+    assert trunc.all() and "final_obs" not in info
+    obs2, _ = venv.reset(options={"reset_mask": np.array([True, False, False])})
+    np.testing.assert_array_equal(obs2[1:], obs1[1:])
+    assert not np.array_equal(obs2[0], obs1[0])
+
+
+def test_gymnasium_vector_wrappers_and_benchmark_helper_run():
+    venv = gym.wrappers.vector.RecordEpisodeStatistics(gym.make_vec(REORIENT, num_envs=4, max_episode_steps=5))
+    venv.reset(seed=0)
+    total = np.zeros(4)
+    for t in range(5):
+        _, rew, _, trunc, info = venv.step(np.zeros((4, 3)))
+        total += rew
+    assert trunc.all()
+    np.testing.assert_allclose(info["episode"]["r"], total)
+    np.testing.assert_array_equal(info["episode"]["l"], 5)
+    from gymnasium.utils.performance import benchmark_vector_step
+
+    assert benchmark_vector_step(gym.make_vec(REORIENT, num_envs=8), target_duration=0.05, seed=0) > 0
+
+
+# --- seeding and reset options -----------------------------------------------------------------
+
+
+def test_seeding_per_sub_env_and_continuation():
+    venv = ReorientVectorEnv(num_envs=3)
+    a, _ = venv.reset(seed=7)
+    b, _ = venv.reset(seed=7)
+    np.testing.assert_array_equal(a, b)
+    assert venv.np_random_seed == (7, 8, 9)
+    c, _ = venv.reset()  # continues each generator: the second episode of single envs seeded 7, 8, 9
+    singles = [gym.make(REORIENT) for _ in range(3)]
+    for i, env in enumerate(singles):
+        np.testing.assert_array_equal(a[i], env.reset(seed=7 + i)[0])
+        np.testing.assert_array_equal(c[i], env.reset()[0])
+    assert len({tuple(row) for row in a}) == 3  # sub-envs differ
+    d, _ = venv.reset(seed=[7, None, 20])  # per-sub-env seeds; None continues
+    np.testing.assert_array_equal(d[0], a[0])
+    np.testing.assert_array_equal(d[1], singles[1].reset()[0])
+    np.testing.assert_array_equal(d[2], gym.make(REORIENT).reset(seed=20)[0])
+    e1, _ = ReorientVectorEnv(num_envs=2).reset(seed=np.array([3, 4]))
+    np.testing.assert_array_equal(e1, ReorientVectorEnv(num_envs=2).reset(seed=3)[0])
+
+
+def test_reset_mask_and_options():
+    venv = ReorientVectorEnv(num_envs=4)
+    obs, _ = venv.reset(seed=0)
+    mask = np.array([False, True, False, True])
+    new, info = venv.reset(seed=100, options={"reset_mask": mask, "attitude": [1.0, 0, 0, 0], "target": [1.0, 0, 0, 0]})
+    np.testing.assert_array_equal(new[~mask], obs[~mask])
+    np.testing.assert_array_equal(new[mask], [[1, 0, 0, 0, 0, 0, 0]] * 2)
+    np.testing.assert_array_equal(info["_attitude"], mask)
+    assert venv.np_random_seed[1] == 101 and venv.np_random_seed[0] == 0
+    allset, _ = venv.reset(options={"relative_rate": [0.1, 0.0, 0.0]})
+    np.testing.assert_allclose(allset[:, 4], 0.1, rtol=1e-6)
+
+
+@pytest.mark.parametrize("mask, match", [
+    (np.array([True, False]), r"shape \(3,\)"),
+    (np.array([1, 0, 1]), "bool"),
+    ([True, False, True], "bool numpy array"),
+    (np.zeros(3, dtype=bool), "at least one"),
+])
+def test_bad_reset_mask(mask, match):
+    venv = ReorientVectorEnv(num_envs=3)
+    with pytest.raises(ValueError, match=match):
+        venv.reset(options={"reset_mask": mask})
+
+
+def test_bad_seed_and_options():
+    venv = ReorientVectorEnv(num_envs=3)
+    with pytest.raises(ValueError, match="seed must be"):
+        venv.reset(seed=[1, 2])
+    with pytest.raises(ValueError, match="seed must be"):
+        venv.reset(seed="1")
+    with pytest.raises(ValueError, match="unknown reset option"):
+        venv.reset(options={"atitude": [1, 0, 0, 0]})
+    with pytest.raises(ValueError, match="options must be a dict"):
+        venv.reset(options=[("attitude", 1)])
+
+
+# --- bad actions -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("shape", [(4,), (4, 2), (5, 3), (3,), (1, 4, 3), ()])
+def test_wrong_action_shape_raises(shape):
+    venv = ReorientVectorEnv(num_envs=4)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions must have shape \(num_envs, 3\) = \(4, 3\)"):
+        venv.step(np.zeros(shape))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_action_names_sub_env_and_steps_nothing(bad):
+    venv = ReorientVectorEnv(num_envs=4, initial_rate=0.05)
+    ref = ReorientVectorEnv(num_envs=4, initial_rate=0.05)
+    venv.reset(seed=2)
+    ref.reset(seed=2)
+    a = np.full((4, 3), 0.3)
+    a[2, 1] = bad
+    with pytest.raises(ValueError, match=r"actions\[2\] \(sub-env 2\) must be finite"):
+        venv.step(a)
+    a[2, 1] = 0.3
+    out, expected = venv.step(a), ref.step(a)  # the failed call changed nothing
+    np.testing.assert_array_equal(out[0], expected[0])
+    np.testing.assert_array_equal(out[4]["time"], 0.2)
+
+
+def test_non_numeric_actions_and_step_before_reset():
+    venv = ReorientVectorEnv(num_envs=2)
+    with pytest.raises(gym.error.ResetNeeded):
+        venv.step(np.zeros((2, 3)))
+    venv.reset(seed=0, options={"reset_mask": np.array([True, False])})
+    with pytest.raises(gym.error.ResetNeeded, match=r"\[1\] never reset"):
+        venv.step(np.zeros((2, 3)))
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="actions must be real numbers"):
+        venv.step(np.array([["a", "b", "c"], ["d", "e", "f"]]))
+    with pytest.raises(ValueError, match="actions must be real numbers"):
+        venv.step(np.full((2, 3), 1 + 1j))
+    venv.step(np.ones((2, 3), dtype=np.int64))  # integers are fine
+
+
+# --- construction, registration, spaces, rendering ------------------------------------------
+
+
+def test_make_vec_returns_native_class_without_warnings():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        venv = gym.make_vec(REORIENT, num_envs=4)
+        assert type(venv) is ReorientVectorEnv and isinstance(venv, gym.vector.VectorEnv)
+        assert venv.num_envs == 4 and venv.max_episode_steps == sc_attitude_env.DEFAULT_MAX_EPISODE_STEPS
+        assert isinstance(venv.metadata["autoreset_mode"], AutoresetMode)
+        assert venv.spec.id == REORIENT
+        orb = gym.make_vec(ORBITAL, num_envs=2, render_mode="rgb_array", max_episode_steps=7, inertia=(30, 30, 30))
+    assert type(orb) is OrbitalVectorEnv and orb.config.orbital and orb.max_episode_steps == 7
+    assert orb.config.inertia == (30.0, 30.0, 30.0)
+    assert orb.single_observation_space == gym.make(ORBITAL).observation_space
+    assert orb.observation_space.shape == (2, 13) and orb.action_space.shape == (2, 3)
+    assert orb.single_action_space == gym.make(ORBITAL).action_space
+    orb.reset(seed=0)
+    frames = orb.render()
+    assert len(frames) == 2 and frames[0].shape == (256, 256, 3) and frames[0].dtype == np.uint8
+    assert ReorientVectorEnv(num_envs=1).render() is None
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(num_envs=0), "num_envs"), (dict(num_envs=2.5), "num_envs"), (dict(num_envs=True), "num_envs"),
+    (dict(max_episode_steps=0), "max_episode_steps"), (dict(render_mode="human"), "render_mode"),
+    (dict(autoreset_mode="sometimes"), "autoreset_mode"), (dict(info_mode="all"), "info_mode"),
+    (dict(max_rate=-1.0), "max_rate"), (dict(nonsense=1), "unknown config option"),
+])
+def test_bad_constructor_arguments(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        AttitudeVectorEnv(**kwargs)
+
+
+def test_minimal_info_matches_full_and_copy_false_reuses_buffers():
+    full = ReorientVectorEnv(num_envs=5, max_episode_steps=4, **ENDS)
+    mini = ReorientVectorEnv(num_envs=5, max_episode_steps=4, info_mode="minimal", copy=False, **ENDS)
+    full.reset(seed=5)
+    mini.reset(seed=5)
+    actions = mixed_actions(np.random.default_rng(1), 12, 5)
+    for a in actions:
+        f, m = full.step(a), mini.step(a)
+        for k in range(4):
+            np.testing.assert_array_equal(f[k], m[k])
+        for key in ("is_success", "is_failure"):
+            np.testing.assert_array_equal(f[4][key], m[4][key])
+            if "final_info" in f[4]:
+                np.testing.assert_array_equal(f[4]["final_info"][key][f[4]["_final_info"]],
+                                              m[4]["final_info"][key][m[4]["_final_info"]])
+    assert mini.step(actions[0])[0] is mini.step(actions[0])[0]
+    assert full.array_nbytes() == 5 * (20 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1)
