@@ -95,7 +95,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.eigenaxis import eigenaxis_from_quaternions, eigenaxis_min_time
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, env_config
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, env_config, per_env_state
 from sc_attitude_env.core.dynamics import rk4_step
 from sc_attitude_env.core.quaternion import IDENTITY, as_quaternion, error_angle, quat_conj, quat_mul
 from sc_attitude_env.envs.config import Frame
@@ -1015,13 +1015,7 @@ class OptimalSlewController(AttitudePolicy):
         parts = self.split(obs)
         d, w = parts["d"], parts["w_rel"]  # inertial frame: w_rel = w
         n = d.shape[0]
-        if state is None:
-            tracks = np.empty(n, dtype=object)
-        else:
-            tracks = np.array(state, dtype=object).reshape(-1)
-            if tracks.shape != (n,) or not all(t is None or isinstance(t, OptimalTrack) for t in tracks):
-                raise ValueError(f"state must be None or the (n_envs,) track array returned by predict, got {state!r}")
-            tracks = tracks.copy()
+        tracks = per_env_state(state, n, OptimalTrack)
         J = self.inertia
         wn, zeta = self.trim_bandwidth, self.trim_damping
         out = np.empty((n, 3))

@@ -173,6 +173,20 @@ def unit_quaternion(d: NDArray[np.float64]) -> NDArray[np.float64]:
     return out
 
 
+def per_env_state(state: Any, n: int, kind: type) -> NDArray[np.object_]:
+    """A copy of the ``(n,)`` object array of per-env records (``kind`` or None) that ``predict``
+    returned as its ``state``; a fresh all-None array for ``state=None``. Raises ``ValueError``
+    naming ``state`` for anything else."""
+    if state is None:
+        return np.empty(n, dtype=object)
+    records = np.array(state, dtype=object).reshape(-1)
+    if records.shape != (n,) or not all(r is None or isinstance(r, kind) for r in records):
+        raise ValueError(
+            f"state must be None or the (n_envs,) array of {kind.__name__} returned by predict, got {state!r}"
+        )
+    return records.copy()
+
+
 class AttitudePolicy:
     """Base class of the scripted baselines: the SB3 ``predict`` protocol around a torque law.
 

@@ -48,7 +48,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.eigenaxis import EigenaxisSchedule, eigenaxis_closed_form, eigenaxis_fixed_time, eigenaxis_min_time
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, plant_from_env
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, per_env_state, plant_from_env
 from sc_attitude_env.core.quaternion import dcm, quat_canonical, quat_conj, quat_mul
 from sc_attitude_env.envs.config import Frame
 
@@ -235,13 +235,7 @@ class EigenaxisSlewController(AttitudePolicy):
         parts = self.split(obs)
         d, w = parts["d"], parts["w_rel"]
         n = d.shape[0]
-        if state is None:
-            plans = np.empty(n, dtype=object)
-        else:
-            plans = np.array(state, dtype=object).reshape(-1)
-            if plans.shape != (n,) or not all(p is None or isinstance(p, SlewPlan) for p in plans):
-                raise ValueError(f"state must be None or the (n_envs,) plan array returned by predict, got {state!r}")
-            plans = plans.copy()
+        plans = per_env_state(state, n, SlewPlan)
         J = self.inertia
         wn, zeta = self.trim_bandwidth, self.trim_damping
         out = np.empty((n, 3))
