@@ -268,7 +268,7 @@ class HarnessEvalCallback(BaseCallback):
                 for row in rows:
                     self._update_best({k: float(row[k]) for k in ("success_rate", "mean_settle_ratio",
                                                                    "mean_settle_time_s", "mean_final_error_deg")})
-        self._next = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+        self._next = (self.model.num_timesteps // self.eval_freq + 1) * self.eval_freq
 
     def _key(self, r: dict[str, float]) -> tuple:
         settle = r["mean_settle_ratio"] if math.isfinite(r["mean_settle_ratio"]) else r["mean_settle_time_s"]

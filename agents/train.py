@@ -370,6 +370,14 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
             raise ConfigError(f"--time-budget must be > 0 minutes, got {args.time_budget}")
         callbacks.append(StopOnWallTime(60.0 * args.time_budget))
     progress = args.progress_bar if args.progress_bar is not None else sys.stderr.isatty()
+    resumed_wall = resumed_steps = None
+    if args.resume is not None and (run_dir / "evaluations.csv").exists():
+        import csv
+
+        rows = [r for r in csv.DictReader((run_dir / "evaluations.csv").open())
+                if int(float(r["timesteps"])) <= model.num_timesteps]
+        if rows:
+            resumed_wall, resumed_steps = float(rows[-1]["wall_time_s"]), model.num_timesteps
     t0, c0 = time.perf_counter(), time.process_time()
     # stages: (end step, env kwargs) - one model.learn per stage, envs rebuilt between stages
     stages, kw = [], dict(cfg["env_kwargs"])
@@ -397,6 +405,11 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
         prev = float((run_dir / "train_time_s.txt").read_text().split()[0])
         if (run_dir / "train_cpu_s.txt").exists():
             prev_cpu = float((run_dir / "train_cpu_s.txt").read_text().split()[0])
+    elif args.resume is not None and resumed_wall is not None:
+        # the previous run died before writing its times: its last evaluation's wall clock is the
+        # best record of its wall time (its CPU time is unknown and not counted)
+        prev = resumed_wall
+        config_out["cpu_time_excludes_steps_before"] = int(resumed_steps)
     model.save(run_dir / "model.zip")
     config_out["trained_timesteps"] = int(model.num_timesteps)
     config_out["train_time_s"] = round(prev + elapsed, 1)

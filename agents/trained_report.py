@@ -54,33 +54,40 @@ def budget_rows(root: Path = TRAINED) -> list[dict[str, Any]]:
     return rows
 
 
-def ship(run_dir: Path, name: str, checkpoint: str = "best", root: Path = TRAINED) -> Path:
-    """Copy a training run into ``root/name`` (see the module docstring)."""
+def ship(run_dir: Path, name: str, checkpoint: str = "best", root: Path = TRAINED, note: str | None = None) -> Path:
+    """Copy a training run into ``root/name`` (see the module docstring). ``checkpoint``: ``best``
+    (``best_model.zip``), ``final`` (``model.zip``) or a path to a checkpoint zip of the run
+    (``checkpoints/rl_model_<N>_steps.zip``, with its VecNormalize statistics)."""
     import shutil
 
     run_dir = Path(run_dir)
     dest = root / name
     dest.mkdir(parents=True, exist_ok=True)
-    prefix = "best_" if checkpoint == "best" else ""
-    shutil.copyfile(run_dir / f"{prefix}model.zip", dest / "model.zip")
-    vn = run_dir / f"{prefix}vecnormalize.pkl"
+    if checkpoint in ("best", "final"):
+        prefix = "best_" if checkpoint == "best" else ""
+        zip_path, vn = run_dir / f"{prefix}model.zip", run_dir / f"{prefix}vecnormalize.pkl"
+    else:
+        zip_path = Path(checkpoint)
+        vn = zip_path.with_name(zip_path.stem.replace("rl_model_", "rl_model_vecnormalize_") + ".pkl")
+    shutil.copyfile(zip_path, dest / "model.zip")
     if vn.exists():
         shutil.copyfile(vn, dest / "vecnormalize.pkl")
     for f in ("command.txt", "git_revision.txt", "train_time_s.txt", "train_cpu_s.txt", "evaluations.csv"):
         if (run_dir / f).exists():
             shutil.copyfile(run_dir / f, dest / f)
     cfg = yaml.safe_load((run_dir / "config.yml").read_text())
-    if checkpoint == "best":
-        import csv
+    from stable_baselines3.common.save_util import load_from_zip_file
 
-        rows = list(csv.DictReader((run_dir / "evaluations.csv").open()))
-        best = max(rows, key=lambda r: (float(r["success_rate"]),
-                                        -(float(r["mean_settle_ratio"]) if r["mean_settle_ratio"] != "nan" else 1e9),
-                                        -float(r["mean_final_error_deg"])))
-        cfg["selected_checkpoint"] = (f"best of {len(rows)} evaluations (validation slew, seed 1): "
-                                      f"{int(best['timesteps']):,} steps")
+    steps = int(load_from_zip_file(dest / "model.zip", device="cpu")[0]["num_timesteps"])
+    cfg["shipped_checkpoint_timesteps"] = steps
+    if checkpoint == "best":
+        cfg["selected_checkpoint"] = f"best_model.zip of the run ({steps:,} steps; best validation evaluation)"
+    elif checkpoint == "final":
+        cfg["selected_checkpoint"] = f"final model ({steps:,} steps)"
     else:
-        cfg["selected_checkpoint"] = "final model"
+        cfg["selected_checkpoint"] = f"checkpoint at {steps:,} steps"
+    if note:
+        cfg["selected_checkpoint"] += f"; {note}"
     cfg["source_run"] = str(run_dir)
     (dest / "config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     return dest
@@ -120,9 +127,10 @@ def main(argv: list[str] | None = None) -> int:
         sp = argparse.ArgumentParser(prog="python -m agents.trained_report ship")
         sp.add_argument("run_dir", type=Path)
         sp.add_argument("name")
-        sp.add_argument("--checkpoint", choices=("best", "final"), default="best")
+        sp.add_argument("--checkpoint", default="best", help="best, final or a checkpoint zip of the run")
+        sp.add_argument("--note", default=None, help="how the checkpoint was selected (goes into config.yml)")
         a = sp.parse_args(argv[1:])
-        print(f"shipped {ship(a.run_dir, a.name, a.checkpoint)}")
+        print(f"shipped {ship(a.run_dir, a.name, a.checkpoint, note=a.note)}")
         return 0
     p = argparse.ArgumentParser(prog="python -m agents.trained_report", description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, default=TRAINED)

@@ -79,10 +79,21 @@ def main(argv: list[str] | None = None) -> None:
     rows = []
     for env_id, ts in times.items():
         ratios = [t / r for t, r in zip(ts, ref)]
-        rows.append((env_id, f"{C.median(ts) * 1e6:.2f}", f"{min(ts) * 1e6:.2f}", C.fmt_rate(1.0 / C.median(ts)),
-                     f"{C.median(ratios):.2f}x", f"{C.median([t / p for t, p in zip(ts, times['Pendulum-v1'])]):.2f}x"))
-    print(C.table(("env (gym.make)", "us/step median", "us/step min", "steps/s", "vs CartPole-v1", "vs Pendulum-v1"),
-                  rows))
+        rows.append(
+            (
+                env_id,
+                f"{C.median(ts) * 1e6:.2f}",
+                f"{min(ts) * 1e6:.2f}",
+                C.fmt_rate(1.0 / C.median(ts)),
+                f"{C.median(ratios):.2f}x",
+                f"{C.median([t / p for t, p in zip(ts, times['Pendulum-v1'])]):.2f}x",
+            )
+        )
+    print(
+        C.table(
+            ("env (gym.make)", "us/step median", "us/step min", "steps/s", "vs CartPole-v1", "vs Pendulum-v1"), rows
+        )
+    )
     goal = C.median([t / r for t, r in zip(times["ScAttitude/Reorient-v0"], ref)])
     print(f"\ngoal <= 1.0x CartPole-v1: Reorient-v0 at {goal:.2f}x -> {'met' if goal <= 1.0 else 'NOT met'}")
 

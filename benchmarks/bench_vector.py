@@ -5,11 +5,13 @@ measured in the same round. Variants of the native env (``ScAttitude/Reorient-v0
 actions in [-1, 1], registered episode length 500):
 
 * ``native``: defaults of ``gym.make_vec`` (``info_mode="full"``, autoreset in the same step);
+  the sub-envs start at random points of their 500-step episodes (the steady state of a long
+  run, where N/500 sub-envs reset per step), and so do SyncVectorEnv's;
 * ``minimal``: ``info_mode="minimal"`` (no per-step state copy for ``info``);
 * ``no resets``: minimal, and ``max_episode_steps=None`` (episodes rarely end: the step alone);
 * ``nsub=1``: minimal with ``n_substeps=1`` (one RK4 step per control step; not the default);
-* ``kernel serial`` / ``kernel parallel``: ``kernel.step_batch``'s two paths on a bare state
-  array (no env, no resets), which set ``kernel.PARALLEL_MIN_ROWS``.
+* ``kernel serial`` / ``kernel parallel``: ``kernel.step_batch_serial`` / ``step_batch_parallel``
+  (the two paths of ``step_batch``) on a bare state array (no env, no resets).
 
 References: ``CartPoleVectorEnv`` (steps counted as Gymnasium's ``benchmark_vector_step`` does:
 not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the single env
@@ -22,6 +24,7 @@ not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the s
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import sys
@@ -41,23 +44,33 @@ from sc_attitude_env.envs.config import AttitudeConfig  # noqa: E402
 from sc_attitude_env.envs.vector import ReorientVectorEnv  # noqa: E402
 
 ENV_ID = "ScAttitude/Reorient-v0"
-BANK = 8  # pre-drawn action batches, cycled
+BANK = 16  # pre-drawn action batches, cycled
+
+
+def action_bank(rng: np.random.Generator, n: int, dtype=np.float32) -> np.ndarray:
+    """(BANK, n, 3) uniform random torques in [-1, 1]; the second half negates the first, so that
+    cycling through the bank does not drift the rates (a repeated random bank would spin every
+    sub-env up to failure within a few hundred steps)."""
+    half = rng.uniform(-1.0, 1.0, (BANK // 2, n, 3))
+    return np.concatenate([half, -half]).astype(dtype)
 
 
 def native_stepper(n: int, rng: np.random.Generator, **kwargs):
     env = ReorientVectorEnv(num_envs=n, **kwargs)
     env.reset(seed=0)
-    actions = rng.uniform(-1.0, 1.0, (BANK, n, 3)).astype(np.float32)
-    k = 0
+    if env.max_episode_steps is not None:  # steady state: sub-envs at random points of their episodes
+        env._state[:, K.STEPS] = rng.integers(0, env.max_episode_steps, n)
+    actions = action_bank(rng, n)
+    stats = {"steps": 0, "ends": 0}
 
     def step() -> int:
-        nonlocal k
-        env.step(actions[k % BANK])
-        k += 1
+        _, _, term, trunc, _ = env.step(actions[stats["steps"] % BANK])
+        stats["steps"] += 1
+        stats["ends"] += int(np.count_nonzero(term | trunc))
         return n
 
     step()
-    return step, env
+    return step, env, stats
 
 
 def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
@@ -67,15 +80,13 @@ def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
     state, p = env._state, K.pack_params(cfg)
     obs = np.zeros((n, cfg.obs_dim), np.float32)
     out = (obs, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, np.int8))
-    actions = rng.uniform(-1.0, 1.0, (BANK, n, 3))
-    nchunks = -(-n // (K.LANES * K._CHUNK_BLOCKS))
-    scratch = np.empty((nchunks if parallel else 1, K._NX * K.LANES))
-    fn = K._step_parallel if parallel else K._step_serial
+    actions = action_bank(rng, n, np.float64)
+    fn = K.step_batch_parallel if parallel else K.step_batch_serial
     k = 0
 
     def step() -> int:
         nonlocal k
-        fn(state, actions[k % BANK], p, *out, scratch)
+        fn(state, actions[k % BANK], p, *out)
         k += 1
         return n
 
@@ -105,7 +116,9 @@ def cartpole_stepper(n: int, rng: np.random.Generator):
 def sync_stepper(n: int, rng: np.random.Generator):
     env = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync")
     env.reset(seed=0)
-    actions = rng.uniform(-1.0, 1.0, (BANK, n, 3)).astype(np.float32)
+    for sub in env.envs:  # steady state, as for the native env (the TimeLimit is the outer wrapper)
+        sub._elapsed_steps = int(rng.integers(0, sub._max_episode_steps))
+    actions = action_bank(rng, n)
     prev_done = np.zeros(n, dtype=bool)
     k = 0
 
@@ -119,6 +132,13 @@ def sync_stepper(n: int, rng: np.random.Generator):
 
     step()
     return step
+
+
+def _ratio(rates: dict[str, list[float]], a: str, b: str) -> str:
+    """Median over rounds of rate a / rate b (same round), or '-'."""
+    if a not in rates or b not in rates:
+        return "-"
+    return f"{C.median([x / y for x, y in zip(rates[a], rates[b])]):.2f}x"
 
 
 def rss_bytes() -> int:
@@ -157,12 +177,21 @@ def main(argv: list[str] | None = None) -> None:
     print(f"# machine: {C.machine()}")
     print(f"# kernel: LANES={K.LANES}, PARALLEL_MIN_ROWS={K.PARALLEL_MIN_ROWS}")
     rng = np.random.default_rng(0)
-    names = ("native", "minimal", "no resets", "nsub=1", "kernel serial", "kernel parallel", "CartPoleVectorEnv",
-             "SyncVectorEnv")
+    names = (
+        "native",
+        "minimal",
+        "no resets",
+        "nsub=1",
+        "kernel serial",
+        "kernel parallel",
+        "CartPoleVectorEnv",
+        "SyncVectorEnv",
+    )
     rows, goal = [], {}
     for n in sizes:
+        native, native_env, stats = native_stepper(n, rng)
         steppers = {
-            "native": native_stepper(n, rng)[0],
+            "native": native,
             "minimal": native_stepper(n, rng, info_mode="minimal")[0],
             "no resets": native_stepper(n, rng, info_mode="minimal", max_episode_steps=None)[0],
             "nsub=1": native_stepper(n, rng, info_mode="minimal", n_substeps=1)[0],
@@ -178,27 +207,43 @@ def main(argv: list[str] | None = None) -> None:
                 rates[k].append(C.rate(step, min_time))
         med = {k: C.median(v) for k, v in rates.items()}
 
-        def ratio(a: str, b: str) -> str:
-            if a not in rates or b not in rates:
-                return "-"
-            return f"{C.median([x / y for x, y in zip(rates[a], rates[b])]):.2f}x"
-
-        rows.append([n] + [C.fmt_rate(med.get(k, math.nan)) for k in names]
-                    + [ratio("native", "CartPoleVectorEnv"), ratio("minimal", "CartPoleVectorEnv"),
-                       ratio("no resets", "CartPoleVectorEnv"), ratio("native", "SyncVectorEnv")])
+        ratio = functools.partial(_ratio, rates)
+        rows.append(
+            [n]
+            + [C.fmt_rate(med.get(k, math.nan)) for k in names]
+            + [
+                ratio("native", "CartPoleVectorEnv"),
+                ratio("minimal", "CartPoleVectorEnv"),
+                ratio("no resets", "CartPoleVectorEnv"),
+                ratio("native", "SyncVectorEnv"),
+            ]
+        )
         goal[n] = ratio("native", "CartPoleVectorEnv"), ratio("minimal", "CartPoleVectorEnv")
-        del steppers
-        print(f"  N={n} done", flush=True)
+        chooser = native_env._chooser
+        paths = ""
+        if chooser is not None:
+            serial_ms, parallel_ms = (c * 1e3 for c in chooser.cost)
+            paths = f"; measured kernel path ms/step serial {serial_ms:.3g}, parallel {parallel_ms:.3g}"
+        print(
+            f"  N={n}: native mean episode length {stats['steps'] * n / max(stats['ends'], 1):.0f} steps{paths}",
+            flush=True,
+        )
+        del steppers, native_env
     print()
-    print(C.table(("N",) + names + ("native / CartPole", "minimal / CartPole", "no resets / CartPole",
-                                    "native / Sync"), rows))
+    print(
+        C.table(
+            ("N",) + names + ("native / CartPole", "minimal / CartPole", "no resets / CartPole", "native / Sync"), rows
+        )
+    )
     print(f"\nthreading layer: {numba.threading_layer()}, {numba.get_num_threads()} threads")
     if 8192 in goal:
         print(f"goal >= 1.0x CartPoleVectorEnv at N=8192: native {goal[8192][0]}, minimal info {goal[8192][1]}")
     n_mem = max(sizes)
     arrays, traced, rss = memory(n_mem)
-    print(f"\nmemory per sub-env at N={n_mem}: arrays {arrays:.0f} B; tracemalloc (construct + reset, incl. the "
-          f"per-sub-env generator) {traced:.0f} B; RSS growth {rss:.0f} B")
+    print(
+        f"\nmemory per sub-env at N={n_mem}: arrays {arrays:.0f} B; tracemalloc (construct + reset, incl. the "
+        f"per-sub-env generator) {traced:.0f} B; RSS growth {rss:.0f} B"
+    )
 
 
 if __name__ == "__main__":

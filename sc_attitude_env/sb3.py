@@ -21,9 +21,7 @@ try:
     from stable_baselines3.common.vec_env import VecEnv, VecMonitor
     from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvObs, VecEnvStepReturn
 except ImportError as exc:  # pragma: no cover - depends on the install
-    raise ImportError(
-        "sc_attitude_env.sb3 needs stable-baselines3: pip install 'sc-attitude-env[train]'"
-    ) from exc
+    raise ImportError("sc_attitude_env.sb3 needs stable-baselines3: pip install 'sc-attitude-env[train]'") from exc
 
 from gymnasium.vector import AutoresetMode
 

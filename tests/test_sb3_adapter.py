@@ -19,8 +19,14 @@ from sc_attitude_env.envs.vector import ReorientVectorEnv
 from sc_attitude_env.sb3 import Sb3VecEnv, make_sb3_vec_env
 
 REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
-ENDS = dict(initial_angle=(0.0, 0.01), success_angle=0.05, success_rate=0.02, hold_time=0.4,
-            max_torque=(20.0, 20.0, 20.0), max_rate=0.5)
+ENDS = dict(
+    initial_angle=(0.0, 0.01),
+    success_angle=0.05,
+    success_rate=0.02,
+    hold_time=0.4,
+    max_torque=(20.0, 20.0, 20.0),
+    max_rate=0.5,
+)
 
 
 def _assert_infos_equal(a: list[dict], b: list[dict]) -> None:
@@ -136,6 +142,8 @@ def test_adapter_rejects_unsuitable_envs_and_minimal_info():
 
 
 def test_core_library_does_not_import_sb3():
-    code = ("import sys, gymnasium as gym, sc_attitude_env; v = gym.make_vec('ScAttitude/Reorient-v0', num_envs=2); "
-            "v.reset(seed=0); assert 'stable_baselines3' not in sys.modules, 'sb3 imported'")
+    code = (
+        "import sys, gymnasium as gym, sc_attitude_env; v = gym.make_vec('ScAttitude/Reorient-v0', num_envs=2); "
+        "v.reset(seed=0); assert 'stable_baselines3' not in sys.modules, 'sb3 imported'"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)

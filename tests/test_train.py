@@ -91,6 +91,17 @@ def test_resume_from_checkpoint(tmp_path):
     assert PPO.load(run / "model.zip", device="cpu").num_timesteps >= 384
 
 
+def test_reward_curriculum_and_time_budget(tmp_path, capsys):
+    run = _run(tmp_path, "--n-timesteps", "256", "--n-envs", "2", "--eval-freq", "0", "--checkpoint-freq", "0",
+               "--time-budget", "10", "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1",
+               "curriculum=[{at: 128, env_kwargs: {reward_torque: 0.5}}]")
+    out = capsys.readouterr().out
+    assert "[curriculum] steps 128..256: env kwargs {'reward_torque': 0.5}" in out
+    cfg = yaml.safe_load((run / "config.yml").read_text())
+    assert cfg["hyperparams"]["curriculum"] == [{"at": 128, "env_kwargs": {"reward_torque": 0.5}}]
+    assert cfg["trained_timesteps"] == 256
+
+
 def test_sac_smoke(tmp_path):
     run = _run(tmp_path, "--n-timesteps", "300", "--n-envs", "2", "--eval-freq", "300", "--checkpoint-freq", "0",
                "--hyperparams", "learning_starts=100", "batch_size=32", "buffer_size=1000", algo="sac")

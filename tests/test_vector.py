@@ -17,14 +17,30 @@ from sc_attitude_env.envs.vector import AttitudeVectorEnv, InfoMode, OrbitalVect
 
 REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
 IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
-INFO_KEYS = ("attitude", "rate", "target", "error_angle", "relative_rate_norm", "torque", "time", "fuel",
-             "is_success", "is_failure")
+INFO_KEYS = (
+    "attitude",
+    "rate",
+    "target",
+    "error_angle",
+    "relative_rate_norm",
+    "torque",
+    "time",
+    "fuel",
+    "is_success",
+    "is_failure",
+)
 
 # Episodes that end often and in all three ways: success (start within 0.01 rad of the target at
 # rest, tolerance 0.05 rad held 2 steps), failure (20 N m torques against max_rate 0.5 rad/s) and
 # truncation after 12 steps.
-ENDS = dict(initial_angle=(0.0, 0.01), success_angle=0.05, success_rate=0.02, hold_time=0.4,
-            max_torque=(20.0, 20.0, 20.0), max_rate=0.5)
+ENDS = dict(
+    initial_angle=(0.0, 0.01),
+    success_angle=0.05,
+    success_rate=0.02,
+    hold_time=0.4,
+    max_torque=(20.0, 20.0, 20.0),
+    max_rate=0.5,
+)
 T_MAX = 12
 
 
@@ -35,7 +51,10 @@ def mixed_actions(rng: np.random.Generator, steps: int, n: int, block: int = 6) 
     regime = rng.integers(0, 3, (nb, n, 1))
     held = rng.choice([-1.0, 1.0], (nb, n, 3))
     small = 0.3 * rng.uniform(-1.0, 1.0, (nb * block, n, 3))
-    a = np.where(regime == 2, held, 0.0).repeat(block, axis=0) + np.where(regime == 1, 1.0, 0.0).repeat(block, axis=0) * small
+    a = (
+        np.where(regime == 2, held, 0.0).repeat(block, axis=0)
+        + np.where(regime == 1, 1.0, 0.0).repeat(block, axis=0) * small
+    )
     return a[:steps].astype(np.float32)
 
 
@@ -105,21 +124,39 @@ def test_vector_env_equals_single_envs_default_config_and_orbital_rates():
 
 
 def test_kernel_parallel_path_equals_row_by_row():
-    """From PARALLEL_MIN_ROWS rows on, step_batch runs in parallel: same numbers as rows stepped alone."""
+    """From PARALLEL_MIN_ROWS rows on, step_batch can run in parallel: same numbers as rows stepped
+    alone, whichever path the env uses (forced parallel, forced serial, or measured)."""
     n = K.PARALLEL_MIN_ROWS + 37
-    venv = OrbitalVectorEnv(num_envs=n, initial_rate=0.02, max_episode_steps=None, info_mode="minimal")
-    venv.reset(seed=3)
-    state0 = venv._state.copy()
+    envs = [
+        OrbitalVectorEnv(num_envs=n, initial_rate=0.02, max_episode_steps=None, info_mode="minimal", parallel=parallel)
+        for parallel in (True, False, None)
+    ]
+    for env in envs:
+        env.reset(seed=3)
+    state0 = envs[0]._state.copy()
     actions = np.random.default_rng(0).uniform(-1.2, 1.2, (3, n, 3))
     for a in actions:
-        venv.step(a)
-    p = venv._params
+        for env in envs:
+            env.step(a)
+    p = envs[0]._params
     rows = state0.copy()
     for a in actions:  # batches of one row: the serial path
         for i in range(n):
-            out = (np.zeros((1, 13), np.float32), np.zeros(1), np.zeros(1, bool), np.zeros(1, bool), np.zeros(1, np.int8))
-            assert K.step_batch(rows[i:i + 1], a[i:i + 1], p, *out) == -1
-    np.testing.assert_array_equal(venv._state, rows)
+            out = (
+                np.zeros((1, 13), np.float32),
+                np.zeros(1),
+                np.zeros(1, bool),
+                np.zeros(1, bool),
+                np.zeros(1, np.int8),
+            )
+            assert K.step_batch(rows[i : i + 1], a[i : i + 1], p, *out) == -1
+    for env in envs:
+        np.testing.assert_array_equal(env._state, rows)
+    chooser = envs[2]._chooser
+    assert chooser is not None and None not in chooser.cost  # both paths were timed
+    assert envs[0]._chooser is None and OrbitalVectorEnv(num_envs=8)._chooser is None
+    with pytest.raises(ValueError, match="parallel"):
+        OrbitalVectorEnv(num_envs=8, parallel="yes")
 
 
 # --- autoreset semantics -----------------------------------------------------------------------
@@ -147,8 +184,16 @@ def test_same_step_autoreset_gives_final_obs_and_fresh_episode(info_mode):
         np.testing.assert_array_equal(info["time"], 0.0)  # the new episodes' reset info
         np.testing.assert_array_equal(info["torque"], 0.0)
     else:
-        assert set(info) == {"is_success", "_is_success", "is_failure", "_is_failure", "final_obs", "_final_obs",
-                             "final_info", "_final_info"}
+        assert set(info) == {
+            "is_success",
+            "_is_success",
+            "is_failure",
+            "_is_failure",
+            "final_obs",
+            "_final_obs",
+            "final_info",
+            "_final_info",
+        }
     # the new episodes start fresh: the same as a reset without seed of single envs, and run 3 steps
     for _ in range(2):
         obs, rew, term, trunc, info = venv.step(a)
@@ -187,7 +232,7 @@ def test_gymnasium_vector_wrappers_and_benchmark_helper_run():
     venv = gym.wrappers.vector.RecordEpisodeStatistics(gym.make_vec(REORIENT, num_envs=4, max_episode_steps=5))
     venv.reset(seed=0)
     total = np.zeros(4)
-    for t in range(5):
+    for _ in range(5):
         _, rew, _, trunc, info = venv.step(np.zeros((4, 3)))
         total += rew
     assert trunc.all()
@@ -234,12 +279,15 @@ def test_reset_mask_and_options():
     np.testing.assert_allclose(allset[:, 4], 0.1, rtol=1e-6)
 
 
-@pytest.mark.parametrize("mask, match", [
-    (np.array([True, False]), r"shape \(3,\)"),
-    (np.array([1, 0, 1]), "bool"),
-    ([True, False, True], "bool numpy array"),
-    (np.zeros(3, dtype=bool), "at least one"),
-])
+@pytest.mark.parametrize(
+    "mask, match",
+    [
+        (np.array([True, False]), r"shape \(3,\)"),
+        (np.array([1, 0, 1]), "bool"),
+        ([True, False, True], "bool numpy array"),
+        (np.zeros(3, dtype=bool), "at least one"),
+    ],
+)
 def test_bad_reset_mask(mask, match):
     venv = ReorientVectorEnv(num_envs=3)
     with pytest.raises(ValueError, match=match):
@@ -323,12 +371,20 @@ def test_make_vec_returns_native_class_without_warnings():
     assert ReorientVectorEnv(num_envs=1).render() is None
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(num_envs=0), "num_envs"), (dict(num_envs=2.5), "num_envs"), (dict(num_envs=True), "num_envs"),
-    (dict(max_episode_steps=0), "max_episode_steps"), (dict(render_mode="human"), "render_mode"),
-    (dict(autoreset_mode="sometimes"), "autoreset_mode"), (dict(info_mode="all"), "info_mode"),
-    (dict(max_rate=-1.0), "max_rate"), (dict(nonsense=1), "unknown config option"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(num_envs=0), "num_envs"),
+        (dict(num_envs=2.5), "num_envs"),
+        (dict(num_envs=True), "num_envs"),
+        (dict(max_episode_steps=0), "max_episode_steps"),
+        (dict(render_mode="human"), "render_mode"),
+        (dict(autoreset_mode="sometimes"), "autoreset_mode"),
+        (dict(info_mode="all"), "info_mode"),
+        (dict(max_rate=-1.0), "max_rate"),
+        (dict(nonsense=1), "unknown config option"),
+    ],
+)
 def test_bad_constructor_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         AttitudeVectorEnv(**kwargs)
@@ -347,7 +403,8 @@ def test_minimal_info_matches_full_and_copy_false_reuses_buffers():
         for key in ("is_success", "is_failure"):
             np.testing.assert_array_equal(f[4][key], m[4][key])
             if "final_info" in f[4]:
-                np.testing.assert_array_equal(f[4]["final_info"][key][f[4]["_final_info"]],
-                                              m[4]["final_info"][key][m[4]["_final_info"]])
+                np.testing.assert_array_equal(
+                    f[4]["final_info"][key][f[4]["_final_info"]], m[4]["final_info"][key][m[4]["_final_info"]]
+                )
     assert mini.step(actions[0])[0] is mini.step(actions[0])[0]
     assert full.array_nbytes() == 5 * (20 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1)

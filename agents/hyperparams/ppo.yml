@@ -26,7 +26,7 @@ default:
 # (with 0.05 throughout it reached the eigenaxis time ratio 1.19 but used 12% more fuel than the
 # Lyapunov law, runs/explore/B_ppo_ms).
 ScAttitude/Reorient-v0:
-  n_timesteps: 1.2e+6
+  n_timesteps: 1.0e+6
   env_kwargs: {reward_torque: 0.05}
   curriculum:
     - {at: 5.0e+5, env_kwargs: {reward_torque: 0.25}}

@@ -43,8 +43,25 @@ STATE_DIM = 20
 
 # --- params layout ------------------------------------------------------------------------------
 P_J, P_JINV, P_MT = 0, 9, 18  # inertia (9), its inverse (9), max torque (3)
-(P_WSTAR, P_GGC, P_H, P_NSUB, P_DT, P_MAXRATE, P_SANG, P_SRATE, P_HOLD, P_MAXSTEPS,
- P_RANG, P_RRATE, P_RTORQUE, P_RSUCC, P_RFAIL, P_SIGNED, P_ORBITAL) = range(21, 38)
+(
+    P_WSTAR,
+    P_GGC,
+    P_H,
+    P_NSUB,
+    P_DT,
+    P_MAXRATE,
+    P_SANG,
+    P_SRATE,
+    P_HOLD,
+    P_MAXSTEPS,
+    P_RANG,
+    P_RRATE,
+    P_RTORQUE,
+    P_RSUCC,
+    P_RFAIL,
+    P_SIGNED,
+    P_ORBITAL,
+) = range(21, 38)
 PARAMS_DIM = 38
 
 # --- status codes returned per env --------------------------------------------------------------
@@ -80,8 +97,9 @@ def _unmanaged(typingctx, arr):
     def codegen(context, builder, sig, args):
         src = context.make_array(sig.args[0])(context, builder, args[0])
         out = context.make_array(sig.return_type)(context, builder)
-        context.populate_array(out, data=src.data, shape=src.shape, strides=src.strides,
-                               itemsize=src.itemsize, meminfo=None)
+        context.populate_array(
+            out, data=src.data, shape=src.shape, strides=src.strides, itemsize=src.itemsize, meminfo=None
+        )
         return out._getvalue()
 
     return arr(arr), codegen
@@ -95,9 +113,9 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
     """
     p = np.zeros(PARAMS_DIM)
     J = cfg.inertia_matrix
-    p[P_J:P_J + 9] = J.ravel()
-    p[P_JINV:P_JINV + 9] = np.linalg.inv(J).ravel()
-    p[P_MT:P_MT + 3] = cfg.max_torque_array
+    p[P_J : P_J + 9] = J.ravel()
+    p[P_JINV : P_JINV + 9] = np.linalg.inv(J).ravel()
+    p[P_MT : P_MT + 3] = cfg.max_torque_array
     p[P_WSTAR] = cfg.wstar3
     p[P_GGC] = cfg.gg_coefficient
     p[P_H] = cfg.control_dt / cfg.n_substeps
@@ -168,9 +186,7 @@ def _reward_status(angle, rate, usum, hold, p):
         hold += dt
     else:
         hold = 0.0
-    r = -(p[P_RANG] * angle / math.pi
-          + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0)
-          + p[P_RTORQUE] * usum / 3.0)
+    r = -(p[P_RANG] * angle / math.pi + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0) + p[P_RTORQUE] * usum / 3.0)
     st = RUNNING
     if rate > p[P_MAXRATE]:
         st = FAILURE
@@ -185,8 +201,21 @@ def _reward_status(angle, rate, usum, hold, p):
 def _observe(s, p, obs):
     """Fill ``obs`` for one state row; store error angle and |w_rel| in the row; return them."""
     d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate = _obs_values(
-        s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9], s[10],
-        p[P_WSTAR], 1.0 / p[P_MAXRATE], p[P_SIGNED] != 0.0)
+        s[0],
+        s[1],
+        s[2],
+        s[3],
+        s[4],
+        s[5],
+        s[6],
+        s[7],
+        s[8],
+        s[9],
+        s[10],
+        p[P_WSTAR],
+        1.0 / p[P_MAXRATE],
+        p[P_SIGNED] != 0.0,
+    )
     obs[0], obs[1], obs[2], obs[3], obs[4], obs[5], obs[6] = d0, d1, d2, d3, o4, o5, o6
     if p[P_ORBITAL] != 0.0:
         obs[7], obs[8], obs[9], obs[10], obs[11], obs[12] = s2x, s2y, s2z, s3x, s3y, s3z
@@ -244,22 +273,60 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
     ws, ggc, h = params[P_WSTAR], params[P_GGC], params[P_H]
     for _ in range(int(params[P_NSUB])):
         for b in range(nrows):
-            (x[b], x[L + b], x[2 * L + b], x[3 * L + b],
-             x[4 * L + b], x[5 * L + b], x[6 * L + b]) = _rk4(
-                x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
-                x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b], J, Jinv, ws, ggc, h,
+            (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]) = _rk4(
+                x[b],
+                x[L + b],
+                x[2 * L + b],
+                x[3 * L + b],
+                x[4 * L + b],
+                x[5 * L + b],
+                x[6 * L + b],
+                x[_XM * L + b],
+                x[(_XM + 1) * L + b],
+                x[(_XM + 2) * L + b],
+                J,
+                Jinv,
+                ws,
+                ggc,
+                h,
             )
     # 3. observe (= _observe, lane by lane)
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0
     for b in range(nrows):
         o = _XO * L + b
-        (x[o], x[o + L], x[o + 2 * L], x[o + 3 * L], x[o + 4 * L], x[o + 5 * L], x[o + 6 * L],
-         x[o + 7 * L], x[o + 8 * L], x[o + 9 * L], x[o + 10 * L], x[o + 11 * L], x[o + 12 * L],
-         x[_XVN * L + b], x[_XRATE * L + b]) = _obs_values(
-            x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b],
-            x[_XT * L + b], x[(_XT + 1) * L + b], x[(_XT + 2) * L + b], x[(_XT + 3) * L + b],
-            ws, inv, signed)
+        (
+            x[o],
+            x[o + L],
+            x[o + 2 * L],
+            x[o + 3 * L],
+            x[o + 4 * L],
+            x[o + 5 * L],
+            x[o + 6 * L],
+            x[o + 7 * L],
+            x[o + 8 * L],
+            x[o + 9 * L],
+            x[o + 10 * L],
+            x[o + 11 * L],
+            x[o + 12 * L],
+            x[_XVN * L + b],
+            x[_XRATE * L + b],
+        ) = _obs_values(
+            x[b],
+            x[L + b],
+            x[2 * L + b],
+            x[3 * L + b],
+            x[4 * L + b],
+            x[5 * L + b],
+            x[6 * L + b],
+            x[_XT * L + b],
+            x[(_XT + 1) * L + b],
+            x[(_XT + 2) * L + b],
+            x[(_XT + 3) * L + b],
+            ws,
+            inv,
+            signed,
+        )
     for b in range(nrows):  # libm atan2: scalar
         x[_XANG * L + b] = _error_angle(x[_XVN * L + b], x[_XO * L + b])
     # 4. store: state row, observation, reward, episode end
@@ -310,12 +377,13 @@ def _step_serial(state, action, params, obs, reward, terminated, truncated, stat
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     x = _unmanaged(scratch)[0]
-    J = params[P_J:P_J + 9].reshape((3, 3))
-    Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
+    J = params[P_J : P_J + 9].reshape((3, 3))
+    Jinv = params[P_JINV : P_JINV + 9].reshape((3, 3))
     n = state.shape[0]
     for i0 in range(0, n, LANES):
-        _step_block(state, action, params, obs, reward, terminated, truncated, status,
-                    i0, min(LANES, n - i0), x, J, Jinv)
+        _step_block(
+            state, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
+        )
 
 
 @_jit_parallel
@@ -324,8 +392,8 @@ def _step_parallel(state, action, params, obs, reward, terminated, truncated, st
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     scratch = _unmanaged(scratch)
-    J = params[P_J:P_J + 9].reshape((3, 3))
-    Jinv = params[P_JINV:P_JINV + 9].reshape((3, 3))
+    J = params[P_J : P_J + 9].reshape((3, 3))
+    Jinv = params[P_JINV : P_JINV + 9].reshape((3, 3))
     n = state.shape[0]
     nblocks = (n + LANES - 1) // LANES
     nchunks = scratch.shape[0]
@@ -333,19 +401,13 @@ def _step_parallel(state, action, params, obs, reward, terminated, truncated, st
         x = scratch[c]
         for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
             i0 = blk * LANES
-            _step_block(state, action, params, obs, reward, terminated, truncated, status,
-                        i0, min(LANES, n - i0), x, J, Jinv)
+            _step_block(
+                state, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
+            )
 
 
 @_jit
-def step_batch(state, action, params, obs, reward, terminated, truncated, status, parallel_min_rows=PARALLEL_MIN_ROWS):
-    """Advance every env one control step in place.
-
-    Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
-    is stepped then). ``action`` (N, 3) is the normalised torque, clipped to [-1, 1]. Serial below
-    ``parallel_min_rows`` rows (default :data:`PARALLEL_MIN_ROWS`), parallel from there on; the
-    numbers do not depend on it.
-    """
+def _step_rows(state, action, params, obs, reward, terminated, truncated, status, parallel):
     state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
@@ -353,7 +415,7 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     if bad >= 0:
         return bad
     n = state.shape[0]
-    if n >= parallel_min_rows:
+    if parallel:
         nchunks = (n + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
         scratch = np.empty((nchunks, _NX * LANES))  # owned here, alive for the call
         _step_parallel(state, action, params, obs, reward, terminated, truncated, status, scratch)
@@ -361,3 +423,27 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
         scratch = np.empty((1, _NX * LANES))
         _step_serial(state, action, params, obs, reward, terminated, truncated, status, scratch)
     return -1
+
+
+@_jit
+def step_batch(state, action, params, obs, reward, terminated, truncated, status):
+    """Advance every env one control step in place.
+
+    Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
+    is stepped then). ``action`` (N, 3) is the normalised torque, clipped to [-1, 1]. Serial below
+    :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do not depend on it.
+    """
+    parallel = state.shape[0] >= PARALLEL_MIN_ROWS
+    return _step_rows(state, action, params, obs, reward, terminated, truncated, status, parallel)
+
+
+@_jit
+def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status):
+    """:func:`step_batch` on the calling thread only, whatever the batch size (same numbers)."""
+    return _step_rows(state, action, params, obs, reward, terminated, truncated, status, False)
+
+
+@_jit
+def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status):
+    """:func:`step_batch` on numba's thread pool, whatever the batch size (same numbers)."""
+    return _step_rows(state, action, params, obs, reward, terminated, truncated, status, True)

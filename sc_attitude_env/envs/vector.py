@@ -10,6 +10,7 @@ including across automatic resets. See :class:`AttitudeVectorEnv`.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from enum import Enum
 from typing import Any
@@ -41,8 +42,18 @@ class InfoMode(str, Enum):
     """Only ``is_success`` and ``is_failure``: what training loggers read. The fast choice for large N."""
 
 
-_INFO_KEYS_FULL = ("attitude", "rate", "target", "error_angle", "relative_rate_norm", "torque", "time", "fuel",
-                   "is_success", "is_failure")
+_INFO_KEYS_FULL = (
+    "attitude",
+    "rate",
+    "target",
+    "error_angle",
+    "relative_rate_norm",
+    "torque",
+    "time",
+    "fuel",
+    "is_success",
+    "is_failure",
+)
 
 
 def _batched_info(
@@ -66,6 +77,35 @@ def _batched_info(
     for key in list(info):
         info["_" + key] = mask.copy()
     return info
+
+
+class _PathChooser:
+    """Keeps the faster of the kernel's serial and parallel paths, from measured step times.
+
+    Both paths give the same numbers, so switching only changes speed. Parallel wins on idle
+    cores; on cores shared with other busy processes it can wait milliseconds for a descheduled
+    worker thread, and serial wins. The slower path is re-timed every ``probe_every`` steps.
+    """
+
+    def __init__(self, probe_every: int = 64):
+        self.cost: list[float | None] = [None, None]  # seconds per step: serial, parallel (moving average)
+        self.probe_every = probe_every
+        self.calls = 0
+
+    def choose(self) -> int:
+        """0: serial, 1: parallel."""
+        self.calls += 1
+        serial, parallel = self.cost
+        if serial is None:
+            return 0
+        if parallel is None:
+            return 1
+        best = 0 if serial <= parallel else 1
+        return 1 - best if self.calls % self.probe_every == 0 else best
+
+    def record(self, path: int, seconds: float) -> None:
+        c = self.cost[path]
+        self.cost[path] = seconds if c is None else 0.7 * c + 0.3 * seconds
 
 
 class AttitudeVectorEnv(VectorEnv):
@@ -115,7 +155,10 @@ class AttitudeVectorEnv(VectorEnv):
     sub-env); ``config`` (:class:`~sc_attitude_env.envs.config.AttitudeConfig` or dict) and any
     config field as keyword; ``max_episode_steps``; ``autoreset_mode``; ``info_mode``; ``copy``
     (default True: returned arrays are fresh; False: ``obs``, ``reward``, ``terminated``,
-    ``truncated`` are the env's buffers, overwritten by the next call).
+    ``truncated`` are the env's buffers, overwritten by the next call); ``parallel``: None
+    (default: serial below ``kernel.PARALLEL_MIN_ROWS`` sub-envs, above it whichever of the serial
+    and the multi-threaded kernel path measures faster on this machine), True or False to force
+    one. The numbers never depend on ``parallel``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5, "autoreset_mode": AutoresetMode.SAME_STEP}
@@ -131,6 +174,7 @@ class AttitudeVectorEnv(VectorEnv):
         autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
         info_mode: InfoMode | str = InfoMode.FULL,
         copy: bool = True,
+        parallel: bool | None = None,
         **overrides: Any,
     ):
         if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -178,6 +222,12 @@ class AttitudeVectorEnv(VectorEnv):
         self._was_reset = np.zeros(n, dtype=np.bool_)  # every sub-env must be reset before stepping
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._seeds: list[int | None] = [None] * n
+        self._ready = False  # all sub-envs reset at least once
+        if parallel not in (None, True, False):
+            raise ValueError(f"parallel must be None, True or False, got {parallel!r}")
+        self.parallel = parallel
+        self._chooser = _PathChooser() if parallel is None and n >= K.PARALLEL_MIN_ROWS else None
+        self._step_fn = {None: K.step_batch, True: K.step_batch_parallel, False: K.step_batch_serial}[parallel]
 
     # -- randomness ------------------------------------------------------------------------------
     @property
@@ -258,6 +308,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._trunc[rows] = False
         self._autoreset[rows] = False
         self._was_reset[rows] = True
+        self._ready = bool(self._was_reset.all())
         mask = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
         info = _batched_info(self._state, self._status, self.info_mode, mask)
         return (self._obs.copy() if self.copy else self._obs), info
@@ -274,7 +325,7 @@ class AttitudeVectorEnv(VectorEnv):
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every sub-env with ``actions`` (N, 3) in [-1, 1] (clipped); see the class docstring."""
-        if not self._was_reset.all():
+        if not self._ready:
             raise gym.error.ResetNeeded(
                 f"call reset() before step(): sub-env(s) {np.flatnonzero(~self._was_reset)[:10].tolist()} never reset"
             )
@@ -283,8 +334,23 @@ class AttitudeVectorEnv(VectorEnv):
         if self.autoreset_mode is AutoresetMode.NEXT_STEP and self._autoreset.any():
             pending = np.flatnonzero(self._autoreset)
             self._action[pending] = 0.0  # ignored: these sub-envs are reset instead of stepped
-        bad = K.step_batch(self._state, self._action, self._params, self._obs, self._reward, self._term,
-                           self._trunc, self._status)
+        buffers = (
+            self._state,
+            self._action,
+            self._params,
+            self._obs,
+            self._reward,
+            self._term,
+            self._trunc,
+            self._status,
+        )
+        if self._chooser is None:
+            bad = self._step_fn(*buffers)
+        else:
+            path = self._chooser.choose()
+            t0 = time.perf_counter()
+            bad = (K.step_batch_parallel if path else K.step_batch_serial)(*buffers)
+            self._chooser.record(path, time.perf_counter() - t0)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] (sub-env {bad}) must be finite, got {self._action[bad].tolist()}")
 
@@ -326,8 +392,17 @@ class AttitudeVectorEnv(VectorEnv):
 
     def array_nbytes(self) -> int:
         """Bytes of the env's per-sub-env arrays (state, buffers, actions), excluding generators."""
-        arrays = (self._state, self._obs, self._reward, self._term, self._trunc, self._status, self._action,
-                  self._autoreset, self._was_reset)
+        arrays = (
+            self._state,
+            self._obs,
+            self._reward,
+            self._term,
+            self._trunc,
+            self._status,
+            self._action,
+            self._autoreset,
+            self._was_reset,
+        )
         return int(sum(a.nbytes for a in arrays))
 
 
