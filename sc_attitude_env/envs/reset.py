@@ -6,6 +6,7 @@ draw the same numbers from the same seed. Randomness only from the generator pas
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -14,11 +15,10 @@ import numpy as np
 from sc_attitude_env.core.quaternion import (
     as_quaternion,
     axis_angle_to_quat,
-    dcm,
     krylov_to_quat,
     quat_mul,
-    random_quaternion,
 )
+from sc_attitude_env.core.validation import float_array
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig
 
@@ -41,10 +41,7 @@ def attitude_option(value: Any, name: str) -> np.ndarray:
 
 
 def _float_array(value: Any, name: str, what: str) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"options[{name!r}] must be {what}, got {value!r}") from None
+    return float_array(value, f"options[{name!r}]", what)
 
 
 def _rate_option(value: Any, name: str) -> np.ndarray:
@@ -54,20 +51,40 @@ def _rate_option(value: Any, name: str) -> np.ndarray:
     return arr
 
 
-def _random_axis(rng: np.random.Generator) -> np.ndarray:
+def _around(target: np.ndarray, angle_range: tuple[float, float], rng: np.random.Generator) -> np.ndarray:
+    """``L = L_S (x) d`` with ``d`` a rotation about a random axis by an angle uniform in the range."""
     v = rng.standard_normal(3)
-    return v / np.linalg.norm(v)
+    axis = v / np.linalg.norm(v)
+    angle = rng.uniform(*angle_range)
+    return quat_mul(target, axis_angle_to_quat(axis, angle))
+
+
+def _random_attitude(rng: np.random.Generator) -> np.ndarray:
+    """:func:`random_quaternion` for one attitude, without its batch machinery (same draws)."""
+    q = rng.standard_normal(4)
+    q *= (1.0 if q[0] >= 0.0 else -1.0) / math.sqrt(q @ q)
+    return q
+
+
+def _frame_rate(cfg: AttitudeConfig, q: np.ndarray) -> np.ndarray:
+    """``S(L) w* = w*3 s3`` [rad/s]: the reference frame's rate in body axes (0 in the inertial frame)."""
+    ws = cfg.wstar3
+    if ws == 0.0:
+        return np.zeros(3)
+    q0, q1, q2, q3 = q.tolist()
+    return ws * np.array([2.0 * (q1 * q3 - q0 * q2), 2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3])
 
 
 def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[str, Any] | None = None) -> np.ndarray:
     """One state row (see :mod:`sc_attitude_env.envs.kernel`) at time 0.
 
     Draw order (fixed, so seeds are reproducible): target, attitude, rate; an option given
-    explicitly skips its draw.
+    explicitly skips its draw. This runs on every autoreset of the vector env: keep it lean.
     """
-    if options is not None and not isinstance(options, Mapping):
+    if not options:
+        options = {}
+    elif not isinstance(options, Mapping):
         raise ValueError(f"options must be a dict with keys from {RESET_OPTIONS}, got {options!r}")
-    options = {} if options is None else dict(options)
     unknown = sorted(set(options) - set(RESET_OPTIONS))
     if unknown:
         raise ValueError(f"unknown reset option(s) {unknown}; valid options: {', '.join(RESET_OPTIONS)}")
@@ -79,21 +96,18 @@ def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[s
     elif cfg.target is not None:
         target = np.array(cfg.target)
     else:
-        target = random_quaternion(rng)
+        target = _random_attitude(rng)
 
     if "attitude" in options:
         q = attitude_option(options["attitude"], "attitude")
     elif cfg.initial_attitude is not None:
         q = np.array(cfg.initial_attitude)
     elif cfg.initial_angle is not None:
-        lo, hi = cfg.initial_angle
-        axis = _random_axis(rng)
-        angle = rng.uniform(lo, hi)
-        q = quat_mul(target, axis_angle_to_quat(axis, angle))  # L = L_S (x) d, d = (axis, angle)
+        q = _around(target, cfg.initial_angle, rng)
     else:
-        q = random_quaternion(rng)
+        q = _random_attitude(rng)
 
-    frame_rate = cfg.wstar3 * dcm(q)[:, 2]  # S(L) w*, the reference frame's rate in body axes
+    frame_rate = _frame_rate(cfg, q)
     if "rate" in options:
         w = _rate_option(options["rate"], "rate")
     elif "relative_rate" in options:
