@@ -432,7 +432,7 @@ def _build_solver(J_key: tuple, mmax_key: tuple, n: int, n_substeps: int, rate_b
 
     xs, us, hs = ca.SX.sym("x", 7), ca.SX.sym("u", 3), ca.SX.sym("h")
     xk, h = xs, hs / n_substeps
-    for _ in range(n_substeps):  # the env's RK4 (sc_attitude_env.core.dynamics._rk4), renormalised
+    for _ in range(n_substeps):  # the env's RK4 (sc_attitude_env.core.dynamics.rk4_scalar), renormalised
         k1 = f(xk, us)
         k2 = f(xk + 0.5 * h * k1, us)
         k3 = f(xk + 0.5 * h * k2, us)

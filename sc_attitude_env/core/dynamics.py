@@ -31,6 +31,8 @@ __all__ = [
     "propagate",
     "derivatives",
     "rk4_step",
+    "rk4_scalar",
+    "propagate_one",
 ]
 
 MU_EARTH = 3.986004e14
@@ -92,8 +94,12 @@ def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
 
 
 @_jit_inline
-def _rk4(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
-    """One classical RK4 step of length ``h`` [s], then renormalise ``L`` (first integral)."""
+def rk4_scalar(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
+    """One classical RK4 step of length ``h`` [s] on scalars, then renormalise ``L`` (first integral).
+
+    The single copy of the integrator: :func:`propagate_one` and the env's batch kernel call it.
+    Returns the 7 new state scalars ``(l0, l1, l2, l3, w1, w2, w3)``.
+    """
     a0, a1, a2, a3, a4, a5, a6 = _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc)
     k = 0.5 * h
     b0, b1, b2, b3, b4, b5, b6 = _deriv(
@@ -126,7 +132,7 @@ def propagate_one(q, w, m, J, Jinv, wstar3, ggc, h, n_substeps):
     q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
     w0, w1, w2 = w[0], w[1], w[2]
     for _ in range(n_substeps):
-        q0, q1, q2, q3, w0, w1, w2 = _rk4(
+        q0, q1, q2, q3, w0, w1, w2 = rk4_scalar(
             q0, q1, q2, q3, w0, w1, w2, m[0], m[1], m[2], J, Jinv, wstar3, ggc, h
         )
     q[0], q[1], q[2], q[3] = q0, q1, q2, q3

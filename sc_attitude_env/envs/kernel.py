@@ -2,7 +2,7 @@
 
 The single env is a batch of one; the vector env is a batch of N. Both call :func:`step_batch`
 and :func:`observe_batch`, so their numbers are identical by construction. The physics itself is
-the RK4 step of :mod:`sc_attitude_env.core.dynamics` (the scalar ``_rk4`` that
+the RK4 step of :mod:`sc_attitude_env.core.dynamics` (the scalar ``rk4_scalar`` that
 :func:`~sc_attitude_env.core.dynamics.propagate_one` repeats ``n_substeps`` times); this module
 adds only the task.
 
@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 from numba.extending import intrinsic
 
-from sc_attitude_env.core.dynamics import _rk4
+from sc_attitude_env.core.dynamics import rk4_scalar
 from sc_attitude_env.envs.config import AttitudeConfig, ObsMode
 
 # --- state row layout ---------------------------------------------------------------------------
@@ -273,7 +273,7 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
     ws, ggc, h = params[P_WSTAR], params[P_GGC], params[P_H]
     for _ in range(int(params[P_NSUB])):
         for b in range(nrows):
-            (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]) = _rk4(
+            (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]) = rk4_scalar(
                 x[b],
                 x[L + b],
                 x[2 * L + b],
