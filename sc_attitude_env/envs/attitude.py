@@ -58,21 +58,26 @@ def build_config(default: AttitudeConfig, config: AttitudeConfig | dict | None, 
     return make_config(base, **overrides) if overrides else base
 
 
-def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
-    """The ``info`` dict of one env from its state row (copies)."""
-    return {
-        "attitude": row[K.Q].copy(),
-        "rate": row[K.W].copy(),
-        "target": row[K.TGT].copy(),
-        "error_angle": float(row[K.ANGLE]),
-        "relative_rate_norm": float(row[K.RATE]),
-        "torque": row[K.TORQUE].copy(),
-        "time": float(row[K.TIME]),
-        "fuel": float(row[K.FUEL]),
-        "is_success": status == K.SUCCESS,
-        "is_failure": status == K.FAILURE,
-    }
+INFO_FIELDS: tuple[tuple[str, slice | int], ...] = (
+    ("attitude", K.Q),
+    ("rate", K.W),
+    ("target", K.TGT),
+    ("error_angle", K.ANGLE),
+    ("relative_rate_norm", K.RATE),
+    ("torque", K.TORQUE),
+    ("time", K.TIME),
+    ("fuel", K.FUEL),
+)
+"""``info`` keys read from the state row (see the kernel's layout); the single env and the vector
+env both build their ``info`` from this table, plus ``is_success`` and ``is_failure``."""
 
+
+def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
+    """The ``info`` dict of one env from its state row (copies; scalars as Python floats)."""
+    info: dict[str, Any] = {k: row[i].copy() if isinstance(i, slice) else float(row[i]) for k, i in INFO_FIELDS}
+    info["is_success"] = status == K.SUCCESS
+    info["is_failure"] = status == K.FAILURE
+    return info
 
 class AttitudeEnv(gym.Env):
     """Rigid spacecraft attitude control with per-axis torque bounds.

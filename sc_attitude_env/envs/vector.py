@@ -23,7 +23,7 @@ from gymnasium.vector.utils import batch_space
 
 from sc_attitude_env import DEFAULT_MAX_EPISODE_STEPS
 from sc_attitude_env.envs import kernel as K
-from sc_attitude_env.envs.attitude import ACTION_SPACE, build_config, observation_space
+from sc_attitude_env.envs.attitude import ACTION_SPACE, INFO_FIELDS, build_config, observation_space
 from sc_attitude_env.envs.config import AttitudeConfig, Frame
 from sc_attitude_env.envs.render import render_axes
 from sc_attitude_env.envs.reset import initial_state
@@ -42,18 +42,7 @@ class InfoMode(str, Enum):
     """Only ``is_success`` and ``is_failure``: what training loggers read. The fast choice for large N."""
 
 
-_INFO_KEYS_FULL = (
-    "attitude",
-    "rate",
-    "target",
-    "error_angle",
-    "relative_rate_norm",
-    "torque",
-    "time",
-    "fuel",
-    "is_success",
-    "is_failure",
-)
+_INFO_KEYS_FULL = tuple(k for k, _ in INFO_FIELDS) + ("is_success", "is_failure")
 
 
 def _batched_info(
@@ -69,9 +58,8 @@ def _batched_info(
     info: dict[str, Any] = {}
     if mode is InfoMode.FULL:
         s = state.copy() if copy else state
-        info["attitude"], info["rate"], info["target"] = s[:, K.Q], s[:, K.W], s[:, K.TGT]
-        info["error_angle"], info["relative_rate_norm"] = s[:, K.ANGLE], s[:, K.RATE]
-        info["torque"], info["time"], info["fuel"] = s[:, K.TORQUE], s[:, K.TIME], s[:, K.FUEL]
+        for key, index in INFO_FIELDS:
+            info[key] = s[:, index]
     info["is_success"] = status == K.SUCCESS
     info["is_failure"] = status == K.FAILURE
     for key in list(info):
