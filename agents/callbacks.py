@@ -297,7 +297,7 @@ class HarnessEvalCallback(BaseCallback):
     def _on_step(self) -> bool:
         if self.num_timesteps < self._next:
             return True
-        self._next += self.eval_freq
+        self._next = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
         r = self.evaluate_now()
         wall = self._wall_offset + time.perf_counter() - self._t0
         row = dict(r, timesteps=self.num_timesteps, wall_time_s=round(wall, 2))

@@ -7,8 +7,10 @@ Usage::
 
 Each group of run dirs (one ``--label`` per group, in order) is one curve: the runs' evaluations
 are aligned on their common timesteps (linear interpolation onto the first run's grid, clipped to
-the shortest run), then the mean and the min-max band over the runs are drawn. Two panels:
-success rate and mean final pointing error [deg] (log scale) vs environment steps.
+the shortest run), then the mean and the min-max band over the runs are drawn, with each run as a
+thin line over its whole length. Two panels: success rate and mean final pointing error [deg]
+(log scale) vs environment steps. Also writes ``<out>.md``: each run's last evaluation as a
+markdown table.
 """
 
 from __future__ import annotations
@@ -47,8 +49,11 @@ def aggregate(runs: list[dict[str, np.ndarray]], key: str) -> tuple[np.ndarray, 
     return grid, vals.mean(axis=0), vals.min(axis=0), vals.max(axis=0)
 
 
-def plot_learning_curves(groups: dict[str, list[str | Path]], out: str | Path, budgets: dict[str, str] | None = None):
-    """Two-panel PNG (success rate, final pointing error) with one curve per group."""
+def plot_learning_curves(groups: dict[str, list[str | Path]], out: str | Path, budgets: dict[str, str] | None = None,
+                         vlines: dict[float, str] | None = None):
+    """Two-panel PNG (success rate, final pointing error) with one curve per group: the mean over
+    its runs (thick), the min-max band, and each run (thin). ``vlines``: step -> label (e.g. a
+    curriculum switch)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -62,9 +67,15 @@ def plot_learning_curves(groups: dict[str, list[str | Path]], out: str | Path, b
             name += f", {budgets[label]}"
         for ax, key in zip(axes, ("success_rate", "mean_final_error_deg")):
             t, m, lo, hi = aggregate(runs, key)
-            (line,) = ax.plot(t, m, label=name)
+            (line,) = ax.plot(t, m, label=name, linewidth=2)
             if len(runs) > 1:
-                ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.25, linewidth=0)
+                ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.2, linewidth=0)
+                for r in runs:  # each seed, thin, over its whole length
+                    ax.plot(r["timesteps"], r[key], color=line.get_color(), linewidth=0.6, alpha=0.6)
+    for x, text in (vlines or {}).items():
+        for ax in axes:
+            ax.axvline(x, color="0.4", linestyle=":", linewidth=1)
+        axes[0].annotate(text, (x, 0.02), rotation=90, fontsize=7, color="0.3", ha="right", va="bottom")
     axes[0].set_ylabel("success rate (deterministic eval)")
     axes[0].set_ylim(-0.02, 1.02)
     axes[1].set_ylabel("mean final pointing error [deg]")
@@ -89,17 +100,41 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs", dest="more", action="append", nargs="+", type=Path, default=[],
                    help="run dirs of a further group")
     p.add_argument("--out", type=Path, default=Path("learning_curves.png"))
+    p.add_argument("--vline", action="append", default=[], metavar="STEPS:LABEL",
+                   help="vertical marker, e.g. 5e5:'reward_torque 0.05 -> 0.25'")
     args = p.parse_args(argv)
     groups_dirs = ([args.runs] if args.runs else []) + args.more
     if not groups_dirs:
         p.error("give at least one run dir")
     labels = args.label + [f"group {i}" for i in range(len(args.label), len(groups_dirs))]
+    vlines = {}
+    for v in args.vline:
+        x, _, text = v.partition(":")
+        try:
+            vlines[float(x)] = text
+        except ValueError:
+            p.error(f"--vline must be STEPS:LABEL, got {v!r}")
     try:
-        out = plot_learning_curves(dict(zip(labels, groups_dirs)), args.out)
+        out = plot_learning_curves(dict(zip(labels, groups_dirs)), args.out, vlines=vlines)
     except ValueError as exc:
         p.error(str(exc))
-    print(f"wrote {out}")
+    summary = out.with_suffix(".md")
+    summary.write_text(runs_table(dict(zip(labels, groups_dirs))) + "\n")
+    print(f"wrote {out} and {summary}")
     return 0
+
+
+def runs_table(groups: dict[str, list[str | Path]]) -> str:
+    """Markdown table: each run's last evaluation (steps, success, final error, settle ratio, fuel, wall time)."""
+    lines = ["| curve | run | env steps | success | final error [deg] | settle / eigenaxis | fuel [N m s] | wall [s] |",
+             "|---|---|---|---|---|---|---|---|"]
+    for label, dirs in groups.items():
+        for d in dirs:
+            r = read_evaluations(d)
+            lines.append(f"| {label} | `{Path(d).name}` | {int(r['timesteps'][-1]):,} | {r['success_rate'][-1]:.0%} | "
+                         f"{r['mean_final_error_deg'][-1]:.3f} | {r['mean_settle_ratio'][-1]:.3f} | "
+                         f"{r['mean_fuel'][-1]:.2f} | {r['wall_time_s'][-1]:.0f} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

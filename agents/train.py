@@ -353,7 +353,11 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
         "stable_baselines3": __import__("stable_baselines3").__version__,
     }
     (run_dir / "config.yml").write_text(yaml.safe_dump(config_out, sort_keys=False))
-    (run_dir / "command.txt").write_text(command + "\n")
+    cmd_file = run_dir / "command.txt"
+    if args.resume is not None and cmd_file.exists():  # keep the history: first command, then each resume
+        cmd_file.write_text(cmd_file.read_text() + command + "\n")
+    else:
+        cmd_file.write_text(command + "\n")
     (run_dir / "git_revision.txt").write_text(revision + "\n")
 
     callbacks = []

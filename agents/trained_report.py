@@ -49,7 +49,8 @@ def budget_rows(root: Path = TRAINED) -> list[dict[str, Any]]:
             "name": folder.name, "algo": cfg["algo"], "timesteps": cfg.get("trained_timesteps", cfg["n_timesteps"]),
             "n_envs": cfg["n_envs"], "seed": cfg["seed"], "wall": _read(folder / "train_time_s.txt"),
             "cpu": _read(folder / "train_cpu_s.txt"), "command": _read(folder / "command.txt"),
-            "env_kwargs": cfg.get("env_kwargs", {}), "selected": cfg.get("selected_checkpoint", "final model"),
+            "env_kwargs": cfg.get("env_kwargs", {}), "curriculum": cfg.get("hyperparams", {}).get("curriculum"),
+            "selected": cfg.get("selected_checkpoint", "final model"),
         })
     return rows
 
@@ -116,6 +117,12 @@ def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder:
         f"{scores['subset']['success_rate']:.0%} (checked by `tests/test_train.py`). Full table: `../RESULTS.md`.", ""])
 
 
+def _stages(curriculum: list[dict[str, Any]] | None) -> str:
+    if not curriculum:
+        return ""
+    return "".join(f", from {c['at']:,} steps `{c['env_kwargs']}`" for c in curriculum)
+
+
 def _mean(res, key: str) -> float:
     a = res.aggregates[key]
     return math.nan if a.mean is None else float(a.mean)
@@ -159,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
              "|---|---|---|---|---|---|---|---|---|"]
     for b in budgets:
         lines.append(f"| `{b['name']}` | {b['algo'].upper()} | {b['timesteps']:,} | {b['n_envs']} | {b['seed']} | "
-                     f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}` |")
+                     f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}`{_stages(b['curriculum'])} |")
     lines += ["", "Wall time of `model.learn` (evaluations and checkpoints included) on a 2-core machine shared "
               "with other jobs; the CPU time of the training process is the better measure of the cost on an "
               "idle core. Reproduce with the command in each agent's `command.txt`.", "",
@@ -189,7 +196,10 @@ def main(argv: list[str] | None = None) -> int:
     if (args.out / "learning_curves.png").exists():
         lines += ["", "## Learning curves", "", "![learning curves](learning_curves.png)", "",
                   "Deterministic evaluation during training on a validation build of the `slew` suite "
-                  "(generation seed 1, 32 scenarios; not the canonical suite above), mean and min-max band over seeds."]
+                  "(generation seed 1, 32 scenarios; not the canonical suite above), mean and min-max band over seeds "
+                  "(each seed thin). Last evaluation of each run:", ""]
+        if (args.out / "learning_curves.md").exists():
+            lines += [(args.out / "learning_curves.md").read_text().strip()]
     lines += ["", "## Leaderboard (all suites)", "", (args.out / "results" / "leaderboard.md").read_text()
               .replace("# Leaderboard\n", "", 1)]
     (args.out / "RESULTS.md").write_text("\n".join(lines) + "\n")

@@ -20,11 +20,13 @@ default:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
 
-# Shipped agents/trained/ppo-reorient. Reward curriculum: the env's default torque weight 0.05 for
-# the first 500k steps (learns to slew and hold; with 0.25 from the start the agent had not learnt to
-# move after 250k steps, runs/failed-t25-e5), then 0.25 (5x) to trade a little slew time for fuel
-# (with 0.05 throughout it reached the eigenaxis time ratio 1.19 but used 12% more fuel than the
-# Lyapunov law, runs/explore/B_ppo_ms).
+# Shipped agents/trained/ppo-reorient (seed 0). Reward curriculum: the env's default torque weight
+# 0.05 for the first 500k steps (learns to slew and hold; two runs with 0.25 from the start - and
+# 5 epochs, batch 1024 - had not learnt to move after 250k steps), then 0.25 (5x) to trade a little
+# slew time for fuel (with 0.05 throughout a 2M-step run reached the eigenaxis time ratio 1.22 on
+# the slew suite but used 12% more fuel than the Lyapunov law). Seed-sensitive: seeds 0 and 1
+# learnt by ~300k steps, seed 2 never left the "do not turn" policy in 1M steps
+# (agents/trained/RESULTS.md).
 ScAttitude/Reorient-v0:
   n_timesteps: 1.0e+6
   env_kwargs: {reward_torque: 0.05}
