@@ -38,10 +38,21 @@ __all__ = [
     "HarnessEvalCallback",
 ]
 
-TRAINING_ONLY_FIELDS = frozenset({
-    "reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure",
-    "initial_angle", "initial_rate", "success_angle", "success_rate", "hold_time", "max_episode_steps",
-})
+TRAINING_ONLY_FIELDS = frozenset(
+    {
+        "reward_angle",
+        "reward_rate",
+        "reward_torque",
+        "reward_success",
+        "reward_failure",
+        "initial_angle",
+        "initial_rate",
+        "success_angle",
+        "success_rate",
+        "hold_time",
+        "max_episode_steps",
+    }
+)
 """Env kwargs that may differ between training and evaluation (reward weights, curriculum).
 
 Everything else (dynamics, ``control_dt``, observation) is the same at training and evaluation;
@@ -49,8 +60,16 @@ the evaluation uses the env's defaults (or the suite's config) for these fields.
 """
 
 EVAL_COLUMNS = (
-    "timesteps", "wall_time_s", "evaluator", "n_episodes", "success_rate", "mean_final_error_deg",
-    "mean_settle_time_s", "mean_settle_ratio", "mean_fuel", "mean_return",
+    "timesteps",
+    "wall_time_s",
+    "evaluator",
+    "n_episodes",
+    "success_rate",
+    "mean_final_error_deg",
+    "mean_settle_time_s",
+    "mean_settle_ratio",
+    "mean_fuel",
+    "mean_return",
 )
 
 
@@ -78,8 +97,9 @@ class NormalizedPolicy:
         return np.clip(out, -self._clip, self._clip).astype(np.float32)
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
-        return self.model.predict(self.normalize_obs(np.asarray(obs, dtype=np.float32)), state, episode_start,
-                                  deterministic)
+        return self.model.predict(
+            self.normalize_obs(np.asarray(obs, dtype=np.float32)), state, episode_start, deterministic
+        )
 
 
 def _min_time(cfg, q0: np.ndarray, target: np.ndarray) -> float:
@@ -144,8 +164,9 @@ def _run_batched(policy: Any, envs: list, resets: list[dict[str, Any]], min_time
     }
 
 
-def fallback_evaluate(policy: Any, env_id: str, env_kwargs: dict[str, Any] | None = None, n_episodes: int = 32,
-                      seed: int = 12345) -> dict[str, float]:
+def fallback_evaluate(
+    policy: Any, env_id: str, env_kwargs: dict[str, Any] | None = None, n_episodes: int = 32, seed: int = 12345
+) -> dict[str, float]:
     """Deterministic episodes ``seed, seed+1, ...`` of ``env_id`` (the evaluation config), batched.
 
     Returns ``success_rate``, ``mean_final_error_deg`` (error angle at the end of each episode),
@@ -176,8 +197,9 @@ validation build of the suite (``get_suite(suite, n, seed=1)``), never on the ca
 the results table reports."""
 
 
-def suite_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
-                   seed: int | None = VALIDATION_SEED) -> dict[str, float] | None:
+def suite_evaluate(
+    policy: Any, suite: str = "slew", n_episodes: int = 32, seed: int | None = VALIDATION_SEED
+) -> dict[str, float] | None:
     """The harness's scenarios (``agents.suites``: the first ``n_episodes`` of ``suite`` generated
     from ``seed``, None = canonical), each in its own env with the scenario's config, seed and
     reset options, run batched (one ``predict`` per step for all episodes, ~10x faster than the
@@ -204,8 +226,9 @@ def suite_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
     return res
 
 
-def harness_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
-                     seed: int | None = VALIDATION_SEED) -> dict[str, float] | None:
+def harness_evaluate(
+    policy: Any, suite: str = "slew", n_episodes: int = 32, seed: int | None = VALIDATION_SEED
+) -> dict[str, float] | None:
     """Score ``policy`` with the scoring harness itself (``agents.evaluate.evaluate``, episode by
     episode) on the first ``n_episodes`` cases of ``suite`` regenerated from ``seed``.
 
@@ -222,8 +245,14 @@ def harness_evaluate(policy: Any, suite: str = "slew", n_episodes: int = 32,
 def _summarise_harness(res: Any, n_episodes: int) -> dict[str, float]:
     """Map a harness result onto the evaluation columns (``SuiteResult.summary()``)."""
     s = res.summary()
-    keys = ("success_rate", "mean_final_error_deg", "mean_settle_time_s", "mean_settle_ratio", "mean_fuel",
-            "mean_return")
+    keys = (
+        "success_rate",
+        "mean_final_error_deg",
+        "mean_settle_time_s",
+        "mean_settle_ratio",
+        "mean_fuel",
+        "mean_return",
+    )
     return {"n_episodes": int(s["n_episodes"]), **{k: float(s[k]) for k in keys}}
 
 
@@ -234,9 +263,18 @@ class HarnessEvalCallback(BaseCallback):
     lower mean final pointing error.
     """
 
-    def __init__(self, run_dir: str | Path, env_id: str, env_kwargs: dict[str, Any] | None, eval_freq: int,
-                 n_episodes: int = 32, seed: int = 12345, suite: str = "slew", use_harness: bool = True,
-                 verbose: int = 1):
+    def __init__(
+        self,
+        run_dir: str | Path,
+        env_id: str,
+        env_kwargs: dict[str, Any] | None,
+        eval_freq: int,
+        n_episodes: int = 32,
+        seed: int = 12345,
+        suite: str = "slew",
+        use_harness: bool = True,
+        verbose: int = 1,
+    ):
         super().__init__(verbose)
         self.run_dir = Path(run_dir)
         self.env_id = env_id
@@ -266,8 +304,12 @@ class HarnessEvalCallback(BaseCallback):
             if rows:
                 self._wall_offset = float(rows[-1]["wall_time_s"])
                 for row in rows:
-                    self._update_best({k: float(row[k]) for k in ("success_rate", "mean_settle_ratio",
-                                                                   "mean_settle_time_s", "mean_final_error_deg")})
+                    self._update_best(
+                        {
+                            k: float(row[k])
+                            for k in ("success_rate", "mean_settle_ratio", "mean_settle_time_s", "mean_final_error_deg")
+                        }
+                    )
         self._next = (self.model.num_timesteps // self.eval_freq + 1) * self.eval_freq
 
     def _key(self, r: dict[str, float]) -> tuple:
@@ -311,9 +353,12 @@ class HarnessEvalCallback(BaseCallback):
             if vn is not None:
                 vn.save(str(self.run_dir / "best_vecnormalize.pkl"))
         if self.verbose:
-            print(f"[eval] t={self.num_timesteps} wall={wall:.0f}s success={r['success_rate']:.3f} "
-                  f"err={r['mean_final_error_deg']:.3f}deg settle_ratio={r['mean_settle_ratio']:.3f} "
-                  f"fuel={r['mean_fuel']:.2f} ({r['evaluator']})", flush=True)
+            print(
+                f"[eval] t={self.num_timesteps} wall={wall:.0f}s success={r['success_rate']:.3f} "
+                f"err={r['mean_final_error_deg']:.3f}deg settle_ratio={r['mean_settle_ratio']:.3f} "
+                f"fuel={r['mean_fuel']:.2f} ({r['evaluator']})",
+                flush=True,
+            )
         return True
 
 
@@ -334,6 +379,9 @@ class StopOnWallTime(BaseCallback):
         if time.perf_counter() - self._t0 < self.max_seconds:
             return True
         if self.verbose:
-            print(f"[budget] stopping at {self.num_timesteps} steps: wall-time budget of {self.max_seconds:.0f} s "
-                  "reached", flush=True)
+            print(
+                f"[budget] stopping at {self.num_timesteps} steps: wall-time budget of {self.max_seconds:.0f} s "
+                "reached",
+                flush=True,
+            )
         return False

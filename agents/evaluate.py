@@ -105,8 +105,12 @@ class EpisodeResult:
     history: History | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"scenario": self.scenario, "status": self.status.value, "reason": self.reason,
-                "metrics": dict(self.metrics)}
+        return {
+            "scenario": self.scenario,
+            "status": self.status.value,
+            "reason": self.reason,
+            "metrics": dict(self.metrics),
+        }
 
 
 @dataclass
@@ -230,9 +234,14 @@ class OptimalReferences:
 
     def to_dict(self) -> dict[str, Any]:
         """The reproducible part (times, settings); the run's cost is in :meth:`cost`."""
-        return {"solver": "baselines.optimal.optimal_reference (CasADi/IPOPT)", "n_intervals": self.n_intervals,
-                "skipped": self.skipped, "optimal_time_s": dict(self.times), "eigenaxis_time_s": dict(self.eigenaxis),
-                "errors": dict(self.errors)}
+        return {
+            "solver": "baselines.optimal.optimal_reference (CasADi/IPOPT)",
+            "n_intervals": self.n_intervals,
+            "skipped": self.skipped,
+            "optimal_time_s": dict(self.times),
+            "eigenaxis_time_s": dict(self.eigenaxis),
+            "errors": dict(self.errors),
+        }
 
     def cost(self) -> dict[str, Any]:
         """Wall time [s] and number of solves (not from the cache) of this computation."""
@@ -265,8 +274,15 @@ def optimal_references(suite: Suite, n_intervals: int = OPTIMAL_INTERVALS) -> Op
         env.close()
         refs.eigenaxis[sc.name] = eigenaxis_reference_time(sc, cfg)
         opts = sc.options
-        key = (tuple(np.ravel(cfg.inertia)), tuple(cfg.max_torque), cfg.n_substeps, cfg.max_rate,
-               opts["attitude"], opts["target"], refs.n_intervals)
+        key = (
+            tuple(np.ravel(cfg.inertia)),
+            tuple(cfg.max_torque),
+            cfg.n_substeps,
+            cfg.max_rate,
+            opts["attitude"],
+            opts["target"],
+            refs.n_intervals,
+        )
         if key not in _OPTIMAL_MEMO:
             try:
                 r = optimal_reference(cfg, opts["attitude"], opts["target"], n_intervals=refs.n_intervals)
@@ -319,8 +335,9 @@ def _history(infos: list[dict[str, Any]], rewards: list[float], cfg: Any) -> His
     )
 
 
-def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True,
-                optimal_time: float | None = None) -> EpisodeResult | None:
+def run_episode(
+    spec: PolicySpec, scenario: Scenario, keep_history: bool = True, optimal_time: float | None = None
+) -> EpisodeResult | None:
     """Run ``spec`` on ``scenario``; None if the policy does not apply (n/a). ``optimal_time``
     [s]: the scenario's optimal reference time (for ``settle_ratio_opt``), if any."""
     if not spec.is_applicable(scenario):
@@ -328,14 +345,22 @@ def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True,
     try:
         env = scenario.make_env(spec.required_env_kwargs)
     except Exception as exc:  # noqa: BLE001
-        return EpisodeResult(scenario.name, EpisodeStatus.ERROR, {"success": 0.0},
-                             f"cannot make the env with {dict(spec.required_env_kwargs)}: {type(exc).__name__}: {exc}")
+        return EpisodeResult(
+            scenario.name,
+            EpisodeStatus.ERROR,
+            {"success": 0.0},
+            f"cannot make the env with {dict(spec.required_env_kwargs)}: {type(exc).__name__}: {exc}",
+        )
     try:
         try:
             policy = spec.build(env, scenario)
         except Exception as exc:  # noqa: BLE001
-            return EpisodeResult(scenario.name, EpisodeStatus.ERROR, {"success": 0.0},
-                                 f"building the policy failed: {type(exc).__name__}: {exc}")
+            return EpisodeResult(
+                scenario.name,
+                EpisodeStatus.ERROR,
+                {"success": 0.0},
+                f"building the policy failed: {type(exc).__name__}: {exc}",
+            )
         if policy is None:
             return None
         cfg = env.unwrapped.config
@@ -346,8 +371,9 @@ def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True,
         try:
             while True:
                 try:
-                    action, state = policy.predict(obs, state=state, episode_start=np.array([start]),
-                                                   deterministic=True)
+                    action, state = policy.predict(
+                        obs, state=state, episode_start=np.array([start]), deterministic=True
+                    )
                 except Exception as exc:  # noqa: BLE001
                     raise _PolicyError(f"predict raised at step {step}: {type(exc).__name__}: {exc}") from None
                 a = _check_action(action, step)
@@ -366,9 +392,15 @@ def run_episode(spec: PolicySpec, scenario: Scenario, keep_history: bool = True,
             hist = _history(infos, rewards, cfg) if keep_history else None
             return EpisodeResult(scenario.name, EpisodeStatus.ERROR, {"success": 0.0}, str(exc), hist)
         hist = _history(infos, rewards, cfg)
-        metrics = episode_metrics(hist, success=status is EpisodeStatus.SUCCESS, success_angle=cfg.success_angle,
-                                  success_rate=cfg.success_rate, max_torque=cfg.max_torque_array,
-                                  min_time=eigenaxis_reference_time(scenario, cfg), optimal_time=optimal_time)
+        metrics = episode_metrics(
+            hist,
+            success=status is EpisodeStatus.SUCCESS,
+            success_angle=cfg.success_angle,
+            success_rate=cfg.success_rate,
+            max_torque=cfg.max_torque_array,
+            min_time=eigenaxis_reference_time(scenario, cfg),
+            optimal_time=optimal_time,
+        )
         return EpisodeResult(scenario.name, status, metrics, None, hist if keep_history else None)
     finally:
         env.close()
@@ -386,10 +418,20 @@ def _progress(total: int, enabled: bool | None, desc: str):
     return tqdm(total=total, desc=desc, unit="ep", leave=False, dynamic_ncols=True)
 
 
-def evaluate(policy: Any, suite: str | Suite = "slew", *, episodes: int | None = None, n_episodes: int | None = None,
-             seed: int | None = None, name: str | None = None, algo: str | None = None,
-             keep_history: bool = True, progress: bool | None = False, optimal: bool | OptimalReferences = False,
-             _bar: Any = None) -> SuiteResult:
+def evaluate(
+    policy: Any,
+    suite: str | Suite = "slew",
+    *,
+    episodes: int | None = None,
+    n_episodes: int | None = None,
+    seed: int | None = None,
+    name: str | None = None,
+    algo: str | None = None,
+    keep_history: bool = True,
+    progress: bool | None = False,
+    optimal: bool | OptimalReferences = False,
+    _bar: Any = None,
+) -> SuiteResult:
     """Score ``policy`` on ``suite``.
 
     ``policy``: a baseline name (``"lyapunov"``, ``"unwinding"``, ``"orbital"``, ``"eigenaxis"``), a
@@ -447,25 +489,33 @@ class Leaderboard:
         parts = ["# Leaderboard", ""]
         if self.meta:
             m = self.meta
-            parts += [f"Generated {m.get('timestamp', '')} by `{m.get('command', '')}` "
-                      f"(sc-attitude-env {m.get('package_version', '?')}, git {m.get('git_revision', '?')}, "
-                      f"{m.get('wall_time_s', 0):.0f} s).", ""]
+            parts += [
+                f"Generated {m.get('timestamp', '')} by `{m.get('command', '')}` "
+                f"(sc-attitude-env {m.get('package_version', '?')}, git {m.get('git_revision', '?')}, "
+                f"{m.get('wall_time_s', 0):.0f} s).",
+                "",
+            ]
         parts += [f"**Note**: {n}" for n in self.notes] + ([""] if self.notes else [])
-        parts += ["Cells: mean ± 95% t-interval half-width over the episodes where the metric is defined "
-                  "(settle time and its ratios: successful episodes; a count in parentheses when that is not "
-                  "every episode); success: rate [95% Wilson interval], in percent. `n/a`: the policy does not "
-                  "apply to the suite. Suites of at most 5 episodes are shown episode by episode.", ""]
+        parts += [
+            "Cells: mean ± 95% t-interval half-width over the episodes where the metric is defined "
+            "(settle time and its ratios: successful episodes; a count in parentheses when that is not "
+            "every episode); success: rate [95% Wilson interval], in percent. `n/a`: the policy does not "
+            "apply to the suite. Suites of at most 5 episodes are shown episode by episode.",
+            "",
+        ]
         if any(r.available for r in self.references.values()):
             n = next(r.n_intervals for r in self.references.values() if r.available)
-            parts += ["Rest-to-rest slews: `Settle/eig` is the settle time over the minimum time of the eigenaxis "
-                      "slew (seed 000), `Settle/opt` over the true minimum time with per-axis torque bounds "
-                      f"(trajectory optimisation, CasADi/IPOPT, {n} intervals, the env's rate bound; it turns about "
-                      "a moving axis and is faster than the eigenaxis slew, so `Settle/opt` >= `Settle/eig`). "
-                      "The settle time is when the error enters the tolerance for good, so a policy that flies "
-                      "the optimum can score slightly below 1.", ""]
+            parts += [
+                "Rest-to-rest slews: `Settle/eig` is the settle time over the minimum time of the eigenaxis "
+                "slew (seed 000), `Settle/opt` over the true minimum time with per-axis torque bounds "
+                f"(trajectory optimisation, CasADi/IPOPT, {n} intervals, the env's rate bound; it turns about "
+                "a moving axis and is faster than the eigenaxis slew, so `Settle/opt` >= `Settle/eig`). "
+                "The settle time is when the error enters the tolerance for good, so a policy that flies "
+                "the optimum can score slightly below 1.",
+                "",
+            ]
         for sname, suite in self.suites.items():
-            parts += [suite_table(suite, self.results.get(sname, {}), self.policies, self.references.get(sname)),
-                      ""]
+            parts += [suite_table(suite, self.results.get(sname, {}), self.policies, self.references.get(sname)), ""]
         return "\n".join(parts)
 
     def rows(self) -> list[dict[str, Any]]:
@@ -474,10 +524,15 @@ class Leaderboard:
         for sname, suite in self.suites.items():
             for spec in self.policies:
                 r = self.results.get(sname, {}).get(spec.name)
-                row: dict[str, Any] = {"suite": sname, "suite_version": suite.version,
-                                       "suite_fingerprint": suite.fingerprint(), "policy": spec.name,
-                                       "applicable": bool(r and r.applicable),
-                                       "episodes": len(r.episodes) if r else 0, "errors": len(r.errors) if r else 0}
+                row: dict[str, Any] = {
+                    "suite": sname,
+                    "suite_version": suite.version,
+                    "suite_fingerprint": suite.fingerprint(),
+                    "policy": spec.name,
+                    "applicable": bool(r and r.applicable),
+                    "episodes": len(r.episodes) if r else 0,
+                    "errors": len(r.errors) if r else 0,
+                }
                 agg = r.aggregates if r and r.applicable else {}
                 for key in METRIC_KEYS:
                     a = agg.get(key)
@@ -490,19 +545,37 @@ class Leaderboard:
         out: dict[str, Any] = {}
         if include_meta:
             out["meta"] = self.meta
-        out["suites"] = {n: {"version": s.version, "label": s.label, "seed": s.seed, "canonical": s.canonical,
-                             "episodes": len(s), "fingerprint": s.fingerprint(), "description": s.description,
-                             "scenarios": [sc.name for sc in s]}
-                         for n, s in self.suites.items()}
+        out["suites"] = {
+            n: {
+                "version": s.version,
+                "label": s.label,
+                "seed": s.seed,
+                "canonical": s.canonical,
+                "episodes": len(s),
+                "fingerprint": s.fingerprint(),
+                "description": s.description,
+                "scenarios": [sc.name for sc in s],
+            }
+            for n, s in self.suites.items()
+        }
         for n, refs in self.references.items():
             if n in out["suites"]:
                 out["suites"][n]["optimal_reference"] = refs.to_dict()
         if self.notes:
             out["notes"] = list(self.notes)
-        out["policies"] = {p.name: {"kind": p.kind, "description": p.description, "source": p.source,
-                                    "required_env_kwargs": dict(p.required_env_kwargs)} for p in self.policies}
-        out["metrics"] = {m.key: {"label": m.label, "unit": m.unit, "better": m.better.value,
-                                  "description": m.description} for m in METRICS}
+        out["policies"] = {
+            p.name: {
+                "kind": p.kind,
+                "description": p.description,
+                "source": p.source,
+                "required_env_kwargs": dict(p.required_env_kwargs),
+            }
+            for p in self.policies
+        }
+        out["metrics"] = {
+            m.key: {"label": m.label, "unit": m.unit, "better": m.better.value, "description": m.description}
+            for m in METRICS
+        }
         out["results"] = {s: {p: r.to_dict() for p, r in res.items()} for s, res in self.results.items()}
         return out
 
@@ -546,8 +619,18 @@ def _json_safe(x: Any) -> Any:
     return x
 
 
-TABLE_METRICS = ("success", "settle_time", "settle_ratio", "settle_ratio_opt", "final_error", "final_rate",
-                 "unwinding_index", "fuel", "peak_torque", "saturation")
+TABLE_METRICS = (
+    "success",
+    "settle_time",
+    "settle_ratio",
+    "settle_ratio_opt",
+    "final_error",
+    "final_rate",
+    "unwinding_index",
+    "fuel",
+    "peak_torque",
+    "saturation",
+)
 """Columns of the markdown table (the CSV and JSON have every metric)."""
 
 
@@ -579,16 +662,25 @@ def _table_keys(suite: Suite, references: OptimalReferences | None) -> list[str]
     return keys
 
 
-def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequence[PolicySpec],
-                references: OptimalReferences | None = None) -> str:
+def suite_table(
+    suite: Suite,
+    results: dict[str, SuiteResult],
+    policies: Sequence[PolicySpec],
+    references: OptimalReferences | None = None,
+) -> str:
     """Markdown section of one suite: heading, description, one row per policy (``Settle/opt``
     only with ``references``)."""
     keys = _table_keys(suite, references)
     head = ["Policy", "n"] + [f"{m.label} [{m.unit}]" for k in keys for m in METRICS if m.key == k] + ["Errors"]
     size = f": {len(suite)} episodes" if suite.canonical else ""
-    lines = [f"## {suite.label}{size} (fingerprint `{suite.fingerprint()}`)", "",
-             suite.description + ".", "",
-             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines = [
+        f"## {suite.label}{size} (fingerprint `{suite.fingerprint()}`)",
+        "",
+        suite.description + ".",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
     notes = []
     small = len(suite) <= PER_EPISODE_MAX
     if small:  # a mean over a handful of different experiments means little: show each episode
@@ -604,8 +696,9 @@ def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequenc
         if not small:
             lines.append("| " + " | ".join(cells) + " |")
         if r.errors:
-            notes.append(f"- {spec.name}: {len(r.errors)} failed episode(s), e.g. {r.errors[0].scenario}: "
-                         f"{r.errors[0].reason}")
+            notes.append(
+                f"- {spec.name}: {len(r.errors)} failed episode(s), e.g. {r.errors[0].scenario}: {r.errors[0].reason}"
+            )
     if small:
         shown = {spec.name for spec in policies if results.get(spec.name) and results[spec.name].applicable}
         missing = [spec.name for spec in policies if spec.name not in shown]
@@ -616,14 +709,22 @@ def suite_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequenc
         e = [references.eigenaxis.get(k) for k, v in references.times.items() if v is not None]
         ratio = [a / b for a, b in zip(t, e) if b]
         fresh = f", {references.solved} solved now" if references.solved else ", all from the cache"
-        notes.append(f"- Optimal reference: {len(t)} of {len(suite)} scenarios, minimum time {min(t):.1f}-"
-                     f"{max(t):.1f} s" + (f", {min(ratio):.3f}-{max(ratio):.3f} (mean {np.mean(ratio):.3f}) of the "
-                                          "eigenaxis time" if ratio else "")
-                     + f" ({references.seconds:.1f} s{fresh}).")
+        notes.append(
+            f"- Optimal reference: {len(t)} of {len(suite)} scenarios, minimum time {min(t):.1f}-"
+            f"{max(t):.1f} s"
+            + (
+                f", {min(ratio):.3f}-{max(ratio):.3f} (mean {np.mean(ratio):.3f}) of the eigenaxis time"
+                if ratio
+                else ""
+            )
+            + f" ({references.seconds:.1f} s{fresh})."
+        )
         if references.errors:
             name, reason = next(iter(references.errors.items()))
-            notes.append(f"- The optimal reference failed on {len(references.errors)} scenario(s) (no `Settle/opt` "
-                         f"there), e.g. {name}: {reason}")
+            notes.append(
+                f"- The optimal reference failed on {len(references.errors)} scenario(s) (no `Settle/opt` "
+                f"there), e.g. {name}: {reason}"
+            )
     if notes:
         lines += ["", *notes]
     return "\n".join(lines)
@@ -640,8 +741,9 @@ def _format_value(key: str, v: float | None) -> str:
     return f"{v * (100.0 if key in PERCENT_METRICS else 1.0):{info.fmt}}"
 
 
-def episode_table(suite: Suite, results: dict[str, SuiteResult], policies: Sequence[PolicySpec],
-                  keys: Sequence[str]) -> str:
+def episode_table(
+    suite: Suite, results: dict[str, SuiteResult], policies: Sequence[PolicySpec], keys: Sequence[str]
+) -> str:
     """Markdown table with one row per (scenario, policy) episode."""
     head = ["Scenario", "Policy", "Status"] + [f"{m.label} [{m.unit}]" for k in keys for m in METRICS if m.key == k]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -658,16 +760,25 @@ def episode_table(suite: Suite, results: dict[str, SuiteResult], policies: Seque
 
 def _git_revision() -> str:
     try:
-        rev = subprocess.run(["git", "-C", str(REPO), "describe", "--always", "--dirty"], capture_output=True,
-                             text=True, timeout=5)
+        rev = subprocess.run(
+            ["git", "-C", str(REPO), "describe", "--always", "--dirty"], capture_output=True, text=True, timeout=5
+        )
         return rev.stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
 
 
-def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | Suite] | None = None, *,
-                 episodes: int | None = None, seed: int | None = None, algo: str | None = None,
-                 keep_history: bool = True, progress: bool | None = None, optimal: bool = True) -> Leaderboard:
+def evaluate_all(
+    policies: Iterable[Any] | None = None,
+    suites: Iterable[str | Suite] | None = None,
+    *,
+    episodes: int | None = None,
+    seed: int | None = None,
+    algo: str | None = None,
+    keep_history: bool = True,
+    progress: bool | None = None,
+    optimal: bool = True,
+) -> Leaderboard:
     """Every policy on every suite (defaults: :func:`~agents.policies.default_policies` on
     :data:`~agents.suites.DEFAULT_SUITES`), with one progress bar over all episodes.
 
@@ -679,8 +790,9 @@ def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | S
     t0 = time.perf_counter()
     missing = casadi_missing() if optimal else None
     use_optimal = optimal and missing is None
-    specs = (default_policies(optimal=use_optimal) if policies is None
-             else [resolve_policy(p, algo=algo) for p in policies])
+    specs = (
+        default_policies(optimal=use_optimal) if policies is None else [resolve_policy(p, algo=algo) for p in policies]
+    )
     names = [s.name for s in specs]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -692,8 +804,11 @@ def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | S
     if optimal and missing is None:
         for suite in has_reference:
             if progress is not False and sys.stderr.isatty():
-                print(f"optimal reference of {suite.name} ({len(suite)} scenarios; cached after the first run)...",
-                      file=sys.stderr, flush=True)
+                print(
+                    f"optimal reference of {suite.name} ({len(suite)} scenarios; cached after the first run)...",
+                    file=sys.stderr,
+                    flush=True,
+                )
             references[suite.name] = optimal_references(suite)
     elif missing is not None:
         skipped = []
@@ -709,9 +824,10 @@ def evaluate_all(policies: Iterable[Any] | None = None, suites: Iterable[str | S
     try:
         for suite in suite_objs:
             refs = references.get(suite.name)
-            results[suite.name] = {spec.name: evaluate(spec, suite, keep_history=keep_history, optimal=refs or False,
-                                                       _bar=bar)
-                                   for spec in specs}
+            results[suite.name] = {
+                spec.name: evaluate(spec, suite, keep_history=keep_history, optimal=refs or False, _bar=bar)
+                for spec in specs
+            }
     finally:
         if bar is not None:
             bar.close()
@@ -743,24 +859,40 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m agents.evaluate",
         description="Score baselines and trained agents on fixed, seeded scenario suites; write a leaderboard "
-                    "(md, csv, json) and plots.")
-    p.add_argument("--suite", nargs="+", metavar="NAME",
-                   help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)})")
-    p.add_argument("--policy", nargs="+", metavar="NAME_OR_ZIP",
-                   help="policies: baseline names (lyapunov unwinding orbital eigenaxis optimal), shipped agents "
-                        "(agents/trained/<name>), or paths to SB3 model zips "
-                        "(default: all baselines and shipped agents)")
+        "(md, csv, json) and plots.",
+    )
+    p.add_argument(
+        "--suite",
+        nargs="+",
+        metavar="NAME",
+        help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)})",
+    )
+    p.add_argument(
+        "--policy",
+        nargs="+",
+        metavar="NAME_OR_ZIP",
+        help="policies: baseline names (lyapunov unwinding orbital eigenaxis optimal), shipped agents "
+        "(agents/trained/<name>), or paths to SB3 model zips "
+        "(default: all baselines and shipped agents)",
+    )
     p.add_argument("--episodes", type=int, metavar="N", help="first N scenarios of each suite (default: all)")
     p.add_argument("--seed", type=int, help="regenerate the suites from this seed (default: the canonical seeds)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output folder (default: results)")
     p.add_argument("--algo", help="SB3 algorithm of the model zips (default: detected)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--no-optimal", action="store_true",
-                   help="skip the CasADi minimum-time reference (Settle/opt) and the optimal policy")
-    p.add_argument("--readme", type=Path, metavar="PATH",
-                   help="also replace the leaderboard section of this markdown file (between "
-                        f"{README_START} and {README_END}), e.g. README.md")
+    p.add_argument(
+        "--no-optimal",
+        action="store_true",
+        help="skip the CasADi minimum-time reference (Settle/opt) and the optimal policy",
+    )
+    p.add_argument(
+        "--readme",
+        type=Path,
+        metavar="PATH",
+        help="also replace the leaderboard section of this markdown file (between "
+        f"{README_START} and {README_END}), e.g. README.md",
+    )
     p.add_argument("--list", action="store_true", help="list suites and policies, then exit")
     p.add_argument("--describe", action="store_true", help="print the suites as markdown, then exit")
     return p
@@ -824,8 +956,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         for s in args.suite or ():
             if s not in SUITES:
                 raise ValueError(f"unknown suite {s!r}; known suites: {', '.join(SUITES)}")
-        board = evaluate_all(args.policy, args.suite, episodes=args.episodes, seed=args.seed, algo=args.algo,
-                             progress=False if args.no_progress else None, optimal=not args.no_optimal)
+        board = evaluate_all(
+            args.policy,
+            args.suite,
+            episodes=args.episodes,
+            seed=args.seed,
+            algo=args.algo,
+            progress=False if args.no_progress else None,
+            optimal=not args.no_optimal,
+        )
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -49,8 +49,12 @@ def aggregate(runs: list[dict[str, np.ndarray]], key: str) -> tuple[np.ndarray, 
     return grid, vals.mean(axis=0), vals.min(axis=0), vals.max(axis=0)
 
 
-def plot_learning_curves(groups: dict[str, list[str | Path]], out: str | Path, budgets: dict[str, str] | None = None,
-                         vlines: dict[float, str] | None = None):
+def plot_learning_curves(
+    groups: dict[str, list[str | Path]],
+    out: str | Path,
+    budgets: dict[str, str] | None = None,
+    vlines: dict[float, str] | None = None,
+):
     """Two-panel PNG (success rate, final pointing error) with one curve per group: the mean over
     its runs (thick), the min-max band, and each run (thin). ``vlines``: step -> label (e.g. a
     curriculum switch)."""
@@ -97,11 +101,17 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.learning_curves", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="*", type=Path, help="run dirs of the first group")
     p.add_argument("--label", action="append", default=[], help="label of each group, in order")
-    p.add_argument("--runs", dest="more", action="append", nargs="+", type=Path, default=[],
-                   help="run dirs of a further group")
+    p.add_argument(
+        "--runs", dest="more", action="append", nargs="+", type=Path, default=[], help="run dirs of a further group"
+    )
     p.add_argument("--out", type=Path, default=Path("learning_curves.png"))
-    p.add_argument("--vline", action="append", default=[], metavar="STEPS:LABEL",
-                   help="vertical marker, e.g. 5e5:'reward_torque 0.05 -> 0.25'")
+    p.add_argument(
+        "--vline",
+        action="append",
+        default=[],
+        metavar="STEPS:LABEL",
+        help="vertical marker, e.g. 5e5:'reward_torque 0.05 -> 0.25'",
+    )
     args = p.parse_args(argv)
     groups_dirs = ([args.runs] if args.runs else []) + args.more
     if not groups_dirs:
@@ -126,14 +136,18 @@ def main(argv: list[str] | None = None) -> int:
 
 def runs_table(groups: dict[str, list[str | Path]]) -> str:
     """Markdown table: each run's last evaluation (steps, success, final error, settle ratio, fuel, wall time)."""
-    lines = ["| curve | run | env steps | success | final error [deg] | settle / eigenaxis | fuel [N m s] | wall [s] |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| curve | run | env steps | success | final error [deg] | settle / eigenaxis | fuel [N m s] | wall [s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for label, dirs in groups.items():
         for d in dirs:
             r = read_evaluations(d)
-            lines.append(f"| {label} | `{Path(d).name}` | {int(r['timesteps'][-1]):,} | {r['success_rate'][-1]:.0%} | "
-                         f"{r['mean_final_error_deg'][-1]:.3f} | {r['mean_settle_ratio'][-1]:.3f} | "
-                         f"{r['mean_fuel'][-1]:.2f} | {r['wall_time_s'][-1]:.0f} |")
+            lines.append(
+                f"| {label} | `{Path(d).name}` | {int(r['timesteps'][-1]):,} | {r['success_rate'][-1]:.0%} | "
+                f"{r['mean_final_error_deg'][-1]:.3f} | {r['mean_settle_ratio'][-1]:.3f} | "
+                f"{r['mean_fuel'][-1]:.2f} | {r['wall_time_s'][-1]:.0f} |"
+            )
     return "\n".join(lines)
 
 

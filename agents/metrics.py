@@ -86,10 +86,22 @@ class MetricInfo:
 METRICS: tuple[MetricInfo, ...] = (
     MetricInfo("success", "Success", "%", Better.HIGHER, ".0f", "within tolerance and held"),
     MetricInfo("settle_time", "Settle", "s", Better.LOWER, ".1f", "enters and stays within tolerance (successes)"),
-    MetricInfo("settle_ratio", "Settle/eig", "-", Better.LOWER, ".2f",
-               "settle time / eigenaxis minimum time (rest-to-rest slews, successes)"),
-    MetricInfo("settle_ratio_opt", "Settle/opt", "-", Better.LOWER, ".2f",
-               "settle time / minimum time with per-axis torque bounds (optimiser; rest-to-rest slews, successes)"),
+    MetricInfo(
+        "settle_ratio",
+        "Settle/eig",
+        "-",
+        Better.LOWER,
+        ".2f",
+        "settle time / eigenaxis minimum time (rest-to-rest slews, successes)",
+    ),
+    MetricInfo(
+        "settle_ratio_opt",
+        "Settle/opt",
+        "-",
+        Better.LOWER,
+        ".2f",
+        "settle time / minimum time with per-axis torque bounds (optimiser; rest-to-rest slews, successes)",
+    ),
     MetricInfo("final_error", "Final err", "arcsec", Better.LOWER, ".0f", "final pointing error"),
     MetricInfo("final_rate", "Final rate", "deg/s", Better.LOWER, ".3f", "final |w_rel|"),
     MetricInfo("unwinding_index", "Unwind", "-", Better.LOWER, ".2f", "angle travelled / shortest rotation"),
@@ -139,8 +151,9 @@ class History:
 # --- metrics of one trajectory -------------------------------------------------------------------
 
 
-def settle_time(time: ArrayLike, angle: ArrayLike, rate: ArrayLike | None, angle_tol: float,
-                rate_tol: float | None = None) -> float | None:
+def settle_time(
+    time: ArrayLike, angle: ArrayLike, rate: ArrayLike | None, angle_tol: float, rate_tol: float | None = None
+) -> float | None:
     """First sample time after which ``angle <= angle_tol`` (and ``rate <= rate_tol``) holds at
     every later sample; None if the last sample is outside the tolerance.
 
@@ -212,9 +225,16 @@ def _ratio(settle: float | None, reference: float | None) -> float | None:
     return settle / reference if settle is not None and reference and reference > 0.0 else None
 
 
-def episode_metrics(hist: History, *, success: bool, success_angle: float, success_rate: float,
-                    max_torque: ArrayLike, min_time: float | None = None,
-                    optimal_time: float | None = None) -> dict[str, float | None]:
+def episode_metrics(
+    hist: History,
+    *,
+    success: bool,
+    success_angle: float,
+    success_rate: float,
+    max_torque: ArrayLike,
+    min_time: float | None = None,
+    optimal_time: float | None = None,
+) -> dict[str, float | None]:
     """All metrics of one episode (see the module table); ``min_time`` [s]: eigenaxis minimum
     time, ``optimal_time`` [s]: minimum time with per-axis torque bounds (None: no ratio)."""
     settle = settle_time(hist.time, hist.error_angle, hist.rate_norm, success_angle, success_rate)
@@ -273,8 +293,9 @@ def mean_interval(values: Sequence[float], confidence: float = 0.95) -> tuple[fl
     return m, m - half, m + half
 
 
-def wilson_interval(successes: int, n: int,
-                    confidence: float = 0.95) -> tuple[float | None, float | None, float | None]:
+def wilson_interval(
+    successes: int, n: int, confidence: float = 0.95
+) -> tuple[float | None, float | None, float | None]:
     """Rate ``k/n`` and its Wilson score interval (Wilson 1927); (None, None, None) if ``n = 0``."""
     if n <= 0:
         return None, None, None
@@ -290,8 +311,9 @@ def wilson_interval(successes: int, n: int,
     return p, lo, hi
 
 
-def aggregate(per_episode: Iterable[dict[str, float | None]],
-              keys: Sequence[str] = METRIC_KEYS) -> dict[str, Aggregate]:
+def aggregate(
+    per_episode: Iterable[dict[str, float | None]], keys: Sequence[str] = METRIC_KEYS
+) -> dict[str, Aggregate]:
     """Aggregate episode metric dicts: Wilson interval for ``success``, t-interval otherwise.
 
     An episode whose dict lacks a key (e.g. an episode that failed with an error) counts as a

@@ -25,8 +25,17 @@ from agents.suites import Suite  # noqa: E402
 __all__ = ["plot_showcase", "plot_metrics"]
 
 AXES = ("x", "y", "z")
-PLOT_METRICS = ("success", "settle_time", "settle_ratio", "settle_ratio_opt", "final_error", "unwinding_index", "fuel",
-                "saturation", "episode_return")
+PLOT_METRICS = (
+    "success",
+    "settle_time",
+    "settle_ratio",
+    "settle_ratio_opt",
+    "final_error",
+    "unwinding_index",
+    "fuel",
+    "saturation",
+    "episode_return",
+)
 
 
 def plot_showcase(suite: Suite, results: Mapping[str, Any], path: str | Path, scenario: Any = None) -> Path | None:
@@ -62,8 +71,10 @@ def plot_showcase(suite: Suite, results: Mapping[str, Any], path: str | Path, sc
     axes[2, 0].set_ylabel("torque [N m]")
     axes[1, -1].legend(loc="upper right", fontsize=8)
     axes[2, -1].legend(loc="upper right", fontsize=8)
-    fig.suptitle(f"{suite.label}, scenario {sc.name} (initial error "
-                 f"{math.degrees(sc.initial_error_angle()):.1f} deg)", fontsize=11)
+    fig.suptitle(
+        f"{suite.label}, scenario {sc.name} (initial error {math.degrees(sc.initial_error_angle()):.1f} deg)",
+        fontsize=11,
+    )
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=90)
@@ -96,12 +107,11 @@ def plot_metrics(suite: Suite, results: Mapping[str, Any], path: str | Path) -> 
         ax.bar(x, np.nan_to_num(means), yerr=errs, color=[colors[i % len(colors)] for i in x], capsize=3)
         ax.set_xticks(x, names, rotation=30, ha="right", fontsize=8)
         m = info[key]
-        ax.set_title(f"{m.label} [{m.unit}]" + ("  (lower is better)" if m.better.value == "lower" else ""),
-                     fontsize=9)
+        ax.set_title(f"{m.label} [{m.unit}]" + ("  (lower is better)" if m.better.value == "lower" else ""), fontsize=9)
         if key == "final_error" and np.nanmin(np.nan_to_num(means, nan=1.0)) > 0:
             ax.set_yscale("log")
         ax.grid(True, axis="y", alpha=0.3)
-    for ax in axes.ravel()[len(keys):]:
+    for ax in axes.ravel()[len(keys) :]:
         ax.set_visible(False)
     fig.suptitle(f"{suite.label}: {len(suite)} episodes, means with 95% intervals", fontsize=11)
     fig.tight_layout()

@@ -89,8 +89,10 @@ class PolicySpec:
     def from_object(cls, policy: Any, name: str | None = None) -> PolicySpec:
         """Wrap an object with ``predict`` (used as is for every scenario)."""
         if not callable(getattr(policy, "predict", None)):
-            raise ValueError(f"policy must have a predict(obs, state, episode_start, deterministic) method, "
-                             f"got {type(policy).__name__}")
+            raise ValueError(
+                f"policy must have a predict(obs, state, episode_start, deterministic) method, "
+                f"got {type(policy).__name__}"
+            )
         applies_to = getattr(policy, "applies_to", None)
         return cls(
             name=name or getattr(policy, "name", None) or type(policy).__name__,
@@ -108,10 +110,11 @@ BASELINES: dict[str, tuple[str, str]] = {
     "lyapunov": ("baselines.lyapunov:LyapunovController", "seed 001 law (12): nearer of +-L_S, no unwinding"),
     "unwinding": ("baselines.lyapunov:UnwindingController", "seed 001 law (14): signed quaternion, unwinds"),
     "orbital": ("baselines.orbital:OrbitalController", "seed 001 laws (18)/(22)/(26): rate command + tau loop"),
-    "eigenaxis": ("baselines.slew:EigenaxisSlewController",
-                  "seed 000 minimum-time eigenaxis slew (rest-to-rest only)"),
-    "optimal": ("baselines.optimal:OptimalSlewController",
-                "minimum-time slew with per-axis torque bounds (CasADi/IPOPT), rest-to-rest only"),
+    "eigenaxis": ("baselines.slew:EigenaxisSlewController", "seed 000 minimum-time eigenaxis slew (rest-to-rest only)"),
+    "optimal": (
+        "baselines.optimal:OptimalSlewController",
+        "minimum-time slew with per-axis torque bounds (CasADi/IPOPT), rest-to-rest only",
+    ),
 }
 """Baseline name -> (``module:Class``, description)."""
 
@@ -175,8 +178,9 @@ def baseline_spec(name: str) -> PolicySpec:
         gains = dict(scenario.policy_kwargs.get(name, {}))
         return cls.from_env(env, **gains)
 
-    return PolicySpec(name, build, description, dict(getattr(cls, "required_env_kwargs", None) or {}), applies,
-                      "baseline", path)
+    return PolicySpec(
+        name, build, description, dict(getattr(cls, "required_env_kwargs", None) or {}), applies, "baseline", path
+    )
 
 
 # --- SB3 models ----------------------------------------------------------------------------------
@@ -192,8 +196,12 @@ class SB3Policy:
         self._norm = None
         if vec_normalize is not None and getattr(vec_normalize, "norm_obs", False):
             rms = vec_normalize.obs_rms
-            self._norm = (np.asarray(rms.mean, np.float64), np.asarray(rms.var, np.float64),
-                          float(vec_normalize.epsilon), float(vec_normalize.clip_obs))
+            self._norm = (
+                np.asarray(rms.mean, np.float64),
+                np.asarray(rms.var, np.float64),
+                float(vec_normalize.epsilon),
+                float(vec_normalize.clip_obs),
+            )
 
     @property
     def observation_shape(self) -> tuple[int, ...]:
@@ -207,8 +215,9 @@ class SB3Policy:
         return np.clip((obs - mean) / np.sqrt(var + eps), -clip, clip).astype(np.float32)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        return self.model.predict(self.normalize_obs(observation), state=state, episode_start=episode_start,
-                                  deterministic=deterministic)
+        return self.model.predict(
+            self.normalize_obs(observation), state=state, episode_start=episode_start, deterministic=deterministic
+        )
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
@@ -279,12 +288,16 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     try:
         model = algo_cls.load(str(path), device="cpu")
     except Exception as exc:  # noqa: BLE001  (anything torch/zip/pickle raises)
-        raise ValueError(f"cannot load {path} as an SB3 {str(algo).upper()} model: {type(exc).__name__}: {exc}; "
-                         f"{available_names()}") from exc
+        raise ValueError(
+            f"cannot load {path} as an SB3 {str(algo).upper()} model: {type(exc).__name__}: {exc}; {available_names()}"
+        ) from exc
     vn = None
     stem = path.stem
-    candidates = [folder / f"{stem.replace('model', 'vecnormalize')}.pkl", folder / f"{stem}_vecnormalize.pkl",
-                  folder / "vecnormalize.pkl"]
+    candidates = [
+        folder / f"{stem.replace('model', 'vecnormalize')}.pkl",
+        folder / f"{stem}_vecnormalize.pkl",
+        folder / "vecnormalize.pkl",
+    ]
     for cand in candidates:
         if cand.is_file():
             try:
@@ -303,9 +316,15 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     def applies(scenario: Scenario) -> bool:
         return obs_shape == (_obs_dim(scenario),) and (env_id is None or env_id == scenario.env_id)
 
-    return PolicySpec(label, lambda env, scenario: policy,
-                      f"{str(algo).upper()} model {path}" + (" + VecNormalize" if vn is not None else ""),
-                      required, applies, kind, str(path))
+    return PolicySpec(
+        label,
+        lambda env, scenario: policy,
+        f"{str(algo).upper()} model {path}" + (" + VecNormalize" if vn is not None else ""),
+        required,
+        applies,
+        kind,
+        str(path),
+    )
 
 
 def trained_agents(root: str | Path | None = None) -> dict[str, Path]:
@@ -320,8 +339,10 @@ def trained_agents(root: str | Path | None = None) -> dict[str, Path]:
 def available_names() -> str:
     """One sentence listing what can be asked for (for error messages)."""
     trained = ", ".join(trained_agents()) or "none shipped"
-    return (f"known policies: baselines {', '.join(BASELINES)}; trained agents (agents/trained/): {trained}; "
-            "or a path to an SB3 model .zip")
+    return (
+        f"known policies: baselines {', '.join(BASELINES)}; trained agents (agents/trained/): {trained}; "
+        "or a path to an SB3 model .zip"
+    )
 
 
 def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None) -> PolicySpec:

@@ -314,15 +314,30 @@ def slew_suite(n: int = SLEW_SIZE, seed: int | None = None) -> Suite:
         else:
             q = _unit_s3(rng)
             kind = "uniform"
-        scenarios.append(Scenario(
-            name=f"slew-{i:03d}", env_id=REORIENT, config=config,
-            options={"attitude": q, "target": target, "rate": (0.0, 0.0, 0.0)}, seed=base * 1000 + i,
-            max_episode_steps=600, rest_to_rest=True, eigenaxis_reference=True, meta=_meta(q, target, kind=kind),
-        ))
+        scenarios.append(
+            Scenario(
+                name=f"slew-{i:03d}",
+                env_id=REORIENT,
+                config=config,
+                options={"attitude": q, "target": target, "rate": (0.0, 0.0, 0.0)},
+                seed=base * 1000 + i,
+                max_episode_steps=600,
+                rest_to_rest=True,
+                eigenaxis_reference=True,
+                meta=_meta(q, target, kind=kind),
+            )
+        )
     canonical = seed is None and n == SLEW_SIZE
     showcase = f"slew-{NEAR_PI_EVERY - 1:03d}"  # the first near-180 deg slew
-    return Suite("slew", 1, "rest-to-rest slews to targets uniform on SO(3) (1 in 5 of 170-179.5 deg)",
-                 tuple(scenarios), showcase, base, canonical)
+    return Suite(
+        "slew",
+        1,
+        "rest-to-rest slews to targets uniform on SO(3) (1 in 5 of 170-179.5 deg)",
+        tuple(scenarios),
+        showcase,
+        base,
+        canonical,
+    )
 
 
 def tumble_suite(n: int = TUMBLE_SIZE, seed: int | None = None) -> Suite:
@@ -335,21 +350,39 @@ def tumble_suite(n: int = TUMBLE_SIZE, seed: int | None = None) -> Suite:
         target = random_quaternion(rng)
         q = _unit_s3(rng)
         w = rng.uniform(-TUMBLE_RATE, TUMBLE_RATE, 3)
-        scenarios.append(Scenario(
-            name=f"tumble-{i:03d}", env_id=REORIENT, config=config,
-            options={"attitude": q, "target": target, "rate": w}, seed=base * 1000 + i, max_episode_steps=750,
-            meta=_meta(q, target, initial_rate_deg_s=math.degrees(float(np.linalg.norm(w)))),
-        ))
+        scenarios.append(
+            Scenario(
+                name=f"tumble-{i:03d}",
+                env_id=REORIENT,
+                config=config,
+                options={"attitude": q, "target": target, "rate": w},
+                seed=base * 1000 + i,
+                max_episode_steps=750,
+                meta=_meta(q, target, initial_rate_deg_s=math.degrees(float(np.linalg.norm(w)))),
+            )
+        )
     canonical = seed is None and n == TUMBLE_SIZE
-    return Suite("tumble", 1, "detumble from rates up to 0.25 rad/s per axis, then acquire a random target",
-                 tuple(scenarios), "tumble-000", base, canonical)
+    return Suite(
+        "tumble",
+        1,
+        "detumble from rates up to 0.25 rad/s per axis, then acquire a random target",
+        tuple(scenarios),
+        "tumble-000",
+        base,
+        canonical,
+    )
 
 
 def orbital_suite(n: int = ORBITAL_SIZE, seed: int | None = None) -> Suite:
     """Acquire and hold LVLH-relative targets (gravity gradient on), random initial attitude."""
     base = SUITE_SEEDS["orbital"] if seed is None else int(seed)
-    config = {"frame": "orbital", **SPACECRAFT, "hold_time": 10.0, "orbit_radius": 7_070_000.0,
-              "gravity_gradient": True}
+    config = {
+        "frame": "orbital",
+        **SPACECRAFT,
+        "hold_time": 10.0,
+        "orbit_radius": 7_070_000.0,
+        "gravity_gradient": True,
+    }
     scenarios = []
     for i in range(n):
         rng = np.random.default_rng([base, i])
@@ -357,15 +390,28 @@ def orbital_suite(n: int = ORBITAL_SIZE, seed: int | None = None) -> Suite:
         target = krylov_to_quat(np.radians(target_deg))
         q = _unit_s3(rng)
         w_rel = rng.uniform(-ORBITAL_RATE, ORBITAL_RATE, 3) if i % 2 else np.zeros(3)
-        scenarios.append(Scenario(
-            name=f"orbital-{i:03d}", env_id=ORBITAL, config=config,
-            options={"attitude": q, "target": target, "relative_rate": w_rel}, seed=base * 1000 + i,
-            max_episode_steps=750,
-            rest_to_rest=not i % 2, meta=_meta(q, target, target_krylov_deg=target_deg),
-        ))
+        scenarios.append(
+            Scenario(
+                name=f"orbital-{i:03d}",
+                env_id=ORBITAL,
+                config=config,
+                options={"attitude": q, "target": target, "relative_rate": w_rel},
+                seed=base * 1000 + i,
+                max_episode_steps=750,
+                rest_to_rest=not i % 2,
+                meta=_meta(q, target, target_krylov_deg=target_deg),
+            )
+        )
     canonical = seed is None and n == ORBITAL_SIZE
-    return Suite("orbital", 1, "acquire and hold (10 s) an LVLH-relative attitude with gravity gradient",
-                 tuple(scenarios), "orbital-000", base, canonical)
+    return Suite(
+        "orbital",
+        1,
+        "acquire and hold (10 s) an LVLH-relative attitude with gravity gradient",
+        tuple(scenarios),
+        "orbital-000",
+        base,
+        canonical,
+    )
 
 
 PAPER_CONFIG = {
@@ -396,25 +442,54 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
     inertial = {"frame": "inertial", **PAPER_CONFIG}
     orbital = {"frame": "orbital", **PAPER_CONFIG, "orbit_radius": 7_070_000.0, "gravity_gradient": True}
     scenarios = (
-        Scenario("E1", REORIENT, inertial, {"attitude": e1_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)}, 1,
-                 4000,  # 200 s
-                 policy_kwargs={p: gains_e1 for p in PAPER_LYAPUNOV}, policies=PAPER_LYAPUNOV,
-                 rest_to_rest=True, meta=_meta(e1_q, IDENTITY, experiment="seed 001 E1: 300 deg about z")),
-        Scenario("E2", REORIENT, inertial, {"attitude": IDENTITY, "target": e2_target, "rate": (0.0, 0.0, 0.0)}, 2,
-                 4000,
-                 policy_kwargs={p: gains_e2 for p in PAPER_LYAPUNOV}, policies=PAPER_LYAPUNOV,
-                 rest_to_rest=True,
-                 meta=_meta(IDENTITY, e2_target, experiment="seed 001 E2: Krylov (90, 60, 120) deg")),
-        Scenario("E3", ORBITAL, orbital, {"attitude": e3_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)}, 3,
-                 8000,  # 400 s
-                 policy_kwargs={"orbital": {"tau": 40.0, "gain": 1.0}}, policies=("orbital",),
-                 meta=_meta(e3_q, IDENTITY, experiment="seed 001 E3: orbital, Krylov (90, -90, 120) deg, w0 = 0")),
+        Scenario(
+            "E1",
+            REORIENT,
+            inertial,
+            {"attitude": e1_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)},
+            1,
+            4000,  # 200 s
+            policy_kwargs={p: gains_e1 for p in PAPER_LYAPUNOV},
+            policies=PAPER_LYAPUNOV,
+            rest_to_rest=True,
+            meta=_meta(e1_q, IDENTITY, experiment="seed 001 E1: 300 deg about z"),
+        ),
+        Scenario(
+            "E2",
+            REORIENT,
+            inertial,
+            {"attitude": IDENTITY, "target": e2_target, "rate": (0.0, 0.0, 0.0)},
+            2,
+            4000,
+            policy_kwargs={p: gains_e2 for p in PAPER_LYAPUNOV},
+            policies=PAPER_LYAPUNOV,
+            rest_to_rest=True,
+            meta=_meta(IDENTITY, e2_target, experiment="seed 001 E2: Krylov (90, 60, 120) deg"),
+        ),
+        Scenario(
+            "E3",
+            ORBITAL,
+            orbital,
+            {"attitude": e3_q, "target": IDENTITY, "rate": (0.0, 0.0, 0.0)},
+            3,
+            8000,  # 400 s
+            policy_kwargs={"orbital": {"tau": 40.0, "gain": 1.0}},
+            policies=("orbital",),
+            meta=_meta(e3_q, IDENTITY, experiment="seed 001 E3: orbital, Krylov (90, -90, 120) deg, w0 = 0"),
+        ),
     )
     canonical = n is None or n >= len(scenarios)
     if n is not None:
         scenarios = scenarios[: max(0, int(n))]
-    return Suite("paper", 1, "seed 001 experiments E1-E3: no torque bound, the paper's gains",
-                 scenarios, ("E1", "E3"), SUITE_SEEDS["paper"], canonical)
+    return Suite(
+        "paper",
+        1,
+        "seed 001 experiments E1-E3: no torque bound, the paper's gains",
+        scenarios,
+        ("E1", "E3"),
+        SUITE_SEEDS["paper"],
+        canonical,
+    )
 
 
 SUITES = {"paper": paper_suite, "slew": slew_suite, "tumble": tumble_suite, "orbital": orbital_suite}
@@ -437,8 +512,9 @@ def get_suite(suite: str | Suite, episodes: int | None = None, seed: int | None 
     if isinstance(suite, Suite):
         if episodes is None or episodes >= len(suite):
             return suite
-        return Suite(suite.name, suite.version, suite.description, suite.scenarios[:episodes], suite.showcase,
-                     suite.seed, False)
+        return Suite(
+            suite.name, suite.version, suite.description, suite.scenarios[:episodes], suite.showcase, suite.seed, False
+        )
     if suite not in SUITES:
         raise ValueError(f"unknown suite {suite!r}; known suites: {', '.join(SUITES)}")
     if episodes is not None and (not isinstance(episodes, (int, np.integer)) or episodes < 1):
@@ -455,8 +531,9 @@ def describe_suites(names: tuple[str, ...] = DEFAULT_SUITES) -> str:
     for name in names:
         s = get_suite(name)
         envs = sorted({sc.env_id for sc in s})
-        lines.append(f"| `{name}` | {s.version} | {len(s)} | {', '.join(envs)} | `{s.fingerprint()}` | "
-                     f"{s.description} |")
+        lines.append(
+            f"| `{name}` | {s.version} | {len(s)} | {', '.join(envs)} | `{s.fingerprint()}` | {s.description} |"
+        )
     sp = SPACECRAFT
     lines += [
         "",

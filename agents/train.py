@@ -47,8 +47,16 @@ import yaml
 
 ALGOS = ("ppo", "sac")
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
-SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "env_kwargs", "policy", "features", "features_kwargs",
-                "curriculum")
+SPECIAL_KEYS = (
+    "n_timesteps",
+    "n_envs",
+    "normalize",
+    "env_kwargs",
+    "policy",
+    "features",
+    "features_kwargs",
+    "curriculum",
+)
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
 """Named feature extractors: ``multiscale`` = :class:`agents.features.MultiScaleExtractor`."""
@@ -135,8 +143,9 @@ def check_curriculum(env_id: str, env_kwargs: dict[str, Any], stages: Any, n_tim
 
     if not stages:
         return []
-    if not isinstance(stages, list) or not all(isinstance(st, dict) and set(st) == {"at", "env_kwargs"}
-                                               for st in stages):
+    if not isinstance(stages, list) or not all(
+        isinstance(st, dict) and set(st) == {"at", "env_kwargs"} for st in stages
+    ):
         raise ConfigError(f"curriculum must be a list of {{at: steps, env_kwargs: {{...}}}}, got {stages!r}")
     out, kw = [], dict(env_kwargs)
     for st in sorted(stages, key=lambda st: float(st["at"])):
@@ -212,14 +221,20 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
                 raise ConfigError("--vec-env native: sc_attitude_env.sb3 is not available") from None
     cls = SubprocVecEnv if kind == "subproc" else DummyVecEnv
     return sb3_make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=cls), (
-        "subproc" if kind == "subproc" else "dummy")
+        "subproc" if kind == "subproc" else "dummy"
+    )
 
 
 def git_revision() -> str:
     root = Path(__file__).resolve().parent.parent
     try:
-        rev = subprocess.run(["git", "describe", "--always", "--dirty", "--abbrev=12"], cwd=root, check=True,
-                             capture_output=True, text=True).stdout.strip()
+        rev = subprocess.run(
+            ["git", "describe", "--always", "--dirty", "--abbrev=12"],
+            cwd=root,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
         return rev or "unknown"
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -240,17 +255,26 @@ def _plain(obj: Any) -> Any:
 
 # -- CLI ----------------------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m agents.train", description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="python -m agents.train",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--algo", required=True, help=f"one of {', '.join(ALGOS)}")
     p.add_argument("--env", required=True, help="env id, e.g. ScAttitude/Reorient-v0")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-timesteps", type=float, default=None, help="total env steps (overrides the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs (overrides the YAML)")
-    p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE",
-                   help="hyperparameter overrides (YAML values)")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
-                   help="env kwargs overrides (AttitudeConfig fields, YAML values)")
+    p.add_argument(
+        "--hyperparams", nargs="*", default=[], metavar="KEY=VALUE", help="hyperparameter overrides (YAML values)"
+    )
+    p.add_argument(
+        "--env-kwargs",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="env kwargs overrides (AttitudeConfig fields, YAML values)",
+    )
     p.add_argument("--hyperparams-file", type=Path, default=None, help="YAML file instead of hyperparams/<algo>.yml")
     p.add_argument("--output-dir", type=Path, default=Path("runs"))
     p.add_argument("--run-name", default=None, help="default: <algo>-<env>-s<seed>")
@@ -259,12 +283,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-harness", action="store_true", help="evaluate with the fallback, never the harness")
     p.add_argument("--checkpoint-freq", type=float, default=200_000, help="env steps between checkpoints (0: none)")
     p.add_argument("--resume", type=Path, default=None, help="checkpoint .zip to continue training from")
-    p.add_argument("--time-budget", type=float, default=None, metavar="MINUTES",
-                   help="stop training after this much wall time (the steps reached are saved in config.yml)")
+    p.add_argument(
+        "--time-budget",
+        type=float,
+        default=None,
+        metavar="MINUTES",
+        help="stop training after this much wall time (the steps reached are saved in config.yml)",
+    )
     p.add_argument("--vec-env", default="auto", choices=VEC_ENVS)
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
-    p.add_argument("--progress-bar", action=argparse.BooleanOptionalAction, default=None,
-                   help="show a progress bar (default: when stderr is a terminal)")
+    p.add_argument(
+        "--progress-bar",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="show a progress bar (default: when stderr is a terminal)",
+    )
     p.add_argument("--verbose", type=int, default=0)
     return p
 
@@ -340,16 +373,32 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
         if cfg["algo"] == "sac" and replay.exists():
             model.load_replay_buffer(replay)
     else:
-        model = algo_cls(hp.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], device="cpu", tensorboard_log=tb,
-                         verbose=args.verbose, **sb3_kwargs(cfg["algo"], hp))
+        model = algo_cls(
+            hp.get("policy", "MlpPolicy"),
+            venv,
+            seed=cfg["seed"],
+            device="cpu",
+            tensorboard_log=tb,
+            verbose=args.verbose,
+            **sb3_kwargs(cfg["algo"], hp),
+        )
     revision = git_revision()
     command = "python -m agents.train " + " ".join(shlex.quote(a) for a in argv)
     config_out = {
-        "algo": cfg["algo"], "env_id": cfg["env_id"], "env_kwargs": _plain(cfg["env_kwargs"]),
-        "hyperparams": _plain(hp), "seed": cfg["seed"], "n_timesteps": cfg["n_timesteps"], "n_envs": cfg["n_envs"],
-        "normalize": bool(normalize), "vec_env": vec_kind, "torch_threads": max(1, args.threads),
-        "git_revision": revision, "resumed_from": str(args.resume) if args.resume else None,
-        "python": platform.python_version(), "torch": str(torch.__version__),
+        "algo": cfg["algo"],
+        "env_id": cfg["env_id"],
+        "env_kwargs": _plain(cfg["env_kwargs"]),
+        "hyperparams": _plain(hp),
+        "seed": cfg["seed"],
+        "n_timesteps": cfg["n_timesteps"],
+        "n_envs": cfg["n_envs"],
+        "normalize": bool(normalize),
+        "vec_env": vec_kind,
+        "torch_threads": max(1, args.threads),
+        "git_revision": revision,
+        "resumed_from": str(args.resume) if args.resume else None,
+        "python": platform.python_version(),
+        "torch": str(torch.__version__),
         "stable_baselines3": __import__("stable_baselines3").__version__,
     }
     (run_dir / "config.yml").write_text(yaml.safe_dump(config_out, sort_keys=False))
@@ -362,13 +411,26 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
 
     callbacks = []
     if args.eval_freq and args.eval_freq > 0:
-        callbacks.append(HarnessEvalCallback(run_dir, cfg["env_id"], cfg["env_kwargs"], int(args.eval_freq),
-                                             args.eval_episodes, use_harness=not args.no_harness))
+        callbacks.append(
+            HarnessEvalCallback(
+                run_dir,
+                cfg["env_id"],
+                cfg["env_kwargs"],
+                int(args.eval_freq),
+                args.eval_episodes,
+                use_harness=not args.no_harness,
+            )
+        )
     if args.checkpoint_freq and args.checkpoint_freq > 0:
-        callbacks.append(CheckpointCallback(max(1, int(args.checkpoint_freq) // cfg["n_envs"]),
-                                            str(run_dir / "checkpoints"), name_prefix="rl_model",
-                                            save_vecnormalize=bool(normalize),
-                                            save_replay_buffer=False))
+        callbacks.append(
+            CheckpointCallback(
+                max(1, int(args.checkpoint_freq) // cfg["n_envs"]),
+                str(run_dir / "checkpoints"),
+                name_prefix="rl_model",
+                save_vecnormalize=bool(normalize),
+                save_replay_buffer=False,
+            )
+        )
     if args.time_budget is not None:
         if args.time_budget <= 0:
             raise ConfigError(f"--time-budget must be > 0 minutes, got {args.time_budget}")
@@ -378,8 +440,11 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     if args.resume is not None and (run_dir / "evaluations.csv").exists():
         import csv
 
-        rows = [r for r in csv.DictReader((run_dir / "evaluations.csv").open())
-                if int(float(r["timesteps"])) <= model.num_timesteps]
+        rows = [
+            r
+            for r in csv.DictReader((run_dir / "evaluations.csv").open())
+            if int(float(r["timesteps"])) <= model.num_timesteps
+        ]
         if rows:
             resumed_wall, resumed_steps = float(rows[-1]["wall_time_s"]), model.num_timesteps
     t0, c0 = time.perf_counter(), time.process_time()
@@ -398,8 +463,13 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
             venv = _rebuild_venv(model, cfg, stage_kwargs, args.vec_env)
         if len(stages) > 1:
             print(f"[curriculum] steps {model.num_timesteps}..{end}: env kwargs {stage_kwargs}", flush=True)
-        model.learn(end - model.num_timesteps, callback=callback, progress_bar=progress,
-                    reset_num_timesteps=first and args.resume is None, tb_log_name=cfg["run_name"])
+        model.learn(
+            end - model.num_timesteps,
+            callback=callback,
+            progress_bar=progress,
+            reset_num_timesteps=first and args.resume is None,
+            tb_log_name=cfg["run_name"],
+        )
         first = False
         if model.num_timesteps < end:  # stopped early (time budget)
             break
@@ -426,8 +496,10 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     (run_dir / "train_time_s.txt").write_text(f"{prev + elapsed:.1f}\n")
     (run_dir / "train_cpu_s.txt").write_text(f"{prev_cpu + cpu:.1f}\n")
     venv.close()
-    print(f"saved {run_dir}/model.zip after {model.num_timesteps} steps in {elapsed:.0f} s wall, {cpu:.0f} s CPU "
-          f"({model.num_timesteps / max(elapsed, 1e-9):.0f} steps/s, vec env {vec_kind})")
+    print(
+        f"saved {run_dir}/model.zip after {model.num_timesteps} steps in {elapsed:.0f} s wall, {cpu:.0f} s CPU "
+        f"({model.num_timesteps / max(elapsed, 1e-9):.0f} steps/s, vec env {vec_kind})"
+    )
     return run_dir
 
 
@@ -439,8 +511,16 @@ def _rebuild_venv(model: Any, cfg: dict[str, Any], env_kwargs: dict[str, Any], k
     seed = cfg["seed"] + model.num_timesteps  # fresh episodes, still determined by the seed
     venv, _ = make_vec_env(cfg["env_id"], cfg["n_envs"], seed, env_kwargs, kind)
     if isinstance(old, VecNormalize):
-        new = VecNormalize(venv, training=True, norm_obs=old.norm_obs, norm_reward=old.norm_reward,
-                           clip_obs=old.clip_obs, clip_reward=old.clip_reward, gamma=old.gamma, epsilon=old.epsilon)
+        new = VecNormalize(
+            venv,
+            training=True,
+            norm_obs=old.norm_obs,
+            norm_reward=old.norm_reward,
+            clip_obs=old.clip_obs,
+            clip_reward=old.clip_reward,
+            gamma=old.gamma,
+            epsilon=old.epsilon,
+        )
         for attr in ("obs_rms", "ret_rms"):
             if attr in vars(old):
                 setattr(new, attr, vars(old)[attr])

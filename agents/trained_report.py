@@ -45,13 +45,21 @@ def budget_rows(root: Path = TRAINED) -> list[dict[str, Any]]:
     rows = []
     for folder in sorted(p for p in root.iterdir() if (p / "model.zip").exists()):
         cfg = yaml.safe_load((folder / "config.yml").read_text())
-        rows.append({
-            "name": folder.name, "algo": cfg["algo"], "timesteps": cfg.get("trained_timesteps", cfg["n_timesteps"]),
-            "n_envs": cfg["n_envs"], "seed": cfg["seed"], "wall": _read(folder / "train_time_s.txt"),
-            "cpu": _read(folder / "train_cpu_s.txt"), "command": _read(folder / "command.txt"),
-            "env_kwargs": cfg.get("env_kwargs", {}), "curriculum": cfg.get("hyperparams", {}).get("curriculum"),
-            "selected": cfg.get("selected_checkpoint", "final model"),
-        })
+        rows.append(
+            {
+                "name": folder.name,
+                "algo": cfg["algo"],
+                "timesteps": cfg.get("trained_timesteps", cfg["n_timesteps"]),
+                "n_envs": cfg["n_envs"],
+                "seed": cfg["seed"],
+                "wall": _read(folder / "train_time_s.txt"),
+                "cpu": _read(folder / "train_cpu_s.txt"),
+                "command": _read(folder / "command.txt"),
+                "env_kwargs": cfg.get("env_kwargs", {}),
+                "curriculum": cfg.get("hyperparams", {}).get("curriculum"),
+                "selected": cfg.get("selected_checkpoint", "final model"),
+            }
+        )
     return rows
 
 
@@ -96,25 +104,38 @@ def ship(run_dir: Path, name: str, checkpoint: str = "best", root: Path = TRAINE
 
 def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder: Path) -> str:
     s = scores["slew"]
-    return "\n".join([
-        f"# {name}", "",
-        f"{cfg['algo'].upper()} agent for `{cfg['env_id']}` (stable-baselines3 {cfg.get('stable_baselines3', '?')}, "
-        f"torch {cfg.get('torch', '?')}, CPU). Loaded by the scoring harness as the policy `{name}`.", "",
-        "Reproduce (the exact command of the shipped run):", "", "```", _read(folder / "command.txt") or "?", "```", "",
-        f"- training: {cfg.get('trained_timesteps', cfg['n_timesteps']):,} env steps, {cfg['n_envs']} envs, seed "
-        f"{cfg['seed']}, wall time {_read(folder / 'train_time_s.txt')} s, CPU time "
-        f"{_read(folder / 'train_cpu_s.txt')} s (2-core machine shared with other jobs), git "
-        f"{_read(folder / 'git_revision.txt')}",
-        f"- shipped checkpoint: {cfg.get('selected_checkpoint', 'final model')}",
-        f"- training env kwargs (reward weights only; evaluation uses each suite's own config): "
-        f"`{cfg.get('env_kwargs', {})}`",
-        "- hyperparameters: see `config.yml`", "",
-        f"Canonical `slew` suite ({s['n_episodes']} episodes, measured by `python -m agents.trained_report`): "
-        f"success {s['success_rate']:.0%}, mean settle time {s['mean_settle_time_s']:.2f} s = "
-        f"{s['mean_settle_ratio']:.3f} x the eigenaxis minimum time, mean fuel {s['mean_fuel']:.2f} N m s "
-        f"({s['mean_fuel'] / scores['lyapunov_fuel']:.3f} x the Lyapunov law's), mean final error "
-        f"{s['mean_final_error_deg']:.3f} deg. First {scores['subset']['episodes']} scenarios: success "
-        f"{scores['subset']['success_rate']:.0%} (checked by `tests/test_train.py`). Full table: `../RESULTS.md`.", ""])
+    return "\n".join(
+        [
+            f"# {name}",
+            "",
+            f"{cfg['algo'].upper()} agent for `{cfg['env_id']}` "
+            f"(stable-baselines3 {cfg.get('stable_baselines3', '?')}, "
+            f"torch {cfg.get('torch', '?')}, CPU). Loaded by the scoring harness as the policy `{name}`.",
+            "",
+            "Reproduce (the exact command of the shipped run):",
+            "",
+            "```",
+            _read(folder / "command.txt") or "?",
+            "```",
+            "",
+            f"- training: {cfg.get('trained_timesteps', cfg['n_timesteps']):,} env steps, {cfg['n_envs']} envs, seed "
+            f"{cfg['seed']}, wall time {_read(folder / 'train_time_s.txt')} s, CPU time "
+            f"{_read(folder / 'train_cpu_s.txt')} s (2-core machine shared with other jobs), git "
+            f"{_read(folder / 'git_revision.txt')}",
+            f"- shipped checkpoint: {cfg.get('selected_checkpoint', 'final model')}",
+            f"- training env kwargs (reward weights only; evaluation uses each suite's own config): "
+            f"`{cfg.get('env_kwargs', {})}`",
+            "- hyperparameters: see `config.yml`",
+            "",
+            f"Canonical `slew` suite ({s['n_episodes']} episodes, measured by `python -m agents.trained_report`): "
+            f"success {s['success_rate']:.0%}, mean settle time {s['mean_settle_time_s']:.2f} s = "
+            f"{s['mean_settle_ratio']:.3f} x the eigenaxis minimum time, mean fuel {s['mean_fuel']:.2f} N m s "
+            f"({s['mean_fuel'] / scores['lyapunov_fuel']:.3f} x the Lyapunov law's), mean final error "
+            f"{s['mean_final_error_deg']:.3f} deg. First {scores['subset']['episodes']} scenarios: success "
+            f"{scores['subset']['success_rate']:.0%} (checked by `tests/test_train.py`). Full table: `../RESULTS.md`.",
+            "",
+        ]
+    )
 
 
 def _stages(curriculum: list[dict[str, Any]] | None) -> str:
@@ -158,23 +179,36 @@ def main(argv: list[str] | None = None) -> int:
     lyap_fuel = _mean(lyap, "fuel") if lyap else math.nan
 
     budgets = budget_rows(args.out)
-    lines = ["# Trained agents vs baselines", "",
-             "Generated by `python -m agents.trained_report` (scoring harness, canonical suites); do not edit by hand.",
-             "", "## Training budget", "",
-             "| agent | algo | env steps | envs | seed | wall time [s] | CPU time [s] | checkpoint "
-             "| env kwargs (training) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Trained agents vs baselines",
+        "",
+        "Generated by `python -m agents.trained_report` (scoring harness, canonical suites); do not edit by hand.",
+        "",
+        "## Training budget",
+        "",
+        "| agent | algo | env steps | envs | seed | wall time [s] | CPU time [s] | checkpoint "
+        "| env kwargs (training) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for b in budgets:
-        lines.append(f"| `{b['name']}` | {b['algo'].upper()} | {b['timesteps']:,} | {b['n_envs']} | {b['seed']} | "
-                     f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}`{_stages(b['curriculum'])} |")
-    lines += ["", "Wall time of `model.learn` (evaluations and checkpoints included) on a 2-core machine shared "
-              "with other jobs; the CPU time of the training process is the better measure of the cost on an "
-              "idle core. Reproduce with the command in each agent's `command.txt`.", "",
-              "## Targets on `slew`", "",
-              f"Success rate >= {TARGETS['success']:.0%}, mean settle time <= {TARGETS['settle_ratio']}x the eigenaxis "
-              f"minimum time, mean fuel <= the Lyapunov law's ({lyap_fuel:.2f} N m s).", "",
-              "| agent | success | settle / eigenaxis | fuel [N m s] | fuel / Lyapunov | all targets |",
-              "|---|---|---|---|---|---|"]
+        lines.append(
+            f"| `{b['name']}` | {b['algo'].upper()} | {b['timesteps']:,} | {b['n_envs']} | {b['seed']} | "
+            f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}`{_stages(b['curriculum'])} |"
+        )
+    lines += [
+        "",
+        "Wall time of `model.learn` (evaluations and checkpoints included) on a 2-core machine shared "
+        "with other jobs; the CPU time of the training process is the better measure of the cost on an "
+        "idle core. Reproduce with the command in each agent's `command.txt`.",
+        "",
+        "## Targets on `slew`",
+        "",
+        f"Success rate >= {TARGETS['success']:.0%}, mean settle time <= {TARGETS['settle_ratio']}x the eigenaxis "
+        f"minimum time, mean fuel <= the Lyapunov law's ({lyap_fuel:.2f} N m s).",
+        "",
+        "| agent | success | settle / eigenaxis | fuel [N m s] | fuel / Lyapunov | all targets |",
+        "|---|---|---|---|---|---|",
+    ]
     for b in budgets:
         r = slew.get(b["name"])
         if r is None:
@@ -182,26 +216,51 @@ def main(argv: list[str] | None = None) -> int:
         s, ratio, fuel = _mean(r, "success"), _mean(r, "settle_ratio"), _mean(r, "fuel")
         ok = [s >= TARGETS["success"], ratio <= TARGETS["settle_ratio"], fuel <= lyap_fuel]
         mark = lambda v, good: f"{v} {'(met)' if good else '(missed)'}"  # noqa: E731
-        lines.append(f"| `{b['name']}` | {mark(f'{s:.0%}', ok[0])} | {mark(f'{ratio:.3f}', ok[1])} | "
-                     f"{mark(f'{fuel:.2f}', ok[2])} | {fuel / lyap_fuel:.3f} | {'yes' if all(ok) else 'no'} |")
-        sub = evaluate(load_sb3(agents[b["name"]], name=b["name"], kind="trained"), "slew", episodes=SUBSET,
-                       keep_history=False).summary()
-        scores = {"slew": {k: r.summary()[k] for k in ("n_episodes", "success_rate", "mean_settle_ratio",
-                                                        "mean_settle_time_s", "mean_fuel", "mean_final_error_deg")},
-                  "lyapunov_fuel": lyap_fuel,
-                  "subset": {"suite": "slew", "episodes": SUBSET, "success_rate": sub["success_rate"]}}
+        lines.append(
+            f"| `{b['name']}` | {mark(f'{s:.0%}', ok[0])} | {mark(f'{ratio:.3f}', ok[1])} | "
+            f"{mark(f'{fuel:.2f}', ok[2])} | {fuel / lyap_fuel:.3f} | {'yes' if all(ok) else 'no'} |"
+        )
+        sub = evaluate(
+            load_sb3(agents[b["name"]], name=b["name"], kind="trained"), "slew", episodes=SUBSET, keep_history=False
+        ).summary()
+        scores = {
+            "slew": {
+                k: r.summary()[k]
+                for k in (
+                    "n_episodes",
+                    "success_rate",
+                    "mean_settle_ratio",
+                    "mean_settle_time_s",
+                    "mean_fuel",
+                    "mean_final_error_deg",
+                )
+            },
+            "lyapunov_fuel": lyap_fuel,
+            "subset": {"suite": "slew", "episodes": SUBSET, "success_rate": sub["success_rate"]},
+        }
         (args.out / b["name"] / "scores.json").write_text(json.dumps(scores, indent=1) + "\n")
         cfg = yaml.safe_load((args.out / b["name"] / "config.yml").read_text())
         (args.out / b["name"] / "README.md").write_text(agent_readme(b["name"], cfg, scores, args.out / b["name"]))
     if (args.out / "learning_curves.png").exists():
-        lines += ["", "## Learning curves", "", "![learning curves](learning_curves.png)", "",
-                  "Deterministic evaluation during training on a validation build of the `slew` suite "
-                  "(generation seed 1, 32 scenarios; not the canonical suite above), mean and min-max band over seeds "
-                  "(each seed thin). Last evaluation of each run:", ""]
+        lines += [
+            "",
+            "## Learning curves",
+            "",
+            "![learning curves](learning_curves.png)",
+            "",
+            "Deterministic evaluation during training on a validation build of the `slew` suite "
+            "(generation seed 1, 32 scenarios; not the canonical suite above), mean and min-max band over seeds "
+            "(each seed thin). Last evaluation of each run:",
+            "",
+        ]
         if (args.out / "learning_curves.md").exists():
             lines += [(args.out / "learning_curves.md").read_text().strip()]
-    lines += ["", "## Leaderboard (all suites)", "", (args.out / "results" / "leaderboard.md").read_text()
-              .replace("# Leaderboard\n", "", 1)]
+    lines += [
+        "",
+        "## Leaderboard (all suites)",
+        "",
+        (args.out / "results" / "leaderboard.md").read_text().replace("# Leaderboard\n", "", 1),
+    ]
     (args.out / "RESULTS.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out / 'RESULTS.md'}")
     return 0

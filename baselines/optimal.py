@@ -116,8 +116,7 @@ __all__ = [
 ]
 
 INSTALL_HINT = (
-    "the minimum-time optimiser needs CasADi with IPOPT: pip install 'sc-attitude-env[optimal]' "
-    "(or pip install casadi)"
+    "the minimum-time optimiser needs CasADi with IPOPT: pip install 'sc-attitude-env[optimal]' (or pip install casadi)"
 )
 
 # Bump when the transcription or the solver settings change: old cache entries are then ignored.
@@ -339,13 +338,19 @@ class OptimalSlew:
     # ---------------------------------------------------------------- (de)serialisation
     def _save(self, path: Path) -> None:
         meta = {
-            "kind": self.kind.value, "time": self.time, "n_substeps": self.n_substeps,
-            "eigenaxis_time": self.eigenaxis_time, "reference_time": self.reference_time,
-            "solve_seconds": self.solve_seconds, "iterations": self.iterations, "status": self.status,
+            "kind": self.kind.value,
+            "time": self.time,
+            "n_substeps": self.n_substeps,
+            "eigenaxis_time": self.eigenaxis_time,
+            "reference_time": self.reference_time,
+            "solve_seconds": self.solve_seconds,
+            "iterations": self.iterations,
+            "status": self.status,
             "meta": self.meta,
         }
-        arrays = {k: getattr(self, k) for k in ("times", "torques", "states", "inertia", "max_torque",
-                                                 "q0", "qf", "w0", "wf")}
+        arrays = {
+            k: getattr(self, k) for k in ("times", "torques", "states", "inertia", "max_torque", "q0", "qf", "w0", "wf")
+        }
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
         try:
@@ -361,14 +366,25 @@ class OptimalSlew:
         try:
             with np.load(path, allow_pickle=False) as z:
                 meta = json.loads(str(z["meta"]))
-                arrays = {k: np.array(z[k]) for k in ("times", "torques", "states", "inertia", "max_torque",
-                                                      "q0", "qf", "w0", "wf")}
+                arrays = {
+                    k: np.array(z[k])
+                    for k in ("times", "torques", "states", "inertia", "max_torque", "q0", "qf", "w0", "wf")
+                }
         except (OSError, ValueError, KeyError):
             return None
-        return cls(kind=SlewKind(meta["kind"]), time=meta["time"], n_substeps=meta["n_substeps"],
-                   eigenaxis_time=meta["eigenaxis_time"], reference_time=meta["reference_time"],
-                   solve_seconds=meta["solve_seconds"], iterations=meta["iterations"], status=meta["status"],
-                   from_cache=True, meta=meta["meta"], **arrays)
+        return cls(
+            kind=SlewKind(meta["kind"]),
+            time=meta["time"],
+            n_substeps=meta["n_substeps"],
+            eigenaxis_time=meta["eigenaxis_time"],
+            reference_time=meta["reference_time"],
+            solve_seconds=meta["solve_seconds"],
+            iterations=meta["iterations"],
+            status=meta["status"],
+            from_cache=True,
+            meta=meta["meta"],
+            **arrays,
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -423,11 +439,13 @@ def _build_solver(J_key: tuple, mmax_key: tuple, n: int, n_substeps: int, rate_b
         q0, q1, q2, q3 = x[0], x[1], x[2], x[3]
         r0, r1, r2 = x[4], x[5], x[6]
         w = x[4:7]
-        dq = 0.5 * ca.vertcat(-q1 * r0 - q2 * r1 - q3 * r2,    # dL/dt = 1/2 B(L) w  (seed 001 eq. 1)
-                              q0 * r0 + q2 * r2 - q3 * r1,
-                              q0 * r1 + q3 * r0 - q1 * r2,
-                              q0 * r2 + q1 * r1 - q2 * r0)
-        dw = A @ u - Jinv @ ca.cross(w, Jd @ w)              # J dw/dt = M - w x Jw (seed 001 eq. 2)
+        dq = 0.5 * ca.vertcat(
+            -q1 * r0 - q2 * r1 - q3 * r2,  # dL/dt = 1/2 B(L) w  (seed 001 eq. 1)
+            q0 * r0 + q2 * r2 - q3 * r1,
+            q0 * r1 + q3 * r0 - q1 * r2,
+            q0 * r2 + q1 * r1 - q2 * r0,
+        )
+        dw = A @ u - Jinv @ ca.cross(w, Jd @ w)  # J dw/dt = M - w x Jw (seed 001 eq. 2)
         return ca.vertcat(dq, dw)
 
     xs, us, hs = ca.SX.sym("x", 7), ca.SX.sym("u", 3), ca.SX.sym("h")
@@ -460,8 +478,12 @@ def _build_solver(J_key: tuple, mmax_key: tuple, n: int, n_substeps: int, rate_b
         obj += rho * ca.sumsqr(U[:, 1:] - U[:, :-1])
     z = ca.vertcat(T, ca.vec(X), ca.vec(U))
     opts = {
-        "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-        "ipopt.tol": tol, "ipopt.constr_viol_tol": 1e-10, "ipopt.max_iter": 1500,
+        "ipopt.print_level": 0,
+        "print_time": False,
+        "ipopt.sb": "yes",
+        "ipopt.tol": tol,
+        "ipopt.constr_viol_tol": 1e-10,
+        "ipopt.max_iter": 1500,
     }
     solver = ca.nlpsol("optimal_slew", "ipopt", {"x": z, "f": obj, "g": ca.vertcat(*g), "p": p}, opts)
     n_eq = 7 * n + 6
@@ -469,16 +491,33 @@ def _build_solver(J_key: tuple, mmax_key: tuple, n: int, n_substeps: int, rate_b
 
 
 class _Raw(NamedTuple):
-    T: float          # [s]
-    X: NDArray        # (7, n+1) physical (q, w)
-    U: NDArray        # (3, n) normalised torque
+    T: float  # [s]
+    X: NDArray  # (7, n+1) physical (q, w)
+    U: NDArray  # (3, n) normalised torque
     status: str
     iterations: int
     seconds: float
 
 
-def _solve_nlp(J, mmax, x0, qf, wf, n, n_substeps, guess_T, guess_X, guess_U, *,
-               fixed_T=None, weight_T=1.0, weight_E=0.0, rho=0.0, max_rate=None, tol=1e-9) -> _Raw:
+def _solve_nlp(
+    J,
+    mmax,
+    x0,
+    qf,
+    wf,
+    n,
+    n_substeps,
+    guess_T,
+    guess_X,
+    guess_U,
+    *,
+    fixed_T=None,
+    weight_T=1.0,
+    weight_E=0.0,
+    rho=0.0,
+    max_rate=None,
+    tol=1e-9,
+) -> _Raw:
     """One IPOPT solve from the guess (physical units in and out)."""
     solver, n_eq, t_ref = _build_solver(tuple(J.ravel()), tuple(mmax), n, n_substeps, max_rate is not None, tol)
     scale_x = np.array([1.0] * 4 + [t_ref] * 3)
@@ -491,8 +530,8 @@ def _solve_nlp(J, mmax, x0, qf, wf, n, n_substeps, guess_T, guess_X, guess_U, *,
         lbz[0] = ubz[0] = z0[0] = fixed_T / t_ref
     x0s = x0 * scale_x
     lbz[1:8] = ubz[1:8] = x0s
-    lbz[1 + 7 * (n + 1):] = -1.0
-    ubz[1 + 7 * (n + 1):] = 1.0
+    lbz[1 + 7 * (n + 1) :] = -1.0
+    ubz[1 + 7 * (n + 1) :] = 1.0
     lbg = np.zeros(n_eq + (n if max_rate is not None else 0))
     ubg = lbg.copy()
     if max_rate is not None:
@@ -503,8 +542,8 @@ def _solve_nlp(J, mmax, x0, qf, wf, n, n_substeps, guess_T, guess_X, guess_U, *,
     seconds = time.perf_counter() - t0
     stats = solver.stats()
     z = np.array(sol["x"]).ravel()
-    X = z[1:1 + 7 * (n + 1)].reshape(7, n + 1, order="F") / scale_x[:, None]
-    U = z[1 + 7 * (n + 1):].reshape(3, n, order="F")
+    X = z[1 : 1 + 7 * (n + 1)].reshape(7, n + 1, order="F") / scale_x[:, None]
+    U = z[1 + 7 * (n + 1) :].reshape(3, n, order="F")
     return _Raw(float(z[0] * t_ref), X, U, str(stats["return_status"]), int(stats["iter_count"]), seconds)
 
 
@@ -574,7 +613,7 @@ def _guess(J, mmax, q0, qf, w0, wf, n, max_rate):
         phi, rate, M = np.zeros(n + 1), np.zeros(n + 1), np.zeros((n, 3))
     r = np.concatenate([np.cos(0.5 * phi)[None], np.sin(0.5 * phi)[None] * axis[:, None]])
     X = np.empty((7, n + 1))
-    X[0:4] = quat_mul(qb, r.T).T                               # q(t) = q_b (x) r(phi(t))
+    X[0:4] = quat_mul(qb, r.T).T  # q(t) = q_b (x) r(phi(t))
     X[4:7] = axis[:, None] * rate
     if brake:
         early = t_node < tb
@@ -589,8 +628,9 @@ def _guess(J, mmax, q0, qf, w0, wf, n, max_rate):
         X[4:7] += np.outer(w0, 1.0 - tau) + np.outer(wf, tau)
     U = M.T / mmax[:, None]
     freq = np.array([1.0, 2.0, 3.0])
-    U = np.clip(U + _PERTURB * np.sin(np.pi * np.outer(freq, tau[:-1] + 0.5 / n) + np.array([[0.3], [1.1], [2.0]])),
-                -1.0, 1.0)
+    U = np.clip(
+        U + _PERTURB * np.sin(np.pi * np.outer(freq, tau[:-1] + 0.5 / n) + np.array([[0.3], [1.1], [2.0]])), -1.0, 1.0
+    )
     return T, X, U, t_eig
 
 
@@ -669,9 +709,20 @@ def optimal_min_time(
     if not (math.isfinite(float(smoothing)) and float(smoothing) >= 0.0):
         raise ValueError(f"smoothing must be a finite number >= 0, got {smoothing!r}")
     tol = _as_positive(tol, "tol")
-    key = {"kind": SlewKind.MIN_TIME.value, "inertia": _key_floats(J), "max_torque": _key_floats(mmax),
-           "q0": _key_floats(q0), "qf": _key_floats(qf), "w0": _key_floats(w0), "wf": _key_floats(wf),
-           "n": n, "nsub": nsub, "max_rate": max_rate, "smoothing": float(smoothing), "tol": tol}
+    key = {
+        "kind": SlewKind.MIN_TIME.value,
+        "inertia": _key_floats(J),
+        "max_torque": _key_floats(mmax),
+        "q0": _key_floats(q0),
+        "qf": _key_floats(qf),
+        "w0": _key_floats(w0),
+        "wf": _key_floats(wf),
+        "n": n,
+        "nsub": nsub,
+        "max_rate": max_rate,
+        "smoothing": float(smoothing),
+        "tol": tol,
+    }
     path = _cache_path(cache, key)
     if path is not None and path.exists():
         hit = OptimalSlew._load(path)
@@ -681,9 +732,26 @@ def optimal_min_time(
     rest = not (np.any(w0) or np.any(wf))
     if rest and float(error_angle(q0, qf)) == 0.0:  # nothing to do
         t_eig = 0.0
-        result = OptimalSlew(SlewKind.MIN_TIME, 0.0, np.zeros(1), np.zeros((0, 3)),
-                             np.concatenate([q0, w0])[None], J, mmax, q0, qf, w0, wf, nsub, t_eig, 0.0,
-                             0.0, 0, "Trivial", meta={"max_rate": max_rate})
+        result = OptimalSlew(
+            SlewKind.MIN_TIME,
+            0.0,
+            np.zeros(1),
+            np.zeros((0, 3)),
+            np.concatenate([q0, w0])[None],
+            J,
+            mmax,
+            q0,
+            qf,
+            w0,
+            wf,
+            nsub,
+            t_eig,
+            0.0,
+            0.0,
+            0,
+            "Trivial",
+            meta={"max_rate": max_rate},
+        )
         if path is not None:
             result._save(path)
         return result
@@ -699,15 +767,13 @@ def optimal_min_time(
         if raw is not None:
             X_g, U_g = _transfer(raw.X, raw.U, m)
             T_g = raw.T
-        raw = _solve_nlp(J, mmax, x0, qf, wf, m, nsub, T_g, X_g, U_g, rho=float(smoothing),
-                         max_rate=max_rate, tol=tol)
+        raw = _solve_nlp(J, mmax, x0, qf, wf, m, nsub, T_g, X_g, U_g, rho=float(smoothing), max_rate=max_rate, tol=tol)
         seconds += raw.seconds
         iters += raw.iterations
     if not _ok(J, mmax, x0, qf, wf, raw, nsub):
         # Retry once cold on the fine mesh (a bad coarse optimum can mislead the fine one).
         T_g, X_g, U_g, _ = _guess(J, mmax, q0, qf, w0, wf, n, max_rate)
-        raw = _solve_nlp(J, mmax, x0, qf, wf, n, nsub, T_g, X_g, U_g, rho=float(smoothing),
-                         max_rate=max_rate, tol=tol)
+        raw = _solve_nlp(J, mmax, x0, qf, wf, n, nsub, T_g, X_g, U_g, rho=float(smoothing), max_rate=max_rate, tol=tol)
         seconds += raw.seconds
         iters += raw.iterations
         if not _ok(J, mmax, x0, qf, wf, raw, nsub):
@@ -718,8 +784,23 @@ def optimal_min_time(
                 f"qf={qf.tolist()}, w0={w0.tolist()}, wf={wf.tolist()}"
             )
     result = OptimalSlew(
-        SlewKind.MIN_TIME, raw.T, np.linspace(0.0, raw.T, n + 1), (raw.U * mmax[:, None]).T.copy(),
-        raw.X.T.copy(), J, mmax, q0, qf, w0, wf, nsub, t_eig, raw.T, seconds, iters, raw.status,
+        SlewKind.MIN_TIME,
+        raw.T,
+        np.linspace(0.0, raw.T, n + 1),
+        (raw.U * mmax[:, None]).T.copy(),
+        raw.X.T.copy(),
+        J,
+        mmax,
+        q0,
+        qf,
+        w0,
+        wf,
+        nsub,
+        t_eig,
+        raw.T,
+        seconds,
+        iters,
+        raw.status,
         meta={"max_rate": max_rate, "smoothing": float(smoothing), "stages": stages},
     )
     if path is not None:
@@ -757,12 +838,33 @@ def optimal_grid_slew(
     margin = float(torque_margin)
     if not (0.0 <= margin < 1.0):
         raise ValueError(f"torque_margin must be in [0, 1), got {torque_margin!r}")
-    ref = optimal_min_time(inertia, max_torque, q0, qf, w0, wf, n_intervals=n_intervals, n_substeps=n_substeps,
-                           max_rate=max_rate, cache=cache)
+    ref = optimal_min_time(
+        inertia,
+        max_torque,
+        q0,
+        qf,
+        w0,
+        wf,
+        n_intervals=n_intervals,
+        n_substeps=n_substeps,
+        max_rate=max_rate,
+        cache=cache,
+    )
     J, mmax, q0, qf, w0, wf, nsub = ref.inertia, ref.max_torque, ref.q0, ref.qf, ref.w0, ref.wf, ref.n_substeps
-    key = {"kind": SlewKind.GRID.value, "inertia": _key_floats(J), "max_torque": _key_floats(mmax),
-           "q0": _key_floats(q0), "qf": _key_floats(qf), "w0": _key_floats(w0), "wf": _key_floats(wf),
-           "n": ref.n_intervals, "nsub": nsub, "max_rate": ref.meta.get("max_rate"), "dt": dt, "margin": margin}
+    key = {
+        "kind": SlewKind.GRID.value,
+        "inertia": _key_floats(J),
+        "max_torque": _key_floats(mmax),
+        "q0": _key_floats(q0),
+        "qf": _key_floats(qf),
+        "w0": _key_floats(w0),
+        "wf": _key_floats(wf),
+        "n": ref.n_intervals,
+        "nsub": nsub,
+        "max_rate": ref.meta.get("max_rate"),
+        "dt": dt,
+        "margin": margin,
+    }
     path = _cache_path(cache, key)
     if path is not None and path.exists():
         hit = OptimalSlew._load(path)
@@ -808,8 +910,22 @@ def optimal_grid_slew(
             raise OptimalSolveError(f"the stretched {K}-step plan misses the target (status {status})")
     else:
         for _ in range(3):
-            fixed = _solve_nlp(J, mmax, x0, qf, wf, K, nsub, T, raw.X, raw.U / c**2, fixed_T=T,
-                               weight_T=0.0, weight_E=1.0, max_rate=ref.meta.get("max_rate"))
+            fixed = _solve_nlp(
+                J,
+                mmax,
+                x0,
+                qf,
+                wf,
+                K,
+                nsub,
+                T,
+                raw.X,
+                raw.U / c**2,
+                fixed_T=T,
+                weight_T=0.0,
+                weight_E=1.0,
+                max_rate=ref.meta.get("max_rate"),
+            )
             seconds += fixed.seconds
             iters += fixed.iterations
             if _ok(J, mmax, x0, qf, wf, fixed, nsub):
@@ -822,8 +938,23 @@ def optimal_grid_slew(
             raise OptimalSolveError(f"the fixed-time problem on the {dt} s grid failed (status {fixed.status})")
         X, U, status = fixed.X, fixed.U, fixed.status
     result = OptimalSlew(
-        SlewKind.GRID, T, dt * np.arange(K + 1), (U * mmax[:, None]).T.copy(), X.T.copy(), J, mmax, q0, qf,
-        w0, wf, nsub, ref.eigenaxis_time, ref.time, ref.solve_seconds + seconds, ref.iterations + iters, status,
+        SlewKind.GRID,
+        T,
+        dt * np.arange(K + 1),
+        (U * mmax[:, None]).T.copy(),
+        X.T.copy(),
+        J,
+        mmax,
+        q0,
+        qf,
+        w0,
+        wf,
+        nsub,
+        ref.eigenaxis_time,
+        ref.time,
+        ref.solve_seconds + seconds,
+        ref.iterations + iters,
+        status,
         meta=meta,
     )
     if path is not None:
@@ -888,8 +1019,25 @@ class OptimalTrack:
 
 def _failed_plan(J, mmax, d, w, nsub, reason: str) -> OptimalSlew:
     """A zero-length plan (the controller then only holds), used when the solver fails."""
-    return OptimalSlew(SlewKind.GRID, 0.0, np.zeros(1), np.zeros((0, 3)), np.concatenate([d, w])[None], J, mmax,
-                       d, IDENTITY.copy(), w, np.zeros(3), nsub, None, math.nan, 0.0, 0, reason)
+    return OptimalSlew(
+        SlewKind.GRID,
+        0.0,
+        np.zeros(1),
+        np.zeros((0, 3)),
+        np.concatenate([d, w])[None],
+        J,
+        mmax,
+        d,
+        IDENTITY.copy(),
+        w,
+        np.zeros(3),
+        nsub,
+        None,
+        math.nan,
+        0.0,
+        0,
+        reason,
+    )
 
 
 class OptimalSlewController(AttitudePolicy):
@@ -996,16 +1144,22 @@ class OptimalSlewController(AttitudePolicy):
         hit = self._memo.get(memo)
         if hit is not None:
             return hit
-        kw = dict(dt=self.control_dt, n_substeps=self.n_substeps, torque_margin=self.torque_margin,
-                  n_intervals=self.n_intervals, cache=self.cache)
+        kw = dict(
+            dt=self.control_dt,
+            n_substeps=self.n_substeps,
+            torque_margin=self.torque_margin,
+            n_intervals=self.n_intervals,
+            cache=self.cache,
+        )
         limit = self.rate_margin * self.max_rate
         try:
             plan = optimal_grid_slew(self.inertia, self.max_torque, d, IDENTITY, w, None, **kw)
             if plan.n_intervals and np.max(np.linalg.norm(plan.states[:, 4:7], axis=1)) > limit:
                 plan = optimal_grid_slew(self.inertia, self.max_torque, d, IDENTITY, w, None, max_rate=limit, **kw)
         except OptimalSolveError as exc:
-            warnings.warn(f"OptimalSlewController: {exc}; holding with the capture law instead", RuntimeWarning,
-                          stacklevel=4)
+            warnings.warn(
+                f"OptimalSlewController: {exc}; holding with the capture law instead", RuntimeWarning, stacklevel=4
+            )
             plan = _failed_plan(self.inertia, self.max_torque, d, w, self.n_substeps, "Failed")
         self._memo[memo] = plan
         return plan
@@ -1035,8 +1189,10 @@ class OptimalSlewController(AttitudePolicy):
         return out, tracks
 
     def __repr__(self) -> str:
-        return (f"OptimalSlewController(inertia={np.round(self.inertia, 6).tolist()}, "
-                f"max_torque={self.max_torque.tolist()}, control_dt={self.control_dt}, n_substeps={self.n_substeps})")
+        return (
+            f"OptimalSlewController(inertia={np.round(self.inertia, 6).tolist()}, "
+            f"max_torque={self.max_torque.tolist()}, control_dt={self.control_dt}, n_substeps={self.n_substeps})"
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -1065,14 +1221,17 @@ def _main(argv: list[str] | None = None) -> int:
     half = math.radians(args.angle) / 2.0
     qf = np.concatenate([[math.cos(half)], math.sin(half) * axis])
     for n in args.intervals:
-        r = optimal_min_time(args.inertia, args.max_torque, IDENTITY, qf, n_intervals=n, n_substeps=args.substeps,
-                             cache=False)
+        r = optimal_min_time(
+            args.inertia, args.max_torque, IDENTITY, qf, n_intervals=n, n_substeps=args.substeps, cache=False
+        )
         chk = r.verify()
         fine = r.verify(8 * args.substeps)
-        print(f"N={n:4d}  T={r.time:.6f} s  eigenaxis={r.eigenaxis_time:.6f} s  ratio={r.ratio:.5f}  "
-              f"solve={r.solve_seconds:.3f} s ({r.iterations} it)  verify: {chk.final_error_deg:.2e} deg, "
-              f"{chk.final_rate_error:.2e} rad/s; 8x finer RK4: {fine.final_error_deg:.2e} deg, "
-              f"{fine.final_rate_error:.2e} rad/s")
+        print(
+            f"N={n:4d}  T={r.time:.6f} s  eigenaxis={r.eigenaxis_time:.6f} s  ratio={r.ratio:.5f}  "
+            f"solve={r.solve_seconds:.3f} s ({r.iterations} it)  verify: {chk.final_error_deg:.2e} deg, "
+            f"{chk.final_rate_error:.2e} rad/s; 8x finer RK4: {fine.final_error_deg:.2e} deg, "
+            f"{fine.final_rate_error:.2e} rad/s"
+        )
     return 0
 
 

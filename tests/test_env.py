@@ -165,9 +165,7 @@ def test_env_step_matches_dop853(ref, env_id):
 
 def test_orbital_env_gravity_gradient_equilibrium():
     """Principal axes on the orbital axes, at rest in the orbital frame, no control: stays put."""
-    env = gym.make(
-        ORBITAL, target=IDENTITY, initial_attitude=IDENTITY, hold_time=1e4, max_episode_steps=10_000
-    )
+    env = gym.make(ORBITAL, target=IDENTITY, initial_attitude=IDENTITY, hold_time=1e4, max_episode_steps=10_000)
     obs, info = env.reset(seed=0)
     np.testing.assert_array_equal(obs[4:7], 0.0)
     for _ in range(5000):  # 1000 s

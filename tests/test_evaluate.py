@@ -187,8 +187,7 @@ def test_sb3_zip_with_vecnormalize(tmp_path, monkeypatch):
     import sc_attitude_env  # noqa: F401
 
     venv = VecNormalize(DummyVecEnv([lambda: gym.make("ScAttitude/Reorient-v0")]))
-    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=16, seed=0, device="cpu",
-                policy_kwargs={"net_arch": [8]})
+    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=16, seed=0, device="cpu", policy_kwargs={"net_arch": [8]})
     venv.reset()
     venv.obs_rms.mean[:] = 0.1  # non-trivial statistics, to see them applied
     folder = tmp_path / "trained" / "ppo-test"
@@ -229,8 +228,14 @@ def test_command_end_to_end(tmp_path, capsys):
     for name in ("lyapunov", "unwinding", "orbital", "eigenaxis") + (("optimal",) if HAS_CASADI else ()):
         assert f"| {name} |" in printed
     assert ("Settle/opt [-]" in printed) == HAS_CASADI
-    for f in ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "showcase_slew.png", "metrics_slew.png",
-              "showcase_paper.png"):
+    for f in (
+        "leaderboard.md",
+        "leaderboard.csv",
+        "leaderboard.json",
+        "showcase_slew.png",
+        "metrics_slew.png",
+        "showcase_paper.png",
+    ):
         assert (out / f).is_file() and (out / f).stat().st_size > 0, f
     data = json.loads((out / "leaderboard.json").read_text())
     assert data["suites"]["slew"]["version"] == 1 and data["suites"]["slew"]["episodes"] == 2

@@ -130,8 +130,9 @@ def test_episode_metrics_of_a_hand_made_slew():
     rate = [0, 2, 2, 2, 2, 0.2, 0.0, 0.0]
     torque = [[0, 0, 1.0], [0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, -1.0], [0, 0, -0.2], [0, 0, 0]]
     h = _history(angle, rate, torque)
-    m = episode_metrics(h, success=True, success_angle=DEG, success_rate=0.5 * DEG, max_torque=[1, 1, 1], min_time=2.5,
-                        optimal_time=2.0)
+    m = episode_metrics(
+        h, success=True, success_angle=DEG, success_rate=0.5 * DEG, max_torque=[1, 1, 1], min_time=2.5, optimal_time=2.0
+    )
     assert m["success"] == 1.0
     assert m["settle_time"] == 5.0
     assert m["settle_ratio"] == pytest.approx(2.0)

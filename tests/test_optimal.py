@@ -68,8 +68,8 @@ def test_symmetric_body_principal_axis_is_strictly_faster_than_eigenaxis():
     r = optimal_min_time(EYE, EYE, IDENTITY, Q_Z180, n_intervals=30, cache=False)
     assert r.kind is SlewKind.MIN_TIME
     assert r.eigenaxis_time == pytest.approx(EIGENAXIS_TIME, rel=1e-12)
-    assert r.time == pytest.approx(BW_TIME, abs=3e-3)            # measured 3.2439 (N = 30)
-    assert r.time < 0.92 * r.eigenaxis_time                      # measured ratio 0.9151
+    assert r.time == pytest.approx(BW_TIME, abs=3e-3)  # measured 3.2439 (N = 30)
+    assert r.time < 0.92 * r.eigenaxis_time  # measured ratio 0.9151
     assert r.ratio == pytest.approx(r.time / r.eigenaxis_time)
 
 
@@ -99,8 +99,9 @@ def test_never_slower_than_eigenaxis_random_slews(inertia, bounds):
     """Random rest-to-rest slews: the optimum is at least 0.5 % faster (measured 3-18 %)."""
     rng = np.random.default_rng(11)
     for _ in range(3):
-        r = optimal_min_time(inertia, bounds, random_quaternion(rng), random_quaternion(rng),
-                             n_intervals=24, cache=False)
+        r = optimal_min_time(
+            inertia, bounds, random_quaternion(rng), random_quaternion(rng), n_intervals=24, cache=False
+        )
         assert r.time < 0.995 * r.eigenaxis_time, r
 
 
@@ -126,10 +127,10 @@ def test_verify_with_env_integrator_hits_target():
     """Same RK4 as the NLP: 1e-6 deg; 8x finer RK4 (the discretisation error): 1e-3 deg."""
     r = optimal_min_time(EYE, EYE, IDENTITY, Q_Z180, n_intervals=30, cache=False)
     same = r.verify()
-    assert same.final_error_deg < 1e-6                            # measured ~2e-12 deg
+    assert same.final_error_deg < 1e-6  # measured ~2e-12 deg
     assert same.final_rate_error < 1e-8
     fine = r.verify(8 * r.n_substeps)
-    assert fine.final_error_deg < 1e-3                            # measured 7e-6 deg
+    assert fine.final_error_deg < 1e-3  # measured 7e-6 deg
     assert fine.final_rate_error < 1e-8
     # the NLP's node states are the integrated ones
     q, w = r.q0, r.w0
@@ -211,8 +212,15 @@ def test_grid_slew_played_open_loop_in_env_reaches_target():
     q0, target = random_quaternion(rng), random_quaternion(rng)
     env.reset(seed=0, options={"attitude": q0, "target": target})
     d = quat_mul(quat_conj(target), q0)
-    plan = optimal_grid_slew(cfg.inertia_matrix, cfg.max_torque_array, d, dt=cfg.control_dt,
-                             n_substeps=cfg.n_substeps, n_intervals=24, cache=False)
+    plan = optimal_grid_slew(
+        cfg.inertia_matrix,
+        cfg.max_torque_array,
+        d,
+        dt=cfg.control_dt,
+        n_substeps=cfg.n_substeps,
+        n_intervals=24,
+        cache=False,
+    )
     assert plan.kind is SlewKind.GRID
     assert plan.time == pytest.approx(plan.n_intervals * cfg.control_dt)
     assert plan.reference_time <= plan.time < plan.reference_time + 2 * cfg.control_dt
@@ -285,12 +293,12 @@ def test_controller_protocol_batch_state_and_reset():
     assert np.all(np.abs(action) <= 1.0)
     assert [t.step for t in state] == [1, 1]
     a2, state2 = ctrl.predict(obs, state, episode_start=np.array([False, True]))
-    assert [t.step for t in state2] == [2, 1]                         # env 1 restarted its clock
-    assert [t.step for t in state] == [1, 1]                          # the passed state is not mutated
-    assert np.allclose(a2[1], action[1])                              # same start, same plan, same step
+    assert [t.step for t in state2] == [2, 1]  # env 1 restarted its clock
+    assert [t.step for t in state] == [1, 1]  # the passed state is not mutated
+    assert np.allclose(a2[1], action[1])  # same start, same plan, same step
     single, s1 = ctrl.predict(obs_a)
     assert single.shape == (3,) and np.allclose(single, action[0])
-    assert s1[0].plan is state[0].plan                                # memo of identical starts
+    assert s1[0].plan is state[0].plan  # memo of identical starts
     with pytest.raises(ValueError, match="observation"):
         ctrl.predict(np.zeros(5))
 
@@ -343,7 +351,7 @@ def test_optimal_reference_respects_env_rate_bound():
     bounded = optimal_reference(env, IDENTITY, Q_Z180, n_intervals=24)
     assert free.meta["max_rate"] is None and bounded.meta["max_rate"] == 1.0
     assert np.max(np.linalg.norm(bounded.states[:, 4:], axis=1)) <= 1.0 + 1e-7
-    assert free.time < bounded.time < bounded.eigenaxis_time   # eigenaxis under the same bound: 1 + pi
+    assert free.time < bounded.time < bounded.eigenaxis_time  # eigenaxis under the same bound: 1 + pi
 
 
 # --------------------------------------------------------------------------------------------
@@ -360,7 +368,7 @@ def test_cache_round_trip(tmp_path):
     assert b.from_cache and b.time == a.time and b.kind is a.kind
     for name in ("times", "torques", "states", "q0", "qf"):
         assert np.array_equal(getattr(a, name), getattr(b, name))
-    c = optimal_min_time(EYE, EYE, IDENTITY, Q_Z180, n_intervals=14, cache=root)   # other input: other key
+    c = optimal_min_time(EYE, EYE, IDENTITY, Q_Z180, n_intervals=14, cache=root)  # other input: other key
     assert not c.from_cache and len(list(root.glob("*.npz"))) == 2
 
 
@@ -454,8 +462,9 @@ def test_bad_input_raises_value_error(kwargs, match):
     args = dict(inertia=EYE, max_torque=EYE, q0=IDENTITY, qf=Q_Z180)
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
-        optimal_min_time(args.pop("inertia"), args.pop("max_torque"), args.pop("q0"), args.pop("qf"),
-                         cache=False, **args)
+        optimal_min_time(
+            args.pop("inertia"), args.pop("max_torque"), args.pop("q0"), args.pop("qf"), cache=False, **args
+        )
 
 
 def test_solve_error_is_runtime_error():

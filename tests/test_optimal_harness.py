@@ -40,8 +40,9 @@ def test_settle_opt_column_reference_once_per_scenario(monkeypatch):
 
     monkeypatch.setattr(optimal, "optimal_reference", counting)
     monkeypatch.setattr(E, "_OPTIMAL_MEMO", {})
-    board = evaluate_all(["lyapunov", "eigenaxis", "optimal"], ["slew", "paper"], episodes=2, keep_history=False,
-                         progress=False)
+    board = evaluate_all(
+        ["lyapunov", "eigenaxis", "optimal"], ["slew", "paper"], episodes=2, keep_history=False, progress=False
+    )
     assert calls == [E.OPTIMAL_INTERVALS] * 2  # two slews, three policies: solved once per scenario
     refs = board.references["slew"]
     assert set(refs.times) == {"slew-000", "slew-001"} and not refs.errors and "paper" not in board.references
@@ -97,8 +98,10 @@ def test_without_casadi_the_optimal_parts_are_skipped_and_said_so(no_casadi, tmp
     out = tmp_path / "res"
     assert main(["--suite", "slew", "--episodes", "2", "--out", str(out), "--no-plots", "--no-progress"]) == 0
     printed = capsys.readouterr().out
-    assert "Skipped the optimal reference (`Settle/opt` column) and the `optimal` policy: CasADi is not installed" \
+    assert (
+        "Skipped the optimal reference (`Settle/opt` column) and the `optimal` policy: CasADi is not installed"
         in printed
+    )
     assert INSTALL_HINT in printed
     assert "Settle/opt [-]" not in printed and "| optimal |" not in printed
     assert "| lyapunov |" in printed and "| eigenaxis |" in printed and "Settle/eig [-]" in printed
@@ -119,7 +122,21 @@ def test_no_optimal_flag_and_suites_without_rest_to_rest_slews(tmp_path, capsys)
     board = evaluate_all(None, ["tumble"], episodes=1, keep_history=False, progress=False)
     assert not board.references  # no rest-to-rest slew: nothing to compare with
     assert bool(board.notes) == (not is_available())  # without CasADi: only "the optimal policy skipped"
-    assert main(["--suite", "slew", "--episodes", "1", "--out", str(tmp_path), "--no-plots", "--no-progress",
-                 "--no-optimal"]) == 0
+    assert (
+        main(
+            [
+                "--suite",
+                "slew",
+                "--episodes",
+                "1",
+                "--out",
+                str(tmp_path),
+                "--no-plots",
+                "--no-progress",
+                "--no-optimal",
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert "Settle/opt [-]" not in printed and "| optimal |" not in printed and "Skipped" not in printed

@@ -34,7 +34,8 @@ def test_suite_is_pinned(name):
     version, size, fingerprint = PINNED[name]
     assert (s.version, len(s)) == (version, size)
     assert s.fingerprint() == fingerprint, (
-        f"suite {name!r} changed (fingerprint {s.fingerprint()}): bump its version and update PINNED")
+        f"suite {name!r} changed (fingerprint {s.fingerprint()}): bump its version and update PINNED"
+    )
     assert s.canonical and s.label == f"{name} v{version}"
 
 

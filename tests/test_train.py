@@ -22,20 +22,54 @@ SHIPPED = ("ppo-reorient", "sac-reorient")
 
 
 def _run(tmp_path: Path, *extra: str, algo: str = "ppo", name: str = "run") -> Path:
-    argv = ["--algo", algo, "--env", ENV, "--seed", "3", "--output-dir", str(tmp_path), "--run-name", name,
-            "--no-progress-bar", "--eval-episodes", "2", *extra]
+    argv = [
+        "--algo",
+        algo,
+        "--env",
+        ENV,
+        "--seed",
+        "3",
+        "--output-dir",
+        str(tmp_path),
+        "--run-name",
+        name,
+        "--no-progress-bar",
+        "--eval-episodes",
+        "2",
+        *extra,
+    ]
     train.main(argv)
     return tmp_path / name
 
 
-PPO_TINY = ("--n-timesteps", "256", "--n-envs", "2", "--eval-freq", "128", "--checkpoint-freq", "128",
-            "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1")
+PPO_TINY = (
+    "--n-timesteps",
+    "256",
+    "--n-envs",
+    "2",
+    "--eval-freq",
+    "128",
+    "--checkpoint-freq",
+    "128",
+    "--hyperparams",
+    "n_steps=64",
+    "batch_size=64",
+    "n_epochs=1",
+)
 
 
 def test_ppo_smoke_outputs_and_reload(tmp_path):
     run = _run(tmp_path, *PPO_TINY, "--env-kwargs", "reward_torque=0.2")
-    for f in ("model.zip", "vecnormalize.pkl", "config.yml", "command.txt", "git_revision.txt", "train_time_s.txt",
-              "evaluations.csv", "best_model.zip"):
+    for f in (
+        "model.zip",
+        "vecnormalize.pkl",
+        "config.yml",
+        "command.txt",
+        "git_revision.txt",
+        "train_time_s.txt",
+        "evaluations.csv",
+        "best_model.zip",
+    ):
         assert (run / f).exists(), f
     cfg = yaml.safe_load((run / "config.yml").read_text())
     assert cfg["algo"] == "ppo" and cfg["env_id"] == ENV and cfg["seed"] == 3 and cfg["n_timesteps"] == 256
@@ -80,9 +114,33 @@ def test_resume_from_checkpoint(tmp_path):
     run = _run(tmp_path, *PPO_TINY)
     ckpt = sorted((run / "checkpoints").glob("rl_model_*_steps.zip"))[0]
     t0 = float((run / "train_time_s.txt").read_text())
-    train.main(["--algo", "ppo", "--env", ENV, "--output-dir", str(tmp_path), "--run-name", "run", "--no-progress-bar",
-                "--n-timesteps", "384", "--n-envs", "2", "--eval-freq", "0", "--checkpoint-freq", "0",
-                "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1", "--resume", str(ckpt)])
+    train.main(
+        [
+            "--algo",
+            "ppo",
+            "--env",
+            ENV,
+            "--output-dir",
+            str(tmp_path),
+            "--run-name",
+            "run",
+            "--no-progress-bar",
+            "--n-timesteps",
+            "384",
+            "--n-envs",
+            "2",
+            "--eval-freq",
+            "0",
+            "--checkpoint-freq",
+            "0",
+            "--hyperparams",
+            "n_steps=64",
+            "batch_size=64",
+            "n_epochs=1",
+            "--resume",
+            str(ckpt),
+        ]
+    )
     cfg = yaml.safe_load((run / "config.yml").read_text())
     assert cfg["resumed_from"] == str(ckpt)
     assert float((run / "train_time_s.txt").read_text()) > t0
@@ -92,9 +150,24 @@ def test_resume_from_checkpoint(tmp_path):
 
 
 def test_reward_curriculum_and_time_budget(tmp_path, capsys):
-    run = _run(tmp_path, "--n-timesteps", "256", "--n-envs", "2", "--eval-freq", "0", "--checkpoint-freq", "0",
-               "--time-budget", "10", "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1",
-               "curriculum=[{at: 128, env_kwargs: {reward_torque: 0.5}}]")
+    run = _run(
+        tmp_path,
+        "--n-timesteps",
+        "256",
+        "--n-envs",
+        "2",
+        "--eval-freq",
+        "0",
+        "--checkpoint-freq",
+        "0",
+        "--time-budget",
+        "10",
+        "--hyperparams",
+        "n_steps=64",
+        "batch_size=64",
+        "n_epochs=1",
+        "curriculum=[{at: 128, env_kwargs: {reward_torque: 0.5}}]",
+    )
     out = capsys.readouterr().out
     assert "[curriculum] steps 128..256: env kwargs {'reward_torque': 0.5}" in out
     cfg = yaml.safe_load((run / "config.yml").read_text())
@@ -103,8 +176,22 @@ def test_reward_curriculum_and_time_budget(tmp_path, capsys):
 
 
 def test_sac_smoke(tmp_path):
-    run = _run(tmp_path, "--n-timesteps", "300", "--n-envs", "2", "--eval-freq", "300", "--checkpoint-freq", "0",
-               "--hyperparams", "learning_starts=100", "batch_size=32", "buffer_size=1000", algo="sac")
+    run = _run(
+        tmp_path,
+        "--n-timesteps",
+        "300",
+        "--n-envs",
+        "2",
+        "--eval-freq",
+        "300",
+        "--checkpoint-freq",
+        "0",
+        "--hyperparams",
+        "learning_starts=100",
+        "batch_size=32",
+        "buffer_size=1000",
+        algo="sac",
+    )
     assert (run / "model.zip").exists() and (run / "best_model.zip").exists()
     cfg = yaml.safe_load((run / "config.yml").read_text())
     assert cfg["algo"] == "sac" and cfg["hyperparams"]["features"] == "multiscale"
@@ -114,13 +201,19 @@ def test_sac_smoke(tmp_path):
     ("argv", "message"),
     [
         (["--algo", "dqn", "--env", ENV], "unknown algo 'dqn'; valid: ppo, sac"),
-        (["--algo", "ppo", "--env", "ScAttitude/Nope-v0"],
-         "unknown env id 'ScAttitude/Nope-v0'; valid: ScAttitude/Reorient-v0"),
+        (
+            ["--algo", "ppo", "--env", "ScAttitude/Nope-v0"],
+            "unknown env id 'ScAttitude/Nope-v0'; valid: ScAttitude/Reorient-v0",
+        ),
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_steps"], "expected key=value, got 'n_steps'"),
-        (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_stepz=3"],
-         "unknown ppo hyperparameter(s) ['n_stepz']; valid:"),
-        (["--algo", "ppo", "--env", ENV, "--hyperparams", "curriculum=[{at: 10, env_kwargs: {inertia: [1, 1, 1]}}]"],
-         "curriculum may only change"),
+        (
+            ["--algo", "ppo", "--env", ENV, "--hyperparams", "n_stepz=3"],
+            "unknown ppo hyperparameter(s) ['n_stepz']; valid:",
+        ),
+        (
+            ["--algo", "ppo", "--env", ENV, "--hyperparams", "curriculum=[{at: 10, env_kwargs: {inertia: [1, 1, 1]}}]"],
+            "curriculum may only change",
+        ),
         (["--algo", "ppo", "--env", ENV, "--time-budget", "0"], "--time-budget must be > 0"),
         (["--algo", "ppo", "--env", ENV, "--env-kwargs", "reward_tork=1"], "unknown config option(s) ['reward_tork']"),
         (["--algo", "ppo", "--env", ENV, "--env-kwargs", "control_dt=-1"], "control_dt must be"),

@@ -103,16 +103,52 @@ def rk4_scalar(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
     a0, a1, a2, a3, a4, a5, a6 = _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc)
     k = 0.5 * h
     b0, b1, b2, b3, b4, b5, b6 = _deriv(
-        q0 + k * a0, q1 + k * a1, q2 + k * a2, q3 + k * a3, w0 + k * a4, w1 + k * a5, w2 + k * a6,
-        m0, m1, m2, J, Jinv, wstar3, ggc,
+        q0 + k * a0,
+        q1 + k * a1,
+        q2 + k * a2,
+        q3 + k * a3,
+        w0 + k * a4,
+        w1 + k * a5,
+        w2 + k * a6,
+        m0,
+        m1,
+        m2,
+        J,
+        Jinv,
+        wstar3,
+        ggc,
     )
     c0, c1, c2, c3, c4, c5, c6 = _deriv(
-        q0 + k * b0, q1 + k * b1, q2 + k * b2, q3 + k * b3, w0 + k * b4, w1 + k * b5, w2 + k * b6,
-        m0, m1, m2, J, Jinv, wstar3, ggc,
+        q0 + k * b0,
+        q1 + k * b1,
+        q2 + k * b2,
+        q3 + k * b3,
+        w0 + k * b4,
+        w1 + k * b5,
+        w2 + k * b6,
+        m0,
+        m1,
+        m2,
+        J,
+        Jinv,
+        wstar3,
+        ggc,
     )
     d0, d1, d2, d3, d4, d5, d6 = _deriv(
-        q0 + h * c0, q1 + h * c1, q2 + h * c2, q3 + h * c3, w0 + h * c4, w1 + h * c5, w2 + h * c6,
-        m0, m1, m2, J, Jinv, wstar3, ggc,
+        q0 + h * c0,
+        q1 + h * c1,
+        q2 + h * c2,
+        q3 + h * c3,
+        w0 + h * c4,
+        w1 + h * c5,
+        w2 + h * c6,
+        m0,
+        m1,
+        m2,
+        J,
+        Jinv,
+        wstar3,
+        ggc,
     )
     s = h / 6.0
     q0 += s * (a0 + 2.0 * (b0 + c0) + d0)
@@ -132,9 +168,7 @@ def propagate_one(q, w, m, J, Jinv, wstar3, ggc, h, n_substeps):
     q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
     w0, w1, w2 = w[0], w[1], w[2]
     for _ in range(n_substeps):
-        q0, q1, q2, q3, w0, w1, w2 = rk4_scalar(
-            q0, q1, q2, q3, w0, w1, w2, m[0], m[1], m[2], J, Jinv, wstar3, ggc, h
-        )
+        q0, q1, q2, q3, w0, w1, w2 = rk4_scalar(q0, q1, q2, q3, w0, w1, w2, m[0], m[1], m[2], J, Jinv, wstar3, ggc, h)
     q[0], q[1], q[2], q[3] = q0, q1, q2, q3
     w[0], w[1], w[2] = w0, w1, w2
 
@@ -148,8 +182,22 @@ def _propagate(q, w, m, J, Jinv, wstar3, ggc, h, n_substeps):
 @_jit
 def _derivatives(q, w, m, J, Jinv, wstar3, ggc, dq, dw):
     for i in range(q.shape[0]):
-        r = _deriv(q[i, 0], q[i, 1], q[i, 2], q[i, 3], w[i, 0], w[i, 1], w[i, 2],
-                   m[i, 0], m[i, 1], m[i, 2], J, Jinv, wstar3, ggc)
+        r = _deriv(
+            q[i, 0],
+            q[i, 1],
+            q[i, 2],
+            q[i, 3],
+            w[i, 0],
+            w[i, 1],
+            w[i, 2],
+            m[i, 0],
+            m[i, 1],
+            m[i, 2],
+            J,
+            Jinv,
+            wstar3,
+            ggc,
+        )
         for j in range(4):
             dq[i, j] = r[j]
         for j in range(3):

@@ -111,9 +111,7 @@ def skew(v: ArrayLike) -> NDArray[np.float64]:
     v = np.asarray(v, dtype=np.float64)
     z = np.zeros(v.shape[:-1])
     x, y, w = v[..., 0], v[..., 1], v[..., 2]
-    return np.stack(
-        [np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2
-    )
+    return np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2)
 
 
 def dcm(q: ArrayLike) -> NDArray[np.float64]:

@@ -37,9 +37,7 @@ def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:
     arr = 0.5 * (arr + arr.T)
     moments = np.linalg.eigvalsh(arr)
     if moments[0] <= 0.0:
-        raise ValueError(
-            f"{name} must be positive definite (principal moments > 0), got moments {moments.tolist()}"
-        )
+        raise ValueError(f"{name} must be positive definite (principal moments > 0), got moments {moments.tolist()}")
     if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
         raise ValueError(
             f"{name} is not physical: principal moments {moments.tolist()} violate the triangle "

@@ -74,10 +74,21 @@ env both build their ``info`` from this table, plus ``is_success`` and ``is_fail
 
 def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
     """The ``info`` dict of one env from its state row (copies; scalars as Python floats)."""
-    info: dict[str, Any] = {k: row[i].copy() if isinstance(i, slice) else float(row[i]) for k, i in INFO_FIELDS}
-    info["is_success"] = status == K.SUCCESS
-    info["is_failure"] = status == K.FAILURE
-    return info
+    # Written out (not a loop over INFO_FIELDS): this runs on every step and the literal is ~2x
+    # faster; tests/test_vector.py checks both envs give the same keys and values.
+    return {
+        "attitude": row[K.Q].copy(),
+        "rate": row[K.W].copy(),
+        "target": row[K.TGT].copy(),
+        "error_angle": float(row[K.ANGLE]),
+        "relative_rate_norm": float(row[K.RATE]),
+        "torque": row[K.TORQUE].copy(),
+        "time": float(row[K.TIME]),
+        "fuel": float(row[K.FUEL]),
+        "is_success": status == K.SUCCESS,
+        "is_failure": status == K.FAILURE,
+    }
+
 
 class AttitudeEnv(gym.Env):
     """Rigid spacecraft attitude control with per-axis torque bounds.
@@ -182,8 +193,13 @@ class AttitudeEnv(gym.Env):
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")
         status = int(self._status[0])
-        return (self._obs[0].copy(), float(self._reward[0]), bool(self._term[0]), bool(self._trunc[0]),
-                make_info(self._state[0], status))
+        return (
+            self._obs[0].copy(),
+            float(self._reward[0]),
+            bool(self._term[0]),
+            bool(self._trunc[0]),
+            make_info(self._state[0], status),
+        )
 
     def render(self):
         if self.render_mode == "rgb_array":

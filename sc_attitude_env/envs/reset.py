@@ -35,9 +35,7 @@ def attitude_option(value: Any, name: str) -> np.ndarray:
         return krylov_to_quat(arr)
     if arr.shape == (4,):
         return as_quaternion(arr, f"options[{name!r}]")
-    raise ValueError(
-        f"options[{name!r}] must be a quaternion (4,) or Krylov angles (3,) [rad], got shape {arr.shape}"
-    )
+    raise ValueError(f"options[{name!r}] must be a quaternion (4,) or Krylov angles (3,) [rad], got shape {arr.shape}")
 
 
 def _float_array(value: Any, name: str, what: str) -> np.ndarray:
