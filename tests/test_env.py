@@ -496,3 +496,20 @@ def test_bad_reset_options_raise(env_id, options, match):
 def test_bad_make_kwargs_raise(env_id, kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make(env_id, **kwargs)
+
+
+@IDS
+def test_public_observe_equals_the_env_observation(env_id):
+    from sc_attitude_env.envs.attitude import observe
+
+    env = gym.make(env_id)
+    obs, info = env.reset(seed=3)
+    cfg = env.unwrapped.config
+    for _ in range(5):
+        obs, _, _, _, info = env.step(env.action_space.sample())
+    np.testing.assert_array_equal(observe(cfg, info["attitude"], info["rate"], info["target"]), obs)
+    batch = observe(cfg, np.stack([info["attitude"]] * 2), info["rate"], info["target"], np.float64)
+    assert batch.shape == (2, cfg.obs_dim) and batch.dtype == np.float64
+    np.testing.assert_allclose(batch[1], obs, atol=1e-7)
+    with pytest.raises(ValueError, match=r"rate must have shape \(\.\.\., 3\)"):
+        observe(cfg, info["attitude"], np.zeros(4), info["target"])

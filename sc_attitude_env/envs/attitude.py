@@ -34,6 +34,9 @@ def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float3
     float64 keeps full precision for reference computations).
     """
     a = np.asarray(attitude, dtype=np.float64)
+    for name, value, size in (("attitude", a, 4), ("rate", rate, 3), ("target", target, 4)):
+        if np.shape(value)[-1:] != (size,):
+            raise ValueError(f"{name} must have shape (..., {size}), got {np.shape(value)}")
     batch = np.broadcast_shapes(a.shape[:-1], np.shape(rate)[:-1], np.shape(target)[:-1])
     state = np.zeros(batch + (K.STATE_DIM,))
     state[..., K.Q] = a
