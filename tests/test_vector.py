@@ -407,4 +407,4 @@ def test_minimal_info_matches_full_and_copy_false_reuses_buffers():
                     f[4]["final_info"][key][f[4]["_final_info"]], m[4]["final_info"][key][m[4]["_final_info"]]
                 )
     assert mini.step(actions[0])[0] is mini.step(actions[0])[0]
-    assert full.array_nbytes() == 5 * (20 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1)
+    assert full.array_nbytes() == 5 * (20 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1 + 4 * 8 + 1)

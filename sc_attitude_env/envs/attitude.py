@@ -15,7 +15,7 @@ import numpy as np
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
 from sc_attitude_env.envs.render import render_axes
-from sc_attitude_env.envs.reset import initial_state
+from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector, reset_from_generator
 
 
 def observation_space(cfg: AttitudeConfig) -> gym.spaces.Box:
@@ -176,9 +176,8 @@ class AttitudeEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self._state[0] = initial_state(self.config, self.np_random, options)
-        K.observe_batch(self._state, self._params, self._obs)
-        self._status[0] = K.RUNNING
+        ov = options_vector(options) if options else NO_OPTIONS
+        reset_from_generator(self.np_random, self._state, self._params, ov, self._obs, self._status)
         self._needs_reset = False
         return self._obs[0].copy(), make_info(self._state[0], K.RUNNING)
 

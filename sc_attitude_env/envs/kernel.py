@@ -30,6 +30,7 @@ import numpy as np
 from numba.extending import intrinsic
 
 from sc_attitude_env.core.dynamics import rk4_scalar
+from sc_attitude_env.envs import rng as R
 from sc_attitude_env.envs.config import AttitudeConfig, ObsMode
 
 # --- state row layout ---------------------------------------------------------------------------
@@ -61,8 +62,20 @@ P_J, P_JINV, P_MT = 0, 9, 18  # inertia (9), its inverse (9), max torque (3)
     P_RFAIL,
     P_SIGNED,
     P_ORBITAL,
-) = range(21, 38)
-PARAMS_DIM = 38
+    P_TFIX,  # 1: config.target fixed (at P_TGT), 0: uniform on SO(3)
+    P_AFIX,  # 1: config.initial_attitude fixed (at P_ATT)
+    P_ANGMODE,  # 1: attitude at an angle uniform in [P_ANGLO, P_ANGHI] from the target
+    P_ANGLO,
+    P_ANGHI,
+    P_IRATE,  # config.initial_rate
+) = range(21, 44)
+P_TGT, P_ATT = 44, 48  # config.target (4), config.initial_attitude (4)
+PARAMS_DIM = 52
+
+# --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
+OV_T, OV_A, OV_R = 0, 5, 10  # flag + target (4); flag + attitude (4); rate mode + rate (3)
+RATE_DRAWN, RATE_INERTIAL, RATE_RELATIVE = 0, 1, 2  # OV_R modes
+OV_DIM = 14
 
 # --- status codes returned per env --------------------------------------------------------------
 RUNNING, SUCCESS, FAILURE = 0, 1, 2
@@ -133,6 +146,16 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
     p[P_RFAIL] = cfg.reward_failure
     p[P_SIGNED] = 1.0 if cfg.obs_mode is ObsMode.SIGNED else 0.0
     p[P_ORBITAL] = 1.0 if cfg.orbital else 0.0
+    if cfg.target is not None:
+        p[P_TFIX] = 1.0
+        p[P_TGT : P_TGT + 4] = cfg.target
+    if cfg.initial_attitude is not None:
+        p[P_AFIX] = 1.0
+        p[P_ATT : P_ATT + 4] = cfg.initial_attitude
+    elif cfg.initial_angle is not None:
+        p[P_ANGMODE] = 1.0
+        p[P_ANGLO], p[P_ANGHI] = cfg.initial_angle
+    p[P_IRATE] = cfg.initial_rate
     return p
 
 
@@ -168,10 +191,50 @@ def _obs_values(q0, q1, q2, q3, w0, w1, w2, t0, t1, t2, t3, ws, inv_max_rate, si
     return d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate
 
 
+# Cephes atan: rational approximation on |x| <= 0.66, after reduction (accurate to ~2 ulp)
+_AT_P0, _AT_P1, _AT_P2, _AT_P3, _AT_P4 = (
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+)
+_AT_Q0, _AT_Q1, _AT_Q2, _AT_Q3, _AT_Q4 = (
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+)
+_PIO2_HI, _PIO2_LO = 1.5707963267948966, 6.123233995736765886130e-17  # pi/2 = HI + LO
+_PIO4_HI, _PIO4_LO = 0.7853981633974483, 3.061616997868382943065e-17
+
+
+@_jit_inline
+def _atan2_pos(y, x):
+    """``atan2(y, x)`` for ``y, x >= 0`` (not both 0) in [0, pi/2], branch-free so that it vectorises.
+
+    libm's ``atan2`` is a scalar call that cost a third of the whole step; this is Cephes' ``atan``
+    with its argument reduction written as selects. Agrees with ``math.atan2`` to a few ulp
+    (tests/test_kernel.py)."""
+    swap = y > x
+    num = min(y, x)
+    den = max(y, x)
+    big = num > 0.66 * den  # t = num/den in (0.66, 1]: atan(t) = pi/4 + atan((t - 1)/(t + 1))
+    t = (num - den) / (num + den) if big else num / den
+    z = t * t
+    pz = (((_AT_P0 * z + _AT_P1) * z + _AT_P2) * z + _AT_P3) * z + _AT_P4
+    qz = ((((z + _AT_Q0) * z + _AT_Q1) * z + _AT_Q2) * z + _AT_Q3) * z + _AT_Q4
+    r = t + t * (z * pz / qz)
+    r = (_PIO4_HI + (r + _PIO4_LO)) if big else r
+    return (_PIO2_HI - r) + _PIO2_LO if swap else r
+
+
 @_jit_inline
 def _error_angle(vn, d0):
     """Rotation angle [rad] of the error quaternion ``d`` from ``|vec d|`` and ``d0`` (in [0, pi])."""
-    return 2.0 * math.atan2(vn, abs(d0))
+    a = abs(d0)
+    return 0.0 if vn == 0.0 and a == 0.0 else 2.0 * _atan2_pos(vn, a)
 
 
 @_jit_inline
@@ -179,21 +242,15 @@ def _reward_status(angle, rate, usum, hold, p):
     """Reward, status and new hold time [s] of one env after a step (scalars in, scalars out).
 
     ``angle`` error angle [rad], ``rate`` ``|w_rel|`` [rad/s], ``usum = sum|u_i|``, ``hold`` the
-    time already spent inside the tolerances [s].
+    time already spent inside the tolerances [s]. Written as selects (vectorised across rows).
     """
     dt = p[P_DT]
-    if angle <= p[P_SANG] and rate <= p[P_SRATE]:
-        hold += dt
-    else:
-        hold = 0.0
+    hold = hold + dt if (angle <= p[P_SANG] and rate <= p[P_SRATE]) else 0.0
     r = -(p[P_RANG] * angle / math.pi + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0) + p[P_RTORQUE] * usum / 3.0)
-    st = RUNNING
-    if rate > p[P_MAXRATE]:
-        st = FAILURE
-        r -= p[P_RFAIL]
-    elif hold >= p[P_HOLD] - 1e-9 * dt:
-        st = SUCCESS
-        r += p[P_RSUCC]
+    fail = rate > p[P_MAXRATE]
+    succ = (not fail) and hold >= p[P_HOLD] - 1e-9 * dt
+    r = r - p[P_RFAIL] if fail else (r + p[P_RSUCC] if succ else r)
+    st = FAILURE if fail else (SUCCESS if succ else RUNNING)
     return r, st, hold
 
 
@@ -233,21 +290,134 @@ def observe_batch(state, params, obs):
         _observe(state[i], params, obs[i])
 
 
-# scratch rows of a block (x[k * LANES + lane])
-_XQ, _XM, _XU, _XMS, _XT, _XO, _XVN, _XRATE, _XANG = 0, 7, 10, 11, 12, 16, 29, 30, 31
-_NX = 32
+# --- initial states -----------------------------------------------------------------------------
+@_jit_inline
+def _random_attitude(pcg, j):
+    """Uniform on SO(3): a normalised 4-D Gaussian, canonical q0 >= 0 (4 normal draws)."""
+    q0 = R.standard_normal(pcg, j)
+    q1 = R.standard_normal(pcg, j)
+    q2 = R.standard_normal(pcg, j)
+    q3 = R.standard_normal(pcg, j)
+    f = (1.0 if q0 >= 0.0 else -1.0) / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    return q0 * f, q1 * f, q2 * f, q3 * f
+
+
+@_jit_inline
+def _around(t0, t1, t2, t3, lo, hi, pcg, j):
+    """``L = L_S (x) d``, ``d`` a rotation about a random axis (3 normals) by an angle uniform in [lo, hi]."""
+    v0 = R.standard_normal(pcg, j)
+    v1 = R.standard_normal(pcg, j)
+    v2 = R.standard_normal(pcg, j)
+    nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    half = 0.5 * R.uniform(pcg, j, lo, hi)
+    c, s = math.cos(half), math.sin(half)
+    d1, d2, d3 = s * (v0 / nv), s * (v1 / nv), s * (v2 / nv)
+    return (
+        t0 * c - (t1 * d1 + t2 * d2 + t3 * d3),
+        t0 * d1 + c * t1 + (t2 * d3 - t3 * d2),
+        t0 * d2 + c * t2 + (t3 * d1 - t1 * d3),
+        t0 * d3 + c * t3 + (t1 * d2 - t2 * d1),
+    )
 
 
 @_jit
-def _step_block(state, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv):
-    """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``), in place.
+def _sample(s, pcg, j, p, ov):
+    """A fresh episode in row ``s`` from generator row ``j`` of ``pcg``: time 0, nothing accumulated.
 
-    The one implementation used for every batch size, serial or parallel. ``x`` is a scratch of
-    ``_NX * LANES`` floats; ``J``, ``Jinv`` the (3, 3) views of ``params``. Each phase is a loop
-    over the rows (lanes) of the block; the arithmetic ones (integration, observation) are
-    vectorised by LLVM, the others touch the rows' memory.
+    Draw order (fixed, so that seeds reproduce): target (4 normals), attitude (4 normals, or 3
+    normals and 1 uniform about the target), rate (3 uniforms); what the config fixes or the
+    options vector ``ov`` gives explicitly is not drawn.
     """
-    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    if ov[OV_T] != 0.0:
+        t0, t1, t2, t3 = ov[OV_T + 1], ov[OV_T + 2], ov[OV_T + 3], ov[OV_T + 4]
+    elif p[P_TFIX] != 0.0:
+        t0, t1, t2, t3 = p[P_TGT], p[P_TGT + 1], p[P_TGT + 2], p[P_TGT + 3]
+    else:
+        t0, t1, t2, t3 = _random_attitude(pcg, j)
+    if ov[OV_A] != 0.0:
+        q0, q1, q2, q3 = ov[OV_A + 1], ov[OV_A + 2], ov[OV_A + 3], ov[OV_A + 4]
+    elif p[P_AFIX] != 0.0:
+        q0, q1, q2, q3 = p[P_ATT], p[P_ATT + 1], p[P_ATT + 2], p[P_ATT + 3]
+    elif p[P_ANGMODE] != 0.0:
+        q0, q1, q2, q3 = _around(t0, t1, t2, t3, p[P_ANGLO], p[P_ANGHI], pcg, j)
+    else:
+        q0, q1, q2, q3 = _random_attitude(pcg, j)
+    ws = p[P_WSTAR]  # the reference frame's rate in body axes: S(L) w* = w*3 s3
+    f0 = ws * (2.0 * (q1 * q3 - q0 * q2)) if ws != 0.0 else 0.0
+    f1 = ws * (2.0 * (q2 * q3 + q0 * q1)) if ws != 0.0 else 0.0
+    f2 = ws * (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) if ws != 0.0 else 0.0
+    mode = ov[OV_R]
+    if mode == RATE_INERTIAL:
+        w0, w1, w2 = ov[OV_R + 1], ov[OV_R + 2], ov[OV_R + 3]
+    elif mode == RATE_RELATIVE:
+        w0, w1, w2 = ov[OV_R + 1] + f0, ov[OV_R + 2] + f1, ov[OV_R + 3] + f2
+    elif p[P_IRATE] > 0.0:
+        r = p[P_IRATE]
+        w0 = R.uniform(pcg, j, -r, r) + f0
+        w1 = R.uniform(pcg, j, -r, r) + f1
+        w2 = R.uniform(pcg, j, -r, r) + f2
+    else:
+        w0, w1, w2 = f0, f1, f2
+    for k in range(STATE_DIM):
+        s[k] = 0.0
+    s[0], s[1], s[2], s[3] = q0, q1, q2, q3
+    s[4], s[5], s[6] = w0, w1, w2
+    s[7], s[8], s[9], s[10] = t0, t1, t2, t3
+
+
+@_jit
+def reset_rows(state, rows, pcg, params, ov, obs, status):
+    """New episodes in the rows ``rows`` (int array): sample (generator row = state row), observe."""
+    for r in rows:
+        _sample(state[r], pcg, r, params, ov)
+        _observe(state[r], params, obs[r])
+        status[r] = RUNNING
+
+
+@_jit
+def autoreset(state, pcg, params, ov, obs, status, done, final_obs, final_state, final_status):
+    """Same-step autoreset of every row where ``done``: keep its last observation (``final_obs``),
+    state row (``final_state``, skipped if it has no rows) and status (``final_status``), then start
+    a new episode there (as :func:`reset_rows`). Other rows of the ``final_*`` arrays are left as
+    they are. Returns the number of rows reset."""
+    state, pcg, params, ov, obs = _unmanaged(state), _unmanaged(pcg), _unmanaged(params), _unmanaged(ov), _unmanaged(obs)
+    status, done, final_obs = _unmanaged(status), _unmanaged(done), _unmanaged(final_obs)
+    final_state, final_status = _unmanaged(final_state), _unmanaged(final_status)
+    keep_state = final_state.shape[0] > 0
+    count = 0
+    for i in range(state.shape[0]):
+        if done[i]:
+            for k in range(obs.shape[1]):
+                final_obs[i, k] = obs[i, k]
+            if keep_state:
+                for k in range(STATE_DIM):
+                    final_state[i, k] = state[i, k]
+            final_status[i] = status[i]
+            _sample(state[i], pcg, i, params, ov)
+            _observe(state[i], params, obs[i])
+            status[i] = RUNNING
+            count += 1
+    return count
+
+
+# --- the step -----------------------------------------------------------------------------------
+# scratch rows of a block (x[k * LANES + lane])
+_XQ, _XM, _XU, _XMS, _XT, _XO, _XVN, _XRATE, _XANG = 0, 7, 10, 11, 12, 16, 29, 30, 31
+_XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = 32, 33, 34, 35, 36, 37
+_NX = 38
+
+
+@_jit
+def _step_block(src, dst, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv):
+    """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``): read ``src``, write ``dst``.
+
+    The one implementation used for every batch size, serial or parallel; ``dst`` may be ``src``
+    (in place: each block reads all its rows before writing). ``x`` is a scratch of
+    ``_NX * LANES`` floats; ``J``, ``Jinv`` the (3, 3) views of ``params``. Each phase is a loop
+    over the rows (lanes) of the block; the arithmetic ones (integration, observation, reward)
+    are vectorised by LLVM, the others move the rows' memory.
+    """
+    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     x, J, Jinv = _unmanaged(x), _unmanaged(J), _unmanaged(Jinv)
@@ -258,17 +428,22 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
         usum = 0.0
         msum = 0.0
         for j in range(3):
-            u = min(1.0, max(-1.0, action[i, j]))
+            u = min(1.0, max(-1.0, float(action[i, j])))
             m = u * params[P_MT + j]
             x[(_XM + j) * L + b] = m
             usum += abs(u)
             msum += abs(m)
         x[_XU * L + b] = usum
         x[_XMS * L + b] = msum
+        s = src[i]
         for k in range(7):
-            x[(_XQ + k) * L + b] = state[i, k]
+            x[(_XQ + k) * L + b] = s[k]
         for k in range(4):
-            x[(_XT + k) * L + b] = state[i, 7 + k]
+            x[(_XT + k) * L + b] = s[7 + k]
+        x[_XTIME * L + b] = s[TIME]
+        x[_XFUEL * L + b] = s[FUEL]
+        x[_XHOLD * L + b] = s[HOLD]
+        x[_XSTEPS * L + b] = s[STEPS]
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, ggc, h = params[P_WSTAR], params[P_GGC], params[P_H]
     for _ in range(int(params[P_NSUB])):
@@ -290,9 +465,10 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
                 ggc,
                 h,
             )
-    # 3. observe (= _observe, lane by lane)
+    # 3. observe (= _observe, lane by lane), error angle, reward and status
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0
+    dt = params[P_DT]
     for b in range(nrows):
         o = _XO * L + b
         (
@@ -327,32 +503,41 @@ def _step_block(state, action, params, obs, reward, terminated, truncated, statu
             inv,
             signed,
         )
-    for b in range(nrows):  # libm atan2: scalar
-        x[_XANG * L + b] = _error_angle(x[_XVN * L + b], x[_XO * L + b])
-    # 4. store: state row, observation, reward, episode end
+    for b in range(nrows):
+        angle = _error_angle(x[_XVN * L + b], x[_XO * L + b])
+        x[_XANG * L + b] = angle
+        r, st, x[_XHOLD * L + b] = _reward_status(angle, x[_XRATE * L + b], x[_XU * L + b], x[_XHOLD * L + b], params)
+        x[_XREW * L + b] = r
+        x[_XST * L + b] = st
+        x[_XTIME * L + b] += dt
+        x[_XFUEL * L + b] += x[_XMS * L + b] * dt  # seed 000 eq. (13), torque constant over the step
+        x[_XSTEPS * L + b] += 1.0
+    # 4. store: every column of the state row, observation, reward, episode end
     nobs = obs.shape[1]
-    dt = params[P_DT]
+    maxsteps = params[P_MAXSTEPS]
     for b in range(nrows):
         i = i0 + b
-        s = state[i]
+        s = dst[i]
         for k in range(7):
             s[k] = x[(_XQ + k) * L + b]
+        for k in range(4):
+            s[7 + k] = x[(_XT + k) * L + b]
+        s[TIME] = x[_XTIME * L + b]
+        s[FUEL] = x[_XFUEL * L + b]
+        s[HOLD] = x[_XHOLD * L + b]
         for j in range(3):
             s[14 + j] = x[(_XM + j) * L + b]
-        s[TIME] += dt
-        s[FUEL] += x[_XMS * L + b] * dt  # seed 000 eq. (13), torque constant over the step
-        s[STEPS] += 1.0
-        angle = x[_XANG * L + b]
-        rate = x[_XRATE * L + b]
-        s[ANGLE] = angle
-        s[RATE] = rate
+        s[ANGLE] = x[_XANG * L + b]
+        s[RATE] = x[_XRATE * L + b]
+        steps = x[_XSTEPS * L + b]
+        s[STEPS] = steps
         for k in range(nobs):
             obs[i, k] = x[(_XO + k) * L + b]
-        r, st, s[HOLD] = _reward_status(angle, rate, x[_XU * L + b], s[HOLD], params)
-        reward[i] = r
+        reward[i] = x[_XREW * L + b]
+        st = np.int8(x[_XST * L + b])
         status[i] = st
         terminated[i] = st != RUNNING
-        truncated[i] = s[STEPS] >= params[P_MAXSTEPS]  # as gymnasium's TimeLimit: also on a terminal step
+        truncated[i] = steps >= maxsteps  # as gymnasium's TimeLimit: also on a terminal step
 
 
 @_jit
@@ -372,29 +557,29 @@ def _first_nonfinite(action):
 
 
 @_jit
-def _step_serial(state, action, params, obs, reward, terminated, truncated, status, scratch):
-    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch):
+    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     x = _unmanaged(scratch)[0]
     J = params[P_J : P_J + 9].reshape((3, 3))
     Jinv = params[P_JINV : P_JINV + 9].reshape((3, 3))
-    n = state.shape[0]
+    n = src.shape[0]
     for i0 in range(0, n, LANES):
         _step_block(
-            state, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
+            src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
         )
 
 
 @_jit_parallel
-def _step_parallel(state, action, params, obs, reward, terminated, truncated, status, scratch):
-    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch):
+    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     scratch = _unmanaged(scratch)
     J = params[P_J : P_J + 9].reshape((3, 3))
     Jinv = params[P_JINV : P_JINV + 9].reshape((3, 3))
-    n = state.shape[0]
+    n = src.shape[0]
     nblocks = (n + LANES - 1) // LANES
     nchunks = scratch.shape[0]
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
@@ -402,26 +587,26 @@ def _step_parallel(state, action, params, obs, reward, terminated, truncated, st
         for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
             i0 = blk * LANES
             _step_block(
-                state, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
+                src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
             )
 
 
 @_jit
-def _step_rows(state, action, params, obs, reward, terminated, truncated, status, parallel):
-    state, action, params, obs = _unmanaged(state), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+def _step_rows(src, dst, action, params, obs, reward, terminated, truncated, status, parallel):
+    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
-    n = state.shape[0]
+    n = src.shape[0]
     if parallel:
         nchunks = (n + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
         scratch = np.empty((nchunks, _NX * LANES))  # owned here, alive for the call
-        _step_parallel(state, action, params, obs, reward, terminated, truncated, status, scratch)
+        _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch)
     else:
         scratch = np.empty((1, _NX * LANES))
-        _step_serial(state, action, params, obs, reward, terminated, truncated, status, scratch)
+        _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch)
     return -1
 
 
@@ -430,20 +615,32 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     """Advance every env one control step in place.
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
-    is stepped then). ``action`` (N, 3) is the normalised torque, clipped to [-1, 1]. Serial below
-    :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do not depend on it.
+    is stepped then). ``action`` (N, 3) float32 or float64 is the normalised torque, clipped to
+    [-1, 1]. Serial below :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do
+    not depend on it.
     """
     parallel = state.shape[0] >= PARALLEL_MIN_ROWS
-    return _step_rows(state, action, params, obs, reward, terminated, truncated, status, parallel)
+    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, parallel)
 
 
 @_jit
 def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status):
     """:func:`step_batch` on the calling thread only, whatever the batch size (same numbers)."""
-    return _step_rows(state, action, params, obs, reward, terminated, truncated, status, False)
+    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, False)
 
 
 @_jit
 def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status):
     """:func:`step_batch` on numba's thread pool, whatever the batch size (same numbers)."""
-    return _step_rows(state, action, params, obs, reward, terminated, truncated, status, True)
+    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, True)
+
+
+@_jit
+def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel):
+    """:func:`step_batch` writing the new state rows to ``out`` (same shape) instead of ``state``.
+
+    ``parallel``: run on numba's thread pool (same numbers either way). Used by the vector env,
+    whose ``info`` arrays are views of the state array a step returns: stepping into a fresh
+    array leaves the arrays handed out before untouched, at the cost of no copy.
+    """
+    return _step_rows(state, out, action, params, obs, reward, terminated, truncated, status, parallel)

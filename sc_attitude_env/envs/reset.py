@@ -1,26 +1,23 @@
 """Initial states: sampling from the config and explicit ``reset(options=...)``.
 
-Shared by the single env and the vector env (each sub-env with its own generator), so that both
-draw the same numbers from the same seed. Randomness only from the generator passed in.
+The sampling itself is compiled (``kernel._sample``, on NumPy's PCG64 stream reimplemented in
+:mod:`.rng`) and shared by the single env and the vector env (each sub-env with its own generator
+state), so that both draw the same numbers from the same seed. This module validates
+``reset(options=...)`` into the kernel's options vector.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from sc_attitude_env.core.quaternion import (
-    as_quaternion,
-    axis_angle_to_quat,
-    krylov_to_quat,
-    quat_mul,
-)
+from sc_attitude_env.core.quaternion import as_quaternion, krylov_to_quat
 from sc_attitude_env.core.validation import float_array
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig
+from sc_attitude_env.envs.rng import pcg_state, set_pcg_state
 
 RESET_OPTIONS = ("attitude", "target", "rate", "relative_rate")
 """Accepted ``reset(options=...)`` keys."""
@@ -49,72 +46,68 @@ def _rate_option(value: Any, name: str) -> np.ndarray:
     return arr
 
 
-def _around(target: np.ndarray, angle_range: tuple[float, float], rng: np.random.Generator) -> np.ndarray:
-    """``L = L_S (x) d`` with ``d`` a rotation about a random axis by an angle uniform in the range."""
-    v = rng.standard_normal(3)
-    axis = v / np.linalg.norm(v)
-    angle = rng.uniform(*angle_range)
-    return quat_mul(target, axis_angle_to_quat(axis, angle))
+def options_vector(options: Mapping[str, Any] | None) -> np.ndarray:
+    """``reset(options=...)`` validated and packed as the kernel's options vector (``kernel.OV_*``).
 
-
-def _random_attitude(rng: np.random.Generator) -> np.ndarray:
-    """:func:`random_quaternion` for one attitude, without its batch machinery (same draws)."""
-    q = rng.standard_normal(4)
-    q *= (1.0 if q[0] >= 0.0 else -1.0) / math.sqrt(q @ q)
-    return q
-
-
-def _frame_rate(cfg: AttitudeConfig, q: np.ndarray) -> np.ndarray:
-    """``S(L) w* = w*3 s3`` [rad/s]: the reference frame's rate in body axes (0 in the inertial frame)."""
-    ws = cfg.wstar3
-    if ws == 0.0:
-        return np.zeros(3)
-    q0, q1, q2, q3 = q.tolist()
-    return ws * np.array([2.0 * (q1 * q3 - q0 * q2), 2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3])
-
-
-def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[str, Any] | None = None) -> np.ndarray:
-    """One state row (see :mod:`sc_attitude_env.envs.kernel`) at time 0.
-
-    Draw order (fixed, so seeds are reproducible): target, attitude, rate; an option given
-    explicitly skips its draw. This runs on every autoreset of the vector env: keep it lean.
+    Raises ``ValueError`` naming the option for unknown keys and bad values.
     """
+    ov = np.zeros(K.OV_DIM)
     if not options:
-        options = {}
-    elif not isinstance(options, Mapping):
+        return ov
+    if not isinstance(options, Mapping):
         raise ValueError(f"options must be a dict with keys from {RESET_OPTIONS}, got {options!r}")
     unknown = sorted(set(options) - set(RESET_OPTIONS))
     if unknown:
         raise ValueError(f"unknown reset option(s) {unknown}; valid options: {', '.join(RESET_OPTIONS)}")
     if "rate" in options and "relative_rate" in options:
         raise ValueError("give options['rate'] (inertial) or options['relative_rate'], not both")
-
     if "target" in options:
-        target = attitude_option(options["target"], "target")
-    elif cfg.target is not None:
-        target = np.array(cfg.target)
-    else:
-        target = _random_attitude(rng)
-
+        ov[K.OV_T] = 1.0
+        ov[K.OV_T + 1 : K.OV_T + 5] = attitude_option(options["target"], "target")
     if "attitude" in options:
-        q = attitude_option(options["attitude"], "attitude")
-    elif cfg.initial_attitude is not None:
-        q = np.array(cfg.initial_attitude)
-    elif cfg.initial_angle is not None:
-        q = _around(target, cfg.initial_angle, rng)
-    else:
-        q = _random_attitude(rng)
+        ov[K.OV_A] = 1.0
+        ov[K.OV_A + 1 : K.OV_A + 5] = attitude_option(options["attitude"], "attitude")
+    for key, mode in (("rate", K.RATE_INERTIAL), ("relative_rate", K.RATE_RELATIVE)):
+        if key in options:
+            ov[K.OV_R] = mode
+            ov[K.OV_R + 1 : K.OV_R + 4] = _rate_option(options[key], key)
+    return ov
 
-    frame_rate = _frame_rate(cfg, q)
-    if "rate" in options:
-        w = _rate_option(options["rate"], "rate")
-    elif "relative_rate" in options:
-        w = _rate_option(options["relative_rate"], "relative_rate") + frame_rate
-    else:
-        w = rng.uniform(-cfg.initial_rate, cfg.initial_rate, 3) + frame_rate if cfg.initial_rate > 0 else frame_rate
 
-    row = np.zeros(K.STATE_DIM)
-    row[K.Q] = q
-    row[K.W] = w
-    row[K.TGT] = target
-    return row
+NO_OPTIONS = np.zeros(K.OV_DIM)
+"""The options vector of a reset without options (everything the config leaves open is drawn)."""
+NO_OPTIONS.flags.writeable = False
+
+_ROW0 = np.zeros(1, dtype=np.intp)
+
+
+def reset_from_generator(
+    rng: np.random.Generator,
+    state: np.ndarray,
+    params: np.ndarray,
+    ov: np.ndarray,
+    obs: np.ndarray,
+    status: np.ndarray,
+) -> None:
+    """Row 0 of ``state`` (and ``obs``, ``status``) reset with draws from ``rng``, which advances.
+
+    What the single env does on ``reset``. ``rng`` must be a ``PCG64`` Generator (Gymnasium's
+    ``np_random``): the compiled sampler continues its stream exactly (see :mod:`.rng`).
+    """
+    pcg = pcg_state(rng)[None]
+    K.reset_rows(state, _ROW0, pcg, params, ov, obs, status)
+    set_pcg_state(rng, pcg[0])
+
+
+def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[str, Any] | None = None) -> np.ndarray:
+    """One state row (see :mod:`sc_attitude_env.envs.kernel`) at time 0, drawn from ``rng`` (PCG64).
+
+    Draw order (fixed, so seeds are reproducible): target (4 normals), attitude (4 normals, or 3
+    normals and a uniform angle), rate (3 uniforms); an option given explicitly, or a value the
+    config fixes, skips its draw. The same compiled sampler serves the single env and every
+    sub-env of the vector env.
+    """
+    state = np.zeros((1, K.STATE_DIM))
+    obs = np.zeros((1, cfg.obs_dim), dtype=np.float32)
+    reset_from_generator(rng, state, K.pack_params(cfg), options_vector(options), obs, np.zeros(1, np.int8))
+    return state[0]

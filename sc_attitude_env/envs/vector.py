@@ -2,8 +2,8 @@
 
 The whole batch is one ``(N, STATE_DIM)`` array stepped by the same compiled kernel as the single
 env (:func:`sc_attitude_env.envs.kernel.step_batch`), and every sub-env draws its initial states
-from its own generator with :func:`sc_attitude_env.envs.reset.initial_state`, seeded as a single
-env reset with ``seed + i``. So sub-env ``i`` is, number for number, the single env
+from its own generator, seeded as a single env reset with ``seed + i``, inside the same compiled
+sampler (``kernel.reset_rows`` / ``kernel.autoreset``: no Python call per reset sub-env). So sub-env ``i`` is, number for number, the single env
 ``gym.make(id, max_episode_steps=T)`` reset with ``seed + i`` and driven by the same actions,
 including across automatic resets. See :class:`AttitudeVectorEnv`.
 """
@@ -26,7 +26,8 @@ from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.attitude import ACTION_SPACE, INFO_FIELDS, build_config, observation_space
 from sc_attitude_env.envs.config import AttitudeConfig, Frame
 from sc_attitude_env.envs.render import render_axes
-from sc_attitude_env.envs.reset import initial_state
+from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector
+from sc_attitude_env.envs.rng import PCG_DIM, pcg_state, set_pcg_state
 
 __all__ = ["InfoMode", "AttitudeVectorEnv", "ReorientVectorEnv", "OrbitalVectorEnv"]
 
@@ -37,33 +38,33 @@ class InfoMode(str, Enum):
     FULL = "full"
     """The single env's keys (``attitude``, ``rate``, ``target``, ``error_angle``,
     ``relative_rate_norm``, ``torque``, ``time``, ``fuel``, ``is_success``, ``is_failure``), batched.
-    Costs one copy of the state per step (about 160 bytes per sub-env)."""
+    They are views of the state array of that step: each step writes its new states to a fresh
+    array (about 160 bytes per sub-env) instead of overwriting the previous one."""
     MINIMAL = "minimal"
     """Only ``is_success`` and ``is_failure``: what training loggers read. The fast choice for large N."""
 
 
-_INFO_KEYS_FULL = tuple(k for k, _ in INFO_FIELDS) + ("is_success", "is_failure")
+_NO_ROWS = np.zeros((0, K.STATE_DIM))
 
 
-def _batched_info(
-    state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: np.ndarray, copy: bool = True
-) -> dict[str, Any]:
+def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: np.ndarray) -> dict[str, Any]:
     """The batched ``info`` of the rows ``state`` (N, STATE_DIM) with ``status`` (N,).
 
-    Same keys and values as :func:`sc_attitude_env.envs.attitude.make_info` row by row; every key
-    ``k`` comes with its Gymnasium mask ``_k`` (a copy of ``mask``). The arrays are fresh (views on
-    one copy of ``state``, or on ``state`` itself if ``copy`` is False), so later steps never
-    change them.
+    Same keys and values as :func:`sc_attitude_env.envs.attitude.make_info` row by row (views of
+    ``state``, which the caller never modifies afterwards); every key ``k`` comes with its
+    Gymnasium mask ``_k``, a copy of ``mask`` (one allocation for all of them).
     """
     info: dict[str, Any] = {}
     if mode is InfoMode.FULL:
-        s = state.copy() if copy else state
         for key, index in INFO_FIELDS:
-            info[key] = s[:, index]
+            info[key] = state[:, index]
     info["is_success"] = status == K.SUCCESS
     info["is_failure"] = status == K.FAILURE
-    for key in list(info):
-        info["_" + key] = mask.copy()
+    keys = list(info)
+    masks = np.empty((len(keys), mask.shape[0]), dtype=np.bool_)
+    masks[:] = mask
+    for key, m in zip(keys, masks):
+        info["_" + key] = m
     return info
 
 
@@ -208,28 +209,51 @@ class AttitudeVectorEnv(VectorEnv):
         self._action = np.zeros((n, 3))
         self._autoreset = np.zeros(n, dtype=np.bool_)  # NEXT_STEP: reset on the coming step
         self._was_reset = np.zeros(n, dtype=np.bool_)  # every sub-env must be reset before stepping
-        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._pcg = np.zeros((n, PCG_DIM), dtype=np.uint64)  # each sub-env's PCG64 generator state
+        self._has_rng = np.zeros(n, dtype=np.bool_)
         self._seeds: list[int | None] = [None] * n
         self._ready = False  # all sub-envs reset at least once
+        # FULL info with copy: info holds views of the state array, so each step writes a fresh one
+        self._fresh_state = self.info_mode is InfoMode.FULL and self.copy
         if parallel not in (None, True, False):
             raise ValueError(f"parallel must be None, True or False, got {parallel!r}")
         self.parallel = parallel
         self._chooser = _PathChooser() if parallel is None and n >= K.PARALLEL_MIN_ROWS else None
-        self._step_fn = {None: K.step_batch, True: K.step_batch_parallel, False: K.step_batch_serial}[parallel]
+        self._parallel = bool(parallel) if parallel is not None else n >= K.PARALLEL_MIN_ROWS
 
     # -- randomness ------------------------------------------------------------------------------
+    def _new_generators(self, rows: np.ndarray, seeds: Sequence[int | None]) -> None:
+        """Seed the generators of ``rows`` as ``gym.Env.reset(seed=...)`` does (None: fresh entropy)."""
+        for i, seed in zip(rows.tolist(), seeds):
+            rng, self._seeds[i] = seeding.np_random(None if seed is None else int(seed))
+            self._pcg[i] = pcg_state(rng)
+            self._has_rng[i] = True
+
+    def _ensure_generators(self, rows: np.ndarray) -> None:
+        missing = rows[~self._has_rng[rows]]
+        if missing.size:
+            self._new_generators(missing, [None] * missing.size)
+
     @property
     def np_random(self) -> tuple[np.random.Generator, ...]:
-        """The sub-envs' generators (created unseeded on first use, as ``gym.Env.np_random``)."""
-        for i, rng in enumerate(self._rngs):
-            if rng is None:
-                self._rngs[i], self._seeds[i] = seeding.np_random()
-        return tuple(self._rngs)
+        """Each sub-env's generator, as a ``Generator(PCG64)`` *copy* of its current state.
+
+        Drawing from them shows what the sub-envs would draw next, without advancing them: the
+        sub-envs' generator states live in one compiled array (32 bytes each). Missing generators
+        are created unseeded, as ``gym.Env.np_random`` does.
+        """
+        self._ensure_generators(np.arange(self.num_envs))
+        out = []
+        for row in self._pcg:
+            rng = np.random.Generator(np.random.PCG64())
+            set_pcg_state(rng, row)
+            out.append(rng)
+        return tuple(out)
 
     @property
     def np_random_seed(self) -> tuple[int | None, ...]:
         """The seed of each sub-env's generator (from ``reset(seed=...)`` or drawn)."""
-        self.np_random  # noqa: B018  (creates missing generators)
+        self._ensure_generators(np.arange(self.num_envs))
         return tuple(self._seeds)
 
     # -- reset -----------------------------------------------------------------------------------
@@ -254,22 +278,6 @@ class AttitudeVectorEnv(VectorEnv):
             raise ValueError("options['reset_mask'] must select at least one sub-env")
         return mask.copy()
 
-    def _reset_rows(self, rows: np.ndarray, options: dict[str, Any] | None) -> None:
-        """Fresh episodes for the sub-envs ``rows`` from their own generators (their seeds are set)."""
-        cfg = self.config
-        for i in rows:
-            rng = self._rngs[i]
-            if rng is None:
-                rng = self._rngs[i] = seeding.np_random()[0]
-            self._state[i] = initial_state(cfg, rng, options)
-        if len(rows) == self.num_envs:
-            K.observe_batch(self._state, self._params, self._obs)
-        else:
-            sub, obs = self._state[rows], self._obs[rows]
-            K.observe_batch(sub, self._params, obs)
-            self._state[rows], self._obs[rows] = sub, obs
-        self._status[rows] = K.RUNNING
-
     def reset(
         self,
         *,
@@ -286,12 +294,16 @@ class AttitudeVectorEnv(VectorEnv):
             raise ValueError(f"options must be a dict or None, got {options!r}")
         options = dict(options) if options else {}
         mask = self._reset_mask(options.pop("reset_mask")) if "reset_mask" in options else None
+        ov = options_vector(options) if options else NO_OPTIONS
         seeds = self._seed_list(seed)
         rows = np.arange(self.num_envs) if mask is None else np.flatnonzero(mask)
-        for i in rows:
-            if seeds[i] is not None:
-                self._rngs[i], self._seeds[i] = seeding.np_random(int(seeds[i]))
-        self._reset_rows(rows, options or None)
+        seeded = [i for i in rows.tolist() if seeds[i] is not None]
+        if seeded:
+            self._new_generators(np.array(seeded), [seeds[i] for i in seeded])
+        self._ensure_generators(rows)
+        if self.copy:  # arrays returned earlier (obs, info views of the state) must not change
+            self._state, self._obs = self._state.copy(), self._obs.copy()
+        K.reset_rows(self._state, rows, self._pcg, self._params, ov, self._obs, self._status)
         self._term[rows] = False
         self._trunc[rows] = False
         self._autoreset[rows] = False
@@ -302,14 +314,24 @@ class AttitudeVectorEnv(VectorEnv):
         return (self._obs.copy() if self.copy else self._obs), info
 
     # -- step ------------------------------------------------------------------------------------
-    def _check_actions(self, actions: Any) -> None:
+    def _actions(self, actions: Any) -> np.ndarray:
+        """``actions`` as a C-contiguous (N, 3) float32/float64 array: as given if it is one, else a copy."""
         n = self.num_envs
+        if (
+            type(actions) is np.ndarray
+            and actions.shape == (n, 3)
+            and (actions.dtype == np.float32 or actions.dtype == np.float64)
+            and actions.flags.c_contiguous
+            and actions.flags.aligned
+        ):
+            return actions
         if np.shape(actions) != (n, 3):
             raise ValueError(f"actions must have shape (num_envs, 3) = ({n}, 3), got {np.shape(actions)}")
         try:
             np.copyto(self._action, actions, casting="same_kind")
         except (TypeError, ValueError):
             raise ValueError(f"actions must be real numbers, got dtype {np.asarray(actions).dtype}") from None
+        return self._action
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """Step every sub-env with ``actions`` (N, 3) in [-1, 1] (clipped); see the class docstring."""
@@ -317,35 +339,41 @@ class AttitudeVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded(
                 f"call reset() before step(): sub-env(s) {np.flatnonzero(~self._was_reset)[:10].tolist()} never reset"
             )
-        self._check_actions(actions)
+        act = self._actions(actions)
         pending = None
         if self.autoreset_mode is AutoresetMode.NEXT_STEP and self._autoreset.any():
             pending = np.flatnonzero(self._autoreset)
-            self._action[pending] = 0.0  # ignored: these sub-envs are reset instead of stepped
-        buffers = (
-            self._state,
-            self._action,
-            self._params,
-            self._obs,
-            self._reward,
-            self._term,
-            self._trunc,
-            self._status,
-        )
+            if act is not self._action:
+                np.copyto(self._action, act)
+                act = self._action
+            act[pending] = 0.0  # ignored: these sub-envs are reset instead of stepped
+
+        n = self.num_envs
+        if self.copy:  # fresh outputs: the kernel writes them directly, nothing is copied afterwards
+            obs, reward = np.empty_like(self._obs), np.empty(n)
+            term, trunc = np.empty(n, np.bool_), np.empty(n, np.bool_)
+        else:
+            obs, reward, term, trunc = self._obs, self._reward, self._term, self._trunc
+        state = self._state
+        out = np.empty_like(state) if self._fresh_state else state
+        buffers = (state, out, act, self._params, obs, reward, term, trunc, self._status)
         if self._chooser is None:
-            bad = self._step_fn(*buffers)
+            bad = K.step_batch_to(*buffers, self._parallel)
         else:
             path = self._chooser.choose()
             t0 = time.perf_counter()
-            bad = (K.step_batch_parallel if path else K.step_batch_serial)(*buffers)
+            bad = K.step_batch_to(*buffers, bool(path))
             self._chooser.record(path, time.perf_counter() - t0)
         if bad >= 0:
-            raise ValueError(f"actions[{bad}] (sub-env {bad}) must be finite, got {self._action[bad].tolist()}")
+            raise ValueError(f"actions[{bad}] (sub-env {bad}) must be finite, got {np.asarray(act[bad]).tolist()}")
+        self._state = state = out
+        self._obs, self._reward, self._term, self._trunc = obs, reward, term, trunc
+        status = self._status
 
-        final_obs = final_info = None
+        final_obs = final_info = done = None
         if self.autoreset_mode is AutoresetMode.NEXT_STEP:
             if pending is not None:
-                self._reset_rows(pending, None)
+                K.reset_rows(state, pending, self._pcg, self._params, NO_OPTIONS, obs, status)
                 self._reward[pending] = 0.0
                 self._term[pending] = False
                 self._trunc[pending] = False
@@ -353,23 +381,20 @@ class AttitudeVectorEnv(VectorEnv):
         elif self.autoreset_mode is AutoresetMode.SAME_STEP:
             done = self._term | self._trunc
             if done.any():
-                rows = np.flatnonzero(done)
-                final_obs = self._obs.copy()
-                ended = self._state
-                if self.info_mode is InfoMode.FULL:
-                    ended = np.zeros_like(self._state)  # only the ended rows are filled (and read)
-                    ended[rows] = self._state[rows]
-                final_info = _batched_info(ended, self._status, self.info_mode, done, copy=False)
-                self._reset_rows(rows, None)
+                # rows of sub-envs that did not end hold zeros, as in Gymnasium's batched infos
+                final_obs = np.zeros_like(obs)
+                final_state = np.zeros_like(state) if self.info_mode is InfoMode.FULL else _NO_ROWS
+                final_status = np.zeros(n, dtype=np.int8)
+                K.autoreset(
+                    state, self._pcg, self._params, NO_OPTIONS, obs, status, done, final_obs, final_state, final_status
+                )
+                final_info = _batched_info(final_state, final_status, self.info_mode, done)
 
-        mask = np.ones(self.num_envs, dtype=np.bool_)
-        info = _batched_info(self._state, self._status, self.info_mode, mask)
+        info = _batched_info(state, status, self.info_mode, np.ones(n, dtype=np.bool_))
         if final_obs is not None:
             info["final_obs"], info["_final_obs"] = final_obs, done
             info["final_info"], info["_final_info"] = final_info, done.copy()
-        if self.copy:
-            return self._obs.copy(), self._reward.copy(), self._term.copy(), self._trunc.copy(), info
-        return self._obs, self._reward, self._term, self._trunc, info
+        return obs, self._reward, self._term, self._trunc, info
 
     # -- rendering -------------------------------------------------------------------------------
     def render(self) -> tuple[np.ndarray, ...] | None:
@@ -379,7 +404,7 @@ class AttitudeVectorEnv(VectorEnv):
         return tuple(render_axes(row[K.Q], row[K.TGT]) for row in self._state)
 
     def array_nbytes(self) -> int:
-        """Bytes of the env's per-sub-env arrays (state, buffers, actions), excluding generators."""
+        """Bytes of the env's per-sub-env arrays (state, buffers, actions, generator states)."""
         arrays = (
             self._state,
             self._obs,
@@ -390,6 +415,8 @@ class AttitudeVectorEnv(VectorEnv):
             self._action,
             self._autoreset,
             self._was_reset,
+            self._pcg,
+            self._has_rng,
         )
         return int(sum(a.nbytes for a in arrays))
 

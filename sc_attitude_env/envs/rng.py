@@ -1,0 +1,165 @@
+"""NumPy's default random stream (``PCG64`` with ``Generator.standard_normal`` / ``uniform``) in compiled code.
+
+The initial states of the envs are drawn inside compiled kernels (so that the vector env resets
+sub-envs without a Python call per sub-env), yet they must be, number for number, what
+``np.random.default_rng(seed)`` gives: ``reset(seed=s)`` of a single env uses Gymnasium's
+``np_random`` (a ``Generator(PCG64)``), and sub-env ``i`` of the vector env must equal that env
+reset with ``seed + i``. This module holds the PCG64 states of many generators as rows of a
+``(N, 4)`` uint64 array (``PCG_DIM`` words: the 128-bit state and increment, high word first) and
+reimplements, on a row, NumPy's
+
+* ``PCG64.random_raw`` (``pcg_setseq_128_xsl_rr_64``: ``state = state * M + inc``, output
+  ``rotr64(hi ^ lo, hi >> 58)``), with 128-bit arithmetic emitted as LLVM ``i128``;
+* ``Generator.random`` (``(u64 >> 11) * 2**-53``) and ``Generator.uniform(low, high)``
+  (``low + (high - low) * random()``);
+* ``Generator.standard_normal`` (NumPy's 256-layer ziggurat, with NumPy's tables, which numba
+  ships for its own ``Generator`` support).
+
+``tests/test_rng.py`` checks every draw bitwise against NumPy. :func:`pcg_state` /
+:func:`set_pcg_state` move a state between a ``Generator`` and a row.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+from numba.np.random._constants import fi_double, ki_double, wi_double, ziggurat_nor_inv_r, ziggurat_nor_r
+
+__all__ = ["PCG_DIM", "pcg_state", "set_pcg_state", "pcg_rows"]
+
+PCG_DIM = 4
+"""uint64 words per generator: state (high, low), increment (high, low)."""
+
+_MULT = (2549297995355413924 << 64) | 4865540595714422341  # PCG_DEFAULT_MULTIPLIER_128
+_MASK64 = (1 << 64) - 1
+
+_KI = np.asarray(ki_double, dtype=np.uint64)
+_WI = np.asarray(wi_double, dtype=np.float64)
+_FI = np.asarray(fi_double, dtype=np.float64)
+_NOR_R = float(ziggurat_nor_r)
+_NOR_INV_R = float(ziggurat_nor_inv_r)
+_TWO_M53 = 1.0 / 9007199254740992.0
+
+_jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+_jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+
+
+def pcg_state(rng: np.random.Generator) -> np.ndarray:
+    """The (4,) uint64 row of a ``Generator`` whose bit generator is ``PCG64`` (a copy)."""
+    bg = rng.bit_generator
+    if not isinstance(bg, np.random.PCG64):
+        raise ValueError(
+            f"np_random must be a numpy Generator on the PCG64 bit generator (Gymnasium's default, "
+            f"np.random.default_rng), got {type(bg).__name__}"
+        )
+    st = bg.state["state"]
+    s, inc = int(st["state"]), int(st["inc"])
+    return np.array([s >> 64, s & _MASK64, inc >> 64, inc & _MASK64], dtype=np.uint64)
+
+
+def set_pcg_state(rng: np.random.Generator, row: np.ndarray) -> None:
+    """Write a (4,) uint64 row back into ``rng`` (PCG64), so that it continues from there."""
+    hi, lo, ihi, ilo = (int(x) for x in row)
+    rng.bit_generator.state = {
+        "bit_generator": "PCG64",
+        "state": {"state": (hi << 64) | lo, "inc": (ihi << 64) | ilo},
+        "has_uint32": 0,
+        "uinteger": 0,
+    }
+
+
+def pcg_rows(rngs) -> np.ndarray:
+    """(N, 4) uint64 rows of a sequence of PCG64 ``Generator`` s."""
+    out = np.empty((len(rngs), PCG_DIM), dtype=np.uint64)
+    for i, rng in enumerate(rngs):
+        out[i] = pcg_state(rng)
+    return out
+
+
+@intrinsic
+def _pcg_advance(typingctx, s_hi, s_lo, i_hi, i_lo):
+    """``state * M + inc`` (mod 2**128) and the XSL-RR output of the new state: (hi, lo, out)."""
+    sig = types.UniTuple(types.uint64, 3)(types.uint64, types.uint64, types.uint64, types.uint64)
+
+    def codegen(context, builder, signature, args):
+        i64, i128 = ir.IntType(64), ir.IntType(128)
+        c64 = ir.Constant(i128, 64)
+
+        def join(hi, lo):
+            return builder.or_(builder.shl(builder.zext(hi, i128), c64), builder.zext(lo, i128))
+
+        state = builder.add(builder.mul(join(args[0], args[1]), ir.Constant(i128, _MULT)), join(args[2], args[3]))
+        hi = builder.trunc(builder.lshr(state, c64), i64)
+        lo = builder.trunc(state, i64)
+        x = builder.xor(hi, lo)
+        rot = builder.lshr(hi, ir.Constant(i64, 58))
+        left = builder.and_(builder.sub(ir.Constant(i64, 0), rot), ir.Constant(i64, 63))
+        out = builder.or_(builder.lshr(x, rot), builder.shl(x, left))
+        return context.make_tuple(builder, signature.return_type, [hi, lo, out])
+
+    return sig, codegen
+
+
+@_jit_inline
+def next_uint64(pcg, i):
+    """``PCG64.random_raw()`` of row ``i`` of ``pcg`` (advances it)."""
+    hi, lo, out = _pcg_advance(pcg[i, 0], pcg[i, 1], pcg[i, 2], pcg[i, 3])
+    pcg[i, 0] = hi
+    pcg[i, 1] = lo
+    return out
+
+
+@_jit_inline
+def next_double(pcg, i):
+    """``Generator.random()``: uniform on [0, 1) with 53 random bits."""
+    return float(next_uint64(pcg, i) >> np.uint64(11)) * _TWO_M53
+
+
+@_jit_inline
+def uniform(pcg, i, low, high):
+    """``Generator.uniform(low, high)``."""
+    return low + (high - low) * next_double(pcg, i)
+
+
+@_jit
+def standard_normal(pcg, i):
+    """``Generator.standard_normal()`` (NumPy's ziggurat, ``random_standard_normal``)."""
+    while True:
+        r = next_uint64(pcg, i)
+        idx = np.intp(r & np.uint64(0xFF))
+        r >>= np.uint64(8)
+        sign = r & np.uint64(1)
+        rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+        x = float(rabs) * _WI[idx]
+        if sign:
+            x = -x
+        if rabs < _KI[idx]:
+            return x  # 99.3% of the draws
+        if idx == 0:
+            while True:
+                xx = -_NOR_INV_R * math.log1p(-next_double(pcg, i))
+                yy = -math.log1p(-next_double(pcg, i))
+                if yy + yy > xx * xx:
+                    return -(_NOR_R + xx) if (rabs >> np.uint64(8)) & np.uint64(1) else _NOR_R + xx
+        elif (_FI[idx - 1] - _FI[idx]) * next_double(pcg, i) + _FI[idx] < math.exp(-0.5 * x * x):
+            return x
+
+
+@_jit
+def _draw(pcg, kind, n, low, high):
+    """Test hook: ``n`` draws of row 0 (kind 0: raw as float of the uint64 bits, 1: normal, 2: uniform)."""
+    out = np.empty(n)
+    raw = np.empty(n, dtype=np.uint64)
+    for k in range(n):
+        if kind == 0:
+            raw[k] = next_uint64(pcg, 0)
+        elif kind == 1:
+            out[k] = standard_normal(pcg, 0)
+        else:
+            out[k] = uniform(pcg, 0, low, high)
+    return out, raw
