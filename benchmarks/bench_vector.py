@@ -77,7 +77,7 @@ def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
     cfg = AttitudeConfig()
     env = ReorientVectorEnv(num_envs=n, max_episode_steps=None)  # for a realistic initial state
     env.reset(seed=0)
-    state, p = env._state, K.pack_params(cfg)
+    state, p, spec = env._state, K.pack_params(cfg), K.physics_spec(cfg)
     obs = np.zeros((n, cfg.obs_dim), np.float32)
     out = (obs, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, np.int8))
     actions = action_bank(rng, n, np.float64)
@@ -86,7 +86,7 @@ def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
 
     def step() -> int:
         nonlocal k
-        fn(state, actions[k % BANK], p, *out)
+        fn(state, actions[k % BANK], p, *out, spec)
         k += 1
         return n
 

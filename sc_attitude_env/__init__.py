@@ -10,6 +10,10 @@ Other code can use ``gym.make("sc_attitude_env:ScAttitude/Reorient-v0")`` withou
 
 from gymnasium.envs.registration import register, registry
 
+from sc_attitude_env import _jit_cache
+
+_jit_cache.check()  # before any compiled function is loaded: drop a cache older than its sources
+
 __version__ = "0.1.0"
 
 DEFAULT_MAX_EPISODE_STEPS = 500

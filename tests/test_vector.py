@@ -149,7 +149,7 @@ def test_kernel_parallel_path_equals_row_by_row():
                 np.zeros(1, bool),
                 np.zeros(1, np.int8),
             )
-            assert K.step_batch(rows[i : i + 1], a[i : i + 1], p, *out) == -1
+            assert K.step_batch(rows[i : i + 1], a[i : i + 1], p, *out, envs[0]._spec) == -1
     for env in envs:
         np.testing.assert_array_equal(env._state, rows)
     chooser = envs[2]._chooser

@@ -22,6 +22,8 @@ import math
 
 import numba as nb
 import numpy as np
+from numba import types
+from numba.extending import overload
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -52,45 +54,108 @@ def gravity_gradient_coefficient(radius: float, mu: float = MU_EARTH) -> float:
     return 3.0 * mu / radius**3
 
 
-@_jit_inline
-def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
-    """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
-    # Relative rate w_rel = w - S(L) w*, with S(L) w* = w*3 * (third column of S).
-    if wstar3 != 0.0:
+# --- type-specialised pieces of the right-hand side ---------------------------------------------
+# ``_deriv`` takes ``J``/``Jinv`` as a (3, 3) array or, for a diagonal inertia, the (3,) array of
+# its diagonal entries; ``wstar3``/``ggc`` as a float or as ``None`` (inertial frame / no gravity
+# gradient). Numba compiles one version per combination of types, so the batch kernel pays only
+# for the terms its config has (a diagonal inertia in the inertial frame needs about half the
+# flops of the general case). The general case (arrays and floats) is what the public API uses.
+
+
+def _mat3(J, x0, x1, x2):
+    """``J x``; compiled only (see the overload)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_mat3, inline="always", jit_options={"cache": True})
+def _mat3_impl(J, x0, x1, x2):
+    if isinstance(J, types.Array) and J.ndim == 1:  # diagonal: (J11, J22, J33)
+
+        def diagonal(J, x0, x1, x2):
+            return J[0] * x0, J[1] * x1, J[2] * x2
+
+        return diagonal
+
+    def full(J, x0, x1, x2):
+        return (
+            J[0, 0] * x0 + J[0, 1] * x1 + J[0, 2] * x2,
+            J[1, 0] * x0 + J[1, 1] * x1 + J[1, 2] * x2,
+            J[2, 0] * x0 + J[2, 1] * x1 + J[2, 2] * x2,
+        )
+
+    return full
+
+
+def _relative_rate(wstar3, q0, q1, q2, q3, w0, w1, w2):
+    """``w_rel = w - S(L) w*``; compiled only (see the overload)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_relative_rate, inline="always", jit_options={"cache": True})
+def _relative_rate_impl(wstar3, q0, q1, q2, q3, w0, w1, w2):
+    if isinstance(wstar3, types.NoneType):  # inertial frame
+
+        def inertial(wstar3, q0, q1, q2, q3, w0, w1, w2):
+            return w0, w1, w2
+
+        return inertial
+
+    def rotating(wstar3, q0, q1, q2, q3, w0, w1, w2):
+        if wstar3 == 0.0:
+            return w0, w1, w2
+        # S(L) w* = w*3 * (third column of S)
         s3x = 2.0 * (q1 * q3 - q0 * q2)
         s3y = 2.0 * (q2 * q3 + q0 * q1)
         s3z = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
-        r0 = w0 - wstar3 * s3x
-        r1 = w1 - wstar3 * s3y
-        r2 = w2 - wstar3 * s3z
-    else:
-        r0, r1, r2 = w0, w1, w2
+        return w0 - wstar3 * s3x, w1 - wstar3 * s3y, w2 - wstar3 * s3z
+
+    return rotating
+
+
+def _add_gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2):
+    """``t + M_g``; compiled only (see the overload)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_add_gravity_gradient, inline="always", jit_options={"cache": True})
+def _add_gravity_gradient_impl(ggc, J, q0, q1, q2, q3, t0, t1, t2):
+    if isinstance(ggc, types.NoneType):  # no gravity gradient
+
+        def none(ggc, J, q0, q1, q2, q3, t0, t1, t2):
+            return t0, t1, t2
+
+        return none
+
+    def gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2):
+        if ggc == 0.0:
+            return t0, t1, t2
+        # M_g = 3 mu/R^3 s2 x (J s2), s2 the second column of S(L)  (seed 001 eq. 5)
+        s2x = 2.0 * (q1 * q2 + q0 * q3)
+        s2y = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+        s2z = 2.0 * (q2 * q3 - q0 * q1)
+        g0, g1, g2 = _mat3(J, s2x, s2y, s2z)
+        return t0 + ggc * (s2y * g2 - s2z * g1), t1 + ggc * (s2z * g0 - s2x * g2), t2 + ggc * (s2x * g1 - s2y * g0)
+
+    return gravity_gradient
+
+
+@_jit_inline
+def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
+    """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
+    # Relative rate w_rel = w - S(L) w*
+    r0, r1, r2 = _relative_rate(wstar3, q0, q1, q2, q3, w0, w1, w2)
     # dL/dt = 1/2 B(L) w_rel = 1/2 L (x) (0, w_rel)   (seed 001 eq. 1)
     dq0 = 0.5 * (-q1 * r0 - q2 * r1 - q3 * r2)
     dq1 = 0.5 * (q0 * r0 + q2 * r2 - q3 * r1)
     dq2 = 0.5 * (q0 * r1 + q3 * r0 - q1 * r2)
     dq3 = 0.5 * (q0 * r2 + q1 * r1 - q2 * r0)
     # Torque: control + gravity gradient - gyroscopic  (seed 001 eqs. 2, 5)
-    h0 = J[0, 0] * w0 + J[0, 1] * w1 + J[0, 2] * w2
-    h1 = J[1, 0] * w0 + J[1, 1] * w1 + J[1, 2] * w2
-    h2 = J[2, 0] * w0 + J[2, 1] * w1 + J[2, 2] * w2
+    h0, h1, h2 = _mat3(J, w0, w1, w2)
     t0 = m0 - (w1 * h2 - w2 * h1)
     t1 = m1 - (w2 * h0 - w0 * h2)
     t2 = m2 - (w0 * h1 - w1 * h0)
-    if ggc != 0.0:
-        s2x = 2.0 * (q1 * q2 + q0 * q3)
-        s2y = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
-        s2z = 2.0 * (q2 * q3 - q0 * q1)
-        g0 = J[0, 0] * s2x + J[0, 1] * s2y + J[0, 2] * s2z
-        g1 = J[1, 0] * s2x + J[1, 1] * s2y + J[1, 2] * s2z
-        g2 = J[2, 0] * s2x + J[2, 1] * s2y + J[2, 2] * s2z
-        t0 += ggc * (s2y * g2 - s2z * g1)
-        t1 += ggc * (s2z * g0 - s2x * g2)
-        t2 += ggc * (s2x * g1 - s2y * g0)
-    dw0 = Jinv[0, 0] * t0 + Jinv[0, 1] * t1 + Jinv[0, 2] * t2
-    dw1 = Jinv[1, 0] * t0 + Jinv[1, 1] * t1 + Jinv[1, 2] * t2
-    dw2 = Jinv[2, 0] * t0 + Jinv[2, 1] * t1 + Jinv[2, 2] * t2
-    return dq0, dq1, dq2, dq3, dw0, dw1, dw2
+    t0, t1, t2 = _add_gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2)
+    return dq0, dq1, dq2, dq3, *_mat3(Jinv, t0, t1, t2)
 
 
 @_jit_inline

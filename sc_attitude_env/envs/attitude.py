@@ -165,6 +165,7 @@ class AttitudeEnv(gym.Env):
         self.observation_space = observation_space(self.config)
         self.action_space = ACTION_SPACE
         self._params = K.pack_params(self.config)
+        self._spec = K.physics_spec(self.config)
         self._state = np.zeros((1, K.STATE_DIM))
         self._obs = np.zeros((1, self.config.obs_dim), dtype=np.float32)
         self._reward = np.zeros(1)
@@ -191,7 +192,9 @@ class AttitudeEnv(gym.Env):
             a[0] = action
         except (ValueError, TypeError):
             raise ValueError(f"action must be 3 finite numbers, got {action!r}") from None
-        bad = K.step_batch(self._state, a, self._params, self._obs, self._reward, self._term, self._trunc, self._status)
+        bad = K.step_batch(
+            self._state, a, self._params, self._obs, self._reward, self._term, self._trunc, self._status, self._spec
+        )
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")
         status = int(self._status[0])

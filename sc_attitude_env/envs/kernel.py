@@ -159,6 +159,23 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
     return p
 
 
+def physics_spec(cfg: AttitudeConfig) -> tuple:
+    """``(J, Jinv, wstar3, ggc)`` for the step kernels, typed so that numba compiles only the terms
+    the config has: ``J``/``Jinv`` as the (3,) array of their diagonals if ``J`` is diagonal (else (3, 3)),
+    ``wstar3`` None in the inertial frame, ``ggc`` None without gravity gradient (see
+    :mod:`sc_attitude_env.core.dynamics`). Same values as :func:`pack_params`; every env of a config
+    gets the same spec, so single and vector envs run the same compiled code."""
+    J = cfg.inertia_matrix
+    Jinv = np.linalg.inv(J)
+    if np.count_nonzero(J - np.diag(np.diag(J))) == 0:
+        Jarg, Jinvarg = np.diag(J).copy(), np.diag(Jinv).copy()
+    else:
+        Jarg, Jinvarg = J.copy(), Jinv.copy()
+    ws = float(cfg.wstar3) if cfg.wstar3 != 0.0 else None
+    ggc = float(cfg.gg_coefficient) if cfg.gg_coefficient != 0.0 else None
+    return Jarg, Jinvarg, ws, ggc
+
+
 @_jit_inline
 def _obs_values(q0, q1, q2, q3, w0, w1, w2, t0, t1, t2, t3, ws, inv_max_rate, signed):
     """Observation of one state from scalars: pure arithmetic, no branches (vectorisable).
@@ -408,12 +425,12 @@ _NX = 38
 
 
 @_jit
-def _step_block(src, dst, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv):
+def _step_block(src, dst, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv, wsd, ggc):
     """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``): read ``src``, write ``dst``.
 
     The one implementation used for every batch size, serial or parallel; ``dst`` may be ``src``
     (in place: each block reads all its rows before writing). ``x`` is a scratch of
-    ``_NX * LANES`` floats; ``J``, ``Jinv`` the (3, 3) views of ``params``. Each phase is a loop
+    ``_NX * LANES`` floats; ``J, Jinv, wsd, ggc`` is :func:`physics_spec` of the config. Each phase is a loop
     over the rows (lanes) of the block; the arithmetic ones (integration, observation, reward)
     are vectorised by LLVM, the others move the rows' memory.
     """
@@ -445,7 +462,7 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
-    ws, ggc, h = params[P_WSTAR], params[P_GGC], params[P_H]
+    ws, h = params[P_WSTAR], params[P_H]
     for _ in range(int(params[P_NSUB])):
         for b in range(nrows):
             (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]) = rk4_scalar(
@@ -461,7 +478,7 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
                 x[(_XM + 2) * L + b],
                 J,
                 Jinv,
-                ws,
+                wsd,
                 ggc,
                 h,
             )
@@ -557,28 +574,24 @@ def _first_nonfinite(action):
 
 
 @_jit
-def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch):
+def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc):
     src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     x = _unmanaged(scratch)[0]
-    J = params[P_J : P_J + 9].reshape((3, 3))
-    Jinv = params[P_JINV : P_JINV + 9].reshape((3, 3))
     n = src.shape[0]
     for i0 in range(0, n, LANES):
         _step_block(
-            src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
+            src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv, wsd, ggc
         )
 
 
 @_jit_parallel
-def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch):
+def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc):
     src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     scratch = _unmanaged(scratch)
-    J = params[P_J : P_J + 9].reshape((3, 3))
-    Jinv = params[P_JINV : P_JINV + 9].reshape((3, 3))
     n = src.shape[0]
     nblocks = (n + LANES - 1) // LANES
     nchunks = scratch.shape[0]
@@ -587,31 +600,32 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
         for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
             i0 = blk * LANES
             _step_block(
-                src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv
+                src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv, wsd, ggc
             )
 
 
 @_jit
-def _step_rows(src, dst, action, params, obs, reward, terminated, truncated, status, parallel):
+def _step_rows(src, dst, action, params, obs, reward, terminated, truncated, status, parallel, spec):
     src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
+    J, Jinv, wsd, ggc = spec
     n = src.shape[0]
     if parallel:
         nchunks = (n + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
         scratch = np.empty((nchunks, _NX * LANES))  # owned here, alive for the call
-        _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch)
+        _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
     else:
         scratch = np.empty((1, _NX * LANES))
-        _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch)
+        _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
     return -1
 
 
 @_jit
-def step_batch(state, action, params, obs, reward, terminated, truncated, status):
+def step_batch(state, action, params, obs, reward, terminated, truncated, status, spec):
     """Advance every env one control step in place.
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
@@ -620,27 +634,27 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     not depend on it.
     """
     parallel = state.shape[0] >= PARALLEL_MIN_ROWS
-    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, parallel)
+    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, parallel, spec)
 
 
 @_jit
-def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status):
+def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status, spec):
     """:func:`step_batch` on the calling thread only, whatever the batch size (same numbers)."""
-    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, False)
+    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, False, spec)
 
 
 @_jit
-def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status):
+def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status, spec):
     """:func:`step_batch` on numba's thread pool, whatever the batch size (same numbers)."""
-    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, True)
+    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, True, spec)
 
 
 @_jit
-def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel):
+def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec):
     """:func:`step_batch` writing the new state rows to ``out`` (same shape) instead of ``state``.
 
     ``parallel``: run on numba's thread pool (same numbers either way). Used by the vector env,
     whose ``info`` arrays are views of the state array a step returns: stepping into a fresh
     array leaves the arrays handed out before untouched, at the cost of no copy.
     """
-    return _step_rows(state, out, action, params, obs, reward, terminated, truncated, status, parallel)
+    return _step_rows(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec)

@@ -10,6 +10,7 @@ including across automatic resets. See :class:`AttitudeVectorEnv`.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Sequence
 from enum import Enum
@@ -66,6 +67,38 @@ def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: n
     for key, m in zip(keys, masks):
         info["_" + key] = m
     return info
+
+
+class _Recycled:
+    """A fresh array per call, recycled once nothing outside the env references it any more.
+
+    The vector env hands its output arrays (the state behind ``info``, ``final_obs``,
+    ``final_info``) to the caller and never writes to them again. Allocating ~1 MB per step costs
+    page faults, though, so an array whose only remaining reference is this pool's (the caller
+    dropped it: ``sys.getrefcount``) is reused instead. Nobody can tell the difference. With
+    ``zero``, reused arrays are re-zeroed only in the rows written since (``rows``).
+    """
+
+    __slots__ = ("like", "zero", "spare", "rows")
+
+    def __init__(self, like: np.ndarray, zero: bool = False):
+        self.like, self.zero = like, zero
+        self.spare: np.ndarray | None = None
+        self.rows: np.ndarray | None = None  # rows written in the spare (zero mode)
+
+    def take(self) -> np.ndarray:
+        """An array shaped like ``like``: uninitialised, or all zeros in zero mode."""
+        a = self.spare
+        self.spare = None
+        if a is not None and sys.getrefcount(a) == 2:  # this local and the getrefcount argument
+            if self.zero and self.rows is not None:
+                a[self.rows] = 0  # fancy indexing with row numbers: cheap for the few ended rows
+            return a
+        return np.zeros_like(self.like) if self.zero else np.empty_like(self.like)
+
+    def give(self, a: np.ndarray, rows: np.ndarray | None = None) -> None:
+        """``a`` was handed out; reuse it once the caller lets go (``rows``: where it is non-zero)."""
+        self.spare, self.rows = a, (None if rows is None else np.flatnonzero(rows))
 
 
 class _PathChooser:
@@ -200,6 +233,7 @@ class AttitudeVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, n)
 
         self._params = K.pack_params(self.config, self.max_episode_steps)
+        self._spec = K.physics_spec(self.config)
         self._state = np.zeros((n, K.STATE_DIM))
         self._obs = np.zeros((n, self.config.obs_dim), dtype=np.float32)
         self._reward = np.zeros(n)
@@ -215,6 +249,10 @@ class AttitudeVectorEnv(VectorEnv):
         self._ready = False  # all sub-envs reset at least once
         # FULL info with copy: info holds views of the state array, so each step writes a fresh one
         self._fresh_state = self.info_mode is InfoMode.FULL and self.copy
+        self._pool_state = _Recycled(self._state)
+        self._pool_obs = _Recycled(self._obs)
+        self._pool_final_obs = _Recycled(self._obs, zero=True)
+        self._pool_final_state = _Recycled(self._state, zero=True)
         if parallel not in (None, True, False):
             raise ValueError(f"parallel must be None, True or False, got {parallel!r}")
         self.parallel = parallel
@@ -350,22 +388,26 @@ class AttitudeVectorEnv(VectorEnv):
 
         n = self.num_envs
         if self.copy:  # fresh outputs: the kernel writes them directly, nothing is copied afterwards
-            obs, reward = np.empty_like(self._obs), np.empty(n)
+            obs, reward = self._pool_obs.take(), np.empty(n)
             term, trunc = np.empty(n, np.bool_), np.empty(n, np.bool_)
         else:
             obs, reward, term, trunc = self._obs, self._reward, self._term, self._trunc
         state = self._state
-        out = np.empty_like(state) if self._fresh_state else state
+        out = self._pool_state.take() if self._fresh_state else state
         buffers = (state, out, act, self._params, obs, reward, term, trunc, self._status)
         if self._chooser is None:
-            bad = K.step_batch_to(*buffers, self._parallel)
+            bad = K.step_batch_to(*buffers, self._parallel, self._spec)
         else:
             path = self._chooser.choose()
             t0 = time.perf_counter()
-            bad = K.step_batch_to(*buffers, bool(path))
+            bad = K.step_batch_to(*buffers, bool(path), self._spec)
             self._chooser.record(path, time.perf_counter() - t0)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] (sub-env {bad}) must be finite, got {np.asarray(act[bad]).tolist()}")
+        if self._fresh_state:
+            self._pool_state.give(state)  # the previous step's state: its info may still be held
+        if self.copy:
+            self._pool_obs.give(self._obs)
         self._state = state = out
         self._obs, self._reward, self._term, self._trunc = obs, reward, term, trunc
         status = self._status
@@ -382,13 +424,16 @@ class AttitudeVectorEnv(VectorEnv):
             done = self._term | self._trunc
             if done.any():
                 # rows of sub-envs that did not end hold zeros, as in Gymnasium's batched infos
-                final_obs = np.zeros_like(obs)
-                final_state = np.zeros_like(state) if self.info_mode is InfoMode.FULL else _NO_ROWS
+                final_obs = self._pool_final_obs.take()
+                final_state = self._pool_final_state.take() if self.info_mode is InfoMode.FULL else _NO_ROWS
                 final_status = np.zeros(n, dtype=np.int8)
                 K.autoreset(
                     state, self._pcg, self._params, NO_OPTIONS, obs, status, done, final_obs, final_state, final_status
                 )
                 final_info = _batched_info(final_state, final_status, self.info_mode, done)
+                self._pool_final_obs.give(final_obs, done)
+                if self.info_mode is InfoMode.FULL:
+                    self._pool_final_state.give(final_state, done)
 
         info = _batched_info(state, status, self.info_mode, np.ones(n, dtype=np.bool_))
         if final_obs is not None:
