@@ -155,7 +155,8 @@ def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
     t1 = m1 - (w2 * h0 - w0 * h2)
     t2 = m2 - (w0 * h1 - w1 * h0)
     t0, t1, t2 = _add_gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2)
-    return dq0, dq1, dq2, dq3, *_mat3(Jinv, t0, t1, t2)
+    dw0, dw1, dw2 = _mat3(Jinv, t0, t1, t2)
+    return dq0, dq1, dq2, dq3, dw0, dw1, dw2
 
 
 @_jit_inline
