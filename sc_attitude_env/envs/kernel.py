@@ -604,23 +604,29 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
             )
 
 
+# The entry points below call each other only with exactly typed arguments (no literal booleans,
+# no read-only/mutable array conversions): numba's on-disk cache can crash when a cached caller
+# reached its callee through such a conversion (numba issue #6713).
 @_jit
-def _step_rows(src, dst, action, params, obs, reward, terminated, truncated, status, parallel, spec):
-    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
-    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
-    truncated, status = _unmanaged(truncated), _unmanaged(status)
+def _rows_serial(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
     J, Jinv, wsd, ggc = spec
-    n = src.shape[0]
-    if parallel:
-        nchunks = (n + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
-        scratch = np.empty((nchunks, _NX * LANES))  # owned here, alive for the call
-        _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
-    else:
-        scratch = np.empty((1, _NX * LANES))
-        _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
+    scratch = np.empty((1, _NX * LANES))  # owned here, alive for the call
+    _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
+    return -1
+
+
+@_jit
+def _rows_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
+    bad = _first_nonfinite(action)
+    if bad >= 0:
+        return bad
+    J, Jinv, wsd, ggc = spec
+    nchunks = (src.shape[0] + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
+    scratch = np.empty((nchunks, _NX * LANES))
+    _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
     return -1
 
 
@@ -630,31 +636,34 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
     is stepped then). ``action`` (N, 3) float32 or float64 is the normalised torque, clipped to
-    [-1, 1]. Serial below :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do
-    not depend on it.
+    [-1, 1]; ``spec`` is :func:`physics_spec` of the config. Serial below
+    :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do not depend on it.
     """
-    parallel = state.shape[0] >= PARALLEL_MIN_ROWS
-    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, parallel, spec)
+    if state.shape[0] >= PARALLEL_MIN_ROWS:
+        return _rows_parallel(state, state, action, params, obs, reward, terminated, truncated, status, spec)
+    return _rows_serial(state, state, action, params, obs, reward, terminated, truncated, status, spec)
 
 
 @_jit
 def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status, spec):
     """:func:`step_batch` on the calling thread only, whatever the batch size (same numbers)."""
-    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, False, spec)
+    return _rows_serial(state, state, action, params, obs, reward, terminated, truncated, status, spec)
 
 
 @_jit
 def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status, spec):
     """:func:`step_batch` on numba's thread pool, whatever the batch size (same numbers)."""
-    return _step_rows(state, state, action, params, obs, reward, terminated, truncated, status, True, spec)
+    return _rows_parallel(state, state, action, params, obs, reward, terminated, truncated, status, spec)
 
 
 @_jit
 def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec):
     """:func:`step_batch` writing the new state rows to ``out`` (same shape) instead of ``state``.
 
-    ``parallel``: run on numba's thread pool (same numbers either way). Used by the vector env,
-    whose ``info`` arrays are views of the state array a step returns: stepping into a fresh
+    ``parallel`` (bool): run on numba's thread pool (same numbers either way). Used by the vector
+    env, whose ``info`` arrays are views of the state array a step returns: stepping into a fresh
     array leaves the arrays handed out before untouched, at the cost of no copy.
     """
-    return _step_rows(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec)
+    if parallel:
+        return _rows_parallel(state, out, action, params, obs, reward, terminated, truncated, status, spec)
+    return _rows_serial(state, out, action, params, obs, reward, terminated, truncated, status, spec)

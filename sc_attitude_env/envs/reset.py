@@ -75,8 +75,8 @@ def options_vector(options: Mapping[str, Any] | None) -> np.ndarray:
 
 
 NO_OPTIONS = np.zeros(K.OV_DIM)
-"""The options vector of a reset without options (everything the config leaves open is drawn)."""
-NO_OPTIONS.flags.writeable = False
+"""The options vector of a reset without options (everything the config leaves open is drawn;
+never written to; left writeable so that the kernels see one array type)."""
 
 _ROW0 = np.zeros(1, dtype=np.intp)
 

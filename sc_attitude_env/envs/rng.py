@@ -151,15 +151,15 @@ def standard_normal(pcg, i):
 
 
 @_jit
-def _draw(pcg, kind, n, low, high):
-    """Test hook: ``n`` draws of row 0 (kind 0: raw as float of the uint64 bits, 1: normal, 2: uniform)."""
+def _draw(pcg, row, kind, n, low, high):
+    """Test hook: ``n`` draws of row ``row`` (kind 0: ``random_raw``, 1: normal, 2: uniform)."""
     out = np.empty(n)
     raw = np.empty(n, dtype=np.uint64)
     for k in range(n):
         if kind == 0:
-            raw[k] = next_uint64(pcg, 0)
+            raw[k] = next_uint64(pcg, row)
         elif kind == 1:
-            out[k] = standard_normal(pcg, 0)
+            out[k] = standard_normal(pcg, row)
         else:
-            out[k] = uniform(pcg, 0, low, high)
+            out[k] = uniform(pcg, row, low, high)
     return out, raw
