@@ -574,27 +574,45 @@ def _first_nonfinite(action):
 
 
 @_jit
-def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc):
+def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
+    """The step of every row on the calling thread; -1, or the first row with a non-finite action."""
+    bad = _first_nonfinite(action)
+    if bad >= 0:
+        return bad
+    J, Jinv, wsd, ggc = spec
+    owner = np.empty(_NX * LANES)  # the block scratch
+    x = _unmanaged(owner)
     src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
-    x = _unmanaged(scratch)[0]
     n = src.shape[0]
     for i0 in range(0, n, LANES):
         _step_block(
             src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv, wsd, ggc
         )
+    owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
+    return -1
 
 
 @_jit_parallel
-def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc):
+def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
+    """:func:`_step_serial` with the blocks shared among numba's threads (same numbers).
+
+    Called from Python only: a cached compiled function calling a ``parallel=True`` one can crash
+    when loaded from numba's cache (numba issue #8578), so nothing compiled calls this.
+    """
+    bad = _first_nonfinite(action)
+    if bad >= 0:
+        return bad
+    J, Jinv, wsd, ggc = spec
+    n = src.shape[0]
+    nblocks = (n + LANES - 1) // LANES
+    nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
+    owner = np.empty((nchunks, _NX * LANES))  # one block scratch per work item
+    scratch = _unmanaged(owner)
     src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
-    scratch = _unmanaged(scratch)
-    n = src.shape[0]
-    nblocks = (n + LANES - 1) // LANES
-    nchunks = scratch.shape[0]
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
         x = scratch[c]
         for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
@@ -602,36 +620,13 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
             _step_block(
                 src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv, wsd, ggc
             )
-
-
-# The entry points below call each other only with exactly typed arguments (no literal booleans,
-# no read-only/mutable array conversions): numba's on-disk cache can crash when a cached caller
-# reached its callee through such a conversion (numba issue #6713).
-@_jit
-def _rows_serial(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
-    bad = _first_nonfinite(action)
-    if bad >= 0:
-        return bad
-    J, Jinv, wsd, ggc = spec
-    scratch = np.empty((1, _NX * LANES))  # owned here, alive for the call
-    _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
+    owner[0, 0] = 0.0  # keeps the owner alive until here
     return -1
 
 
-@_jit
-def _rows_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
-    bad = _first_nonfinite(action)
-    if bad >= 0:
-        return bad
-    J, Jinv, wsd, ggc = spec
-    nchunks = (src.shape[0] + LANES * _CHUNK_BLOCKS - 1) // (LANES * _CHUNK_BLOCKS)
-    scratch = np.empty((nchunks, _NX * LANES))
-    _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, scratch, J, Jinv, wsd, ggc)
-    return -1
-
-
-@_jit
-def step_batch(state, action, params, obs, reward, terminated, truncated, status, spec):
+# The public entry points are plain Python: they pick the compiled path (a compiled caller of the
+# parallel kernel is what numba#8578 crashes on), and cost ~0.2 us.
+def step_batch(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
     """Advance every env one control step in place.
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
@@ -639,31 +634,26 @@ def step_batch(state, action, params, obs, reward, terminated, truncated, status
     [-1, 1]; ``spec`` is :func:`physics_spec` of the config. Serial below
     :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do not depend on it.
     """
-    if state.shape[0] >= PARALLEL_MIN_ROWS:
-        return _rows_parallel(state, state, action, params, obs, reward, terminated, truncated, status, spec)
-    return _rows_serial(state, state, action, params, obs, reward, terminated, truncated, status, spec)
+    fn = _step_parallel if state.shape[0] >= PARALLEL_MIN_ROWS else _step_serial
+    return fn(state, state, action, params, obs, reward, terminated, truncated, status, spec)
 
 
-@_jit
-def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status, spec):
+def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
     """:func:`step_batch` on the calling thread only, whatever the batch size (same numbers)."""
-    return _rows_serial(state, state, action, params, obs, reward, terminated, truncated, status, spec)
+    return _step_serial(state, state, action, params, obs, reward, terminated, truncated, status, spec)
 
 
-@_jit
-def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status, spec):
+def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
     """:func:`step_batch` on numba's thread pool, whatever the batch size (same numbers)."""
-    return _rows_parallel(state, state, action, params, obs, reward, terminated, truncated, status, spec)
+    return _step_parallel(state, state, action, params, obs, reward, terminated, truncated, status, spec)
 
 
-@_jit
-def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec):
+def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec) -> int:
     """:func:`step_batch` writing the new state rows to ``out`` (same shape) instead of ``state``.
 
     ``parallel`` (bool): run on numba's thread pool (same numbers either way). Used by the vector
     env, whose ``info`` arrays are views of the state array a step returns: stepping into a fresh
     array leaves the arrays handed out before untouched, at the cost of no copy.
     """
-    if parallel:
-        return _rows_parallel(state, out, action, params, obs, reward, terminated, truncated, status, spec)
-    return _rows_serial(state, out, action, params, obs, reward, terminated, truncated, status, spec)
+    fn = _step_parallel if parallel else _step_serial
+    return fn(state, out, action, params, obs, reward, terminated, truncated, status, spec)
