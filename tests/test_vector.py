@@ -408,3 +408,40 @@ def test_minimal_info_matches_full_and_copy_false_reuses_buffers():
                 )
     assert mini.step(actions[0])[0] is mini.step(actions[0])[0]
     assert full.array_nbytes() == 5 * (20 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1 + 4 * 8 + 1)
+
+
+def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled():
+    """The env steps into fresh arrays (info holds views of the state array), recycling an array
+    only once the caller has dropped everything that refers to it."""
+    import copy
+
+    venv = ReorientVectorEnv(num_envs=6, max_episode_steps=3, **ENDS)
+    venv.reset(seed=2)
+    actions = mixed_actions(np.random.default_rng(4), 12, 6)
+    held = [venv.step(a) for a in actions[:6]]
+    frozen = copy.deepcopy(held)
+    for a in actions[6:]:
+        venv.step(a)
+    venv.reset(options={"reset_mask": np.array([True, False] * 3)})
+    for got, want in zip(held, frozen):
+        for k in range(4):
+            np.testing.assert_array_equal(got[k], want[k])
+        assert set(got[4]) == set(want[4])
+        for key in want[4]:
+            if key == "final_info":
+                for sub in want[4][key]:
+                    np.testing.assert_array_equal(got[4][key][sub], want[4][key][sub])
+            else:
+                np.testing.assert_array_equal(got[4][key], want[4][key])
+    # final_* rows of sub-envs that did not end are zeros
+    ended = [h for h in held if "final_obs" in h[4]]
+    assert ended
+    for h in ended:
+        keep = ~h[4]["_final_obs"]
+        assert not h[4]["final_obs"][keep].any() and not h[4]["final_info"]["time"][keep].any()
+    # dropped results: the next steps reuse the same two state buffers
+    del held, frozen, ended, h, got, want
+    ids = set()
+    for a in actions:
+        ids.add(id(venv.step(a)[4]["time"].base))
+    assert len(ids) <= 2

@@ -254,6 +254,15 @@ def _error_angle(vn, d0):
     return 0.0 if vn == 0.0 and a == 0.0 else 2.0 * _atan2_pos(vn, a)
 
 
+@_jit
+def _error_angles(vn, d0):
+    """:func:`_error_angle` over arrays (tests)."""
+    out = np.empty(vn.shape[0])
+    for i in range(vn.shape[0]):
+        out[i] = _error_angle(vn[i], d0[i])
+    return out
+
+
 @_jit_inline
 def _reward_status(angle, rate, usum, hold, p):
     """Reward, status and new hold time [s] of one env after a step (scalars in, scalars out).
