@@ -10,6 +10,7 @@ including across automatic resets. See :class:`AttitudeVectorEnv`.
 
 from __future__ import annotations
 
+import collections
 import sys
 import time
 from collections.abc import Sequence
@@ -72,33 +73,37 @@ def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: n
 class _Recycled:
     """A fresh array per call, recycled once nothing outside the env references it any more.
 
-    The vector env hands its output arrays (the state behind ``info``, ``final_obs``,
+    The vector env hands its output arrays (the state behind ``info``, ``obs``, ``final_obs``,
     ``final_info``) to the caller and never writes to them again. Allocating ~1 MB per step costs
     page faults, though, so an array whose only remaining reference is this pool's (the caller
-    dropped it: ``sys.getrefcount``) is reused instead. Nobody can tell the difference. With
-    ``zero``, reused arrays are re-zeroed only in the rows written since (``rows``).
+    dropped it: ``sys.getrefcount``) is reused instead; nobody can tell the difference. The pool
+    keeps the last ``depth`` arrays handed out: in ``obs, r, term, trunc, info = env.step(a)`` the
+    previous step's arrays are still referenced while the next step runs. With ``zero``, a reused
+    array is re-zeroed only in the rows written since.
     """
 
-    __slots__ = ("like", "zero", "spare", "rows")
+    __slots__ = ("like", "zero", "depth", "spares")
 
-    def __init__(self, like: np.ndarray, zero: bool = False):
-        self.like, self.zero = like, zero
-        self.spare: np.ndarray | None = None
-        self.rows: np.ndarray | None = None  # rows written in the spare (zero mode)
+    def __init__(self, like: np.ndarray, zero: bool = False, depth: int = 3):
+        self.like, self.zero, self.depth = like, zero, depth
+        self.spares: list[tuple[np.ndarray, np.ndarray | None]] = []  # (array, rows written), oldest first
 
     def take(self) -> np.ndarray:
         """An array shaped like ``like``: uninitialised, or all zeros in zero mode."""
-        a = self.spare
-        self.spare = None
-        if a is not None and sys.getrefcount(a) == 2:  # this local and the getrefcount argument
-            if self.zero and self.rows is not None:
-                a[self.rows] = 0  # fancy indexing with row numbers: cheap for the few ended rows
-            return a
+        for k in range(len(self.spares)):
+            # references: the tuple in the list, and getrefcount's argument
+            if sys.getrefcount(self.spares[k][0]) == 2:
+                a, rows = self.spares.pop(k)
+                if self.zero and rows is not None:
+                    a[rows] = 0  # fancy indexing with row numbers: cheap for the few ended rows
+                return a
         return np.zeros_like(self.like) if self.zero else np.empty_like(self.like)
 
     def give(self, a: np.ndarray, rows: np.ndarray | None = None) -> None:
         """``a`` was handed out; reuse it once the caller lets go (``rows``: where it is non-zero)."""
-        self.spare, self.rows = a, (None if rows is None else np.flatnonzero(rows))
+        self.spares.append((a, None if rows is None else np.flatnonzero(rows)))
+        if len(self.spares) > self.depth:
+            del self.spares[0]
 
 
 class _PathChooser:
@@ -106,11 +111,16 @@ class _PathChooser:
 
     Both paths give the same numbers, so switching only changes speed. Parallel wins on idle
     cores; on cores shared with other busy processes it can wait milliseconds for a descheduled
-    worker thread, and serial wins. The slower path is re-timed every ``probe_every`` steps.
+    worker thread, and serial wins. Each path's cost is the median of its last ``window`` timings
+    (one stall does not move it); the slower path is re-timed every ``probe_every`` steps.
     """
 
-    def __init__(self, probe_every: int = 64):
-        self.cost: list[float | None] = [None, None]  # seconds per step: serial, parallel (moving average)
+    def __init__(self, probe_every: int = 64, window: int = 9):
+        self.samples: tuple[collections.deque, collections.deque] = (
+            collections.deque(maxlen=window),
+            collections.deque(maxlen=window),
+        )
+        self.cost: list[float | None] = [None, None]  # seconds per step: serial, parallel (median)
         self.probe_every = probe_every
         self.calls = 0
 
@@ -126,8 +136,9 @@ class _PathChooser:
         return 1 - best if self.calls % self.probe_every == 0 else best
 
     def record(self, path: int, seconds: float) -> None:
-        c = self.cost[path]
-        self.cost[path] = seconds if c is None else 0.7 * c + 0.3 * seconds
+        d = self.samples[path]
+        d.append(seconds)
+        self.cost[path] = sorted(d)[len(d) // 2]
 
 
 class AttitudeVectorEnv(VectorEnv):
