@@ -54,20 +54,23 @@ def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: n
 
     Same keys and values as :func:`sc_attitude_env.envs.attitude.make_info` row by row (views of
     ``state``, which the caller never modifies afterwards); every key ``k`` comes with its
-    Gymnasium mask ``_k``, a copy of ``mask`` (one allocation for all of them).
+    Gymnasium mask ``_k``: ``mask`` itself, read-only and shared by all keys.
     """
     info: dict[str, Any] = {}
     if mode is InfoMode.FULL:
         for key, index in INFO_FIELDS:
             info[key] = state[:, index]
+            info["_" + key] = mask
     info["is_success"] = status == K.SUCCESS
+    info["_is_success"] = mask
     info["is_failure"] = status == K.FAILURE
-    keys = list(info)
-    masks = np.empty((len(keys), mask.shape[0]), dtype=np.bool_)
-    masks[:] = mask
-    for key, m in zip(keys, masks):
-        info["_" + key] = m
+    info["_is_failure"] = mask
     return info
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 class _Recycled:
@@ -90,7 +93,7 @@ class _Recycled:
 
     def take(self) -> np.ndarray:
         """An array shaped like ``like``: uninitialised, or all zeros in zero mode."""
-        for k in range(len(self.spares)):
+        for k in range(len(self.spares) - 1, -1, -1):  # newest first: the cache-warm one
             # references: the tuple in the list, and getrefcount's argument
             if sys.getrefcount(self.spares[k][0]) == 2:
                 a, rows = self.spares.pop(k)
@@ -100,8 +103,8 @@ class _Recycled:
         return np.zeros_like(self.like) if self.zero else np.empty_like(self.like)
 
     def give(self, a: np.ndarray, rows: np.ndarray | None = None) -> None:
-        """``a`` was handed out; reuse it once the caller lets go (``rows``: where it is non-zero)."""
-        self.spares.append((a, None if rows is None else np.flatnonzero(rows)))
+        """``a`` was handed out; reuse it once the caller lets go (``rows``: row numbers where it is non-zero)."""
+        self.spares.append((a, rows))
         if len(self.spares) > self.depth:
             del self.spares[0]
 
@@ -260,6 +263,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._ready = False  # all sub-envs reset at least once
         # FULL info with copy: info holds views of the state array, so each step writes a fresh one
         self._fresh_state = self.info_mode is InfoMode.FULL and self.copy
+        self._all_true = _read_only(np.ones(n, dtype=np.bool_))  # the masks of every step's info
         self._pool_state = _Recycled(self._state)
         self._pool_obs = _Recycled(self._obs)
         self._pool_final_obs = _Recycled(self._obs, zero=True)
@@ -359,7 +363,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._was_reset[rows] = True
         self._ready = bool(self._was_reset.all())
         mask = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
-        info = _batched_info(self._state, self._status, self.info_mode, mask)
+        info = _batched_info(self._state, self._status, self.info_mode, _read_only(mask))
         return (self._obs.copy() if self.copy else self._obs), info
 
     # -- step ------------------------------------------------------------------------------------
@@ -441,15 +445,17 @@ class AttitudeVectorEnv(VectorEnv):
                 K.autoreset(
                     state, self._pcg, self._params, NO_OPTIONS, obs, status, done, final_obs, final_state, final_status
                 )
-                final_info = _batched_info(final_state, final_status, self.info_mode, done)
-                self._pool_final_obs.give(final_obs, done)
+                ended = _read_only(done.copy())
+                final_info = _batched_info(final_state, final_status, self.info_mode, ended)
+                rows = np.flatnonzero(done)
+                self._pool_final_obs.give(final_obs, rows)
                 if self.info_mode is InfoMode.FULL:
-                    self._pool_final_state.give(final_state, done)
+                    self._pool_final_state.give(final_state, rows)
 
-        info = _batched_info(state, status, self.info_mode, np.ones(n, dtype=np.bool_))
+        info = _batched_info(state, status, self.info_mode, self._all_true)
         if final_obs is not None:
-            info["final_obs"], info["_final_obs"] = final_obs, done
-            info["final_info"], info["_final_info"] = final_info, done.copy()
+            info["final_obs"], info["_final_obs"] = final_obs, _read_only(done)
+            info["final_info"], info["_final_info"] = final_info, ended
         return obs, self._reward, self._term, self._trunc, info
 
     # -- rendering -------------------------------------------------------------------------------
