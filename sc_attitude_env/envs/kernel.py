@@ -83,10 +83,10 @@ RUNNING, SUCCESS, FAILURE = 0, 1, 2
 # --- batch execution ----------------------------------------------------------------------------
 LANES = 16
 """Rows stepped together by :func:`_step_block` (the SIMD width of the integration, with room)."""
-PARALLEL_MIN_ROWS = 4096
+PARALLEL_MIN_ROWS = 1024
 """From this batch size on, :func:`step_batch` spreads the blocks over numba's thread pool.
 
-Below it the parallel gain is under ~0.1 ms per step on 2 cores. On cores busy with other
+Below it the parallel gain is a few microseconds per step at most on 2 cores. On cores busy with other
 processes a parallel step can instead wait for a descheduled worker thread (several ms); the
 vector env therefore measures both paths and keeps the faster (``parallel=None``)."""
 _CHUNK_BLOCKS = 16  # blocks per parallel work item (256 rows)

@@ -161,7 +161,8 @@ class AttitudeVectorEnv(VectorEnv):
     episode ends is reset within the same ``step``: the returned observation and ``info`` are the
     ones of the new episode's reset, and ``info["final_obs"]`` (N, obs_dim) float32 /
     ``info["final_info"]`` (batched dict) hold the last observation and info of the ended episode,
-    valid where ``info["_final_obs"]`` / ``info["_final_info"]`` is True. ``reward``, ``terminated``,
+    valid where ``info["_final_obs"]`` / ``info["_final_info"]`` is True (zeros elsewhere, as in
+    Gymnasium's batched infos). ``reward``, ``terminated``,
     ``truncated`` are those of the ending step. No step is wasted and it is what SB3 expects.
     ``autoreset_mode="NextStep"`` (Gymnasium's default) resets on the following ``step``, which
     ignores that sub-env's action and returns its reset observation with reward 0;
@@ -173,13 +174,17 @@ class AttitudeVectorEnv(VectorEnv):
 
     ## Info
     Dict of arrays over the sub-envs, each key ``k`` with a boolean mask ``_k`` (Gymnasium's
-    convention). ``info_mode="full"`` (default): the single env's keys; ``"minimal"``:
-    ``is_success`` and ``is_failure`` only (cheaper: no state copy), see :class:`InfoMode`.
+    convention; one read-only mask array shared by the keys of a dict). ``info_mode="full"``
+    (default): the single env's keys, as views of the step's state array; ``"minimal"``:
+    ``is_success`` and ``is_failure`` only (cheaper), see :class:`InfoMode`. Arrays returned are
+    never written again by the env; once the caller drops them, their memory is reused.
 
     ## Seeding
     ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed, or None, per sub-env),
     exactly as ``gym.make(id).reset(seed=s + i)``; ``reset()`` and automatic resets continue each
-    sub-env's own generator. ``options`` apply to every sub-env reset, or only where
+    sub-env's own generator. The generators are NumPy ``PCG64`` streams kept as one (N, 4) uint64
+    array and drawn from inside the compiled autoreset (:mod:`sc_attitude_env.envs.rng`, bitwise
+    NumPy's); ``np_random`` gives copies of them as ``Generator`` objects. ``options`` apply to every sub-env reset, or only where
     ``options["reset_mask"]`` (bool array (N,)) is True.
 
     ## Errors
@@ -191,10 +196,10 @@ class AttitudeVectorEnv(VectorEnv):
     sub-env); ``config`` (:class:`~sc_attitude_env.envs.config.AttitudeConfig` or dict) and any
     config field as keyword; ``max_episode_steps``; ``autoreset_mode``; ``info_mode``; ``copy``
     (default True: returned arrays are fresh; False: ``obs``, ``reward``, ``terminated``,
-    ``truncated`` are the env's buffers, overwritten by the next call); ``parallel``: None
-    (default: serial below ``kernel.PARALLEL_MIN_ROWS`` sub-envs, above it whichever of the serial
-    and the multi-threaded kernel path measures faster on this machine), True or False to force
-    one. The numbers never depend on ``parallel``.
+    ``truncated`` and the ``info`` arrays are the env's buffers, overwritten by the next call);
+    ``parallel``: None (default: serial below ``kernel.PARALLEL_MIN_ROWS`` sub-envs, above it
+    whichever of the serial and the multi-threaded kernel path measures faster on this machine,
+    from the median of recent timings of each), True or False to force one. The numbers never depend on ``parallel``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5, "autoreset_mode": AutoresetMode.SAME_STEP}
