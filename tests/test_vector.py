@@ -134,7 +134,7 @@ def test_kernel_parallel_path_equals_row_by_row():
     for env in envs:
         env.reset(seed=3)
     state0 = envs[0]._state.copy()
-    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (3, n, 3))
+    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (8, n, 3))  # the chooser times both paths within 8 steps
     for a in actions:
         for env in envs:
             env.step(a)

@@ -114,31 +114,45 @@ class _PathChooser:
 
     Both paths give the same numbers, so switching only changes speed. Parallel wins on idle
     cores; on cores shared with other busy processes it can wait milliseconds for a descheduled
-    worker thread, and serial wins. Each path's cost is the median of its last ``window`` timings
-    (one stall does not move it); the slower path is re-timed every ``probe_every`` steps.
+    worker thread, and serial wins. Each path's cost is the median of its last ``window``
+    timings (one stall does not move it). Every ``probe_every`` steps the other path runs for a
+    burst of ``burst`` steps, whose first step is not timed: after a stretch of serial steps the
+    idle worker threads need a wake-up that a single probe would count against the parallel path.
     """
 
-    def __init__(self, probe_every: int = 64, window: int = 9):
+    def __init__(self, probe_every: int = 128, window: int = 9, burst: int = 3):
         self.samples: tuple[collections.deque, collections.deque] = (
             collections.deque(maxlen=window),
             collections.deque(maxlen=window),
         )
         self.cost: list[float | None] = [None, None]  # seconds per step: serial, parallel (median)
-        self.probe_every = probe_every
+        self.probe_every, self.burst = probe_every, burst
         self.calls = 0
+        self.path = 0  # the path of the current burst (or the best one)
+        self.left = burst  # steps left in the current burst; starts by timing serial
+        self.skip = True  # do not time the first step of a burst
 
     def choose(self) -> int:
         """0: serial, 1: parallel."""
         self.calls += 1
+        if self.left > 0:
+            self.left -= 1
+            return self.path
         serial, parallel = self.cost
-        if serial is None:
-            return 0
         if parallel is None:
+            self.path, self.left, self.skip = 1, self.burst - 1, True
             return 1
         best = 0 if serial <= parallel else 1
-        return 1 - best if self.calls % self.probe_every == 0 else best
+        if self.calls % self.probe_every == 0:
+            self.path, self.left, self.skip = 1 - best, self.burst - 1, True
+            return self.path
+        self.path = best
+        return best
 
     def record(self, path: int, seconds: float) -> None:
+        if self.skip:
+            self.skip = False
+            return
         d = self.samples[path]
         d.append(seconds)
         self.cost[path] = sorted(d)[len(d) // 2]
