@@ -4,12 +4,12 @@ Measured in one run, in interleaved rounds; each ratio is the median over rounds
 measured in the same round. Variants of the native env (``ScAttitude/Reorient-v0``, random
 actions in [-1, 1], registered episode length 500):
 
-* ``native``: defaults of ``gym.make_vec`` (``info_mode="full"``, autoreset in the same step);
+* ``native``: defaults of ``gym.make_vec`` (``info_mode="minimal"``, autoreset in the same step);
   the sub-envs start at random points of their 500-step episodes (the steady state of a long
   run, where N/500 sub-envs reset per step), and so do SyncVectorEnv's;
-* ``minimal``: ``info_mode="minimal"`` (no per-step state copy for ``info``);
-* ``no resets``: minimal, and ``max_episode_steps=None`` (episodes rarely end: the step alone);
-* ``nsub=1``: minimal with ``n_substeps=1`` (one RK4 step per control step; not the default);
+* ``full info``: ``info_mode="full"`` (the single env's info keys, batched);
+* ``no resets``: defaults, and ``max_episode_steps=None`` (episodes rarely end: the step alone);
+* ``nsub=1``: defaults with ``n_substeps=1`` (one RK4 step per control step; not the default);
 * ``kernel serial`` / ``kernel parallel``: ``kernel.step_batch_serial`` / ``step_batch_parallel``
   (the two paths of ``step_batch``) on a bare state array (no env, no resets).
 
@@ -170,8 +170,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--sync-max", type=int, default=None, help="largest N for SyncVectorEnv")
     args = p.parse_args(argv)
     sizes = args.sizes or ([1, 64, 1024, 8192] if args.quick else [1, 64, 1024, 8192, 65536])
-    rounds = args.rounds or (2 if args.quick else 3)
-    min_time = args.min_time or (0.15 if args.quick else 0.3)
+    rounds = args.rounds or (3 if args.quick else 7)
+    min_time = args.min_time or (0.1 if args.quick else 0.15)
     sync_max = args.sync_max if args.sync_max is not None else (1024 if args.quick else 8192)
     print(f"# vector env steps/s: {ENV_ID}, {rounds} rounds x >= {min_time} s per measurement")
     print(f"# machine: {C.machine()}")
@@ -179,7 +179,7 @@ def main(argv: list[str] | None = None) -> None:
     rng = np.random.default_rng(0)
     names = (
         "native",
-        "minimal",
+        "full info",
         "no resets",
         "nsub=1",
         "kernel serial",
@@ -192,9 +192,9 @@ def main(argv: list[str] | None = None) -> None:
         native, native_env, stats = native_stepper(n, rng)
         steppers = {
             "native": native,
-            "minimal": native_stepper(n, rng, info_mode="minimal")[0],
-            "no resets": native_stepper(n, rng, info_mode="minimal", max_episode_steps=None)[0],
-            "nsub=1": native_stepper(n, rng, info_mode="minimal", n_substeps=1)[0],
+            "full info": native_stepper(n, rng, info_mode="full")[0],
+            "no resets": native_stepper(n, rng, max_episode_steps=None)[0],
+            "nsub=1": native_stepper(n, rng, n_substeps=1)[0],
             "kernel serial": kernel_stepper(n, rng, parallel=False),
             "kernel parallel": kernel_stepper(n, rng, parallel=True),
             "CartPoleVectorEnv": cartpole_stepper(n, rng),
@@ -213,12 +213,12 @@ def main(argv: list[str] | None = None) -> None:
             + [C.fmt_rate(med.get(k, math.nan)) for k in names]
             + [
                 ratio("native", "CartPoleVectorEnv"),
-                ratio("minimal", "CartPoleVectorEnv"),
+                ratio("full info", "CartPoleVectorEnv"),
                 ratio("no resets", "CartPoleVectorEnv"),
                 ratio("native", "SyncVectorEnv"),
             ]
         )
-        goal[n] = ratio("native", "CartPoleVectorEnv"), ratio("minimal", "CartPoleVectorEnv")
+        goal[n] = ratio("native", "CartPoleVectorEnv"), ratio("full info", "CartPoleVectorEnv")
         chooser = native_env._chooser
         paths = ""
         if chooser is not None:
@@ -232,12 +232,12 @@ def main(argv: list[str] | None = None) -> None:
     print()
     print(
         C.table(
-            ("N",) + names + ("native / CartPole", "minimal / CartPole", "no resets / CartPole", "native / Sync"), rows
+            ("N",) + names + ("native / CartPole", "full info / CartPole", "no resets / CartPole", "native / Sync"), rows
         )
     )
     print(f"\nthreading layer: {numba.threading_layer()}, {numba.get_num_threads()} threads")
     if 8192 in goal:
-        print(f"goal >= 1.0x CartPoleVectorEnv at N=8192: native {goal[8192][0]}, minimal info {goal[8192][1]}")
+        print(f"goal >= 1.0x CartPoleVectorEnv at N=8192: native (defaults) {goal[8192][0]}, full info {goal[8192][1]}")
     n_mem = max(sizes)
     arrays, traced, rss = memory(n_mem)
     print(

@@ -56,8 +56,9 @@ class Sb3VecEnv(VecEnv):
 
     ``env``: an env id (then ``n_envs`` and ``**kwargs`` go to ``gym.make_vec``, with
     ``autoreset_mode="SameStep"``) or a native vector env in ``SameStep`` mode.
-    ``info_mode="minimal"`` (a ``make_vec`` keyword) keeps only ``is_success``/``is_failure`` in
-    ``infos``, which is cheaper for many envs.
+    From an env id the native env is made with ``info_mode="full"``; ``info_mode="minimal"`` (a
+    ``make_vec`` keyword) keeps only ``is_success``/``is_failure`` in ``infos``, which is cheaper
+    for many envs.
 
     Attributes (:meth:`get_attr`) are those of the native env, shared by all sub-envs, except
     ``observation_space``/``action_space`` (the single spaces) and ``np_random`` (per sub-env);
@@ -68,6 +69,7 @@ class Sb3VecEnv(VecEnv):
     def __init__(self, env: str | AttitudeVectorEnv, n_envs: int | None = None, **kwargs: Any):
         if isinstance(env, str):
             kwargs.setdefault("autoreset_mode", AutoresetMode.SAME_STEP)
+            kwargs.setdefault("info_mode", "full")  # infos as DummyVecEnv's, value for value
             env = gym.make_vec(env, num_envs=1 if n_envs is None else n_envs, **kwargs)
         elif kwargs or n_envs not in (None, getattr(env, "num_envs", None)):
             raise ValueError("pass n_envs and make_vec keywords only with an env id, not with a vector env")

@@ -68,7 +68,7 @@ def assert_info_row(vinfo: dict, i: int, info: dict) -> None:
 def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps: int = 240, seed: int = 11, **kw):
     """Step the vector env and n single envs (``gym.make`` + ``TimeLimit``) with the same seeds
     and actions, asserting exact equality of everything; return the counts of episode ends."""
-    venv = gym.make_vec(env_id, num_envs=n, max_episode_steps=T_MAX, autoreset_mode=mode, **kw)
+    venv = gym.make_vec(env_id, num_envs=n, max_episode_steps=T_MAX, autoreset_mode=mode, info_mode="full", **kw)
     envs = [gym.make(env_id, max_episode_steps=T_MAX, **kw) for _ in range(n)]
     vobs, vinfo = venv.reset(seed=seed)
     for i, env in enumerate(envs):
@@ -202,7 +202,7 @@ def test_same_step_autoreset_gives_final_obs_and_fresh_episode(info_mode):
 
 
 def test_next_step_autoreset_ignores_action_and_returns_reset():
-    venv = ReorientVectorEnv(num_envs=2, max_episode_steps=2, autoreset_mode="NextStep")
+    venv = ReorientVectorEnv(num_envs=2, max_episode_steps=2, autoreset_mode="NextStep", info_mode="full")
     assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
     venv.reset(seed=4)
     venv.step(np.zeros((2, 3)))
@@ -273,7 +273,7 @@ def test_reset_mask_and_options():
     new, info = venv.reset(seed=100, options={"reset_mask": mask, "attitude": [1.0, 0, 0, 0], "target": [1.0, 0, 0, 0]})
     np.testing.assert_array_equal(new[~mask], obs[~mask])
     np.testing.assert_array_equal(new[mask], [[1, 0, 0, 0, 0, 0, 0]] * 2)
-    np.testing.assert_array_equal(info["_attitude"], mask)
+    np.testing.assert_array_equal(info["_is_success"], mask)
     assert venv.np_random_seed[1] == 101 and venv.np_random_seed[0] == 0
     allset, _ = venv.reset(options={"relative_rate": [0.1, 0.0, 0.0]})
     np.testing.assert_allclose(allset[:, 4], 0.1, rtol=1e-6)
@@ -319,8 +319,8 @@ def test_wrong_action_shape_raises(shape):
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_non_finite_action_names_sub_env_and_steps_nothing(bad):
-    venv = ReorientVectorEnv(num_envs=4, initial_rate=0.05)
-    ref = ReorientVectorEnv(num_envs=4, initial_rate=0.05)
+    venv = ReorientVectorEnv(num_envs=4, initial_rate=0.05, info_mode="full")
+    ref = ReorientVectorEnv(num_envs=4, initial_rate=0.05, info_mode="full")
     venv.reset(seed=2)
     ref.reset(seed=2)
     a = np.full((4, 3), 0.3)
@@ -391,7 +391,7 @@ def test_bad_constructor_arguments(kwargs, match):
 
 
 def test_minimal_info_matches_full_and_copy_false_reuses_buffers():
-    full = ReorientVectorEnv(num_envs=5, max_episode_steps=4, **ENDS)
+    full = ReorientVectorEnv(num_envs=5, max_episode_steps=4, info_mode="full", **ENDS)
     mini = ReorientVectorEnv(num_envs=5, max_episode_steps=4, info_mode="minimal", copy=False, **ENDS)
     full.reset(seed=5)
     mini.reset(seed=5)
@@ -415,7 +415,7 @@ def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled()
     only once the caller has dropped everything that refers to it."""
     import copy
 
-    venv = ReorientVectorEnv(num_envs=6, max_episode_steps=3, **ENDS)
+    venv = ReorientVectorEnv(num_envs=6, max_episode_steps=3, info_mode="full", **ENDS)
     venv.reset(seed=2)
     actions = mixed_actions(np.random.default_rng(4), 12, 6)
     held = [venv.step(a) for a in actions[:6]]

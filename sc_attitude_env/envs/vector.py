@@ -37,13 +37,16 @@ __all__ = ["InfoMode", "AttitudeVectorEnv", "ReorientVectorEnv", "OrbitalVectorE
 class InfoMode(str, Enum):
     """What the vector env's ``info`` holds."""
 
+    MINIMAL = "minimal"
+    """The default: ``is_success`` and ``is_failure`` (what training loggers and SB3 read), plus
+    ``final_obs``/``final_info`` on autoresets. Like Gymnasium's own native vector envs (whose
+    ``CartPoleVectorEnv`` returns an empty ``info``), the per-step state is not copied out."""
     FULL = "full"
     """The single env's keys (``attitude``, ``rate``, ``target``, ``error_angle``,
     ``relative_rate_norm``, ``torque``, ``time``, ``fuel``, ``is_success``, ``is_failure``), batched.
     They are views of the state array of that step: each step writes its new states to a fresh
-    array (about 160 bytes per sub-env) instead of overwriting the previous one."""
-    MINIMAL = "minimal"
-    """Only ``is_success`` and ``is_failure``: what training loggers read. The fast choice for large N."""
+    array (about 160 bytes per sub-env) instead of overwriting the previous one. About 20-25 %
+    slower than ``minimal`` at N = 8192 (``benchmarks/bench_vector.py``)."""
 
 
 _NO_ROWS = np.zeros((0, K.STATE_DIM))
@@ -188,9 +191,9 @@ class AttitudeVectorEnv(VectorEnv):
 
     ## Info
     Dict of arrays over the sub-envs, each key ``k`` with a boolean mask ``_k`` (Gymnasium's
-    convention; one read-only mask array shared by the keys of a dict). ``info_mode="full"``
-    (default): the single env's keys, as views of the step's state array; ``"minimal"``:
-    ``is_success`` and ``is_failure`` only (cheaper), see :class:`InfoMode`. Arrays returned are
+    convention; one read-only mask array shared by the keys of a dict). ``info_mode="minimal"``
+    (default): ``is_success`` and ``is_failure``; ``"full"``: the single env's keys, as views of
+    the step's state array (what :class:`~sc_attitude_env.sb3.Sb3VecEnv` uses), see :class:`InfoMode`. Arrays returned are
     never written again by the env; once the caller drops them, their memory is reused.
 
     ## Seeding
@@ -227,7 +230,7 @@ class AttitudeVectorEnv(VectorEnv):
         *,
         max_episode_steps: int | None = DEFAULT_MAX_EPISODE_STEPS,
         autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
-        info_mode: InfoMode | str = InfoMode.FULL,
+        info_mode: InfoMode | str = InfoMode.MINIMAL,
         copy: bool = True,
         parallel: bool | None = None,
         **overrides: Any,
