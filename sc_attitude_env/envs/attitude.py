@@ -76,18 +76,21 @@ env both build their ``info`` from this table, plus ``is_success`` and ``is_fail
 
 
 def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
-    """The ``info`` dict of one env from its state row (copies; scalars as Python floats)."""
+    """The ``info`` dict of one env from its state row (arrays: views of one fresh copy of the
+    row; scalars as Python floats)."""
     # Written out (not a loop over INFO_FIELDS): this runs on every step and the literal is ~2x
     # faster; tests/test_vector.py checks both envs give the same keys and values.
+    r = row.copy()
+    t = r.tolist()
     return {
-        "attitude": row[K.Q].copy(),
-        "rate": row[K.W].copy(),
-        "target": row[K.TGT].copy(),
-        "error_angle": float(row[K.ANGLE]),
-        "relative_rate_norm": float(row[K.RATE]),
-        "torque": row[K.TORQUE].copy(),
-        "time": float(row[K.TIME]),
-        "fuel": float(row[K.FUEL]),
+        "attitude": r[K.Q],
+        "rate": r[K.W],
+        "target": r[K.TGT],
+        "error_angle": t[K.ANGLE],
+        "relative_rate_norm": t[K.RATE],
+        "torque": r[K.TORQUE],
+        "time": t[K.TIME],
+        "fuel": t[K.FUEL],
         "is_success": status == K.SUCCESS,
         "is_failure": status == K.FAILURE,
     }
@@ -192,8 +195,8 @@ class AttitudeEnv(gym.Env):
             a[0] = action
         except (ValueError, TypeError):
             raise ValueError(f"action must be 3 finite numbers, got {action!r}") from None
-        bad = K.step_batch(
-            self._state, a, self._params, self._obs, self._reward, self._term, self._trunc, self._status, self._spec
+        bad = K.step_rows_serial(
+            self._state, self._state, a, self._params, self._obs, self._reward, self._term, self._trunc, self._status, self._spec
         )
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")

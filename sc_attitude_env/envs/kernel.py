@@ -633,6 +633,12 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
     return -1
 
 
+step_rows_serial = _step_serial
+"""The compiled serial step itself, ``(state, out, action, params, obs, reward, terminated,
+truncated, status, spec)`` (``out`` may be ``state``): what the single env calls, without the
+Python wrapper of :func:`step_batch`."""
+
+
 # The public entry points are plain Python: they pick the compiled path (a compiled caller of the
 # parallel kernel is what numba#8578 crashes on), and cost ~0.2 us.
 def step_batch(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
