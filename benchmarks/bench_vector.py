@@ -17,7 +17,7 @@ References: ``CartPoleVectorEnv`` (steps counted as Gymnasium's ``benchmark_vect
 not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the single env
 (``gym.make_vec(..., vectorization_mode="sync")``). Also the memory per sub-env.
 
-    python benchmarks/bench_vector.py            # ~2 min
+    python benchmarks/bench_vector.py            # ~1 min
     python benchmarks/bench_vector.py --quick    # N <= 8192, ~40 s
 """
 
