@@ -232,7 +232,8 @@ def main(argv: list[str] | None = None) -> None:
     print()
     print(
         C.table(
-            ("N",) + names + ("native / CartPole", "full info / CartPole", "no resets / CartPole", "native / Sync"), rows
+            ("N",) + names + ("native / CartPole", "full info / CartPole", "no resets / CartPole", "native / Sync"),
+            rows,
         )
     )
     print(f"\nthreading layer: {numba.threading_layer()}, {numba.get_num_threads()} threads")

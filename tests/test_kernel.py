@@ -180,7 +180,13 @@ def test_specialised_kernel_equals_the_general_integrator(kwargs):
     n = 20
     state = np.array([initial_state(cfg, np.random.default_rng(i)) for i in range(n)])
     q, w = state[:, K.Q].copy(), state[:, K.W].copy()
-    out = (np.zeros((n, cfg.obs_dim), np.float32), np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, np.int8))
+    out = (
+        np.zeros((n, cfg.obs_dim), np.float32),
+        np.zeros(n),
+        np.zeros(n, bool),
+        np.zeros(n, bool),
+        np.zeros(n, np.int8),
+    )
     actions = np.random.default_rng(1).uniform(-0.2, 0.2, (50, n, 3))  # within the bounds: no clipping
     J, Jinv = cfg.inertia_matrix, np.linalg.inv(cfg.inertia_matrix)
     h = cfg.control_dt / cfg.n_substeps

@@ -196,7 +196,16 @@ class AttitudeEnv(gym.Env):
         except (ValueError, TypeError):
             raise ValueError(f"action must be 3 finite numbers, got {action!r}") from None
         bad = K.step_rows_serial(
-            self._state, self._state, a, self._params, self._obs, self._reward, self._term, self._trunc, self._status, self._spec
+            self._state,
+            self._state,
+            a,
+            self._params,
+            self._obs,
+            self._reward,
+            self._term,
+            self._trunc,
+            self._status,
+            self._spec,
         )
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")

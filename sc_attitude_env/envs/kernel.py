@@ -406,7 +406,13 @@ def autoreset(state, pcg, params, ov, obs, status, done, final_obs, final_state,
     state row (``final_state``, skipped if it has no rows) and status (``final_status``), then start
     a new episode there (as :func:`reset_rows`). Other rows of the ``final_*`` arrays are left as
     they are. Returns the number of rows reset."""
-    state, pcg, params, ov, obs = _unmanaged(state), _unmanaged(pcg), _unmanaged(params), _unmanaged(ov), _unmanaged(obs)
+    state, pcg, params, ov, obs = (
+        _unmanaged(state),
+        _unmanaged(pcg),
+        _unmanaged(params),
+        _unmanaged(ov),
+        _unmanaged(obs),
+    )
     status, done, final_obs = _unmanaged(status), _unmanaged(done), _unmanaged(final_obs)
     final_state, final_status = _unmanaged(final_state), _unmanaged(final_status)
     keep_state = final_state.shape[0] > 0
@@ -443,7 +449,13 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
     over the rows (lanes) of the block; the arithmetic ones (integration, observation, reward)
     are vectorised by LLVM, the others move the rows' memory.
     """
-    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    src, dst, action, params, obs = (
+        _unmanaged(src),
+        _unmanaged(dst),
+        _unmanaged(action),
+        _unmanaged(params),
+        _unmanaged(obs),
+    )
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     x, J, Jinv = _unmanaged(x), _unmanaged(J), _unmanaged(Jinv)
@@ -591,13 +603,34 @@ def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, s
     J, Jinv, wsd, ggc = spec
     owner = np.empty(_NX * LANES)  # the block scratch
     x = _unmanaged(owner)
-    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    src, dst, action, params, obs = (
+        _unmanaged(src),
+        _unmanaged(dst),
+        _unmanaged(action),
+        _unmanaged(params),
+        _unmanaged(obs),
+    )
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     n = src.shape[0]
     for i0 in range(0, n, LANES):
         _step_block(
-            src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv, wsd, ggc
+            src,
+            dst,
+            action,
+            params,
+            obs,
+            reward,
+            terminated,
+            truncated,
+            status,
+            i0,
+            min(LANES, n - i0),
+            x,
+            J,
+            Jinv,
+            wsd,
+            ggc,
         )
     owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
     return -1
@@ -619,7 +652,13 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
     nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
     owner = np.empty((nchunks, _NX * LANES))  # one block scratch per work item
     scratch = _unmanaged(owner)
-    src, dst, action, params, obs = _unmanaged(src), _unmanaged(dst), _unmanaged(action), _unmanaged(params), _unmanaged(obs)
+    src, dst, action, params, obs = (
+        _unmanaged(src),
+        _unmanaged(dst),
+        _unmanaged(action),
+        _unmanaged(params),
+        _unmanaged(obs),
+    )
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
@@ -627,7 +666,22 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
         for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
             i0 = blk * LANES
             _step_block(
-                src, dst, action, params, obs, reward, terminated, truncated, status, i0, min(LANES, n - i0), x, J, Jinv, wsd, ggc
+                src,
+                dst,
+                action,
+                params,
+                obs,
+                reward,
+                terminated,
+                truncated,
+                status,
+                i0,
+                min(LANES, n - i0),
+                x,
+                J,
+                Jinv,
+                wsd,
+                ggc,
             )
     owner[0, 0] = 0.0  # keeps the owner alive until here
     return -1

@@ -3,9 +3,9 @@
 The whole batch is one ``(N, STATE_DIM)`` array stepped by the same compiled kernel as the single
 env (:func:`sc_attitude_env.envs.kernel.step_batch`), and every sub-env draws its initial states
 from its own generator, seeded as a single env reset with ``seed + i``, inside the same compiled
-sampler (``kernel.reset_rows`` / ``kernel.autoreset``: no Python call per reset sub-env). So sub-env ``i`` is, number for number, the single env
-``gym.make(id, max_episode_steps=T)`` reset with ``seed + i`` and driven by the same actions,
-including across automatic resets. See :class:`AttitudeVectorEnv`.
+sampler (``kernel.reset_rows`` / ``kernel.autoreset``: no Python call per reset sub-env). So
+sub-env ``i`` is, number for number, the single env ``gym.make(id, max_episode_steps=T)`` reset
+with ``seed + i`` and driven by the same actions, including across automatic resets. See :class:`AttitudeVectorEnv`.
 """
 
 from __future__ import annotations
@@ -193,16 +193,17 @@ class AttitudeVectorEnv(VectorEnv):
     Dict of arrays over the sub-envs, each key ``k`` with a boolean mask ``_k`` (Gymnasium's
     convention; one read-only mask array shared by the keys of a dict). ``info_mode="minimal"``
     (default): ``is_success`` and ``is_failure``; ``"full"``: the single env's keys, as views of
-    the step's state array (what :class:`~sc_attitude_env.sb3.Sb3VecEnv` uses), see :class:`InfoMode`. Arrays returned are
-    never written again by the env; once the caller drops them, their memory is reused.
+    the step's state array (what :class:`~sc_attitude_env.sb3.Sb3VecEnv` uses), see
+    :class:`InfoMode`. Arrays returned are never written again by the env; once the caller drops
+    them, their memory is reused.
 
     ## Seeding
     ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed, or None, per sub-env),
     exactly as ``gym.make(id).reset(seed=s + i)``; ``reset()`` and automatic resets continue each
     sub-env's own generator. The generators are NumPy ``PCG64`` streams kept as one (N, 4) uint64
     array and drawn from inside the compiled autoreset (:mod:`sc_attitude_env.envs.rng`, bitwise
-    NumPy's); ``np_random`` gives copies of them as ``Generator`` objects. ``options`` apply to every sub-env reset, or only where
-    ``options["reset_mask"]`` (bool array (N,)) is True.
+    NumPy's); ``np_random`` gives copies of them as ``Generator`` objects. ``options`` apply to
+    every sub-env reset, or only where ``options["reset_mask"]`` (bool array (N,)) is True.
 
     ## Errors
     ``actions`` of a shape other than ``(N, 3)``, non-real or non-finite actions raise ``ValueError``
