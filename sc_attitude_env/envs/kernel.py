@@ -595,6 +595,18 @@ def _first_nonfinite(action):
 
 
 @_jit
+def _step_blocks(src, dst, action, params, obs, reward, terminated, truncated, status, b0, b1, x, J, Jinv, wsd, ggc):
+    """:func:`_step_block` over the blocks ``b0 .. b1 - 1`` (of ``LANES`` rows), with scratch ``x``."""
+    n = src.shape[0]
+    for blk in range(b0, b1):
+        i0 = blk * LANES
+        nrows = min(LANES, n - i0)
+        _step_block(
+            src, dst, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv, wsd, ggc
+        )
+
+
+@_jit
 def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
     """The step of every row on the calling thread; -1, or the first row with a non-finite action."""
     bad = _first_nonfinite(action)
@@ -603,35 +615,8 @@ def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, s
     J, Jinv, wsd, ggc = spec
     owner = np.empty(_NX * LANES)  # the block scratch
     x = _unmanaged(owner)
-    src, dst, action, params, obs = (
-        _unmanaged(src),
-        _unmanaged(dst),
-        _unmanaged(action),
-        _unmanaged(params),
-        _unmanaged(obs),
-    )
-    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
-    truncated, status = _unmanaged(truncated), _unmanaged(status)
-    n = src.shape[0]
-    for i0 in range(0, n, LANES):
-        _step_block(
-            src,
-            dst,
-            action,
-            params,
-            obs,
-            reward,
-            terminated,
-            truncated,
-            status,
-            i0,
-            min(LANES, n - i0),
-            x,
-            J,
-            Jinv,
-            wsd,
-            ggc,
-        )
+    nblocks = (src.shape[0] + LANES - 1) // LANES
+    _step_blocks(src, dst, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, J, Jinv, wsd, ggc)
     owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
     return -1
 
@@ -647,42 +632,15 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
     if bad >= 0:
         return bad
     J, Jinv, wsd, ggc = spec
-    n = src.shape[0]
-    nblocks = (n + LANES - 1) // LANES
+    nblocks = (src.shape[0] + LANES - 1) // LANES
     nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
     owner = np.empty((nchunks, _NX * LANES))  # one block scratch per work item
     scratch = _unmanaged(owner)
-    src, dst, action, params, obs = (
-        _unmanaged(src),
-        _unmanaged(dst),
-        _unmanaged(action),
-        _unmanaged(params),
-        _unmanaged(obs),
-    )
-    reward, terminated = _unmanaged(reward), _unmanaged(terminated)
-    truncated, status = _unmanaged(truncated), _unmanaged(status)
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
-        x = scratch[c]
-        for blk in range(c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)):
-            i0 = blk * LANES
-            _step_block(
-                src,
-                dst,
-                action,
-                params,
-                obs,
-                reward,
-                terminated,
-                truncated,
-                status,
-                i0,
-                min(LANES, n - i0),
-                x,
-                J,
-                Jinv,
-                wsd,
-                ggc,
-            )
+        b0, b1 = c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)
+        _step_blocks(
+            src, dst, action, params, obs, reward, terminated, truncated, status, b0, b1, scratch[c], J, Jinv, wsd, ggc
+        )
     owner[0, 0] = 0.0  # keeps the owner alive until here
     return -1
 
