@@ -94,10 +94,10 @@ def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
     return step
 
 
-def cartpole_stepper(n: int, rng: np.random.Generator):
-    env = CartPoleVectorEnv(num_envs=n)
-    env.reset(seed=0)
-    actions = rng.integers(0, 2, (BANK, n))
+def next_step_stepper(env, actions: np.ndarray):
+    """Stepper of a vector env with next-step autoreset; counts steps as Gymnasium's
+    ``benchmark_vector_step`` does: not the reset steps of sub-envs that ended on the previous one."""
+    n = env.num_envs
     prev_done = np.zeros(n, dtype=bool)
     k = 0
 
@@ -113,25 +113,18 @@ def cartpole_stepper(n: int, rng: np.random.Generator):
     return step
 
 
+def cartpole_stepper(n: int, rng: np.random.Generator):
+    env = CartPoleVectorEnv(num_envs=n)
+    env.reset(seed=0)
+    return next_step_stepper(env, rng.integers(0, 2, (BANK, n)))
+
+
 def sync_stepper(n: int, rng: np.random.Generator):
     env = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync")
     env.reset(seed=0)
     for sub in env.envs:  # steady state, as for the native env (the TimeLimit is the outer wrapper)
         sub._elapsed_steps = int(rng.integers(0, sub._max_episode_steps))
-    actions = action_bank(rng, n)
-    prev_done = np.zeros(n, dtype=bool)
-    k = 0
-
-    def step() -> int:
-        nonlocal k, prev_done
-        _, _, term, trunc, _ = env.step(actions[k % BANK])
-        k += 1
-        made = n - int(np.count_nonzero(prev_done))  # SyncVectorEnv autoresets on the next step
-        prev_done = term | trunc
-        return made
-
-    step()
-    return step
+    return next_step_stepper(env, action_bank(rng, n))
 
 
 def _ratio(rates: dict[str, list[float]], a: str, b: str) -> str:

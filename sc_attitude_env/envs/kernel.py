@@ -42,11 +42,10 @@ TORQUE = slice(14, 17)  # control torque applied over the last step [N m]
 ANGLE, RATE, STEPS = 17, 18, 19  # error angle [rad], |w_rel| [rad/s], control steps taken
 STATE_DIM = 20
 
-# --- params layout ------------------------------------------------------------------------------
-P_J, P_JINV, P_MT = 0, 9, 18  # inertia (9), its inverse (9), max torque (3)
+# --- params layout (the inertia and the gravity-gradient factor travel in physics_spec) -----------
+P_MT = 0  # max torque (3)
 (
     P_WSTAR,
-    P_GGC,
     P_H,
     P_NSUB,
     P_DT,
@@ -68,9 +67,9 @@ P_J, P_JINV, P_MT = 0, 9, 18  # inertia (9), its inverse (9), max torque (3)
     P_ANGLO,
     P_ANGHI,
     P_IRATE,  # config.initial_rate
-) = range(21, 44)
-P_TGT, P_ATT = 44, 48  # config.target (4), config.initial_attitude (4)
-PARAMS_DIM = 52
+) = range(3, 25)
+P_TGT, P_ATT = 25, 29  # config.target (4), config.initial_attitude (4)
+PARAMS_DIM = 33
 
 # --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
 OV_T, OV_A, OV_R = 0, 5, 10  # flag + target (4); flag + attitude (4); rate mode + rate (3)
@@ -125,12 +124,8 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
     (the single env, which ``gym.make`` wraps in ``TimeLimit``).
     """
     p = np.zeros(PARAMS_DIM)
-    J = cfg.inertia_matrix
-    p[P_J : P_J + 9] = J.ravel()
-    p[P_JINV : P_JINV + 9] = np.linalg.inv(J).ravel()
     p[P_MT : P_MT + 3] = cfg.max_torque_array
-    p[P_WSTAR] = cfg.wstar3
-    p[P_GGC] = cfg.gg_coefficient
+    p[P_WSTAR] = cfg.wstar3  # also in physics_spec; the observation reads it here
     p[P_H] = cfg.control_dt / cfg.n_substeps
     p[P_NSUB] = cfg.n_substeps
     p[P_DT] = cfg.control_dt
@@ -163,8 +158,8 @@ def physics_spec(cfg: AttitudeConfig) -> tuple:
     """``(J, Jinv, wstar3, ggc)`` for the step kernels, typed so that numba compiles only the terms
     the config has: ``J``/``Jinv`` as the (3,) array of their diagonals if ``J`` is diagonal (else (3, 3)),
     ``wstar3`` None in the inertial frame, ``ggc`` None without gravity gradient (see
-    :mod:`sc_attitude_env.core.dynamics`). Same values as :func:`pack_params`; every env of a config
-    gets the same spec, so single and vector envs run the same compiled code."""
+    :mod:`sc_attitude_env.core.dynamics`). The physics reads the inertia only from here. Every env
+    of a config gets the same spec, so single and vector envs run the same compiled code."""
     J = cfg.inertia_matrix
     Jinv = np.linalg.inv(J)
     if np.count_nonzero(J - np.diag(np.diag(J))) == 0:

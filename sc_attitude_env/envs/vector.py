@@ -321,7 +321,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._ensure_generators(np.arange(self.num_envs))
         out = []
         for row in self._pcg:
-            rng = np.random.Generator(np.random.PCG64())
+            rng = np.random.Generator(np.random.PCG64(0))  # its state is overwritten next
             set_pcg_state(rng, row)
             out.append(rng)
         return tuple(out)
