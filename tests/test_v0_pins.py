@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 import pytest
-
 import v0_pins
 
 PINS = json.loads(v0_pins.PIN_FILE.read_text())

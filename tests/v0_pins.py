@@ -124,7 +124,12 @@ def single_digest(env_id: str, kwargs: dict[str, Any], seed: int = 7) -> dict[st
 
 
 def vector_digest(
-    env_id: str, kwargs: dict[str, Any], autoreset_mode: str, seed: int = 7, n: int = VECTOR_ENVS, steps: int = VECTOR_STEPS
+    env_id: str,
+    kwargs: dict[str, Any],
+    autoreset_mode: str,
+    seed: int = 7,
+    n: int = VECTOR_ENVS,
+    steps: int = VECTOR_STEPS,
 ) -> dict[str, Any]:
     env = gym.make_vec(
         env_id,
@@ -160,7 +165,9 @@ def all_digests() -> dict[str, dict[str, Any]]:
         for mode in ("SameStep", "NextStep"):
             pins[f"vector-{mode}/{name}"] = vector_digest(env_id, kwargs, mode)
     # a batch large enough for the parallel kernel path
-    pins["vector-large/orbital-full"] = vector_digest(*CASES["orbital-full"], "SameStep", n=LARGE_ENVS, steps=LARGE_STEPS)
+    pins["vector-large/orbital-full"] = vector_digest(
+        *CASES["orbital-full"], "SameStep", n=LARGE_ENVS, steps=LARGE_STEPS
+    )
     return pins
 
 
