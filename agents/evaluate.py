@@ -26,7 +26,7 @@ A policy that raises, or returns a non-finite action or one of the wrong shape, 
 episode (status ``error``) with the reason; the run goes on.
 
 Rest-to-rest slews (scenarios with ``eigenaxis_reference``) are compared with two minimum times:
-the eigenaxis slew of seed 000 (``Settle/eig``, closed form) and, when CasADi is installed, the
+the eigenaxis slew of Petrov, Bodner & Alekseev (1970) (``Settle/eig``, closed form) and, when CasADi is installed, the
 true minimum-time slew with per-axis torque bounds (``Settle/opt``; :func:`optimal_references`,
 solved once per scenario before the policies run and cached on disk by
 :mod:`baselines.optimal`). Without CasADi the leaderboard says that the optimal reference and the
@@ -507,7 +507,8 @@ class Leaderboard:
             n = next(r.n_intervals for r in self.references.values() if r.available)
             parts += [
                 "Rest-to-rest slews: `Settle/eig` is the settle time over the minimum time of the eigenaxis "
-                "slew (seed 000), `Settle/opt` over the true minimum time with per-axis torque bounds "
+                "slew (Petrov, Bodner & Alekseev 1970), `Settle/opt` over the true minimum time with per-axis "
+                "torque bounds "
                 f"(trajectory optimisation, CasADi/IPOPT, {n} intervals, the env's rate bound; it turns about "
                 "a moving axis and is faster than the eigenaxis slew, so `Settle/opt` >= `Settle/eig`). "
                 "The settle time is when the error enters the tolerance for good, so a policy that flies "

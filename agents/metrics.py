@@ -18,7 +18,7 @@ function of arrays, testable on hand-made trajectories:
 * ``unwinding_index`` [-]: angle travelled (sum of the rotation angles between consecutive
   samples) / initial error angle (the shortest rotation, <= 180 deg): about 1 for a direct slew
   (slightly less, as the episode ends inside the tolerance), ``(2 pi - a)/a`` for the long way;
-* ``fuel`` [N m s]: ``Q = int sum_i |M_i| dt`` (seed 000 eq. 13), torque held over each step;
+* ``fuel`` [N m s]: ``Q = int sum_i |M_i| dt`` (Petrov, Bodner & Alekseev 1970, eq. 13), torque held over each step;
 * ``peak_torque`` [N m]: ``max_t max_i |M_i|``; ``peak_torque_ratio`` [-]: of ``|M_i| / M_max,i``;
 * ``saturation`` [0-1]: fraction of steps with some ``|M_i| >= 0.999 M_max,i``;
 * ``episode_return`` [-]: sum of the env's rewards; ``duration`` [s]: episode length.

@@ -9,8 +9,8 @@ e.g. the observation's quaternion sign) and an applicability rule ``applies(scen
 
 Sources of policies (:func:`resolve_policy`):
 
-* baseline names: ``lyapunov`` (seed 001 law 12), ``unwinding`` (law 14, signed quaternion),
-  ``orbital`` (laws 18/22/26), ``eigenaxis`` (seed 000 eigenaxis slew; rest-to-rest only),
+* baseline names: ``lyapunov`` (Volosov & Shevchenko 2017, law 12), ``unwinding`` (law 14, signed quaternion),
+  ``orbital`` (laws 18/22/26), ``eigenaxis`` (Petrov, Bodner & Alekseev 1970, eigenaxis slew; rest-to-rest only),
   ``optimal`` (the minimum-time slew with per-axis torque bounds played on the env's grid,
   :class:`baselines.optimal.OptimalSlewController`; rest-to-rest only; needs CasADi, see
   :func:`casadi_missing`), built per scenario with ``Cls.from_env(env,
@@ -107,10 +107,22 @@ class PolicySpec:
 # --- baselines -----------------------------------------------------------------------------------
 
 BASELINES: dict[str, tuple[str, str]] = {
-    "lyapunov": ("baselines.lyapunov:LyapunovController", "seed 001 law (12): nearer of +-L_S, no unwinding"),
-    "unwinding": ("baselines.lyapunov:UnwindingController", "seed 001 law (14): signed quaternion, unwinds"),
-    "orbital": ("baselines.orbital:OrbitalController", "seed 001 laws (18)/(22)/(26): rate command + tau loop"),
-    "eigenaxis": ("baselines.slew:EigenaxisSlewController", "seed 000 minimum-time eigenaxis slew (rest-to-rest only)"),
+    "lyapunov": (
+        "baselines.lyapunov:LyapunovController",
+        "Volosov & Shevchenko 2017, law (12): nearer of +-L_S, no unwinding",
+    ),
+    "unwinding": (
+        "baselines.lyapunov:UnwindingController",
+        "Volosov & Shevchenko 2017, law (14): signed quaternion, unwinds",
+    ),
+    "orbital": (
+        "baselines.orbital:OrbitalController",
+        "Volosov & Shevchenko 2017, laws (18)/(22)/(26): rate command + tau loop",
+    ),
+    "eigenaxis": (
+        "baselines.slew:EigenaxisSlewController",
+        "Petrov, Bodner & Alekseev 1970: minimum-time eigenaxis slew (rest-to-rest only)",
+    ),
     "optimal": (
         "baselines.optimal:OptimalSlewController",
         "minimum-time slew with per-axis torque bounds (CasADi/IPOPT), rest-to-rest only",

@@ -16,7 +16,7 @@ a shorter one. Floats are rounded to 12 decimals so that the suite's JSON (and
 
 Suites (``python -m agents.evaluate --describe`` prints this as markdown):
 
-* ``paper`` v1: the three numerical experiments of seed 001 (SPEC section 6) with their gains,
+* ``paper`` v2: the three numerical experiments of Volosov & Shevchenko (2017) (SPEC section 6) with their gains,
   no torque bound (``max_torque = 1e6`` N m), ``J = diag(40, 20, 40)``, ``control_dt = 0.05`` s,
   one RK4 step per control step.
 * ``slew`` v1: 50 rest-to-rest reorientations in the inertial frame, attitude and target uniform
@@ -415,7 +415,7 @@ def orbital_suite(n: int = ORBITAL_SIZE, seed: int | None = None) -> Suite:
 
 
 PAPER_CONFIG = {
-    "inertia": (40.0, 20.0, 40.0),  # seed 001 section 6
+    "inertia": (40.0, 20.0, 40.0),  # Volosov & Shevchenko 2017, section 6
     "max_torque": (1.0e6, 1.0e6, 1.0e6),  # "no torque bound"
     "control_dt": 0.05,  # the paper's RK4 step
     "n_substeps": 1,
@@ -428,7 +428,7 @@ PAPER_LYAPUNOV = ("lyapunov", "unwinding")
 
 
 def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
-    """The experiments E1-E3 of seed 001 (SPEC section 6) with the paper's gains.
+    """The experiments E1-E3 of Volosov & Shevchenko (2017) (SPEC section 6) with the paper's gains.
 
     ``n`` keeps the first ``n`` experiments; ``seed`` is accepted for symmetry and ignored (the
     experiments have no random draw).
@@ -452,7 +452,7 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
             policy_kwargs={p: gains_e1 for p in PAPER_LYAPUNOV},
             policies=PAPER_LYAPUNOV,
             rest_to_rest=True,
-            meta=_meta(e1_q, IDENTITY, experiment="seed 001 E1: 300 deg about z"),
+            meta=_meta(e1_q, IDENTITY, experiment="Volosov & Shevchenko 2017, E1: 300 deg about z"),
         ),
         Scenario(
             "E2",
@@ -464,7 +464,7 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
             policy_kwargs={p: gains_e2 for p in PAPER_LYAPUNOV},
             policies=PAPER_LYAPUNOV,
             rest_to_rest=True,
-            meta=_meta(IDENTITY, e2_target, experiment="seed 001 E2: Krylov (90, 60, 120) deg"),
+            meta=_meta(IDENTITY, e2_target, experiment="Volosov & Shevchenko 2017, E2: Krylov (90, 60, 120) deg"),
         ),
         Scenario(
             "E3",
@@ -475,7 +475,11 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
             8000,  # 400 s
             policy_kwargs={"orbital": {"tau": 40.0, "gain": 1.0}},
             policies=("orbital",),
-            meta=_meta(e3_q, IDENTITY, experiment="seed 001 E3: orbital, Krylov (90, -90, 120) deg, w0 = 0"),
+            meta=_meta(
+                e3_q,
+                IDENTITY,
+                experiment="Volosov & Shevchenko 2017, E3: orbital, Krylov (90, -90, 120) deg, w0 = 0",
+            ),
         ),
     )
     canonical = n is None or n >= len(scenarios)
@@ -483,8 +487,8 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
         scenarios = scenarios[: max(0, int(n))]
     return Suite(
         "paper",
-        1,
-        "seed 001 experiments E1-E3: no torque bound, the paper's gains",
+        2,
+        "the experiments E1-E3 of Volosov & Shevchenko (2017): no torque bound, the paper's gains",
         scenarios,
         ("E1", "E3"),
         SUITE_SEEDS["paper"],

@@ -6,14 +6,17 @@ on the env's own observation and is built from the env's public configuration wi
 ``Cls.from_env(env, **gains)`` (see :mod:`baselines.policy`), so an evaluation harness scores it
 exactly like a trained agent:
 
-=============================  =====================================================  ==================
-controller                     law                                                     env
-=============================  =====================================================  ==================
-:class:`LyapunovController`    seed 001 law (12), nearer of ``+-L_S``; opt. hysteresis  Reorient
-:class:`UnwindingController`   seed 001 law (14) for any target (unwinding)           Reorient, ``obs_mode="signed"``
-:class:`OrbitalController`     seed 001 laws (18), (22), (26)                         Orbital, Reorient
-:class:`EigenaxisSlewController` seed 000 eigenaxis slew, min time or fixed time        Reorient (rest to rest)
-=============================  =====================================================  ==================
+================================  ======================================================  ==========================
+controller                        law                                                     env
+================================  ======================================================  ==========================
+:class:`LyapunovController`       law (12) of [VS17], nearer of ``+-L_S``; opt. hysteresis Reorient
+:class:`UnwindingController`      law (14) of [VS17] for any target (unwinding)           Reorient, signed obs
+:class:`OrbitalController`        laws (18), (22), (26) of [VS17]                         Orbital, Reorient
+:class:`EigenaxisSlewController`  eigenaxis slew of [PBA70], min time or fixed time       Reorient (rest to rest)
+================================  ======================================================  ==========================
+
+[VS17] Volosov & Shevchenko (2017); [PBA70] Petrov, Bodner & Alekseev (1970); full references
+in ``docs/SPEC.md``. The unwinding law needs ``obs_mode="signed"``.
 
 :func:`eigenaxis_min_time` (from :mod:`baselines.eigenaxis`) gives the minimum slew time along
 the eigenaxis, the reference time of the scoring. ``python -m baselines.reproduce`` reproduces the

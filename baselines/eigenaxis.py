@@ -1,4 +1,4 @@
-"""Eigenaxis slew: rest-to-rest rotation about one body-fixed axis (seed 000, SPEC section 5).
+"""Eigenaxis slew: rest-to-rest rotation about one body-fixed axis (Petrov, Bodner & Alekseev 1970, SPEC section 5).
 
 Petrov, Bodner & Alekseev (1970) turn the spacecraft about a single axis ``e`` fixed in the
 body, with the angular velocity kept on that axis, and choose the per-axis torques so that the
@@ -25,12 +25,12 @@ Conventions (used by every function below)
 
 Physics
 -------
-With ``w = phidot * e`` (seed 000 eq. 5) Euler's equation ``J dw/dt + w x J w = M`` gives the
+With ``w = phidot * e`` (Petrov, Bodner & Alekseev 1970, eq. 5) Euler's equation ``J dw/dt + w x J w = M`` gives the
 torque that keeps the rotation on the axis,
 
     M = c * phiddot + g * phidot**2,   c = J e,   g = e x (J e),
 
-i.e. seed 000 eq. (16) ``M_i = J_i e_i phiddot + (J_{i+2} - J_{i+1}) e_{i+1} e_{i+2} phidot^2``
+i.e. Petrov, Bodner & Alekseev 1970, eq. (16) ``M_i = J_i e_i phiddot + (J_{i+2} - J_{i+1}) e_{i+1} e_{i+2} phidot^2``
 generalised to a full ``J``. The second term compensates the gyroscopic torque. With
 ``x = phidot**2`` each bound ``|M_i| <= Mmax_i`` (``c_i != 0``) is the band
 
@@ -46,17 +46,19 @@ profile is the lower of the maximum-acceleration curve from ``(0, 0)`` and the m
 curve into ``(Phi, 0)``, capped by ``s_lim``. Because the bounds are piecewise linear in ``x`` and
 independent of ``phi``, both curves are solved in closed form piece by piece: on a piece
 ``phiddot = alpha - beta phidot^2`` is a Riccati equation whose solution is a ``tanh`` law
-(``beta > 0``), a ``tan`` law (``beta < 0``) or a parabola (``beta = 0``) (seed 000 eqs. 20-22, 27).
+(``beta > 0``), a ``tan`` law (``beta < 0``) or a parabola (``beta = 0``) (Petrov, Bodner & Alekseev
+1970, eqs. 20-22, 27).
 The curves are therefore integrated exactly (to rounding), using ``phidot`` as the independent
 variable (``dt = dphidot/phiddot``, ``dphi = phidot dphidot/phiddot``) so there is no ``1/phidot``
 singularity at the rest end points. The meeting point is found with Brent's method on the
 angle travelled while accelerating (not on the rate: a curve that creeps up to the gyroscopic
 rate limit is flat in rate to rounding, but its time and rate are well-conditioned in angle).
 
-The closed form of seed 000 (eqs. 20-29) is the special case where one axis saturates throughout;
+The closed form of Petrov, Bodner & Alekseev (1970, eqs. 20-29) is the special case where one axis
+saturates throughout;
 :func:`eigenaxis_closed_form` evaluates it independently and checks its assumption.
 
-Fixed time (seed 000 eq. 32): accelerate at the maximum to a coast rate ``s_c``, coast (the
+Fixed time (Petrov, Bodner & Alekseev 1970, eq. 32): accelerate at the maximum to a coast rate ``s_c``, coast (the
 torque then only compensates the gyroscopic term, ``M = g s_c^2``), brake at the maximum; ``s_c``
 is chosen so that the slew lasts the requested time. Fuel ``Q = int sum_i |M_i| dt`` (eq. 13).
 """
@@ -161,7 +163,7 @@ def _as_max_rate(max_rate: float | None) -> float:
 
 
 def _axis_coefficients(J: NDArray[np.float64], e: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    """``c = J e``, ``g = e x (J e)`` (seed 000 eq. 16 generalised), rounding noise zeroed."""
+    """``c = J e``, ``g = e x (J e)`` (Petrov, Bodner & Alekseev 1970, eq. 16 generalised), rounding noise zeroed."""
     c = J @ e
     g = np.cross(e, c)
     g[np.abs(g) <= _G_ZERO * np.linalg.norm(J, 2)] = 0.0
@@ -244,7 +246,7 @@ def _log1pc(z: NDArray) -> NDArray:
 
 
 # --------------------------------------------------------------------------------------------
-# One Riccati piece  d(phidot)/dt = alpha - beta phidot^2  (seed 000 eqs. 20-22, 27)
+# One Riccati piece  d(phidot)/dt = alpha - beta phidot^2  (Petrov, Bodner & Alekseev 1970, eqs. 20-22, 27)
 # --------------------------------------------------------------------------------------------
 
 
@@ -601,7 +603,7 @@ class EigenaxisSchedule:
         return np.asarray(self._evaluate(t)[1])[..., None] * self.axis
 
     def torque(self, t: ArrayLike) -> NDArray[np.float64]:
-        """Body control torque M = c phiddot + g phidot^2 (seed 000 eq. 16), shape (..., 3) [N m].
+        """Body control torque M = c phiddot + g phidot^2 (Petrov, Bodner & Alekseev 1970, eq. 16), (..., 3) [N m].
 
         Clipped to ``+-max_torque`` (removes rounding excess of order 1e-15 relative).
         """
@@ -654,7 +656,7 @@ def eigenaxis_min_time(
 def eigenaxis_closed_form(
     inertia: ArrayLike, axis: ArrayLike, angle: float, max_torque: ArrayLike
 ) -> MinTimeResult | None:
-    """Closed-form minimum time of seed 000 (eqs. 20-29), or ``None`` if it does not apply.
+    """Closed-form minimum time of Petrov, Bodner & Alekseev (1970) (eqs. 20-29), or ``None`` if it does not apply.
 
     Assumption: one body axis ``k`` saturates during the whole slew (acceleration and braking).
     With ``a = |J_k e_k|``, ``b = |(J_{k+2} - J_{k+1}) e_{k+1} e_{k+2}|`` (for a full ``J``:
@@ -666,7 +668,7 @@ def eigenaxis_closed_form(
     term takes torque away from the control (``phiddot = m - (b/a) phidot^2``, rate
     ``(m/n) tanh(n t)``, eqs. 21-22) lasts ``artanh(lambda)/n``; the other (``tan`` law, eq. 27)
     lasts ``arctan(lambda)/n``. Which comes first is the sign of ``beta_k = g_k/c_k``:
-    ``c_k g_k > 0`` -> tanh while accelerating (the seed's case: a_i, b_i of one sign),
+    ``c_k g_k > 0`` -> tanh while accelerating (the paper's case: a_i, b_i of one sign),
     ``switch_times = (artanh(lambda)/n,)``; ``c_k g_k < 0`` -> tan law first,
     ``switch_times = (arctan(lambda)/n,)``.
 
@@ -723,11 +725,11 @@ def eigenaxis_fixed_time(
     duration: float,
     max_rate: float | None = None,
 ) -> EigenaxisSchedule:
-    """Accelerate-coast-brake eigenaxis slew lasting exactly ``duration`` [s] (seed 000 eq. 32).
+    """Accelerate-coast-brake eigenaxis slew lasting exactly ``duration`` [s] (Petrov, Bodner & Alekseev 1970, eq. 32).
 
     Maximum acceleration to the coast rate ``s_c``, coast at ``s_c`` (torque ``g s_c^2`` only
     compensates the gyroscopic term), maximum braking; ``s_c`` is found by Brent's method so
-    that the total time equals ``duration``. This is the minimum-fuel profile of seed 000 for a
+    that the total time equals ``duration``. This is the minimum-fuel profile of Petrov, Bodner & Alekseev (1970) for a
     given time (fuel ``Q = int sum_i |M_i| dt``, eq. 13; see :func:`fuel`). ``duration`` equal to
     the minimum time returns the minimum-time schedule. Raises ``ValueError`` if ``duration`` is
     shorter than the minimum time (under ``max_rate`` if given).
@@ -779,7 +781,7 @@ def eigenaxis_fixed_time(
 
 
 def fuel(schedule: EigenaxisSchedule, n: int = 64) -> float:
-    """Fuel Q = int_0^T sum_i |M_i(t)| dt [N m s] of a schedule (seed 000 eq. 13).
+    """Fuel Q = int_0^T sum_i |M_i(t)| dt [N m s] of a schedule (Petrov, Bodner & Alekseev 1970, eq. 13).
 
     Quadrature: each :class:`SchedulePiece` is split into ``n`` sub-intervals, the zeros of the
     torque components inside them are located (Brent), and every smooth part is integrated by
@@ -820,7 +822,7 @@ def eigenaxis_from_quaternions(q_current: ArrayLike, q_target: ArrayLike) -> tup
     current to the target attitude is ``r = conj(q_current) (x) q_target = conj(d)``, so that
     ``q_target = q_current (x) r``: turning the body about the body-fixed ``axis`` by ``angle``
     (``w = phidot axis``) brings it to the target. The shorter way is taken (``r`` and ``-r`` are
-    the same rotation), so ``angle`` is in ``[0, pi]`` [rad] (seed 000 eq. 2 from the DCM, here
+    the same rotation), so ``angle`` is in ``[0, pi]`` [rad] (Petrov, Bodner & Alekseev 1970, eq. 2 from the DCM, here
     from quaternions). Returns ``(axis (3,) unit, angle)``; ``((1, 0, 0), 0.0)`` if the attitudes coincide.
     """
     qc = as_quaternion(q_current, "q_current")

@@ -1,4 +1,4 @@
-"""Lyapunov attitude controllers of seed 001 in the inertial frame: law (12) and law (14).
+"""Lyapunov attitude controllers of Volosov & Shevchenko (2017) in the inertial frame: law (12) and law (14).
 
 Notation (SPEC section 4): target ``L_S``, attitude ``L``, error quaternion
 ``d = conj(L_S) (x) L`` (the observation's ``[0:4]``), so that ``L_S^T L = d0`` and
@@ -36,7 +36,7 @@ DEFAULT_ALPHA = 8.0
 DEFAULT_K = 20.0
 """Default rate gain ``K`` [N m s] (``K I``)."""
 DEFAULT_RHO = 1.0
-"""Default gyroscopic compensation ``rho`` (full compensation, as in all of seed 001's experiments)."""
+"""Default gyroscopic compensation ``rho`` (full compensation, as in all experiments of Volosov & Shevchenko 2017)."""
 
 
 class _QuaternionFeedback(AttitudePolicy):
@@ -85,7 +85,7 @@ class _QuaternionFeedback(AttitudePolicy):
 
 
 class LyapunovController(_QuaternionFeedback):
-    """Seed 001 law (12): reaches the nearer of ``+-L_S`` (no unwinding), inertial frame.
+    """Volosov & Shevchenko (2017) law (12): reaches the nearer of ``+-L_S`` (no unwinding), inertial frame.
 
     ``M_c = -alpha sign(d0) vec(d) + rho w x Jw - K w`` (``M_g = 0`` in the inertial frame),
     saturated per axis at the torque bounds.
@@ -95,11 +95,11 @@ class LyapunovController(_QuaternionFeedback):
     inertia : 3 moments or (3, 3) [kg m^2]; max_torque : scalar or (3,) [N m];
     max_rate : [rad/s], the env's rate scale (``config.max_rate``).
     alpha : float > 0 [N m]
-        Attitude gain (seed 001: 5 in E1, 3 in E2).
+        Attitude gain (Volosov & Shevchenko 2017: 5 in E1, 3 in E2).
     K : scalar, 3 diagonal values or (3, 3) SPD [N m s]
-        Rate gain (seed 001: ``30 I``).
+        Rate gain (Volosov & Shevchenko 2017: ``30 I``).
     rho : float in [0, 1]
-        Fraction of the gyroscopic torque ``w x Jw`` compensated (seed 001: 1).
+        Fraction of the gyroscopic torque ``w x Jw`` compensated (Volosov & Shevchenko 2017: 1).
     hysteresis : float in [0, 1)
         Width ``delta`` of a hysteresis on the sign (SPEC section 7; Mayhew, Sanfelice & Teel 2011):
         the branch sign ``h`` is kept in the policy ``state`` and flips only when
@@ -153,7 +153,7 @@ class LyapunovController(_QuaternionFeedback):
         parts = self.split(obs)
         d, w = parts["d"], parts["w_rel"]
         if self.hysteresis == 0.0:
-            h = np.where(d[:, 0] >= 0.0, 1.0, -1.0)  # sign(L_S^T L), sign(0) = +1 (seed 001 eq. 10)
+            h = np.where(d[:, 0] >= 0.0, 1.0, -1.0)  # sign(L_S^T L), sign(0) = +1 (Volosov & Shevchenko 2017, eq. 10)
             return self.law(h[:, None] * d[:, 1:], w), None
         n = d.shape[0]
         mem = np.zeros((n, 5)) if state is None else np.array(state, dtype=np.float64)
@@ -171,7 +171,7 @@ class LyapunovController(_QuaternionFeedback):
 
 
 class UnwindingController(_QuaternionFeedback):
-    """Seed 001 law (14) (Wie, Weiss & Arapostathis 1989) generalised to any target: shows unwinding.
+    """Volosov & Shevchenko (2017) law (14) (Wie, Weiss & Arapostathis 1989) generalised to any target: shows unwinding.
 
     ``M_c = alpha B^T(L) L_S - M_g + rho w x Jw - K w = -alpha vec(d) + rho w x Jw - K w``,
     with the *signed* error quaternion ``d`` (no sign choice). The law drives ``d`` to

@@ -1,6 +1,6 @@
 """Minimum-time reorientation by trajectory optimisation: the physical limit as a reference.
 
-With an independent bound on each body-axis torque, the eigenaxis slew of seed 000 is not the
+With an independent bound on each body-axis torque, the eigenaxis slew of Petrov, Bodner & Alekseev (1970) is not the
 fastest rest-to-rest reorientation: the true minimum-time manoeuvre turns about a moving axis
 (it nutates) and saturates several axes at once (SPEC section 7; Bilimoria & Wie 1993). This
 module finds it numerically, so that agents and baselines can be measured against it.
@@ -11,7 +11,7 @@ States ``x = (q, w)``: attitude quaternion ``q`` (4,) (reference -> body, scalar
 SPEC section 1) and inertial body rate ``w`` (3,) [rad/s]; controls ``M`` (3,) [N m] with
 ``|M_i| <= max_torque_i``; inertial frame (``w* = 0``, no gravity gradient)::
 
-    minimise T   s.t.  dq/dt = 1/2 q (x) (0, w),   J dw/dt = M - w x (J w)     (seed 001 eqs. 1, 2)
+    minimise T   s.t.  dq/dt = 1/2 q (x) (0, w),   J dw/dt = M - w x (J w)     (Volosov & Shevchenko 2017, eqs. 1, 2)
                        q(0) = q0, w(0) = w0,   vec(conj(qf) (x) q(T)) = 0, w(T) = wf,
                        |M_i(t)| <= max_torque_i,   optionally |w(t_k)| <= max_rate.
 
@@ -440,12 +440,12 @@ def _build_solver(J_key: tuple, mmax_key: tuple, n: int, n_substeps: int, rate_b
         r0, r1, r2 = x[4], x[5], x[6]
         w = x[4:7]
         dq = 0.5 * ca.vertcat(
-            -q1 * r0 - q2 * r1 - q3 * r2,  # dL/dt = 1/2 B(L) w  (seed 001 eq. 1)
+            -q1 * r0 - q2 * r1 - q3 * r2,  # dL/dt = 1/2 B(L) w  (Volosov & Shevchenko 2017, eq. 1)
             q0 * r0 + q2 * r2 - q3 * r1,
             q0 * r1 + q3 * r0 - q1 * r2,
             q0 * r2 + q1 * r1 - q2 * r0,
         )
-        dw = A @ u - Jinv @ ca.cross(w, Jd @ w)  # J dw/dt = M - w x Jw (seed 001 eq. 2)
+        dw = A @ u - Jinv @ ca.cross(w, Jd @ w)  # J dw/dt = M - w x Jw (Volosov & Shevchenko 2017, eq. 2)
         return ca.vertcat(dq, dw)
 
     xs, us, hs = ca.SX.sym("x", 7), ca.SX.sym("u", 3), ca.SX.sym("h")

@@ -1,4 +1,4 @@
-"""Seed 001's attitude control relative to the orbital frame: laws (18)/(25), (22), (26).
+"""Attitude control relative to the orbital frame: laws (18)/(25), (22), (26) of Volosov & Shevchenko (2017).
 
 Kinematic part (18)/(25): the commanded inertial rate ``w_C = S(L) w* + B^T(L) L_S (L_S^T L)``.
 Dynamic part (22): ``M_c = -M_g + w x Jw + J dw_C/dt - (1/tau) J (w - w_C)``, after which
@@ -19,7 +19,7 @@ All are even in ``d``, so the invariant observation suffices (the law reaches th
 are checked against a direct implementation of (18)/(26) with the full ``L`` in the tests.
 
 With ``w* = 0`` and no gravity gradient the same law controls the attitude relative to the
-inertial frame (seed 001, after Statement 2), so :class:`OrbitalController` also runs on
+inertial frame (Volosov & Shevchenko 2017, after Statement 2), so :class:`OrbitalController` also runs on
 ``ScAttitude/Reorient-v0``.
 """
 
@@ -36,15 +36,16 @@ from sc_attitude_env.envs.config import Frame
 __all__ = ["OrbitalController", "commanded_rate", "commanded_rate_rate", "DEFAULT_TAU", "DEFAULT_GAIN"]
 
 DEFAULT_TAU = 2.0
-"""Default rate-loop time constant ``tau`` [s] for the 1 N m bounded envs (seed 001's E3 uses 40 s)."""
+"""Default rate-loop time constant ``tau`` [s] for the 1 N m bounded envs (Volosov & Shevchenko 2017, E3: 40 s)."""
 DEFAULT_GAIN = 0.6
-"""Default kinematic gain ``k`` [1/s] of ``w_C`` for the bounded envs (seed 001: 1)."""
+"""Default kinematic gain ``k`` [1/s] of ``w_C`` for the bounded envs (Volosov & Shevchenko 2017: 1)."""
 
 
 def commanded_rate(d: NDArray, s3: NDArray, wstar3: float, gain: float = 1.0) -> NDArray[np.float64]:
-    """``w_C = w*3 s3 - k d0 vec(d)`` (n, 3) [rad/s]: seed 001 eq. (18)/(25) (``k = 1``) in observation terms.
+    """``w_C = w*3 s3 - k d0 vec(d)`` (n, 3) [rad/s] in observation terms: Volosov & Shevchenko 2017, eq. (18)/(25).
 
-    ``d`` (n, 4) error quaternion (either sign), ``s3`` (n, 3), ``wstar3`` [rad/s], ``gain`` ``k`` [1/s].
+    ``d`` (n, 4) error quaternion (either sign), ``s3`` (n, 3), ``wstar3`` [rad/s], ``gain`` ``k`` [1/s]
+    (the paper has ``k = 1``).
     """
     return wstar3 * s3 - gain * d[:, :1] * d[:, 1:]
 
@@ -52,7 +53,7 @@ def commanded_rate(d: NDArray, s3: NDArray, wstar3: float, gain: float = 1.0) ->
 def commanded_rate_rate(
     d: NDArray, w_rel: NDArray, s3: NDArray, wstar3: float, gain: float = 1.0
 ) -> NDArray[np.float64]:
-    """``dw_C/dt`` (n, 3) [rad/s^2]: seed 001 eq. (26) in observation terms (module docstring).
+    """``dw_C/dt`` (n, 3) [rad/s^2]: Volosov & Shevchenko 2017, eq. (26) in observation terms (module docstring).
 
     ``-w x (w*3 s3) - k/2 [ d0 vec(d (x) (0, w_rel)) - vec(d) (vec(d) . w_rel) ]`` with
     ``w = w_rel + w*3 s3``.
@@ -65,7 +66,7 @@ def commanded_rate_rate(
 
 
 class OrbitalController(AttitudePolicy):
-    """Seed 001 laws (18), (22), (26): attitude relative to the orbital (or inertial) frame.
+    """Volosov & Shevchenko (2017) laws (18), (22), (26): attitude relative to the orbital (or inertial) frame.
 
     ``M_c = -M_g + w x Jw + J dw_C/dt - (1/tau) J (w - w_C)``, ``w_C = S(L) w* + k B^T(L) L_S (L_S^T L)``,
     saturated per axis at the torque bounds (the law assumes none: with a binding bound the
@@ -79,7 +80,7 @@ class OrbitalController(AttitudePolicy):
     gg_coefficient : float [1/s^2]
         ``3 mu / R^3`` if the gravity gradient acts (``config.gg_coefficient``), else 0.
     tau : float > 0 [s]
-        Time constant of the rate loop ``tau dsigma/dt + sigma = 0`` (seed 001 E3: 40 s).
+        Time constant of the rate loop ``tau dsigma/dt + sigma = 0`` (Volosov & Shevchenko 2017, E3: 40 s).
     gain : float > 0 [1/s]
         Kinematic gain ``k`` multiplying ``B^T(L) L_S (L_S^T L)`` in ``w_C`` (the paper has
         ``k = 1``; :meth:`dw_C/dt <commanded_rate_rate>` scales accordingly). Near the target the
@@ -164,9 +165,9 @@ class OrbitalController(AttitudePolicy):
         else:
             s2 = s3 = np.zeros((n, 3))
         w = w_rel + self.wstar3 * s3
-        w_c = commanded_rate(d, s3, self.wstar3, self.gain)  # seed 001 eq. (18)/(25)
+        w_c = commanded_rate(d, s3, self.wstar3, self.gain)  # Volosov & Shevchenko 2017, eq. (18)/(25)
         dw_c = commanded_rate_rate(d, w_rel, s3, self.wstar3, self.gain)  # eq. (26)
-        m_g = self.gg_coefficient * cross(s2, s2 @ J.T)  # seed 001 eq. (5)
-        # seed 001 eq. (22)
+        m_g = self.gg_coefficient * cross(s2, s2 @ J.T)  # Volosov & Shevchenko 2017, eq. (5)
+        # Volosov & Shevchenko 2017, eq. (22)
         m = -m_g + self.gyroscopic(w) + dw_c @ J.T - (w - w_c) @ J.T / self.tau
         return m, None

@@ -1,6 +1,6 @@
 """Reproduce the papers' numerical experiments through the env: ``python -m baselines.reproduce``.
 
-Experiments (SPEC section 6; seed 001 "Computational experiments"; all with
+Experiments (SPEC section 6; Volosov & Shevchenko (2017) "Computational experiments"; all with
 ``J = diag(40, 20, 40)`` kg m^2, RK4 step 0.05 s, no torque bound):
 
 * **E1** law (12) vs law (14), ``alpha = 5``, ``K = 30 I``, ``rho = 1``, ``w0 = 0``,
@@ -12,7 +12,7 @@ Experiments (SPEC section 6; seed 001 "Computational experiments"; all with
 * **E3** orbital law (22)/(26), ``tau = 40 s``, ``R = 7070 km``, target ``S(L_S) = I``,
   initial Krylov angles (90, -90, 120) deg, ``w0 = 0`` (inertial): ``l0 -> 1``, ``l1..3 -> 0``,
   ``w -> (0, 0, w*3)``, ``w*3 = -sqrt(mu/R^3) ~ -0.061 deg/s`` (figs. 5-6);
-* **S** one eigenaxis slew of seed 000 (the paper has no numerical example) through
+* **S** one eigenaxis slew of Petrov, Bodner & Alekseev (1970) (the paper has no numerical example) through
   ``ScAttitude/Reorient-v0`` with its torque bounds: exact minimum time, closed form (29),
   measured arrival, pointing, bounds, and the fixed-time (minimum-fuel) mode.
 
@@ -79,9 +79,9 @@ __all__ = [
 ]
 
 PAPER_INERTIA = (40.0, 20.0, 40.0)
-"""Seed 001's inertia ``diag(40, 20, 40)`` [kg m^2]."""
+"""The inertia ``diag(40, 20, 40)`` [kg m^2] of Volosov & Shevchenko (2017)."""
 PAPER_DT = 0.05
-"""Seed 001's RK4 step [s]."""
+"""The RK4 step [s] of Volosov & Shevchenko (2017)."""
 _ZOH_KEY = "max_abs_quaternion_diff_zoh_vs_in_stage"
 UNBOUNDED = 1.0e6
 """Torque bound [N m] standing in for "no bound" (the laws never come near it)."""
@@ -107,7 +107,7 @@ class Trajectory:
 
 
 def paper_config(frame: Frame = Frame.INERTIAL, **overrides: Any) -> AttitudeConfig:
-    """The env configured as seed 001's simulation: ``J = diag(40, 20, 40)``, RK4 0.05 s, no bound."""
+    """The env configured as the simulation of Volosov & Shevchenko (2017): ``J = diag(40, 20, 40)``, RK4 0.05 s."""
     base = dict(
         frame=frame,
         inertia=PAPER_INERTIA,
@@ -230,7 +230,7 @@ def _fmt_v(v: NDArray, digits: int = 4) -> str:
 
 
 def _z_angle_deg(q: NDArray) -> NDArray:
-    """Seed 001 fig. 1: theta from l0 = cos(theta/2), l3 = sin(theta/2), continuous in time [deg]."""
+    """Volosov & Shevchenko (2017) fig. 1: theta from l0 = cos(theta/2), l3 = sin(theta/2), continuous in time [deg]."""
     return np.degrees(2.0 * np.unwrap(np.arctan2(q[:, 3], q[:, 0])))
 
 
@@ -246,13 +246,13 @@ def _zoh_vs_stage(env_tr: Trajectory, stage_tr: Trajectory) -> float:
 
 
 def experiment_e1(duration: float = 120.0) -> Experiment:
-    """Seed 001 E1: law (12) turns 60 deg to (-1,0,0,0); law (14) turns 300 deg to (1,0,0,0)."""
+    """Volosov & Shevchenko 2017, E1: law (12) turns 60 deg to (-1,0,0,0); law (14) turns 300 deg to (1,0,0,0)."""
     cfg = paper_config(Frame.INERTIAL, obs_mode=ObsMode.SIGNED)
     q0 = np.array([-math.sqrt(3.0) / 2.0, 0.0, 0.0, 0.5])
     target = np.array([1.0, 0.0, 0.0, 0.0])
     options = {"attitude": q0, "target": target, "rate": np.zeros(3)}
     gains = dict(alpha=5.0, K=30.0, rho=1.0)
-    exp = Experiment("E1", "seed 001 E1: law (12) vs law (14), 300 deg about z")
+    exp = Experiment("E1", "Volosov & Shevchenko 2017, E1: law (12) vs law (14), 300 deg about z")
     for key, cls, paper_turn, paper_q in (
         ("law12", LyapunovController, 60.0, (-1.0, 0.0, 0.0, 0.0)),
         ("law14", UnwindingController, 300.0, (1.0, 0.0, 0.0, 0.0)),
@@ -301,7 +301,7 @@ def experiment_e1(duration: float = 120.0) -> Experiment:
 
 
 def experiment_e2(duration: float = 200.0) -> Experiment:
-    """Seed 001 E2: law (12), alpha = 3, target Krylov (90, 60, 120) deg, from identity."""
+    """Volosov & Shevchenko 2017, E2: law (12), alpha = 3, target Krylov (90, 60, 120) deg, from identity."""
     cfg = paper_config(Frame.INERTIAL, obs_mode=ObsMode.SIGNED)
     target = krylov_to_quat(np.radians([90.0, 60.0, 120.0]))
     paper_target = np.array([0.0, -math.sqrt(2.0), 2.0 * math.sqrt(2.0), math.sqrt(6.0)]) / 4.0
@@ -312,7 +312,7 @@ def experiment_e2(duration: float = 200.0) -> Experiment:
     st = simulate_in_stage(cfg, pol, q0, np.zeros(3), target, duration)
     err = np.degrees(error_angle(tr.q, target))
     t_1deg = float(tr.t[np.flatnonzero(err > 1.0)[-1] + 1]) if np.any(err > 1.0) else 0.0
-    exp = Experiment("E2", "seed 001 E2: law (12), target Krylov (90, 60, 120) deg")
+    exp = Experiment("E2", "Volosov & Shevchenko 2017, E2: law (12), target Krylov (90, 60, 120) deg")
     exp.traj["law12"] = tr
     exp.traj["law12_stage"] = st
     exp.rows += [
@@ -341,7 +341,7 @@ def experiment_e2(duration: float = 200.0) -> Experiment:
 
 
 def experiment_e3(duration: float = 400.0) -> Experiment:
-    """Seed 001 E3: orbital law (22)/(26), tau = 40 s, R = 7070 km, Krylov (90, -90, 120) deg."""
+    """Volosov & Shevchenko 2017, E3: orbital law (22)/(26), tau = 40 s, R = 7070 km, Krylov (90, -90, 120) deg."""
     cfg = paper_config(Frame.ORBITAL, gravity_gradient=True)
     target = np.array([1.0, 0.0, 0.0, 0.0])
     q0 = krylov_to_quat(np.radians([90.0, -90.0, 120.0]))
@@ -353,7 +353,7 @@ def experiment_e3(duration: float = 400.0) -> Experiment:
     err = np.degrees(error_angle(tr.q, target))
     t_1deg = float(tr.t[np.flatnonzero(err > 1.0)[-1] + 1]) if np.any(err > 1.0) else 0.0
     w_final = np.degrees(tr.w[-1])
-    exp = Experiment("E3", "seed 001 E3: orbital law (22)/(26), tau = 40 s, R = 7070 km")
+    exp = Experiment("E3", "Volosov & Shevchenko 2017, E3: orbital law (22)/(26), tau = 40 s, R = 7070 km")
     exp.traj["orbital"] = tr
     exp.traj["orbital_stage"] = st
     exp.rows += [
@@ -390,7 +390,7 @@ SLEW_ANGLE = math.radians(150.0)
 
 
 def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
-    """Seed 000 eigenaxis slew through ``ScAttitude/Reorient-v0`` (1 N m per axis, 0.2 s steps).
+    """Petrov, Bodner & Alekseev (1970) eigenaxis slew through ``ScAttitude/Reorient-v0`` (1 N m per axis, 0.2 s steps).
 
     Minimum-time mode, then the fixed-time mode with ``duration = fixed_time_factor * T_min``.
     """
@@ -403,7 +403,9 @@ def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
     exact = eigenaxis_min_time(J, ax, ang, mt, max_rate=cfg.max_rate)
     closed = eigenaxis_closed_form(J, ax, ang, mt)
     options = {"attitude": q0, "target": target, "rate": np.zeros(3)}
-    exp = Experiment("S", "seed 000 eigenaxis slew, Reorient-v0 (J = diag(40, 20, 30), 1 N m, 0.2 s)")
+    exp = Experiment(
+        "S", "Petrov, Bodner & Alekseev 1970: eigenaxis slew, Reorient-v0 (J = diag(40, 20, 30), 1 N m, 0.2 s)"
+    )
     results = {}
     for key, kw in (("min_time", {}), ("fixed_time", {"duration": fixed_time_factor * exact.time})):
         pol = EigenaxisSlewController.from_env(cfg, **kw)
@@ -635,7 +637,10 @@ def write_outputs(
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m baselines.reproduce",
-        description="Reproduce seed 001's experiments E1-E3 and one seed 000 eigenaxis slew through the env.",
+        description=(
+            "Reproduce the experiments E1-E3 of Volosov & Shevchenko (2017) and one eigenaxis slew of "
+            "Petrov, Bodner & Alekseev (1970) through the env."
+        ),
     )
     parser.add_argument("--out", type=Path, default=Path("results/reproduce"), help="output directory (JSON, PNG)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")

@@ -1,8 +1,8 @@
-"""Eigenaxis slew of seed 000 as a policy: a time-optimal (or fixed-time) schedule played with a trim.
+"""Eigenaxis slew (Petrov, Bodner & Alekseev 1970) as a policy: a time-optimal or fixed-time schedule with a trim.
 
 At the start of an episode the controller finds, from the observed error quaternion, the body
 axis ``e`` and angle ``Phi`` of the shorter rotation from the current to the target attitude
-(seed 000 eq. 2, from quaternions: ``r = conj(d)``, ``e = vec(r)/|vec(r)|``,
+(Petrov, Bodner & Alekseev 1970, eq. 2, from quaternions: ``r = conj(d)``, ``e = vec(r)/|vec(r)|``,
 ``Phi = 2 atan2(|vec r|, r0)``), plans the rest-to-rest slew about ``e`` with
 :func:`baselines.eigenaxis.eigenaxis_min_time` (bang-bang, exact phase-plane schedule, any
 inertia; the closed form (29) is the special case one axis binds throughout) or, given a
@@ -12,7 +12,7 @@ minimum fuel for that time, eq. 32), then plays it with its own clock.
 Torque each control step ``[t, t + dt]`` (``w = phidot e``, ``c = J e``, ``g = e x J e``):
 
 * **feedforward**: the step average of the schedule's torque ``M(t) = c phiddot + g phidot^2``
-  (seed 000 eq. 16), i.e. ``c (phidot(t+dt) - phidot(t))/dt + g mean(phidot^2)`` (4-point
+  (Petrov, Bodner & Alekseev 1970, eq. 16), i.e. ``c (phidot(t+dt) - phidot(t))/dt + g mean(phidot^2)`` (4-point
   Gauss): the zero-order hold then delivers the schedule's exact rate change along ``e``, and as
   an average of admissible torques it is admissible;
 * **gyroscopic correction**: ``w x Jw - w_ref x J w_ref`` (the schedule compensates only its own);
@@ -63,9 +63,9 @@ class SlewMode(str, enum.Enum):
     """Which eigenaxis schedule the controller plays."""
 
     MIN_TIME = "min_time"
-    """Bang-bang minimum-time slew (seed 000 eqs. 20-29, exact phase-plane schedule)."""
+    """Bang-bang minimum-time slew (Petrov, Bodner & Alekseev 1970, eqs. 20-29, exact phase-plane schedule)."""
     FIXED_TIME = "fixed_time"
-    """Accelerate-coast-brake slew lasting ``duration`` (seed 000 eq. 32, minimum fuel)."""
+    """Accelerate-coast-brake slew lasting ``duration`` (Petrov, Bodner & Alekseev 1970, eq. 32, minimum fuel)."""
 
 
 @dataclass
@@ -76,9 +76,9 @@ class SlewPlan:
     ``angle`` ``Phi`` [rad]; ``schedule`` the :class:`~baselines.eigenaxis.EigenaxisSchedule`
     (``None`` if ``Phi`` is ~0); ``mode`` the mode actually used (a ``duration`` shorter than the
     minimum time falls back to :attr:`SlewMode.MIN_TIME`); ``t`` the clock [s] (time of the next
-    step's start); ``closed_form_time`` [s] the seed's closed form (29) with the planning bounds
-    when it applies (one axis binds throughout), else ``None``; it equals ``duration`` (the
-    exact phase-plane time) to rounding, which the tests check.
+    step's start); ``closed_form_time`` [s] the closed form (29) of Petrov, Bodner & Alekseev
+    (1970) with the planning bounds when it applies (one axis binds throughout), else ``None``; it
+    equals ``duration`` (the exact phase-plane time) to rounding, which the tests check.
     """
 
     d_start: NDArray[np.float64]
@@ -96,7 +96,7 @@ class SlewPlan:
 
 
 class EigenaxisSlewController(AttitudePolicy):
-    """Seed 000 eigenaxis slew (minimum time, or fixed time / minimum fuel) with a feedback trim.
+    """Eigenaxis slew of Petrov, Bodner & Alekseev (1970) (minimum time, or fixed time / minimum fuel) with a trim.
 
     Parameters
     ----------
@@ -224,7 +224,7 @@ class EigenaxisSlewController(AttitudePolicy):
         rate = float(sch.rate(t))
         half = 0.5 * phi
         d_ref = quat_mul(plan.d_start, np.concatenate([[math.cos(half)], math.sin(half) * e]))
-        # step average of M(t) = c phiddot + g phidot^2 (seed 000 eq. 16)
+        # step average of M(t) = c phiddot + g phidot^2 (Petrov, Bodner & Alekseev 1970, eq. 16)
         tg = t + 0.5 * dt * (_GAUSS_X + 1.0)
         mean_s2 = 0.5 * float(np.sum(_GAUSS_W * np.asarray(sch.rate(tg)) ** 2))
         mean_acc = (float(sch.rate(t + dt)) - rate) / dt

@@ -1,4 +1,5 @@
-"""Tests of the scripted baselines (seed 001 laws (12), (14), (18)/(22)/(26); seed 000 eigenaxis slew).
+"""Tests of the scripted baselines: laws (12), (14), (18)/(22)/(26) of Volosov & Shevchenko (2017), the eigenaxis slew
+of Petrov, Bodner & Alekseev (1970).
 
 * the laws against direct NumPy implementations of SPEC section 4 written with the full ``L``
   and ``L_S`` (``B(L)``, ``S(L)`` from the reference model in ``conftest.py``);
@@ -111,14 +112,14 @@ def test_law14_matches_spec_and_is_odd(ref):
     np.testing.assert_allclose(
         flipped - (np.cross(w, w @ J_TRI) - 30.0 * w), -(got - (np.cross(w, w @ J_TRI) - 30.0 * w)), atol=1e-12
     )
-    # target identity: exactly seed 001 eq. (14), M_c = -alpha l + ...
+    # target identity: exactly Volosov & Shevchenko 2017, eq. (14), M_c = -alpha l + ...
     ident = np.tile([1.0, 0.0, 0.0, 0.0], (len(q), 1))
     got = _raw(pol, _obs(q, w, ident, cfg))
     np.testing.assert_allclose(got, -5.0 * q[:, 1:] + np.cross(w, w @ J_TRI) - 30.0 * w, atol=1e-12)
 
 
 def _spec_orbital(ref, q, w, ls, J, wstar3, ggc, tau, gain=1.0):
-    """Seed 001 eqs. (18), (22), (26) with the full L, L_S (SPEC section 4)."""
+    """Volosov & Shevchenko 2017, eqs. (18), (22), (26) with the full L, L_S (SPEC section 4)."""
     S = ref.dcm(q)
     wstar = np.array([0.0, 0.0, wstar3])
     w_rel = w - S @ wstar
@@ -171,7 +172,7 @@ def test_orbital_rate_command_derivative_is_the_time_derivative(ref):
 
 
 def test_orbital_law_closed_loop_rate_error_decays_with_tau():
-    """sigma = w - w_C obeys tau dsigma/dt + sigma = 0 (seed 001 after eq. 24), no torque bound."""
+    """sigma = w - w_C obeys tau dsigma/dt + sigma = 0 (Volosov & Shevchenko 2017, after eq. 24), no torque bound."""
     cfg = make_config(
         None, frame="orbital", inertia=(40.0, 20.0, 40.0), max_torque=1e6, control_dt=0.05, n_substeps=4, hold_time=1e9
     )

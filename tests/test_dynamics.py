@@ -32,7 +32,7 @@ FRAMES = {"inertial": (0.0, 0.0), "orbital": (WSTAR, GGC)}
 
 
 def test_orbit_constants():
-    # seed 001: mu = 398600.4 km^3/s^2, R = 7070 km -> period 2 pi sqrt(R^3/mu) ~ 5916 s
+    # Volosov & Shevchenko 2017: mu = 398600.4 km^3/s^2, R = 7070 km -> period 2 pi sqrt(R^3/mu) ~ 5916 s
     assert D.MU_EARTH == pytest.approx(398600.4e9, rel=1e-15)
     assert WSTAR < 0.0
     assert 2 * math.pi / abs(WSTAR) == pytest.approx(5916.16, abs=0.01)

@@ -1,4 +1,4 @@
-"""Tests of the eigenaxis slew baseline (seed 000, SPEC section 5).
+"""Tests of the eigenaxis slew baseline (Petrov, Bodner & Alekseev 1970, SPEC section 5).
 
 References used here are independent of the module's Riccati formulas: a brute-force
 admissible-acceleration interval integrated numerically (scipy ``solve_ivp``), the classical
@@ -136,7 +136,7 @@ def test_closed_form_phase_order_follows_gyroscopic_sign():
         assert res.switch_times[0] == pytest.approx(expected_t1, rel=1e-12)
         sched = eigenaxis_min_time(J_SEED, axis, phi_total, M1).schedule
         assert sched.switch_times[0] == pytest.approx(expected_t1, rel=1e-10)
-        # tanh phase: rate (m/n) tanh(n t) (seed 000 eq. 22)
+        # tanh phase: rate (m/n) tanh(n t) (Petrov, Bodner & Alekseev 1970, eq. 22)
         if ck * gk > 0:
             t = np.linspace(0.0, expected_t1, 7)
             m = M1[k] / a

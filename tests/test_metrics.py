@@ -62,7 +62,7 @@ def _rotation_about(axis, angles):
 
 
 def test_path_angle_of_a_300_deg_turn_and_its_unwinding_index():
-    # seed 001 E1 with law (14): 300 deg about z to reach +L_S; the shortest rotation is 60 deg.
+    # Volosov & Shevchenko 2017, E1 with law (14): 300 deg about z to reach +L_S; the shortest rotation is 60 deg.
     angles = np.linspace(0.0, 300.0 * DEG, 301)
     q = _rotation_about([0, 0, 1], angles)
     assert path_angle(q) == pytest.approx(300.0 * DEG, rel=1e-12)
@@ -97,7 +97,7 @@ def test_unwinding_index_undefined_for_no_initial_error():
 
 def test_fuel_of_constant_torque():
     torque = np.tile([0.5, -1.0, 0.25], (10, 1))
-    assert fuel(torque, 0.2) == pytest.approx(1.75 * 10 * 0.2)  # seed 000 eq. (13)
+    assert fuel(torque, 0.2) == pytest.approx(1.75 * 10 * 0.2)  # Petrov, Bodner & Alekseev 1970, eq. (13)
     assert fuel(np.zeros((0, 3)), 0.2) == 0.0
 
 

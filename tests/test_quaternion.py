@@ -93,7 +93,7 @@ def test_dcm_is_rotation_and_composes(p, q):
     S = Q.dcm(q)
     np.testing.assert_allclose(S @ S.T, np.eye(3), atol=1e-14)
     assert abs(np.linalg.det(S) - 1.0) < 1e-14
-    # Row 1 written out in seed 001 eq. 4
+    # Row 1 written out in Volosov & Shevchenko 2017, eq. 4
     l0, l1, l2, l3 = q
     np.testing.assert_allclose(
         S[0], [l0**2 + l1**2 - l2**2 - l3**2, 2 * (l1 * l2 + l0 * l3), 2 * (l1 * l3 - l0 * l2)], atol=1e-14
@@ -172,7 +172,7 @@ def test_error_angle_is_accurate_near_zero():
         assert Q.error_angle(q, Q.IDENTITY) == pytest.approx(angle, rel=1e-9)
 
 
-# --- Krylov angles (seed 001 eq. 27) ----------------------------------------------------------
+# --- Krylov angles (Volosov & Shevchenko 2017, eq. 27) ----------------------------------------------------------
 
 
 def test_krylov_paper_check_value():

@@ -1,4 +1,5 @@
-"""The papers' experiments reproduced through the env (seed 001 E1-E3, one seed 000 slew): numbers asserted.
+"""The papers' experiments through the env, numbers asserted: E1-E3 of Volosov & Shevchenko (2017), one eigenaxis
+slew of Petrov, Bodner & Alekseev (1970).
 
 The experiments run once per session (~15 s); the paper's statements are checked against them.
 """
@@ -48,7 +49,7 @@ def test_e1_rotation_stays_about_z(exps):
 
 def test_e2_converges_to_krylov_target(exps):
     e2 = exps["E2"].numbers
-    # seed 001: (90, 60, 120) deg -> L_S = 1/4 (0, -sqrt 2, 2 sqrt 2, sqrt 6)
+    # Volosov & Shevchenko 2017: (90, 60, 120) deg -> L_S = 1/4 (0, -sqrt 2, 2 sqrt 2, sqrt 6)
     np.testing.assert_allclose(e2["measured"]["target"], e2["paper"]["target"], atol=1e-15)
     m = e2["measured"]
     assert m["initial_error_angle_deg"] == pytest.approx(180.0, abs=1e-9)  # L_S^T L0 = l0S = 0

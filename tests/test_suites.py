@@ -21,7 +21,7 @@ from sc_attitude_env.core.quaternion import error_angle, krylov_to_quat
 
 # Changing a suite must bump its version: update both numbers here together, and the README.
 PINNED = {
-    "paper": (1, 3, "2b56f0dbce54130a"),
+    "paper": (2, 3, "3ee6bb72929a86ec"),
     "slew": (1, 50, "a7852710f9656750"),
     "tumble": (1, 30, "d32d262375e41c6b"),
     "orbital": (1, 24, "26a454bb1ab27a0d"),

@@ -1,6 +1,6 @@
 """Rigid-body attitude dynamics and the RK4 integrator, compiled with numba.
 
-Equations (``../shared/SPEC.md`` section 2; seed 001 eqs. 1, 2, 5), conventions as in
+Equations (``docs/SPEC.md`` section 2; Volosov & Shevchenko 2017, eqs. 1, 2, 5), conventions as in
 :mod:`sc_attitude_env.core.quaternion`:
 
 * kinematics  ``dL/dt = 1/2 L (x) (0, w_rel)``, ``w_rel = w - S(L) w*``, ``w* = (0, 0, w*3)``;
@@ -38,7 +38,7 @@ __all__ = [
 ]
 
 MU_EARTH = 3.986004e14
-"""Earth's gravitational parameter [m^3/s^2] (seed 001: 398600.4 km^3/s^2)."""
+"""Earth's gravitational parameter [m^3/s^2] (Volosov & Shevchenko 2017: 398600.4 km^3/s^2)."""
 
 _jit = nb.njit(cache=True, fastmath=False, nogil=True)
 _jit_inline = nb.njit(cache=True, fastmath=False, nogil=True, inline="always")
@@ -50,7 +50,7 @@ def orbital_rate(radius: float, mu: float = MU_EARTH) -> float:
 
 
 def gravity_gradient_coefficient(radius: float, mu: float = MU_EARTH) -> float:
-    """``3 mu / R^3`` [1/s^2], the factor of the gravity-gradient torque (seed 001 eq. 5)."""
+    """``3 mu / R^3`` [1/s^2], the factor of the gravity-gradient torque (Volosov & Shevchenko 2017, eq. 5)."""
     return 3.0 * mu / radius**3
 
 
@@ -129,7 +129,7 @@ def _add_gravity_gradient_impl(ggc, J, q0, q1, q2, q3, t0, t1, t2):
     def gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2):
         if ggc == 0.0:
             return t0, t1, t2
-        # M_g = 3 mu/R^3 s2 x (J s2), s2 the second column of S(L)  (seed 001 eq. 5)
+        # M_g = 3 mu/R^3 s2 x (J s2), s2 the second column of S(L)  (Volosov & Shevchenko 2017, eq. 5)
         s2x = 2.0 * (q1 * q2 + q0 * q3)
         s2y = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
         s2z = 2.0 * (q2 * q3 - q0 * q1)
@@ -144,12 +144,12 @@ def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
     """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
     # Relative rate w_rel = w - S(L) w*
     r0, r1, r2 = _relative_rate(wstar3, q0, q1, q2, q3, w0, w1, w2)
-    # dL/dt = 1/2 B(L) w_rel = 1/2 L (x) (0, w_rel)   (seed 001 eq. 1)
+    # dL/dt = 1/2 B(L) w_rel = 1/2 L (x) (0, w_rel)   (Volosov & Shevchenko 2017, eq. 1)
     dq0 = 0.5 * (-q1 * r0 - q2 * r1 - q3 * r2)
     dq1 = 0.5 * (q0 * r0 + q2 * r2 - q3 * r1)
     dq2 = 0.5 * (q0 * r1 + q3 * r0 - q1 * r2)
     dq3 = 0.5 * (q0 * r2 + q1 * r1 - q2 * r0)
-    # Torque: control + gravity gradient - gyroscopic  (seed 001 eqs. 2, 5)
+    # Torque: control + gravity gradient - gyroscopic  (Volosov & Shevchenko 2017, eqs. 2, 5)
     h0, h1, h2 = _mat3(J, w0, w1, w2)
     t0 = m0 - (w1 * h2 - w2 * h1)
     t1 = m1 - (w2 * h0 - w0 * h2)

@@ -1,16 +1,16 @@
 """Quaternion algebra, direction-cosine matrices and Krylov angles (NumPy, vectorised).
 
-Conventions, stated once for the whole package (``../shared/SPEC.md`` section 1, seed 001):
+Conventions, stated once for the whole package (``docs/SPEC.md`` section 1; Volosov & Shevchenko 2017):
 
 * A quaternion is ``L = (l0, l1, l2, l3)``, **scalar first**, multiplied with the **Hamilton**
   product; ``l0 = cos(theta/2)``, ``(l1, l2, l3) = axis * sin(theta/2)``.
 * ``L`` describes the attitude of the body frame with respect to a reference frame (inertial or
   orbital). ``L`` and ``-L`` are the same attitude.
 * ``S(L)`` is the direction-cosine matrix mapping **reference components to body components**:
-  ``Z_body = S(L) @ Z_ref`` (seed 001 eq. 4).
+  ``Z_body = S(L) @ Z_ref`` (Volosov & Shevchenko 2017, eq. 4).
 * Kinematics: ``dL/dt = 1/2 L (x) (0, w_rel) = 1/2 B(L) w_rel`` with ``w_rel`` in body components.
 * Krylov angles ``(v, g, p)`` = pitch about z, then roll about the new x, then yaw about the new y
-  (sequence 3-1-2, seed 001 eq. 27): ``L = q_z(v) (x) q_x(g) (x) q_y(p)``.
+  (sequence 3-1-2, Volosov & Shevchenko 2017, eq. 27): ``L = q_z(v) (x) q_x(g) (x) q_y(p)``.
 
 Every function accepts arrays with arbitrary leading batch axes: a quaternion is ``(..., 4)``, a
 vector ``(..., 3)``, a matrix ``(..., 3, 3)``. Nothing here imports gymnasium or torch.
@@ -170,7 +170,7 @@ def quat_to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.fl
 
 
 def krylov_to_quat(angles: ArrayLike) -> NDArray[np.float64]:
-    """Krylov angles ``(v, g, p)`` [rad] (pitch z, roll x, yaw y; seed 001 eq. 27) -> quaternion."""
+    """Krylov angles ``(v, g, p)`` [rad] (pitch z, roll x, yaw y; Volosov & Shevchenko 2017, eq. 27) -> quaternion."""
     try:
         a = np.asarray(angles, dtype=np.float64)
     except (TypeError, ValueError):

@@ -147,7 +147,7 @@ class AttitudeEnv(gym.Env):
     ## Info
     ``attitude``, ``rate`` (inertial ``w``), ``target``, ``error_angle`` [rad],
     ``relative_rate_norm`` [rad/s], ``torque`` (applied ``M_c`` [N m]), ``time`` [s], ``fuel``
-    ``Q = int sum|M_i| dt`` [N m s] (seed 000 eq. 13), ``is_success``, ``is_failure``.
+    ``Q = int sum|M_i| dt`` [N m s] (Petrov, Bodner & Alekseev 1970, eq. 13), ``is_success``, ``is_failure``.
 
     ## Arguments
     ``gym.make(id, render_mode=None, config=None, **overrides)``: any field of

@@ -92,7 +92,7 @@ class AttitudeConfig:
     n_substeps: int = 2
     """RK4 steps per control step; the integration step is ``control_dt / n_substeps``."""
     orbit_radius: float = 7_070_000.0
-    """Circular-orbit radius R [m] (orbital frame only; seed 001 uses 7070 km)."""
+    """Circular-orbit radius R [m] (orbital frame only; Volosov & Shevchenko (2017) uses 7070 km)."""
     gravity_gradient: bool = True
     """Apply the gravity-gradient torque (orbital frame only; ignored in the inertial frame)."""
     mu: float = MU_EARTH

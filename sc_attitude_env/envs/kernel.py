@@ -543,7 +543,7 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
         x[_XREW * L + b] = r
         x[_XST * L + b] = st
         x[_XTIME * L + b] += dt
-        x[_XFUEL * L + b] += x[_XMS * L + b] * dt  # seed 000 eq. (13), torque constant over the step
+        x[_XFUEL * L + b] += x[_XMS * L + b] * dt  # Petrov, Bodner & Alekseev 1970, eq. (13); torque held
         x[_XSTEPS * L + b] += 1.0
     # 4. store: every column of the state row, observation, reward, episode end
     nobs = obs.shape[1]

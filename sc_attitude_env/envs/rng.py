@@ -15,7 +15,7 @@ reimplements, on a row, NumPy's
 * ``Generator.standard_normal`` (NumPy's 256-layer ziggurat, with NumPy's tables, which numba
   ships for its own ``Generator`` support).
 
-``tests/test_rng.py`` checks every draw bitwise against NumPy. :func:`pcg_state` /
+``tests/test_kernel.py`` checks every draw bitwise against NumPy. :func:`pcg_state` /
 :func:`set_pcg_state` move a state between a ``Generator`` and a row.
 """
 
