@@ -4,9 +4,11 @@ Measured in one run, in interleaved rounds; each ratio is the median over rounds
 measured in the same round. Variants of the native env (``ScAttitude/Reorient-v0``, random
 actions in [-1, 1], registered episode length 500):
 
-* ``native``: defaults of ``gym.make_vec`` (``info_mode="minimal"``, autoreset in the same step);
-  the sub-envs start at random points of their 500-step episodes (the steady state of a long
-  run, where N/500 sub-envs reset per step), and so do SyncVectorEnv's;
+* ``native``: defaults of ``gym.make_vec`` (``info_mode="minimal"``, Gymnasium's next-step
+  autoreset, steps counted as ``benchmark_vector_step`` does: not the reset steps); the sub-envs
+  start at random points of their 500-step episodes (the steady state of a long run, where N/500
+  sub-envs reset per step), and so do SyncVectorEnv's;
+* ``same-step``: defaults with ``autoreset_mode="SameStep"`` (what the SB3 adapter uses);
 * ``full info``: ``info_mode="full"`` (the single env's info keys, batched);
 * ``no resets``: defaults, and ``max_episode_steps=None`` (episodes rarely end: the step alone);
 * ``nsub=1``: defaults with ``n_substeps=1`` (one RK4 step per control step; not the default);
@@ -62,12 +64,20 @@ def native_stepper(n: int, rng: np.random.Generator, **kwargs):
         env._state[:, K.STEPS] = rng.integers(0, env.max_episode_steps, n)
     actions = action_bank(rng, n)
     stats = {"steps": 0, "ends": 0}
+    next_step = env.autoreset_mode is gym.vector.AutoresetMode.NEXT_STEP
+    prev_done = np.zeros(n, dtype=bool)
 
     def step() -> int:
+        nonlocal prev_done
         _, _, term, trunc, _ = env.step(actions[stats["steps"] % BANK])
         stats["steps"] += 1
-        stats["ends"] += int(np.count_nonzero(term | trunc))
-        return n
+        done = term | trunc
+        stats["ends"] += int(np.count_nonzero(done))
+        if not next_step:
+            return n
+        made = n - int(np.count_nonzero(prev_done))  # a next-step reset step is not an env step
+        prev_done = done
+        return made
 
     step()
     return step, env, stats
@@ -172,6 +182,7 @@ def main(argv: list[str] | None = None) -> None:
     rng = np.random.default_rng(0)
     names = (
         "native",
+        "same-step",
         "full info",
         "no resets",
         "nsub=1",
@@ -185,6 +196,7 @@ def main(argv: list[str] | None = None) -> None:
         native, native_env, stats = native_stepper(n, rng)
         steppers = {
             "native": native,
+            "same-step": native_stepper(n, rng, autoreset_mode="SameStep")[0],
             "full info": native_stepper(n, rng, info_mode="full")[0],
             "no resets": native_stepper(n, rng, max_episode_steps=None)[0],
             "nsub=1": native_stepper(n, rng, n_substeps=1)[0],

@@ -77,7 +77,10 @@ class Sb3VecEnv(VecEnv):
         if not isinstance(native, AttitudeVectorEnv) or env is not native:
             raise ValueError(f"env must be an env id or an unwrapped AttitudeVectorEnv, got {env!r}")
         if native.autoreset_mode is not AutoresetMode.SAME_STEP:
-            raise ValueError(f"the vector env must use autoreset_mode=SameStep, got {native.autoreset_mode}")
+            raise ValueError(
+                f"the vector env must use autoreset_mode='SameStep' (SB3 expects same-step resets; pass an env id "
+                f"to get it, or make the env with autoreset_mode='SameStep'), got {native.autoreset_mode.value!r}"
+            )
         if not native.copy:
             raise ValueError("the vector env must return fresh arrays (copy=True): SB3 keeps the last observation")
         self.venv = native

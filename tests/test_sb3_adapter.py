@@ -125,15 +125,16 @@ def test_attributes_methods_and_render():
 
 
 def test_adapter_rejects_unsuitable_envs_and_minimal_info():
+    same = dict(autoreset_mode="SameStep")
     with pytest.raises(ValueError, match="SameStep"):
-        Sb3VecEnv(ReorientVectorEnv(num_envs=2, autoreset_mode="NextStep"))
+        Sb3VecEnv(ReorientVectorEnv(num_envs=2))  # the native default is Gymnasium's NextStep
     with pytest.raises(ValueError, match="copy=True"):
-        Sb3VecEnv(ReorientVectorEnv(num_envs=2, copy=False))
+        Sb3VecEnv(ReorientVectorEnv(num_envs=2, copy=False, **same))
     with pytest.raises(ValueError, match="AttitudeVectorEnv"):
-        Sb3VecEnv(gym.wrappers.vector.RecordEpisodeStatistics(ReorientVectorEnv(num_envs=2)))
+        Sb3VecEnv(gym.wrappers.vector.RecordEpisodeStatistics(ReorientVectorEnv(num_envs=2, **same)))
     with pytest.raises(ValueError, match="only with an env id"):
-        Sb3VecEnv(ReorientVectorEnv(num_envs=2), n_envs=3)
-    venv = Sb3VecEnv(ReorientVectorEnv(num_envs=2, info_mode="minimal", max_episode_steps=1))
+        Sb3VecEnv(ReorientVectorEnv(num_envs=2, **same), n_envs=3)
+    venv = Sb3VecEnv(ReorientVectorEnv(num_envs=2, info_mode="minimal", max_episode_steps=1, **same))
     venv.reset()
     _, _, dones, infos = venv.step(np.zeros((2, 3)))
     assert dones.all()

@@ -1,5 +1,5 @@
-"""The native vector env: equals N single envs number for number (both autoreset modes, across
-episode ends), autoreset semantics, seeding, reset masks, info modes, bad input, and the kernel's
+"""The native vector env: equals N single envs number for number (all three autoreset modes,
+across episode ends), autoreset semantics, seeding, reset masks, info modes, bad input, and the kernel's
 serial and parallel paths."""
 
 from __future__ import annotations
@@ -103,6 +103,14 @@ def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps:
             np.testing.assert_array_equal(vobs[i], obs, err_msg=f"step {t} sub-env {i}")
             assert_info_row(vinfo, i, info)
             pending[i] = term or trunc
+        if mode is AutoresetMode.DISABLED and pending.any():  # the caller resets the ended sub-envs
+            assert "final_obs" not in vinfo
+            vobs, vinfo = venv.reset(options={"reset_mask": pending.copy()})
+            for i in np.flatnonzero(pending):
+                obs, info = envs[i].reset()
+                np.testing.assert_array_equal(vobs[i], obs, err_msg=f"reset after step {t} sub-env {i}")
+                assert_info_row(vinfo, i, info)
+            pending[:] = False
     return ends
 
 
@@ -110,7 +118,7 @@ def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps:
 
 
 @IDS
-@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+@pytest.mark.parametrize("mode", list(AutoresetMode))
 def test_vector_env_equals_single_envs(env_id, mode):
     ends = run_against_single_envs(env_id, mode, **ENDS)
     # every way of ending happened several times, so autoresets were exercised
@@ -164,7 +172,7 @@ def test_kernel_parallel_path_equals_row_by_row():
 
 @pytest.mark.parametrize("info_mode", list(InfoMode))
 def test_same_step_autoreset_gives_final_obs_and_fresh_episode(info_mode):
-    venv = ReorientVectorEnv(num_envs=3, max_episode_steps=3, info_mode=info_mode)
+    venv = ReorientVectorEnv(num_envs=3, max_episode_steps=3, info_mode=info_mode, autoreset_mode="SameStep")
     assert venv.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP
     obs0, _ = venv.reset(seed=1)
     a = np.full((3, 3), 0.5)
@@ -202,8 +210,8 @@ def test_same_step_autoreset_gives_final_obs_and_fresh_episode(info_mode):
 
 
 def test_next_step_autoreset_ignores_action_and_returns_reset():
-    venv = ReorientVectorEnv(num_envs=2, max_episode_steps=2, autoreset_mode="NextStep", info_mode="full")
-    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    venv = ReorientVectorEnv(num_envs=2, max_episode_steps=2, info_mode="full")  # the default mode
+    assert venv.autoreset_mode is AutoresetMode.NEXT_STEP and venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
     venv.reset(seed=4)
     venv.step(np.zeros((2, 3)))
     obs, rew, term, trunc, info = venv.step(np.zeros((2, 3)))
@@ -226,6 +234,30 @@ def test_disabled_autoreset_needs_masked_reset():
     obs2, _ = venv.reset(options={"reset_mask": np.array([True, False, False])})
     np.testing.assert_array_equal(obs2[1:], obs1[1:])
     assert not np.array_equal(obs2[0], obs1[0])
+
+
+def test_default_autoreset_is_gymnasiums_and_its_observation_wrappers_accept_it():
+    """Gymnasium's stateful/vectorized observation wrappers require NEXT_STEP: the default works
+    with each, and episode statistics count max_episode_steps per episode across autoresets."""
+    assert AttitudeVectorEnv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    assert gym.make_vec(REORIENT, num_envs=2).metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    W = gym.wrappers.vector
+    space = gym.spaces.Box(-2.0, 2.0, (7,), np.float32)
+    for wrap in (
+        W.NormalizeObservation,
+        W.FlattenObservation,
+        lambda e: W.DtypeObservation(e, np.float64),
+        lambda e: W.TransformObservation(e, lambda o: 2.0 * o, gym.vector.utils.batch_space(space, 3)),
+    ):
+        venv = W.RecordEpisodeStatistics(wrap(gym.make_vec(REORIENT, num_envs=3, max_episode_steps=4)))
+        venv.reset(seed=0)
+        lengths = []
+        for _ in range(3 * 5):  # three episodes of 4 steps, each followed by the reset step
+            obs, _, term, trunc, info = venv.step(np.zeros((3, 3)))
+            assert obs.shape == (3, 7) and np.isfinite(obs).all()
+            if "episode" in info:
+                lengths += info["episode"]["l"][info["_episode"]].tolist()
+        assert lengths == [4] * 9, lengths
 
 
 def test_gymnasium_vector_wrappers_and_benchmark_helper_run():
@@ -390,9 +422,11 @@ def test_bad_constructor_arguments(kwargs, match):
         AttitudeVectorEnv(**kwargs)
 
 
-def test_minimal_info_matches_full_and_copy_false_reuses_buffers():
-    full = ReorientVectorEnv(num_envs=5, max_episode_steps=4, info_mode="full", **ENDS)
-    mini = ReorientVectorEnv(num_envs=5, max_episode_steps=4, info_mode="minimal", copy=False, **ENDS)
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_minimal_info_matches_full_and_copy_false_reuses_buffers(mode):
+    kw = dict(num_envs=5, max_episode_steps=4, autoreset_mode=mode, **ENDS)
+    full = ReorientVectorEnv(info_mode="full", **kw)
+    mini = ReorientVectorEnv(info_mode="minimal", copy=False, **kw)
     full.reset(seed=5)
     mini.reset(seed=5)
     actions = mixed_actions(np.random.default_rng(1), 12, 5)
@@ -415,7 +449,7 @@ def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled()
     only once the caller has dropped everything that refers to it."""
     import copy
 
-    venv = ReorientVectorEnv(num_envs=6, max_episode_steps=3, info_mode="full", **ENDS)
+    venv = ReorientVectorEnv(num_envs=6, max_episode_steps=3, info_mode="full", autoreset_mode="SameStep", **ENDS)
     venv.reset(seed=2)
     actions = mixed_actions(np.random.default_rng(4), 12, 6)
     held = [venv.step(a) for a in actions[:6]]

@@ -174,16 +174,19 @@ class AttitudeVectorEnv(VectorEnv):
     single env.
 
     ## Autoreset (``metadata["autoreset_mode"]``)
-    Default :attr:`AutoresetMode.SAME_STEP <gymnasium.vector.AutoresetMode>`: a sub-env whose
-    episode ends is reset within the same ``step``: the returned observation and ``info`` are the
-    ones of the new episode's reset, and ``info["final_obs"]`` (N, obs_dim) float32 /
-    ``info["final_info"]`` (batched dict) hold the last observation and info of the ended episode,
-    valid where ``info["_final_obs"]`` / ``info["_final_info"]`` is True (zeros elsewhere, as in
-    Gymnasium's batched infos). ``reward``, ``terminated``,
-    ``truncated`` are those of the ending step. No step is wasted and it is what SB3 expects.
-    ``autoreset_mode="NextStep"`` (Gymnasium's default) resets on the following ``step``, which
-    ignores that sub-env's action and returns its reset observation with reward 0;
-    ``"Disabled"`` never resets (use ``reset(options={"reset_mask": done})``).
+    Default :attr:`AutoresetMode.NEXT_STEP <gymnasium.vector.AutoresetMode>`, Gymnasium's default
+    and what its vector wrappers (``NormalizeObservation``, ``FlattenObservation``, ...), RLlib,
+    TorchRL and CleanRL-style loops assume: a sub-env whose episode ends returns that step's
+    observation, reward and ``terminated``/``truncated``; on the following ``step`` its action is
+    ignored and it returns its reset observation and info with reward 0, not done.
+    ``autoreset_mode="SameStep"`` (what SB3 expects; :mod:`sc_attitude_env.sb3` selects it) resets
+    within the same ``step``: the returned observation and ``info`` are the ones of the new
+    episode's reset, and ``info["final_obs"]`` (N, obs_dim) float32 / ``info["final_info"]``
+    (batched dict) hold the last observation and info of the ended episode, valid where
+    ``info["_final_obs"]`` / ``info["_final_info"]`` is True (zeros elsewhere, as in Gymnasium's
+    batched infos); ``reward``, ``terminated``, ``truncated`` are those of the ending step; no
+    step is spent on resets. ``"Disabled"`` never resets (use ``reset(options={"reset_mask": done})``).
+    Every mode gives, number for number, the trajectories of N single envs.
 
     ## Truncation
     After ``max_episode_steps`` control steps (default 500, as registered; ``None``: never), like
@@ -220,7 +223,7 @@ class AttitudeVectorEnv(VectorEnv):
     from the median of recent timings of each), True or False to force one. The numbers never depend on ``parallel``.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 5, "autoreset_mode": AutoresetMode.SAME_STEP}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5, "autoreset_mode": AutoresetMode.NEXT_STEP}
     default_config = AttitudeConfig()
 
     def __init__(
@@ -230,7 +233,7 @@ class AttitudeVectorEnv(VectorEnv):
         config: AttitudeConfig | dict | None = None,
         *,
         max_episode_steps: int | None = DEFAULT_MAX_EPISODE_STEPS,
-        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         info_mode: InfoMode | str = InfoMode.MINIMAL,
         copy: bool = True,
         parallel: bool | None = None,
