@@ -159,7 +159,7 @@ def _import_class(path: str) -> type:
     except ImportError as exc:
         raise ValueError(f"cannot import {module} for {cls_name}: {exc}") from exc
     if not hasattr(mod, cls_name):
-        raise ValueError(f"{module} has no {cls_name} (baseline not available yet?)")
+        raise ValueError(f"{module} has no {cls_name}")
     return getattr(mod, cls_name)
 
 
@@ -378,7 +378,7 @@ def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None
 def default_policies(optimal: bool = True) -> list[PolicySpec]:
     """Every importable baseline and every shipped trained agent (what the bare command scores).
 
-    A baseline that cannot be imported (e.g. not written yet) is skipped with a warning; those of
+    A baseline that cannot be imported is skipped with a warning; those of
     :data:`NEEDS_CASADI` are skipped silently when CasADi is missing (the leaderboard says so) or
     when ``optimal`` is False.
     """
