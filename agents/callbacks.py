@@ -17,6 +17,7 @@ model trained under ``VecNormalize``: it applies a frozen copy of the observatio
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import time
 from pathlib import Path
@@ -102,78 +103,33 @@ class NormalizedPolicy:
         )
 
 
-def _min_time(cfg, q0: np.ndarray, target: np.ndarray) -> float:
-    """Eigenaxis minimum time [s] of the rest-to-rest slew q0 -> target (nan if unavailable)."""
-    try:
-        from baselines.eigenaxis import eigenaxis_from_quaternions, eigenaxis_min_time
-    except ImportError:
-        return math.nan
-    axis, angle = eigenaxis_from_quaternions(q0, target)
-    if angle <= 0.0:
-        return math.nan
-    return float(eigenaxis_min_time(cfg.inertia_matrix, axis, angle, cfg.max_torque_array).time)
-
-
-def _run_batched(policy: Any, envs: list, resets: list[dict[str, Any]], min_times: list[float | None]) -> dict:
-    """Run one deterministic episode in each env (in lockstep, one batched ``predict`` per step).
-
-    ``resets``: ``env.reset`` kwargs per env. Metrics as the harness defines them
-    (:mod:`agents.metrics`): settle time = first sample time after which the error angle and
-    ``|w_rel|`` stay within tolerance to the end (successes only); fuel = ``info["fuel"]``.
-    """
-    n = len(envs)
-    cfg = envs[0].unwrapped.config
-    obs = np.zeros((n,) + envs[0].observation_space.shape, dtype=np.float32)
-    last_out = np.zeros(n)  # time of the last sample outside the tolerance
-    for i, (env, kw) in enumerate(zip(envs, resets)):
-        obs[i], info = env.reset(**kw)
-    active = np.ones(n, dtype=bool)
-    success = np.zeros(n, dtype=bool)
-    final_err = np.zeros(n)
-    settle = np.full(n, math.nan)
-    fuel = np.zeros(n)
-    ret = np.zeros(n)
-    while active.any():
-        idx = np.flatnonzero(active)
-        actions, _ = policy.predict(obs[idx], deterministic=True)
-        for k, i in enumerate(idx):
-            c = envs[i].unwrapped.config
-            o, r, term, trunc, info = envs[i].step(actions[k])
-            obs[i] = o
-            ret[i] += r
-            if not (info["error_angle"] <= c.success_angle and info["relative_rate_norm"] <= c.success_rate):
-                last_out[i] = info["time"]
-            if term or trunc:
-                active[i] = False
-                success[i] = info["is_success"]
-                final_err[i] = math.degrees(info["error_angle"])
-                fuel[i] = info["fuel"]
-                if success[i]:
-                    settle[i] = last_out[i] + c.control_dt
-    t_min = np.array([math.nan if t is None else t for t in min_times], dtype=np.float64)
-    ratio = settle / t_min
-    return {
-        "n_episodes": n,
-        "success_rate": float(success.mean()),
-        "mean_final_error_deg": float(final_err.mean()),
-        "mean_settle_time_s": float(np.nanmean(settle)) if success.any() else math.nan,
-        "mean_settle_ratio": float(np.nanmean(ratio)) if np.isfinite(ratio).any() else math.nan,
-        "mean_fuel": float(fuel.mean()),
-        "mean_return": float(ret.mean()),
-        "config": cfg,
-    }
+def _columns(summary: dict[str, float]) -> dict[str, float]:
+    """The evaluation columns of a :func:`agents.evaluate.summarize` dict."""
+    keys = (
+        "success_rate",
+        "mean_final_error_deg",
+        "mean_settle_time_s",
+        "mean_settle_ratio",
+        "mean_fuel",
+        "mean_return",
+    )
+    return {"n_episodes": int(summary["n_episodes"]), **{k: float(summary[k]) for k in keys}}
 
 
 def fallback_evaluate(
     policy: Any, env_id: str, env_kwargs: dict[str, Any] | None = None, n_episodes: int = 32, seed: int = 12345
 ) -> dict[str, float]:
-    """Deterministic episodes ``seed, seed+1, ...`` of ``env_id`` (the evaluation config), batched.
+    """Deterministic episodes ``seed, seed+1, ...`` of ``env_id`` (the evaluation config), run as
+    one batch by the harness's runner (:func:`agents.evaluate.runner.run_batch`) and scored with
+    its metric definitions.
 
-    Returns ``success_rate``, ``mean_final_error_deg`` (error angle at the end of each episode),
-    ``mean_settle_time_s`` (successes only), ``mean_settle_ratio`` (settle time / eigenaxis minimum
-    time, rest-to-rest inertial episodes), ``mean_fuel`` [N m s], ``mean_return``.
+    Returns ``n_episodes``, ``success_rate``, ``mean_final_error_deg`` (error angle at the end of
+    each episode), ``mean_settle_time_s`` (successes only), ``mean_settle_ratio`` (settle time /
+    eigenaxis minimum time, rest-to-rest inertial episodes), ``mean_fuel`` [N m s], ``mean_return``.
     """
     import sc_attitude_env  # noqa: F401  (registers the ids)
+    from agents.evaluate import run_batch, summarize
+    from agents.evaluate.references import eigenaxis_time_between
 
     envs = [gym.make(env_id, **(env_kwargs or {})) for _ in range(n_episodes)]
     cfg = envs[0].unwrapped.config
@@ -181,14 +137,15 @@ def fallback_evaluate(
     for i, env in enumerate(envs):  # the same reset the batch run does, to read the initial state
         _, info = env.reset(seed=seed + i)
         rest = cfg.initial_rate == 0.0 and not cfg.orbital
-        min_times.append(_min_time(cfg, info["attitude"], info["target"]) if rest else None)
+        min_times.append(eigenaxis_time_between(cfg, info["attitude"], info["target"]) if rest else None)
     try:
-        res = _run_batched(policy, envs, [{"seed": seed + i} for i in range(n_episodes)], min_times)
+        resets = [{"seed": seed + i} for i in range(n_episodes)]
+        names = [f"{env_id}#{seed + i}" for i in range(n_episodes)]
+        eps = run_batch(policy, envs, resets, names, min_times=min_times, keep_history=False)
     finally:
         for env in envs:
             env.close()
-    res.pop("config")
-    return res
+    return _columns(summarize(eps))
 
 
 VALIDATION_SEED = 1
@@ -201,36 +158,26 @@ def suite_evaluate(
     policy: Any, suite: str = "slew", n_episodes: int = 32, seed: int | None = VALIDATION_SEED
 ) -> dict[str, float] | None:
     """The harness's scenarios (``agents.suites``: the first ``n_episodes`` of ``suite`` generated
-    from ``seed``, None = canonical), each in its own env with the scenario's config, seed and
-    reset options, run batched (one ``predict`` per step for all episodes, ~10x faster than the
-    harness's episode-by-episode loop), with the harness's metric definitions and eigenaxis
-    reference times. Returns the keys of :func:`fallback_evaluate`, or None if the harness is not
-    importable."""
+    from ``seed``, None = canonical), scored by the harness (:func:`agents.evaluate.evaluate`) as one
+    batch (one ``predict`` per step for all episodes). Returns the keys of
+    :func:`fallback_evaluate`, or None if the harness is not importable."""
     try:
-        from agents.evaluate import eigenaxis_reference_time
-        from agents.suites import get_suite
+        from agents.evaluate import evaluate
+        from agents.policies import PolicySpec
     except Exception:  # noqa: BLE001  (harness absent or broken while being written)
         return None
-    scenarios = list(get_suite(suite, n_episodes, seed))
-    envs = [sc.make_env() for sc in scenarios]
-    try:
-        cfgs = [env.unwrapped.config for env in envs]
-        min_times = [eigenaxis_reference_time(sc, c) for sc, c in zip(scenarios, cfgs)]
-        resets = [{"seed": sc.seed, "options": sc.reset_options()} for sc in scenarios]
-        res = _run_batched(policy, envs, resets, min_times)
-    finally:
-        for env in envs:
-            env.close()
-    res.pop("config")
-    res["n_episodes"] = len(scenarios)
-    return res
+    spec = PolicySpec.from_object(policy, name="training")
+    spec = dataclasses.replace(spec, batched=True)  # an SB3 model: predict takes batches
+    res = evaluate(spec, suite, episodes=n_episodes, seed=seed, keep_history=False)
+    return _columns(res.summary())
 
 
 def harness_evaluate(
     policy: Any, suite: str = "slew", n_episodes: int = 32, seed: int | None = VALIDATION_SEED
 ) -> dict[str, float] | None:
-    """Score ``policy`` with the scoring harness itself (``agents.evaluate.evaluate``, episode by
-    episode) on the first ``n_episodes`` cases of ``suite`` regenerated from ``seed``.
+    """Score ``policy`` with the scoring harness itself (``agents.evaluate.evaluate``) on the first
+    ``n_episodes`` cases of ``suite`` regenerated from ``seed``, with the policy's own protocol
+    (batched only if it says so).
 
     Returns the keys of :func:`fallback_evaluate`, or None when the harness is not importable.
     """
@@ -239,21 +186,7 @@ def harness_evaluate(
     except Exception:  # noqa: BLE001
         return None
     res = harness.evaluate(policy, suite, episodes=n_episodes, seed=seed, keep_history=False)
-    return _summarise_harness(res, n_episodes)
-
-
-def _summarise_harness(res: Any, n_episodes: int) -> dict[str, float]:
-    """Map a harness result onto the evaluation columns (``SuiteResult.summary()``)."""
-    s = res.summary()
-    keys = (
-        "success_rate",
-        "mean_final_error_deg",
-        "mean_settle_time_s",
-        "mean_settle_ratio",
-        "mean_fuel",
-        "mean_return",
-    )
-    return {"n_episodes": int(s["n_episodes"]), **{k: float(s[k]) for k in keys}}
+    return _columns(res.summary())
 
 
 class HarnessEvalCallback(BaseCallback):

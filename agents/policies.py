@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from agents.suites import Scenario
+from sc_attitude_env.envs.config import Frame
 
 __all__ = [
     "BASELINES",
@@ -51,6 +52,9 @@ __all__ = [
     "load_sb3",
     "detect_algo",
     "resolve_policy",
+    "PolicyLoader",
+    "POLICY_LOADERS",
+    "register_loader",
     "default_policies",
     "available_names",
 ]
@@ -77,6 +81,9 @@ class PolicySpec:
     applies: Callable[[Scenario], bool] = lambda scenario: True
     kind: str = "object"
     source: str | None = None
+    batched: bool = False
+    """True if the policy's ``predict`` takes a batch ``(n, obs_dim)`` (with per-env ``state`` and
+    ``episode_start``): the harness then runs a suite's episodes in lockstep, one call per step."""
 
     def is_applicable(self, scenario: Scenario) -> bool:
         """False if the scenario names the policies it is for and this is not one of them, or if
@@ -101,6 +108,7 @@ class PolicySpec:
             required_env_kwargs=dict(getattr(policy, "required_env_kwargs", None) or {}),
             applies=applies_to if callable(applies_to) else (lambda scenario: True),
             kind="object",
+            batched=bool(getattr(policy, "batched", False)),
         )
 
 
@@ -163,11 +171,11 @@ def _import_class(path: str) -> type:
     return getattr(mod, cls_name)
 
 
-def _frame_values(cls: type) -> tuple[str, ...]:
+def _frame_values(cls: type) -> tuple[Frame, ...]:
     frames = getattr(cls, "frames", None)
     if frames is None:
-        return ("inertial",)
-    return tuple(getattr(f, "value", f) for f in frames)
+        return (Frame.INERTIAL,)
+    return tuple(Frame(f) for f in frames)
 
 
 def baseline_spec(name: str) -> PolicySpec:
@@ -191,7 +199,14 @@ def baseline_spec(name: str) -> PolicySpec:
         return cls.from_env(env, **gains)
 
     return PolicySpec(
-        name, build, description, dict(getattr(cls, "required_env_kwargs", None) or {}), applies, "baseline", path
+        name,
+        build,
+        description,
+        dict(getattr(cls, "required_env_kwargs", None) or {}),
+        applies,
+        "baseline",
+        path,
+        batched=True,  # AttitudePolicy.predict takes (n_envs, obs_dim) batches
     )
 
 
@@ -278,7 +293,7 @@ def _algo_class(algo: str) -> type:
 
 
 def _obs_dim(scenario: Scenario) -> int:
-    return 13 if scenario.frame == "orbital" else 7
+    return 13 if scenario.frame is Frame.ORBITAL else 7
 
 
 def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None, kind: str = "sb3") -> PolicySpec:
@@ -336,6 +351,7 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
         applies,
         kind,
         str(path),
+        batched=True,  # SB3's predict takes (n_envs, obs_dim) batches
     )
 
 
@@ -357,6 +373,48 @@ def available_names() -> str:
     )
 
 
+@dataclass(frozen=True)
+class PolicyLoader:
+    """How a saved policy on disk becomes a :class:`PolicySpec` (``--policy <path>``).
+
+    ``matches(path)``: True if this loader reads ``path`` (a file or a folder);
+    ``load(path, algo, name)``: the spec, or ``ValueError`` saying what is wrong with the file.
+    """
+
+    name: str
+    matches: Callable[[Path], bool]
+    load: Callable[[Path, str | None, str | None], PolicySpec]
+
+
+POLICY_LOADERS: dict[str, PolicyLoader] = {}
+"""Loaders of saved policies, tried in order (:func:`register_loader`); the SB3 zip loader last."""
+
+
+def register_loader(
+    name: str, matches: Callable[[Path], bool], load: Callable[[Path, str | None, str | None], PolicySpec]
+) -> PolicyLoader:
+    """Add a loader of saved policies (e.g. another framework's checkpoints), tried before the SB3
+    zip loader; ``ValueError`` if ``name`` is taken."""
+    if name in POLICY_LOADERS:
+        raise ValueError(f"a policy loader named {name!r} is already registered")
+    loader = PolicyLoader(name, matches, load)
+    others = dict(POLICY_LOADERS)
+    sb3 = others.pop("sb3", None)
+    POLICY_LOADERS.clear()
+    POLICY_LOADERS.update(others)
+    POLICY_LOADERS[name] = loader
+    if sb3 is not None:
+        POLICY_LOADERS["sb3"] = sb3
+    return loader
+
+
+POLICY_LOADERS["sb3"] = PolicyLoader(
+    "sb3",
+    lambda path: str(path).endswith(".zip") or path.is_file(),
+    lambda path, algo, name: load_sb3(path, algo, name=name),
+)
+
+
 def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None) -> PolicySpec:
     """A :class:`PolicySpec` from a baseline name, a trained agent's name, a path to a zip, a
     :class:`PolicySpec`, or any object with ``predict``. ``ValueError`` listing what exists otherwise."""
@@ -369,8 +427,9 @@ def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None
         trained = trained_agents()
         if key in trained:
             return load_sb3(trained[key], algo, name=key, kind="trained")
-        if key.endswith(".zip") or Path(key).is_file():
-            return load_sb3(key, algo, name=name)
+        for loader in POLICY_LOADERS.values():
+            if loader.matches(Path(key)):
+                return loader.load(Path(key), algo, name)
         raise ValueError(f"unknown policy {key!r}; {available_names()}")
     return PolicySpec.from_object(policy, name)
 

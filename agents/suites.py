@@ -32,6 +32,7 @@ Suites (``python -m agents.evaluate --describe`` prints this as markdown):
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -49,6 +50,7 @@ from sc_attitude_env.core.quaternion import (
     quat_mul,
     random_quaternion,
 )
+from sc_attitude_env.envs.config import Frame
 
 __all__ = [
     "REORIENT",
@@ -114,6 +116,19 @@ def _plain(value: Any) -> Any:
     return value
 
 
+@functools.lru_cache(maxsize=256)
+def _resolved_config(env_id: str, config: FrozenDict) -> Any:
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401  (registers the ids)
+
+    env = gym.make(env_id, config=_plain(config))
+    try:
+        return env.unwrapped.config
+    finally:
+        env.close()
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One fully specified episode.
@@ -142,11 +157,16 @@ class Scenario:
     rest_to_rest: bool = False
     eigenaxis_reference: bool = False
     meta: Mapping[str, Any] = field(default_factory=dict)
+    nominal_config: Mapping[str, Any] | None = None
+    """The config the policy is built from (what the controller believes), when it differs from
+    the env's ``config`` (the true, perturbed plant); None: the same as ``config``."""
 
     def __post_init__(self) -> None:
         put = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen dataclass)
         for name in ("config", "options", "policy_kwargs", "meta"):
             put(name, _freeze(getattr(self, name)))
+        if self.nominal_config is not None:
+            put("nominal_config", _freeze(self.nominal_config))
         if self.policies is not None:
             put("policies", tuple(str(p) for p in self.policies))
         put("seed", int(self.seed))
@@ -155,9 +175,14 @@ class Scenario:
             raise ValueError(f"max_episode_steps must be >= 1, got {self.max_episode_steps}")
 
     @property
-    def frame(self) -> str:
-        """``"inertial"`` or ``"orbital"``."""
-        return "orbital" if self.env_id == ORBITAL else str(self.config.get("frame", "inertial"))
+    def frame(self) -> Frame:
+        """The reference frame of the task (:class:`~sc_attitude_env.envs.config.Frame`)."""
+        return Frame.ORBITAL if self.env_id == ORBITAL else Frame(self.config.get("frame", Frame.INERTIAL.value))
+
+    @property
+    def perturbed(self) -> bool:
+        """True if the env's plant differs from the model the policy is built from."""
+        return self.nominal_config is not None
 
     def env_kwargs(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """Config overrides for ``gym.make(env_id, config=...)``, updated by ``extra``
@@ -178,6 +203,24 @@ class Scenario:
 
         return gym.make(self.env_id, config=self.env_kwargs(extra), max_episode_steps=self.max_episode_steps)
 
+    def nominal_env_kwargs(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """Config overrides of the nominal model (what the policy is built from), updated by ``extra``."""
+        kw = _plain(self.config if self.nominal_config is None else self.nominal_config)
+        kw.update(extra or {})
+        return kw
+
+    def make_nominal_env(self, extra: Mapping[str, Any] | None = None):
+        """An env with the nominal config: what a policy is built from (``from_env``); never stepped."""
+        import gymnasium as gym
+
+        import sc_attitude_env  # noqa: F401  (registers the ids)
+
+        return gym.make(self.env_id, config=self.nominal_env_kwargs(extra), max_episode_steps=self.max_episode_steps)
+
+    def true_config(self) -> Any:
+        """The env's resolved config (the true plant), as ``env.unwrapped.config``."""
+        return _resolved_config(self.env_id, FrozenDict(self.config))
+
     def initial_error_angle(self) -> float:
         """Initial error angle [rad] in [0, pi] (the shortest rotation to the target)."""
         return float(error_angle(self.options["attitude"], self.options["target"]))
@@ -195,6 +238,7 @@ class Scenario:
             "rest_to_rest": self.rest_to_rest,
             "eigenaxis_reference": self.eigenaxis_reference,
             "meta": _plain(self.meta),
+            **({} if self.nominal_config is None else {"nominal_config": _plain(self.nominal_config)}),
         }
 
 
@@ -496,15 +540,61 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
     )
 
 
-SUITES = {"paper": paper_suite, "slew": slew_suite, "tumble": tumble_suite, "orbital": orbital_suite}
-"""Suite builders by name: ``builder(n=None, seed=None) -> Suite``."""
+@dataclass(frozen=True)
+class SuiteEntry:
+    """A registered suite: ``build(n, seed) -> Suite`` with ``size`` scenarios by default (None:
+    the builder's own, fixed list); ``default``: run by ``python -m agents.evaluate`` without
+    ``--suite``; ``group``: ``"nominal"`` or ``"robustness"`` (how the leaderboard reports it)."""
 
-DEFAULT_SUITES = ("slew", "tumble", "orbital", "paper")
+    name: str
+    build: Any
+    size: int | None
+    default: bool = True
+    group: str = "nominal"
+
+
+SUITE_REGISTRY: dict[str, SuiteEntry] = {}
+"""Every known suite by name, in leaderboard order (:func:`register_suite`)."""
+
+
+def register_suite(
+    name: str, build: Any, size: int | None, *, default: bool = True, group: str = "nominal"
+) -> SuiteEntry:
+    """Add a suite to :data:`SUITE_REGISTRY` (and :data:`SUITES`); ``ValueError`` for a taken name."""
+    if name in SUITE_REGISTRY:
+        raise ValueError(f"suite {name!r} is already registered")
+    if group not in ("nominal", "robustness"):
+        raise ValueError(f"group must be 'nominal' or 'robustness', got {group!r}")
+    entry = SuiteEntry(name, build, size, default, group)
+    SUITE_REGISTRY[name] = entry
+    SUITES[name] = build
+    return entry
+
+
+SUITES: dict[str, Any] = {}
+"""Suite builders by name: ``builder(n=None, seed=None) -> Suite`` (filled by :func:`register_suite`)."""
+
+register_suite("paper", paper_suite, None)
+register_suite("slew", slew_suite, SLEW_SIZE)
+register_suite("tumble", tumble_suite, TUMBLE_SIZE)
+register_suite("orbital", orbital_suite, ORBITAL_SIZE)
+
+
+def default_suites() -> tuple[str, ...]:
+    """What ``python -m agents.evaluate`` runs without ``--suite`` (the entries with ``default``),
+    nominal suites first in the order of :data:`DEFAULT_ORDER`."""
+    names = [n for n, e in SUITE_REGISTRY.items() if e.default]
+    order = {n: i for i, n in enumerate(DEFAULT_ORDER)}
+    return tuple(sorted(names, key=lambda n: order.get(n, len(order))))
+
+
+DEFAULT_ORDER = ("slew", "tumble", "orbital", "paper")
+DEFAULT_SUITES = default_suites()
 """What ``python -m agents.evaluate`` runs without ``--suite``."""
 
 
 def suite_names() -> tuple[str, ...]:
-    return tuple(SUITES)
+    return tuple(SUITE_REGISTRY)
 
 
 def get_suite(suite: str | Suite, episodes: int | None = None, seed: int | None = None) -> Suite:
@@ -519,14 +609,17 @@ def get_suite(suite: str | Suite, episodes: int | None = None, seed: int | None 
         return Suite(
             suite.name, suite.version, suite.description, suite.scenarios[:episodes], suite.showcase, suite.seed, False
         )
-    if suite not in SUITES:
-        raise ValueError(f"unknown suite {suite!r}; known suites: {', '.join(SUITES)}")
-    if episodes is not None and (not isinstance(episodes, (int, np.integer)) or episodes < 1):
+    if suite not in SUITE_REGISTRY:
+        raise ValueError(f"unknown suite {suite!r}; known suites: {', '.join(SUITE_REGISTRY)}")
+    if episodes is not None and (
+        isinstance(episodes, (bool, np.bool_)) or not isinstance(episodes, (int, np.integer)) or episodes < 1
+    ):
         raise ValueError(f"episodes must be an integer >= 1, got {episodes!r}")
-    builder = SUITES[suite]
-    if suite == "paper":
-        return builder(episodes, seed)
-    return builder(builder.__defaults__[0] if episodes is None else int(episodes), seed)
+    if seed is not None and (isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0):
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    entry = SUITE_REGISTRY[suite]
+    n = entry.size if episodes is None else int(episodes)
+    return entry.build(n, seed)
 
 
 def describe_suites(names: tuple[str, ...] = DEFAULT_SUITES) -> str:

@@ -39,7 +39,7 @@ def test_settle_opt_column_reference_once_per_scenario(monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(optimal, "optimal_reference", counting)
-    monkeypatch.setattr(E, "_OPTIMAL_MEMO", {})
+    E.DEFAULT_CACHE.clear()
     board = evaluate_all(
         ["lyapunov", "eigenaxis", "optimal"], ["slew", "paper"], episodes=2, keep_history=False, progress=False
     )
@@ -68,7 +68,7 @@ def test_settle_opt_column_reference_once_per_scenario(monkeypatch):
     assert data["metrics"]["settle_ratio_opt"]["label"] == "Settle/opt"
 
     # a fresh process (memo cleared) reads the references from the disk cache
-    monkeypatch.setattr(E, "_OPTIMAL_MEMO", {})
+    E.DEFAULT_CACHE.clear()
     again = optimal_references(get_suite("slew", episodes=2))
     assert again.solved == 0 and again.times == refs.times and len(calls) == 4
 
@@ -94,7 +94,7 @@ def test_without_casadi_the_optimal_parts_are_skipped_and_said_so(no_casadi, tmp
         raise AssertionError("optimal_reference called without CasADi")
 
     monkeypatch.setattr(optimal, "optimal_reference", must_not_solve)
-    monkeypatch.setattr(E, "_OPTIMAL_MEMO", {})
+    E.DEFAULT_CACHE.clear()
     out = tmp_path / "res"
     assert main(["--suite", "slew", "--episodes", "2", "--out", str(out), "--no-plots", "--no-progress"]) == 0
     printed = capsys.readouterr().out
