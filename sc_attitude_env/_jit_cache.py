@@ -1,8 +1,8 @@
 """Keep numba's on-disk cache of the compiled kernels consistent with the sources.
 
 Numba invalidates a cached function only when *its own* source file changes, but the kernels of
-``envs/kernel.py`` inline code from ``core/`` (dynamics, sensors, actuators) and ``envs/rng.py``:
-after an edit (or a ``git pull``) of one of those, a stale cached kernel can be loaded, with wrong results or a crash.
+``envs/kernel.py`` inline code from the other modules listed in :data:`SOURCES`: after an edit (or a
+``git pull``) of one of those, a stale cached kernel can be loaded, with wrong results or a crash.
 So, once per process and before anything is compiled, this compares a hash of all the compiled
 sources with the one recorded beside the cache and, if they differ, removes the cache files of
 these modules (they are rebuilt on first use). Installed, unchanged sources cost one hash of
@@ -15,7 +15,18 @@ import hashlib
 from pathlib import Path
 
 _ROOT = Path(__file__).resolve().parent
-SOURCES = ("core/dynamics.py", "core/sensors.py", "core/actuators.py", "envs/rng.py", "envs/kernel.py")
+SOURCES = (
+    "core/dynamics.py",
+    "core/wheels.py",
+    "core/disturbance.py",
+    "core/uncertainty.py",
+    "core/spacecraft.py",
+    "core/sensors.py",
+    "core/actuators.py",
+    "envs/rng.py",
+    "envs/episode.py",
+    "envs/kernel.py",
+)
 """The modules with cached compiled functions (they call into each other)."""
 _STAMP = "sc_attitude_env-jit-sources.sha256"
 
