@@ -102,8 +102,15 @@ def test_friction_zero_crossing_converges():
     q, w = np.array([1.0, 0, 0, 0]), np.array([0.1, -0.2, 0.05])
     h = IW * (np.array([50.0, 3.0, -40.0]) + w)
     motor = np.array([0.3, -1.0, 0.2])
-    sol = solve_ivp(ref_rhs, (0, 0.2), np.concatenate([q, w, h]), method="DOP853", rtol=1e-13, atol=1e-13,
-                    args=(J, A, IW, motor, cv, cc, omc, None))
+    sol = solve_ivp(
+        ref_rhs,
+        (0, 0.2),
+        np.concatenate([q, w, h]),
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-13,
+        args=(J, A, IW, motor, cv, cc, omc, None),
+    )
     errs = []
     for nsub in (2, 4, 8, 16):
         _, w1, h1 = SC.propagate(q, w, J, 0.2, nsub, h=h, motor=motor, A=A, wp=wp)
@@ -118,7 +125,8 @@ def test_derivatives_match_reference():
     wp = SC.wheel_params(IW, 1e9, 1e-4, 2e-3, 3.0)
     for _ in range(10):
         J = random_inertia(rng)
-        q, w, h, motor = random_unit_quaternion(rng), rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 4), rng.uniform(-1, 1, 4)
+        q, w = random_unit_quaternion(rng), rng.uniform(-1, 1, 3)
+        h, motor = rng.uniform(-2, 2, 4), rng.uniform(-1, 1, 4)
         dist = random_dist(rng)
         t = rng.uniform(0, 1e4)
         dq, dw, dh = SC.derivatives(q, w, J, h=h, t=t, motor=motor, A=A, wp=wp, cf=D.coefficients(*dist[:6]), n=dist[6])
@@ -198,9 +206,9 @@ def test_pyramid_geometry():
     np.testing.assert_allclose(A @ A.T, 4 / 3 * np.eye(3), atol=1e-15)  # isotropic
     np.testing.assert_allclose(np.degrees(np.arccos(A[2])), 54.7356, atol=1e-4)  # from the z axis
     beta = math.radians(60.0)
-    np.testing.assert_allclose(
-        W.pyramid_axes(beta)[:, 1], [math.cos(beta) * math.cos(math.radians(135)), math.cos(beta) * math.sin(math.radians(135)), math.sin(beta)]
-    )
+    al = math.radians(135.0)  # the second wheel
+    expected = [math.cos(beta) * math.cos(al), math.cos(beta) * math.sin(al), math.sin(beta)]
+    np.testing.assert_allclose(W.pyramid_axes(beta)[:, 1], expected)
 
 
 def test_motor_limit_is_per_wheel():
@@ -227,7 +235,7 @@ def test_speed_limit_cuts_only_the_offending_direction():
 def test_saturated_wheel_leaves_the_other_axes_alone():
     """Wheel x at its limit, commands on all axes: the body gets exactly the y and z torques and
     nothing about x (3 orthogonal wheels, body at rest, inertial, no friction)."""
-    A, J = W.orthogonal_axes(), np.diag([40.0, 20.0, 30.0])
+    A = W.orthogonal_axes()
     Ap = W.allocation_matrix(A)
     h = np.array([IW * OMAX, 1.0, -1.0])  # wheel x at +limit (body at rest)
     u, om = np.zeros(3), np.zeros(3)

@@ -230,5 +230,6 @@ def propagate(
     [rad/s]; ``wstar3``, ``ggc`` as in :mod:`sc_attitude_env.core.dynamics`.
     """
     q, w, h, m, u, A, wp, J, Jinv, cf = _args(q, w, h, torque, motor, A, wp, J, cf)
-    _propagate(q, w, h, float(t), m, u, A, wp, J, Jinv, float(wstar3), float(ggc), cf, float(n), dt / n_substeps, int(n_substeps))
+    step = dt / n_substeps
+    _propagate(q, w, h, float(t), m, u, A, wp, J, Jinv, float(wstar3), float(ggc), cf, float(n), step, int(n_substeps))
     return q, w, h
