@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.policy import AttitudePolicy, PlantModel, Saturation, as_gain_matrix, plant_from_env
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.envs.config import Frame, ObsMode
 
 __all__ = ["LyapunovController", "UnwindingController", "DEFAULT_ALPHA", "DEFAULT_K", "DEFAULT_RHO"]
@@ -54,19 +55,9 @@ class _QuaternionFeedback(AttitudePolicy):
         saturation: Saturation | str = Saturation.CLIP,
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, frame=Frame.INERTIAL, saturation=saturation)
-        try:
-            self.alpha = float(alpha)
-        except (TypeError, ValueError):
-            raise ValueError(f"alpha must be a finite number > 0 [N m], got {alpha!r}") from None
-        if not (np.isfinite(self.alpha) and self.alpha > 0.0):
-            raise ValueError(f"alpha must be a finite number > 0 [N m], got {alpha!r}")
+        self.alpha = V.positive(alpha, "alpha", unit="[N m]")
         self.K = as_gain_matrix(K, "K")
-        try:
-            self.rho = float(rho)
-        except (TypeError, ValueError):
-            raise ValueError(f"rho must be a number in [0, 1], got {rho!r}") from None
-        if not 0.0 <= self.rho <= 1.0:
-            raise ValueError(f"rho must be a number in [0, 1], got {rho!r}")
+        self.rho = V.in_range(rho, "rho", 0.0, 1.0)
 
     def law(self, vec_d: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
         """``-alpha vec_d + rho w x Jw - K w`` (n, 3) [N m]; ``vec_d`` already carries the branch sign."""

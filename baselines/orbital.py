@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.policy import AttitudePolicy, PlantModel, Saturation, cross, plant_from_env, qmul
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.envs.config import Frame
 
 __all__ = ["OrbitalController", "commanded_rate", "commanded_rate_rate", "DEFAULT_TAU", "DEFAULT_GAIN"]
@@ -112,25 +113,10 @@ class OrbitalController(AttitudePolicy):
         saturation: Saturation | str = Saturation.CLIP,
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, frame=frame, saturation=saturation)
-        for name, value in (("tau", tau), ("gain", gain)):
-            try:
-                v = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
-            if not (np.isfinite(v) and v > 0.0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-            setattr(self, name, v)
-        try:
-            self.wstar3 = float(wstar3)
-            self.gg_coefficient = float(gg_coefficient)
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"wstar3 and gg_coefficient must be finite numbers, got {wstar3!r}, {gg_coefficient!r}"
-            ) from None
-        if not (np.isfinite(self.wstar3) and np.isfinite(self.gg_coefficient) and self.gg_coefficient >= 0.0):
-            raise ValueError(
-                f"wstar3 must be finite and gg_coefficient finite and >= 0, got {wstar3!r}, {gg_coefficient!r}"
-            )
+        self.tau = V.positive(tau, "tau", unit="[s]")
+        self.gain = V.positive(gain, "gain")
+        self.wstar3 = V.finite(wstar3, "wstar3", unit="[rad/s]")
+        self.gg_coefficient = V.positive(gg_coefficient, "gg_coefficient", allow_zero=True, unit="[1/s^2]")
         if self.frame is Frame.INERTIAL and (self.wstar3 != 0.0 or self.gg_coefficient != 0.0):
             raise ValueError(
                 "in the inertial frame wstar3 and gg_coefficient must be 0 (the observation has no s2, s3)"

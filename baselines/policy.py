@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import cross
 from sc_attitude_env.core.quaternion import quat_mul as qmul
 from sc_attitude_env.core.validation import validate_inertia
@@ -137,13 +138,7 @@ def _vector3(value: ArrayLike, name: str, *, positive: bool = True) -> NDArray[n
 
 
 def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {value!r}") from None
-    if not np.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
-        raise ValueError(f"{name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {value!r}")
-    return v
+    return V.positive(value, name, allow_zero=allow_zero)
 
 
 def as_gain_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:

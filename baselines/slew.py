@@ -49,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from baselines.eigenaxis import EigenaxisSchedule, eigenaxis_closed_form, eigenaxis_fixed_time, eigenaxis_min_time
 from baselines.policy import AttitudePolicy, PlantModel, Saturation, per_env_state, plant_from_env
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import dcm, quat_canonical, quat_conj, quat_mul
 from sc_attitude_env.envs.config import Frame
 
@@ -145,16 +146,8 @@ class EigenaxisSlewController(AttitudePolicy):
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, frame=Frame.INERTIAL, saturation=saturation)
 
-        def number(name: str, value: Any, lo: float, hi: float = math.inf, lo_open: bool = True) -> float:
-            try:
-                v = float(value)
-            except (TypeError, ValueError):
-                v = math.nan
-            ok = math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi
-            if not ok:
-                rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]" if math.isfinite(hi) else f"> {lo:g}"
-                raise ValueError(f"{name} must be a finite number in {rng}, got {value!r}")
-            return v
+        def number(name: str, value: Any, lo: float, hi: float = math.inf) -> float:
+            return V.in_range(value, name, lo, hi, lo_open=True)
 
         self.control_dt = number("control_dt", control_dt, 0.0)
         self.duration = None if duration is None else number("duration", duration, 0.0)

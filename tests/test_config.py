@@ -13,7 +13,14 @@ import pytest
 
 import sc_attitude_env
 from sc_attitude_env.core.dynamics import MU_EARTH
-from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode, make_config, validate_inertia
+from sc_attitude_env.envs.config import (
+    AttitudeConfig,
+    Frame,
+    ObsMode,
+    UnknownOptionError,
+    make_config,
+    validate_inertia,
+)
 
 NAN, INF = float("nan"), float("inf")
 
@@ -75,9 +82,9 @@ def test_make_config_and_replace():
     assert (cfg.frame, cfg.max_rate, cfg.control_dt, cfg.n_substeps) == (Frame.ORBITAL, 0.5, 0.1, 4)
     assert base.control_dt == 0.2  # untouched
     assert base.replace(max_torque=0.3).max_torque == (0.3, 0.3, 0.3)  # a scalar bound for every axis
-    with pytest.raises(ValueError, match=r"unknown config option\(s\) \['controldt'\].*control_dt"):
+    with pytest.raises(ValueError, match=r"unexpected keyword argument 'controldt'; valid options: .*control_dt"):
         make_config(base, controldt=0.1)
-    with pytest.raises(ValueError, match="unknown config option"):
+    with pytest.raises(ValueError, match="unexpected keyword argument"):
         base.replace(dt=0.1)
     with pytest.raises(ValueError, match="control_dt"):
         base.replace(control_dt=-1.0)
@@ -114,9 +121,9 @@ def test_make_config_and_replace():
         ("control_dt", -0.2, "control_dt"),
         ("control_dt", NAN, "control_dt"),
         ("control_dt", INF, "control_dt"),
-        ("control_dt", "fast", "control_dt must be a number"),
-        ("control_dt", True, "control_dt must be a number"),
-        ("n_substeps", 0, "n_substeps must be an integer > 0"),
+        ("control_dt", "fast", "control_dt must be a finite number > 0, got .fast."),
+        ("control_dt", True, "control_dt must be a finite number > 0, got True"),
+        ("n_substeps", 0, "n_substeps must be an integer >= 1"),
         ("n_substeps", 2.5, "n_substeps must be an integer"),
         ("n_substeps", -1, "n_substeps"),
         ("hold_time", -1.0, "hold_time must be a finite number >= 0"),
@@ -133,7 +140,7 @@ def test_make_config_and_replace():
         ("target", (0.0, 0.0, 0.0, 0.0), "target must have a non-zero norm"),
         ("target", (NAN, 0.0, 0.0, 1.0), "target must be finite"),
         ("target", (1.0, 0.0, 0.0), "target must have shape"),
-        ("target", ("a", 0.0, 0.0, 1.0), "target must be numbers"),
+        ("target", ("a", 0.0, 0.0, 1.0), "target must be real numbers"),
         ("target", ((1.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)), "target must be one quaternion"),
         ("initial_attitude", (0.0, 0.0, 0.0, 0.0), "initial_attitude must have a non-zero norm"),
         ("initial_attitude", (1.0, INF, 0.0, 0.0), "initial_attitude must be finite"),
@@ -160,12 +167,13 @@ def test_bad_values_raise_naming_the_field(field, value, match):
 
 
 def test_unknown_fields_raise_everywhere():
-    with pytest.raises(TypeError):  # the dataclass itself
-        AttitudeConfig(inertia_=1)  # type: ignore[call-arg]
+    for exc in (TypeError, ValueError, UnknownOptionError):  # the dataclass itself: both types
+        with pytest.raises(exc, match="got an unexpected keyword argument 'inertia_'; valid options: frame, "):
+            AttitudeConfig(inertia_=1)  # type: ignore[call-arg]
     for env_id in sc_attitude_env.ENV_IDS:
-        with pytest.raises(ValueError, match=r"unknown config option\(s\) \['torque'\]"):
+        with pytest.raises(ValueError, match=r"got an unexpected keyword argument 'torque'; valid options"):
             gym.make(env_id, torque=1.0)
-        with pytest.raises(ValueError, match="unknown config option"):
+        with pytest.raises(ValueError, match="unexpected keyword argument"):
             gym.make(env_id, config={"torque": 1.0})
 
 

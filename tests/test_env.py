@@ -479,8 +479,8 @@ def test_bad_reset_options_raise(env_id, options, match):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"inertia_": (1, 1, 1)}, "unknown config option.*inertia_"),
-        ({"config": {"dt": 0.1}}, "unknown config option.*dt"),
+        ({"inertia_": (1, 1, 1)}, "unexpected keyword argument 'inertia_'"),
+        ({"config": {"dt": 0.1}}, "unexpected keyword argument 'dt'"),
         ({"config": 3}, "config must be"),
         ({"inertia": (1.0, 1.0, 3.0)}, "inertia.*triangle"),
         ({"inertia": [[40, 1, 0], [0, 20, 0], [0, 0, 30]]}, "inertia.*symmetric"),

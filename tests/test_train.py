@@ -215,7 +215,10 @@ def test_sac_smoke(tmp_path):
             "curriculum may only change",
         ),
         (["--algo", "ppo", "--env", ENV, "--time-budget", "0"], "--time-budget must be > 0"),
-        (["--algo", "ppo", "--env", ENV, "--env-kwargs", "reward_tork=1"], "unknown config option(s) ['reward_tork']"),
+        (
+            ["--algo", "ppo", "--env", ENV, "--env-kwargs", "reward_tork=1"],
+            "unexpected keyword argument 'reward_tork'",
+        ),
         (["--algo", "ppo", "--env", ENV, "--env-kwargs", "control_dt=-1"], "control_dt must be"),
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_steps=[1"], "cannot parse value of 'n_steps'"),
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "features=magic"], "features must be one of"),

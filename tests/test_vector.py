@@ -414,7 +414,7 @@ def test_make_vec_returns_native_class_without_warnings():
         (dict(autoreset_mode="sometimes"), "autoreset_mode"),
         (dict(info_mode="all"), "info_mode"),
         (dict(max_rate=-1.0), "max_rate"),
-        (dict(nonsense=1), "unknown config option"),
+        (dict(nonsense=1), "unexpected keyword argument 'nonsense'"),
     ],
 )
 def test_bad_constructor_arguments(kwargs, match):

@@ -21,6 +21,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core.validation import float_array
+
 __all__ = [
     "IDENTITY",
     "as_quaternion",
@@ -53,15 +55,15 @@ def as_quaternion(q: ArrayLike, name: str = "quaternion") -> NDArray[np.float64]
     Raises ``ValueError`` naming ``name`` for a wrong shape, non-finite entries or a (near-)zero
     norm; returns a float64 unit quaternion otherwise.
     """
-    try:
-        arr = np.asarray(q, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be numbers (..., 4) (l0, l1, l2, l3), got {q!r}") from None
+    arr = float_array(q, name, "real numbers (..., 4) (l0, l1, l2, l3)")
     if arr.shape[-1:] != (4,):
         raise ValueError(f"{name} must have shape (..., 4) (l0, l1, l2, l3), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    norm = np.linalg.norm(arr, axis=-1, keepdims=True)
+    with np.errstate(over="ignore"):
+        norm = np.linalg.norm(arr, axis=-1, keepdims=True)
+    if not np.all(np.isfinite(norm)):
+        raise ValueError(f"{name} must have a finite norm (its squared entries overflow float64), got {arr.tolist()}")
     if np.any(norm < _MIN_NORM):
         raise ValueError(f"{name} must have a non-zero norm (> {_MIN_NORM:g}), got {arr.tolist()}")
     return arr / norm

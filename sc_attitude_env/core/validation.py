@@ -1,20 +1,175 @@
-"""Validation of physical parameters shared by the envs and the baselines (pure NumPy)."""
+"""Validation of user input shared by the envs, the baselines and the command lines (pure NumPy).
+
+The one home of the "finite positive number" style checks: every error is a ``ValueError`` whose
+message names the argument and the accepted range. Numbers are taken only from real numbers:
+strings (``"0.2"``), booleans (``True``) and complex numbers are rejected instead of being
+coerced, in scalars as in arrays.
+"""
 
 from __future__ import annotations
 
+import math
+import numbers
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
-__all__ = ["float_array", "validate_inertia"]
+__all__ = [
+    "UnknownOptionError",
+    "check_options",
+    "real_number",
+    "finite",
+    "positive",
+    "in_range",
+    "integer",
+    "float_array",
+    "real_rows",
+    "seed_value",
+    "validate_inertia",
+]
+
+
+class UnknownOptionError(TypeError, ValueError):
+    """An unknown keyword option (config field, env argument).
+
+    Both a ``TypeError``, as Python raises for an unexpected keyword argument (what wrappers such
+    as TorchRL's ``GymEnv`` catch to probe optional arguments), and a ``ValueError``, as the docs
+    promise for every bad argument. The message starts
+    ``got an unexpected keyword argument 'foo'; valid options: ...``.
+    """
+
+
+def check_options(given: Iterable[str], valid: Iterable[str], hint: str = "") -> None:
+    """Raise :class:`UnknownOptionError` if ``given`` holds a name that is not in ``valid``."""
+    valid = tuple(valid)
+    unknown = [k for k in given if k not in valid]
+    if not unknown:
+        return
+    first, rest = unknown[0], sorted(set(unknown[1:]) - {unknown[0]})
+    also = f" (and {', '.join(repr(k) for k in rest)})" if rest else ""
+    raise UnknownOptionError(
+        f"got an unexpected keyword argument {first!r}{also}; valid options: {', '.join(valid)}{hint}"
+    )
+
+
+def _not_real(value: Any) -> bool:
+    """True for a value that must not be read as a real number: bool, str, bytes, complex, None."""
+    if isinstance(value, (bool, np.bool_, str, bytes, np.str_, np.bytes_)) or value is None:
+        return True
+    return isinstance(value, (complex, np.complexfloating))
+
+
+def real_number(value: Any, name: str, what: str = "a finite number") -> float:
+    """``float(value)`` for a real number (int, float, NumPy scalar or 0-d array), else ``ValueError``.
+
+    Does not check finiteness: callers state the range (see :func:`positive`).
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if _not_real(value) or not isinstance(value, (numbers.Real, np.integer, np.floating)):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return float(value)
+
+
+def finite(value: Any, name: str, unit: str = "") -> float:
+    """A finite real number, or ``ValueError`` naming ``name``."""
+    what = f"a finite number{' ' + unit if unit else ''}"
+    v = real_number(value, name, what)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return v
+
+
+def positive(value: Any, name: str, *, allow_zero: bool = False, unit: str = "") -> float:
+    """A finite real number ``> 0`` (``>= 0`` with ``allow_zero``), or ``ValueError`` naming ``name``."""
+    rng = ">= 0" if allow_zero else "> 0"
+    what = f"a finite number {rng}{' ' + unit if unit else ''}"
+    v = real_number(value, name, what)
+    if not (math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return v
+
+
+def in_range(value: Any, name: str, lo: float, hi: float = math.inf, *, lo_open: bool = False, unit: str = "") -> float:
+    """A finite real number in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``), or ``ValueError``."""
+    if math.isfinite(hi):
+        rng = f"in {'(' if lo_open else '['}{lo:g}, {hi:g}]"
+    else:
+        rng = f"{'>' if lo_open else '>='} {lo:g}"
+    what = f"a finite number {rng}{' ' + unit if unit else ''}"
+    v = real_number(value, name, what)
+    if not (math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return v
+
+
+def integer(value: Any, name: str, lo: int = 1, hi: int | None = None) -> int:
+    """An integer in ``[lo, hi]`` (integral floats such as ``2.0`` accepted), or ``ValueError``."""
+    rng = f"in [{lo}, {hi}]" if hi is not None else f">= {lo}"
+    try:
+        v = real_number(value, name, f"an integer {rng}")
+    except ValueError:
+        raise ValueError(f"{name} must be an integer {rng}, got {value!r}") from None
+    if not (math.isfinite(v) and v == int(v) and v >= lo and (hi is None or v <= hi)):
+        raise ValueError(f"{name} must be an integer {rng}, got {value!r}")
+    return int(v)
+
+
+def _leaves_real(value: Any) -> bool:
+    """No string, bool or complex anywhere in a (nested) list/tuple of scalars."""
+    if isinstance(value, (list, tuple)):
+        return all(_leaves_real(v) for v in value)
+    return not _not_real(value)
 
 
 def float_array(value: Any, name: str, what: str) -> np.ndarray:
-    """``np.asarray(value, float64)``, or a ``ValueError`` naming ``name`` for non-numeric input."""
+    """``value`` as a float64 array, or a ``ValueError`` ``"{name} must be {what}, got ..."``.
+
+    Only real numbers are accepted: arrays of strings, booleans, complex numbers or objects and
+    lists holding any of them are rejected (``np.asarray(["1"], float)`` would parse the string,
+    ``np.asarray([True], float)`` would read 1.0), as are ragged nestings.
+    """
     try:
-        return np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {what}, got {value!r}") from None
+        if isinstance(value, np.ndarray):
+            ok = value.dtype.kind in "iuf"
+        else:
+            ok = _leaves_real(value)
+        if ok:
+            return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        pass
+    raise ValueError(f"{name} must be {what}, got {value!r}")
+
+
+def real_rows(value: Any, shape: tuple[int, ...], name: str, shape_text: str | None = None) -> np.ndarray:
+    """``value`` as an array of real numbers of exactly ``shape`` (not converted), or ``ValueError``.
+
+    For actions: ragged sequences, strings, booleans and complex numbers raise an error naming
+    ``name`` (the message shows the shape or dtype, never the whole value).
+    """
+    shape_text = shape_text or str(shape)
+    if isinstance(value, np.ndarray):
+        arr = value
+    else:
+        try:
+            arr = np.asarray(value)
+        except ValueError:  # ragged nesting (NumPy >= 1.24)
+            raise ValueError(f"{name} must be an array of shape {shape_text}, got a ragged sequence") from None
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape_text}, got {arr.shape}")
+    if arr.dtype.kind not in "iuf" or (arr is not value and not _leaves_real(value)):
+        raise ValueError(f"{name} must be real numbers (int or float), got dtype {arr.dtype}")
+    return arr
+
+
+def seed_value(value: Any, name: str = "seed") -> int | None:
+    """``None`` or a non-negative integer (Python or NumPy int; not a bool, float or string)."""
+    if value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise ValueError(f"{name} must be None or an integer >= 0, got {value!r}")
+    return int(value)
 
 
 def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:

@@ -12,6 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
 from sc_attitude_env.envs.render import render_axes
@@ -82,7 +83,7 @@ def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
     # faster; tests/test_vector.py checks both envs give the same keys and values.
     r = row.copy()
     t = r.tolist()
-    return {
+    info = {
         "attitude": r[K.Q],
         "rate": r[K.W],
         "target": r[K.TGT],
@@ -92,8 +93,11 @@ def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
         "time": t[K.TIME],
         "fuel": t[K.FUEL],
         "is_success": status == K.SUCCESS,
-        "is_failure": status == K.FAILURE,
+        "is_failure": status >= K.FAILURE,
     }
+    if status == K.NONFINITE:
+        info["non_finite_state"] = True
+    return info
 
 
 class AttitudeEnv(gym.Env):
@@ -111,7 +115,8 @@ class AttitudeEnv(gym.Env):
 
     ## Action space
     ``Box(-1, 1, (3,), float32)``: normalised torque ``u``; ``M_c,i = clip(u_i, -1, 1) * max_torque_i`` [N m].
-    Non-finite actions raise ``ValueError``.
+    Actions that are not 3 finite real numbers (wrong shape, ragged, strings, booleans, complex,
+    NaN or inf) raise ``ValueError`` naming ``action``; nothing is stepped then.
 
     ## Observation space
     ``Box(-1, 1, (n,), float32)``, ``n = 7`` (Reorient) or ``13`` (Orbital):
@@ -140,9 +145,22 @@ class AttitudeEnv(gym.Env):
 
     ## Episode end
     ``terminated``: success (``theta <= success_angle`` and ``|w_rel| <= success_rate`` held for
-    ``hold_time``) or failure (``|w_rel| > max_rate``). ``truncated``: after ``max_episode_steps``
-    control steps (registered: 500), by ``TimeLimit`` for ``gym.make(id, max_episode_steps=N)`` and
-    by the native vector env itself for ``gym.make_vec(id, num_envs, max_episode_steps=N)``.
+    ``hold_time``; with ``hold_time=0`` on the first step inside both tolerances) or failure
+    (``|w_rel| > max_rate``, or a non-finite state: see below). ``truncated``: after
+    ``max_episode_steps`` control steps (registered: 500), by ``TimeLimit`` for
+    ``gym.make(id, max_episode_steps=N)`` and by the native vector env itself for
+    ``gym.make_vec(id, num_envs, max_episode_steps=N)``. After ``terminated``, ``step`` raises
+    ``gymnasium.error.ResetNeeded`` until ``reset``; after a truncation by Gymnasium's
+    ``TimeLimit`` the wrapper itself does not stop further steps (the episode continues, as for
+    Gymnasium's own envs): call ``reset``. ``step`` and ``render`` before the first ``reset``
+    raise ``ResetNeeded``.
+
+    Non-finite states: if the integration overflows (an extreme but valid config such as
+    ``max_torque=1e12`` or a huge initial rate), the step ends the episode as a failure:
+    ``terminated``, ``info["is_failure"]``, and ``info["non_finite_state"] = True`` (the key is
+    present only then); the reward is the lower bound ``-(a + b + c) - reward_failure``; the
+    observation and ``info`` describe the last finite state (the one before that step). No NaN
+    ever reaches an observation or a reward.
 
     ## Info
     ``attitude``, ``rate`` (inertial ``w``), ``target``, ``error_angle`` [rad],
@@ -177,24 +195,27 @@ class AttitudeEnv(gym.Env):
         self._status = np.zeros(1, dtype=np.int8)
         self._action = np.zeros((1, 3))
         self._needs_reset = True
+        self._ever_reset = False
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
+        seed = seed_value(seed)
         ov = options_vector(options) if options else NO_OPTIONS
+        super().reset(seed=seed)
         reset_from_generator(self.np_random, self._state, self._params, ov, self._obs, self._status)
         self._needs_reset = False
+        self._ever_reset = True
         return self._obs[0].copy(), make_info(self._state[0], K.RUNNING)
 
     def step(self, action):
         if self._needs_reset:
+            if self._ever_reset:
+                raise gym.error.ResetNeeded("the episode has terminated: call reset() before step()")
             raise gym.error.ResetNeeded("call reset() before step()")
         a = self._action
-        if np.shape(action) != (3,):
-            raise ValueError(f"action must have shape (3,), got {np.shape(action)}")
-        try:
-            a[0] = action
-        except (ValueError, TypeError):
-            raise ValueError(f"action must be 3 finite numbers, got {action!r}") from None
+        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind in "fiu":
+            a[0] = action  # the fast path: a float32/float64 array
+        else:
+            a[0] = real_rows(action, (3,), "action")
         bad = K.step_rows_serial(
             self._state,
             self._state,
@@ -210,18 +231,22 @@ class AttitudeEnv(gym.Env):
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")
         status = int(self._status[0])
+        terminated = bool(self._term[0])
+        self._needs_reset = terminated
         return (
             self._obs[0].copy(),
             float(self._reward[0]),
-            bool(self._term[0]),
+            terminated,
             bool(self._trunc[0]),
             make_info(self._state[0], status),
         )
 
     def render(self):
-        if self.render_mode == "rgb_array":
-            return render_axes(self._state[0, K.Q], self._state[0, K.TGT])
-        return None
+        if self.render_mode != "rgb_array":
+            return None
+        if not self._ever_reset:
+            raise gym.error.ResetNeeded("call reset() before render(): there is no state to draw yet")
+        return render_axes(self._state[0, K.Q], self._state[0, K.TGT])
 
 
 class ReorientEnv(AttitudeEnv):

@@ -7,6 +7,7 @@ field and its accepted range for any bad value, and for unknown field names.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from enum import Enum
@@ -14,12 +15,17 @@ from typing import Any
 
 import numpy as np
 
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.dynamics import MU_EARTH, gravity_gradient_coefficient, orbital_rate
 from sc_attitude_env.core.quaternion import as_quaternion
-from sc_attitude_env.core.validation import float_array as _float_array
-from sc_attitude_env.core.validation import validate_inertia
+from sc_attitude_env.core.validation import UnknownOptionError, validate_inertia
 
-__all__ = ["Frame", "ObsMode", "AttitudeConfig", "validate_inertia", "make_config"]
+_float_array = V.float_array
+
+__all__ = ["Frame", "ObsMode", "AttitudeConfig", "UnknownOptionError", "validate_inertia", "make_config", "R_EARTH"]
+
+R_EARTH = 6_378_137.0
+"""Earth's equatorial radius [m] (WGS 84): the smallest ``orbit_radius`` accepted with Earth's ``mu``."""
 
 
 class Frame(str, Enum):
@@ -42,20 +48,9 @@ class ObsMode(str, Enum):
 
 
 def _positive(name: str, value: Any, *, integer: bool = False, allow_zero: bool = False) -> float:
-    if isinstance(value, (bool, np.bool_)):  # float(True) == 1.0 would pass silently
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
-    if integer and ok:
-        ok = v == int(v)
-    if not ok:
-        kind = "an integer" if integer else "a finite number"
-        rng = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be {kind} {rng}, got {value!r}")
-    return int(v) if integer else v
+    if integer:
+        return V.integer(value, name, lo=0 if allow_zero else 1)
+    return V.positive(value, name, allow_zero=allow_zero)
 
 
 def _enum(cls: type[Enum], name: str, value: Any) -> Enum:
@@ -145,6 +140,10 @@ class AttitudeConfig:
         put("n_substeps", _positive("n_substeps", self.n_substeps, integer=True))
         put("orbit_radius", _positive("orbit_radius", self.orbit_radius))
         put("mu", _positive("mu", self.mu))
+        if self.mu == MU_EARTH and self.orbit_radius < R_EARTH:
+            raise ValueError(
+                f"orbit_radius must be >= Earth's radius {R_EARTH:.0f} m (with Earth's mu), got {self.orbit_radius!r}"
+            )
         if not isinstance(self.gravity_gradient, (bool, np.bool_)):
             raise ValueError(f"gravity_gradient must be True or False, got {self.gravity_gradient!r}")
         put("gravity_gradient", bool(self.gravity_gradient))
@@ -165,17 +164,29 @@ class AttitudeConfig:
         put("initial_rate", _positive("initial_rate", self.initial_rate, allow_zero=True))
         for name in ("max_rate", "success_angle", "success_rate"):
             put(name, _positive(name, getattr(self, name)))
+        if self.success_angle > math.pi:
+            raise ValueError(
+                f"success_angle must be in (0, pi] rad (an error angle is at most pi), got {self.success_angle!r}"
+            )
+        if self.success_rate >= self.max_rate:
+            raise ValueError(
+                f"success_rate must be < max_rate = {self.max_rate!r} rad/s (else success needs a failing rate), "
+                f"got {self.success_rate!r}"
+            )
         put("hold_time", _positive("hold_time", self.hold_time, allow_zero=True))
         for name in ("reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure"):
             put(name, _positive(name, getattr(self, name), allow_zero=True))
         # RK4 is accurate for a rotation of well under 1 rad per integration step and diverges near
-        # 2.8 rad: bound the step by the largest rate an episode can reach before it fails.
+        # 2.8 rad: bound the step by the largest inertial rate an episode can reach before it fails,
+        # |w| <= |w_rel| + |w*| <= max_rate + |w*3| (w*3 = 0 in the inertial frame).
         h = self.control_dt / self.n_substeps
-        if self.max_rate * h > 1.0:
+        ws = abs(self.wstar3)
+        if (self.max_rate + ws) * h > 1.0:
+            orbit = f" + |w*3| {ws:.4g}" if ws else ""
             raise ValueError(
-                f"max_rate * control_dt / n_substeps must be <= 1 rad per RK4 step, got "
-                f"{self.max_rate} * {self.control_dt} / {self.n_substeps} = {self.max_rate * h:.3g}: "
-                "raise n_substeps or lower control_dt or max_rate"
+                f"(max_rate + |w*3|) * control_dt / n_substeps must be <= 1 rad per RK4 step, got "
+                f"({self.max_rate}{orbit}) * {self.control_dt} / {self.n_substeps} = {(self.max_rate + ws) * h:.3g}: "
+                "raise n_substeps or lower control_dt or max_rate" + (" (or raise orbit_radius)" if ws else "")
             )
         if self.initial_rate * math.sqrt(3.0) >= self.max_rate:
             raise ValueError(
@@ -216,23 +227,41 @@ class AttitudeConfig:
         return 13 if self.orbital else 7
 
     def replace(self, **changes: Any) -> AttitudeConfig:
-        """A validated copy with some fields changed (unknown names raise ``ValueError``)."""
+        """A validated copy with some fields changed (unknown names raise :class:`UnknownOptionError`)."""
         return make_config(self, **changes)
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(AttitudeConfig) if f.init)
 
 
+def _check_fields(kwargs: dict) -> None:
+    hint = (
+        " (max_episode_steps is an argument of gym.make / gym.make_vec / the vector env, not a config field)"
+        if "max_episode_steps" in kwargs
+        else ""
+    )
+    V.check_options(kwargs, _FIELDS, hint)
+
+
+def _wrap_init(init):
+    """``AttitudeConfig(foo=1)`` raises :class:`UnknownOptionError` (the generated ``__init__``
+    would raise a bare ``TypeError``); the signature stays the dataclass's (``__wrapped__``)."""
+
+    @functools.wraps(init)
+    def __init__(self, *args, **kwargs):
+        _check_fields(kwargs)
+        init(self, *args, **kwargs)
+
+    return __init__
+
+
+AttitudeConfig.__init__ = _wrap_init(AttitudeConfig.__init__)
+
+
 def make_config(base: AttitudeConfig | None = None, **overrides: Any) -> AttitudeConfig:
-    """``base`` with ``overrides`` applied; unknown names raise a ``ValueError`` listing the valid ones."""
-    unknown = sorted(set(overrides) - set(_FIELDS))
-    if unknown:
-        hint = (
-            " (max_episode_steps is an argument of gym.make / gym.make_vec / the vector env, not a config field)"
-            if "max_episode_steps" in unknown
-            else ""
-        )
-        raise ValueError(f"unknown config option(s) {unknown}; valid options: {', '.join(_FIELDS)}{hint}")
+    """``base`` with ``overrides`` applied; unknown names raise :class:`UnknownOptionError` (a
+    ``TypeError`` and a ``ValueError``) listing the valid ones."""
+    _check_fields(overrides)
     values = {} if base is None else {k: getattr(base, k) for k in _FIELDS}
     values.update(overrides)
     return AttitudeConfig(**values)

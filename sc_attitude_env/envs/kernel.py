@@ -77,7 +77,9 @@ RATE_DRAWN, RATE_INERTIAL, RATE_RELATIVE = 0, 1, 2  # OV_R modes
 OV_DIM = 14
 
 # --- status codes returned per env --------------------------------------------------------------
-RUNNING, SUCCESS, FAILURE = 0, 1, 2
+RUNNING, SUCCESS, FAILURE, NONFINITE = 0, 1, 2, 3
+"""``FAILURE``: ``|w_rel| > max_rate``. ``NONFINITE``: also a failure, the integration produced a
+non-finite state (an extreme config or initial rate); the state row keeps the last finite state."""
 
 # --- batch execution ----------------------------------------------------------------------------
 LANES = 16
@@ -259,19 +261,26 @@ def _error_angles(vn, d0):
 
 
 @_jit_inline
-def _reward_status(angle, rate, usum, hold, p):
+def _reward_status(angle, rate, usum, hold, finite, p):
     """Reward, status and new hold time [s] of one env after a step (scalars in, scalars out).
 
     ``angle`` error angle [rad], ``rate`` ``|w_rel|`` [rad/s], ``usum = sum|u_i|``, ``hold`` the
-    time already spent inside the tolerances [s]. Written as selects (vectorised across rows).
+    time already spent inside the tolerances [s], ``finite`` whether the new state is finite.
+    Written as selects (vectorised across rows). Success needs the tolerances met on this step
+    (with ``hold_time = 0`` too). A non-finite state is a failure (``NONFINITE``) with the
+    per-step lower bound ``-(a + b + c) - reward_failure`` as reward, never NaN.
     """
     dt = p[P_DT]
-    hold = hold + dt if (angle <= p[P_SANG] and rate <= p[P_SRATE]) else 0.0
+    inside = angle <= p[P_SANG] and rate <= p[P_SRATE]
+    hold = hold + dt if inside else 0.0
     r = -(p[P_RANG] * angle / math.pi + p[P_RRATE] * min(rate / p[P_MAXRATE], 1.0) + p[P_RTORQUE] * usum / 3.0)
     fail = rate > p[P_MAXRATE]
-    succ = (not fail) and hold >= p[P_HOLD] - 1e-9 * dt
+    succ = inside and (not fail) and hold >= p[P_HOLD] - 1e-9 * dt
     r = r - p[P_RFAIL] if fail else (r + p[P_RSUCC] if succ else r)
     st = FAILURE if fail else (SUCCESS if succ else RUNNING)
+    worst = -(p[P_RANG] + p[P_RRATE] + p[P_RTORQUE]) - p[P_RFAIL]
+    r = r if finite else worst
+    st = st if finite else NONFINITE
     return r, st, hold
 
 
@@ -502,6 +511,7 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0
     dt = params[P_DT]
+    nonfinite = 0
     for b in range(nrows):
         o = _XO * L + b
         (
@@ -539,12 +549,23 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
     for b in range(nrows):
         angle = _error_angle(x[_XVN * L + b], x[_XO * L + b])
         x[_XANG * L + b] = angle
-        r, st, x[_XHOLD * L + b] = _reward_status(angle, x[_XRATE * L + b], x[_XU * L + b], x[_XHOLD * L + b], params)
+        rate = x[_XRATE * L + b]
+        # finite state <=> finite |w_rel| and angle: a non-finite entry of L or w makes |w_rel| inf
+        # or NaN (through S(L) w*, with 0 * inf = NaN when w* = 0). x - x is 0 for finite x, else NaN.
+        finite = (angle - angle) + (rate - rate) == 0.0
+        nonfinite += not finite
+        r, st, x[_XHOLD * L + b] = _reward_status(angle, rate, x[_XU * L + b], x[_XHOLD * L + b], finite, params)
         x[_XREW * L + b] = r
         x[_XST * L + b] = st
         x[_XTIME * L + b] += dt
         x[_XFUEL * L + b] += x[_XMS * L + b] * dt  # Petrov, Bodner & Alekseev 1970, eq. (13); torque held
         x[_XSTEPS * L + b] += 1.0
+    # (rare) a non-finite state: keep the last finite attitude and rate (src is unwritten until 4.)
+    if nonfinite:
+        for b in range(nrows):
+            if x[_XST * L + b] == NONFINITE:
+                for k in range(7):
+                    x[(_XQ + k) * L + b] = src[i0 + b, k]
     # 4. store: every column of the state row, observation, reward, episode end
     nobs = obs.shape[1]
     maxsteps = params[P_MAXSTEPS]
@@ -571,6 +592,10 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
         status[i] = st
         terminated[i] = st != RUNNING
         truncated[i] = steps >= maxsteps  # as gymnasium's TimeLimit: also on a terminal step
+    if nonfinite:  # the observation, error angle and |w_rel| of the kept (finite) state
+        for b in range(nrows):
+            if status[i0 + b] == NONFINITE:
+                _observe(dst[i0 + b], params, obs[i0 + b])
 
 
 @_jit

@@ -43,6 +43,9 @@ def _rate_option(value: Any, name: str) -> np.ndarray:
     arr = _float_array(value, name, "3 finite body rates [rad/s]")
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ValueError(f"options[{name!r}] must be 3 finite body rates [rad/s], got {value!r}")
+    with np.errstate(over="ignore"):
+        if not np.isfinite(np.linalg.norm(arr)):
+            raise ValueError(f"options[{name!r}] must have a finite norm [rad/s] (its squares overflow), got {value!r}")
     return arr
 
 

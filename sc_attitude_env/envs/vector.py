@@ -24,6 +24,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from sc_attitude_env import DEFAULT_MAX_EPISODE_STEPS
+from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.attitude import ACTION_SPACE, INFO_FIELDS, build_config, observation_space
 from sc_attitude_env.envs.config import AttitudeConfig, Frame
@@ -66,8 +67,12 @@ def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: n
             info["_" + key] = mask
     info["is_success"] = status == K.SUCCESS
     info["_is_success"] = mask
-    info["is_failure"] = status == K.FAILURE
+    failed = info["is_failure"] = status >= K.FAILURE
     info["_is_failure"] = mask
+    if failed.any():
+        nonfinite = status == K.NONFINITE
+        if nonfinite.any():  # only present where a state became non-finite (see the class doc)
+            info["non_finite_state"] = info["_non_finite_state"] = _read_only(nonfinite)
     return info
 
 
@@ -209,8 +214,18 @@ class AttitudeVectorEnv(VectorEnv):
     every sub-env reset, or only where ``options["reset_mask"]`` (bool array (N,)) is True.
 
     ## Errors
-    ``actions`` of a shape other than ``(N, 3)``, non-real or non-finite actions raise ``ValueError``
-    (naming the sub-env); nothing is stepped then. ``step`` before ``reset`` raises ``ResetNeeded``.
+    ``actions`` of a shape other than ``(N, 3)``, ragged lists, strings, booleans, complex or
+    non-finite actions raise ``ValueError`` (naming the sub-env for non-finite ones); nothing is
+    stepped then. Seeds must be None or integers >= 0 (``ValueError`` naming ``seed`` or
+    ``seed[i]``; floats, strings and booleans are not truncated or parsed). ``step`` or ``render``
+    before ``reset`` raises ``ResetNeeded``, and so does ``step`` with ``autoreset_mode="Disabled"``
+    while a sub-env that ended has not been reset.
+
+    ## Non-finite states
+    A sub-env whose integration overflows ends its episode as a failure, as in the single env:
+    ``terminated``, ``is_failure``, and a key ``non_finite_state`` (bool, with its mask) in the
+    ``info`` (``final_info`` with same-step autoreset) present only when some sub-env's did;
+    reward ``-(a + b + c) - reward_failure``, observation and state of the last finite step.
 
     ## Arguments
     ``num_envs``; ``render_mode`` (None or ``"rgb_array"``: ``render()`` returns one image per
@@ -343,10 +358,14 @@ class AttitudeVectorEnv(VectorEnv):
         if isinstance(seed, np.ndarray):
             seed = seed.tolist()
         if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
-            return [int(seed) + i for i in range(n)]
-        if isinstance(seed, Sequence) and not isinstance(seed, str) and len(seed) == n:
-            return list(seed)
-        raise ValueError(f"seed must be None, an int, or a list of {n} ints or None (one per sub-env), got {seed!r}")
+            s0 = seed_value(seed)
+            return [s0 + i for i in range(n)]
+        if isinstance(seed, Sequence) and not isinstance(seed, (str, bytes)) and len(seed) == n:
+            return [seed_value(s, f"seed[{i}]") for i, s in enumerate(seed)]
+        raise ValueError(
+            f"seed must be None, an integer >= 0, or a list of {n} such integers or None (one per sub-env), "
+            f"got {seed!r}"
+        )
 
     def _reset_mask(self, mask: Any) -> np.ndarray:
         n = self.num_envs
@@ -404,12 +423,7 @@ class AttitudeVectorEnv(VectorEnv):
             and actions.flags.aligned
         ):
             return actions
-        if np.shape(actions) != (n, 3):
-            raise ValueError(f"actions must have shape (num_envs, 3) = ({n}, 3), got {np.shape(actions)}")
-        try:
-            np.copyto(self._action, actions, casting="same_kind")
-        except (TypeError, ValueError):
-            raise ValueError(f"actions must be real numbers, got dtype {np.asarray(actions).dtype}") from None
+        np.copyto(self._action, real_rows(actions, (n, 3), "actions", f"(num_envs, 3) = ({n}, 3)"))
         return self._action
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -417,6 +431,11 @@ class AttitudeVectorEnv(VectorEnv):
         if not self._ready:
             raise gym.error.ResetNeeded(
                 f"call reset() before step(): sub-env(s) {np.flatnonzero(~self._was_reset)[:10].tolist()} never reset"
+            )
+        if self.autoreset_mode is AutoresetMode.DISABLED and self._autoreset.any():
+            raise gym.error.ResetNeeded(
+                f"sub-env(s) {np.flatnonzero(self._autoreset)[:10].tolist()} ended (terminated or truncated) and "
+                "autoreset is disabled: reset them with reset(options={'reset_mask': mask}) before step()"
             )
         act = self._actions(actions)
         pending = None
@@ -461,6 +480,8 @@ class AttitudeVectorEnv(VectorEnv):
                 self._term[pending] = False
                 self._trunc[pending] = False
             np.logical_or(self._term, self._trunc, out=self._autoreset)
+        elif self.autoreset_mode is AutoresetMode.DISABLED:
+            np.logical_or(self._term, self._trunc, out=self._autoreset)  # to be reset before the next step
         elif self.autoreset_mode is AutoresetMode.SAME_STEP:
             done = self._term | self._trunc
             if done.any():
@@ -489,6 +510,8 @@ class AttitudeVectorEnv(VectorEnv):
         """One ``rgb_array`` image (H, W, 3) uint8 per sub-env, or None without a render mode."""
         if self.render_mode != "rgb_array":
             return None
+        if not self._ready:
+            raise gym.error.ResetNeeded("call reset() before render(): there is no state to draw yet")
         return tuple(render_axes(row[K.Q], row[K.TGT]) for row in self._state)
 
     def array_nbytes(self) -> int:

@@ -1,0 +1,498 @@
+"""A catalogue of bad inputs, by category: each is rejected up front with the documented exception
+type and a message that names the argument (and, where there is one, the accepted range).
+
+Categories: config, reset options, actions, API misuse, seeds, command lines. Plus the behaviour
+on extreme but valid input: a non-finite state ends the episode as a failure, never NaN.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import sc_attitude_env
+from sc_attitude_env.core.validation import UnknownOptionError
+from sc_attitude_env.envs import kernel as K
+from sc_attitude_env.envs.attitude import OrbitalEnv, ReorientEnv
+from sc_attitude_env.envs.config import R_EARTH, AttitudeConfig, make_config
+from sc_attitude_env.envs.vector import OrbitalVectorEnv, ReorientVectorEnv
+
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+NAN, INF = float("nan"), float("inf")
+
+
+def _raises(exc: type[BaseException], name: str, fn, *args, **kwargs) -> str:
+    """``fn(*args, **kwargs)`` raises ``exc`` (exactly that type or a subclass) naming ``name``."""
+    with pytest.raises(exc) as info:
+        fn(*args, **kwargs)
+    msg = str(info.value)
+    assert name in msg, f"message does not name {name!r}: {msg!r}"
+    return msg
+
+
+# --- config -------------------------------------------------------------------------------------
+# (overrides, name the message must contain, frame); every one is a ValueError.
+CONFIG = [
+    # strings, booleans and complex numbers are not coerced into numbers
+    ({"control_dt": "0.2"}, "control_dt"),
+    ({"control_dt": b"0.2"}, "control_dt"),
+    ({"control_dt": True}, "control_dt"),
+    ({"control_dt": 0.2 + 0j}, "control_dt"),
+    ({"control_dt": None}, "control_dt"),
+    ({"control_dt": [0.2]}, "control_dt"),
+    ({"control_dt": 0.0}, "control_dt"),
+    ({"control_dt": -0.1}, "control_dt"),
+    ({"control_dt": NAN}, "control_dt"),
+    ({"control_dt": INF}, "control_dt"),
+    ({"n_substeps": "2"}, "n_substeps"),
+    ({"n_substeps": True}, "n_substeps"),
+    ({"n_substeps": 2.5}, "n_substeps"),
+    ({"n_substeps": 0}, "n_substeps"),
+    ({"n_substeps": -3}, "n_substeps"),
+    ({"n_substeps": NAN}, "n_substeps"),
+    ({"max_torque": True}, "max_torque"),
+    ({"max_torque": (True, 1.0, 1.0)}, "max_torque"),
+    ({"max_torque": ("1", "1", "1")}, "max_torque"),
+    ({"max_torque": "1"}, "max_torque"),
+    ({"max_torque": (1.0, 1.0 + 1j, 1.0)}, "max_torque"),
+    ({"max_torque": np.array([1.0, 1.0, 1.0], dtype=complex)}, "max_torque"),
+    ({"max_torque": np.array([True, True, True])}, "max_torque"),
+    ({"max_torque": (1.0, [1.0, 2.0], 1.0)}, "max_torque"),
+    ({"max_torque": (1.0, 0.0, 1.0)}, "max_torque"),
+    ({"max_torque": (1.0, -1.0, 1.0)}, "max_torque"),
+    ({"max_torque": (1.0, NAN, 1.0)}, "max_torque"),
+    ({"max_torque": (1.0, 1.0)}, "max_torque"),
+    ({"max_torque": ()}, "max_torque"),
+    ({"inertia": ["40", "20", "30"]}, "inertia"),
+    ({"inertia": (True, 1.0, 1.0)}, "inertia"),
+    ({"inertia": "40 20 30"}, "inertia"),
+    ({"inertia": (40.0, 20.0)}, "inertia"),
+    ({"inertia": (40.0, 20.0, -30.0)}, "inertia"),
+    ({"inertia": (1.0, 1.0, 3.0)}, "inertia"),  # triangle inequality
+    ({"inertia": (40.0, NAN, 30.0)}, "inertia"),
+    ({"inertia": [[1, 2, 0], [0, 1, 0], [0, 0, 1]]}, "inertia"),  # not symmetric
+    ({"inertia": (0.0, 0.0, 0.0)}, "inertia"),
+    ({"inertia": (40.0, 20.0, 30.0 + 1j)}, "inertia"),
+    # orbit
+    ({"orbit_radius": 1e3, "frame": "orbital"}, "orbit_radius"),
+    ({"orbit_radius": R_EARTH - 1.0, "frame": "orbital"}, "orbit_radius"),
+    ({"orbit_radius": 6.0e6}, "orbit_radius"),  # checked in every frame: the field is meaningless
+    ({"orbit_radius": "7e6"}, "orbit_radius"),
+    ({"orbit_radius": 0.0}, "orbit_radius"),
+    ({"orbit_radius": -7e6}, "orbit_radius"),
+    ({"orbit_radius": INF}, "orbit_radius"),
+    ({"mu": 0.0}, "mu"),
+    ({"mu": "3.986e14"}, "mu"),
+    ({"mu": NAN}, "mu"),
+    ({"gravity_gradient": 1}, "gravity_gradient"),
+    ({"gravity_gradient": "yes"}, "gravity_gradient"),
+    # RK4 stability, with the orbital rate: |w| <= max_rate + |w*3|
+    ({"control_dt": 2.0, "n_substeps": 1}, "max_rate"),
+    ({"max_rate": 12.0, "success_rate": 0.01}, "max_rate"),
+    (
+        {"frame": "orbital", "mu": 1e21, "orbit_radius": 7.07e6, "control_dt": 1.0, "n_substeps": 2},
+        "|w*3|",
+    ),
+    # tolerances
+    ({"success_angle": 4.0}, "success_angle"),
+    ({"success_angle": math.pi + 1e-9}, "success_angle"),
+    ({"success_angle": 0.0}, "success_angle"),
+    ({"success_angle": "0.1"}, "success_angle"),
+    ({"success_rate": 1.0}, "success_rate"),  # == max_rate
+    ({"success_rate": 2.0}, "success_rate"),
+    ({"success_rate": 0.0}, "success_rate"),
+    ({"success_rate": True}, "success_rate"),
+    ({"max_rate": 0.0}, "max_rate"),
+    ({"max_rate": NAN}, "max_rate"),
+    ({"max_rate": "1"}, "max_rate"),
+    ({"hold_time": -1.0}, "hold_time"),
+    ({"hold_time": "2"}, "hold_time"),
+    ({"hold_time": INF}, "hold_time"),
+    ({"initial_rate": -0.1}, "initial_rate"),
+    ({"initial_rate": 0.6}, "initial_rate"),
+    ({"initial_rate": False}, "initial_rate"),
+    ({"initial_angle": (1.0, 0.5)}, "initial_angle"),
+    ({"initial_angle": (0.0, 4.0)}, "initial_angle"),
+    ({"initial_angle": ("0", "1")}, "initial_angle"),
+    ({"initial_angle": (False, True)}, "initial_angle"),
+    ({"initial_angle": 1.0}, "initial_angle"),
+    # quaternions
+    ({"target": ("1", 0, 0, 0)}, "target"),
+    ({"target": (True, False, False, False)}, "target"),
+    ({"target": (1e300, 1e300, 0.0, 0.0)}, "target"),  # the norm overflows
+    ({"target": (0.0, 0.0, 0.0, 0.0)}, "target"),
+    ({"target": (1.0, 0.0, 0.0)}, "target"),
+    ({"target": (1.0, 0.0, NAN, 0.0)}, "target"),
+    ({"target": (1.0 + 1j, 0.0, 0.0, 0.0)}, "target"),
+    ({"initial_attitude": ("1", "0", "0", "0")}, "initial_attitude"),
+    ({"initial_attitude": (-1e308, 1e308, 1e308, 0.0)}, "initial_attitude"),
+    ({"initial_attitude": (0.0, 0.0, 0.0, 1e-12)}, "initial_attitude"),
+    # rewards, enums
+    ({"reward_angle": -1.0}, "reward_angle"),
+    ({"reward_rate": "0.1"}, "reward_rate"),
+    ({"reward_torque": NAN}, "reward_torque"),
+    ({"reward_success": True}, "reward_success"),
+    ({"reward_failure": -10.0}, "reward_failure"),
+    ({"frame": "lvlh"}, "frame"),
+    ({"frame": 1}, "frame"),
+    ({"obs_mode": "raw"}, "obs_mode"),
+]
+
+
+@pytest.mark.parametrize(("overrides", "name"), CONFIG, ids=[f"config-{i}-{n}" for i, (_, n) in enumerate(CONFIG)])
+def test_bad_config_rejected(overrides, name):
+    _raises(ValueError, name, AttitudeConfig, **overrides)
+
+
+@pytest.mark.parametrize(("overrides", "name"), CONFIG[::7])
+@pytest.mark.parametrize("maker", ["make", "make_vec"])
+def test_bad_config_rejected_by_gym_make(overrides, name, maker):
+    if maker == "make":
+        _raises(ValueError, name, gym.make, REORIENT, **overrides)
+    else:
+        _raises(ValueError, name, gym.make_vec, REORIENT, num_envs=2, **overrides)
+
+
+def test_valid_extremes_still_accepted():
+    """The checks reject meaningless configs only: the edges of the valid ranges stay valid."""
+    AttitudeConfig(success_angle=math.pi, success_rate=0.999, hold_time=0.0, initial_rate=0.0)
+    AttitudeConfig(frame="orbital", orbit_radius=R_EARTH)
+    AttitudeConfig(frame="orbital", mu=4.9048695e12, orbit_radius=1.8e6)  # the Moon: any radius > 0
+    AttitudeConfig(control_dt=np.float32(0.1), n_substeps=np.int64(2), max_torque=np.array([1, 2, 3]))
+    AttitudeConfig(n_substeps=2.0, inertia=[40, 20, 30], target=np.array([1, 0, 0, 0]))
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: AttitudeConfig(foo=1),
+        lambda: make_config(None, foo=1),
+        lambda: AttitudeConfig().replace(foo=1),
+        lambda: gym.make(REORIENT, foo=1),
+        lambda: gym.make(ORBITAL, config={"foo": 1}),
+        lambda: gym.make_vec(REORIENT, num_envs=2, foo=1),
+        lambda: ReorientEnv(foo=1),
+        lambda: OrbitalVectorEnv(num_envs=2, foo=1),
+    ],
+)
+def test_unknown_option_is_type_and_value_error(call):
+    for exc in (UnknownOptionError, TypeError, ValueError):
+        msg = _raises(exc, "foo", call)
+        assert re.match(r"got an unexpected keyword argument 'foo'; valid options: frame, inertia, ", msg), msg
+
+
+def test_unknown_options_all_named():
+    msg = _raises(UnknownOptionError, "'a'", AttitudeConfig, a=1, b=2, control_dt=0.1)
+    assert "'b'" in msg and "valid options" in msg
+    assert "max_episode_steps is an argument" in _raises(TypeError, "max_episode_steps", make_config, None, max_episode_steps=3)
+
+
+def test_torchrl_style_probe_of_an_optional_kwarg():
+    """TorchRL's GymEnv passes ``frameskip=`` and falls back when the TypeError says it is unknown."""
+    try:
+        gym.make(REORIENT, frameskip=1)
+    except TypeError as err:
+        assert "unexpected keyword argument 'frameskip'" in str(err)
+    else:
+        pytest.fail("frameskip accepted")
+
+
+# --- reset options ------------------------------------------------------------------------------
+RESET = [
+    ({"attitude": ("1", "0", "0", "0")}, "attitude"),
+    ({"attitude": (True, False, False, False)}, "attitude"),
+    ({"attitude": [True, 0, 0, 0]}, "attitude"),
+    ({"attitude": np.array([1, 0, 0, 0], dtype=bool)}, "attitude"),
+    ({"attitude": (1.0 + 0j, 0.0, 0.0, 0.0)}, "attitude"),
+    ({"attitude": (1e300, 1e300, 0.0, 0.0)}, "attitude"),
+    ({"attitude": (0.0, 0.0, 0.0, 0.0)}, "attitude"),
+    ({"attitude": (NAN, 0.0, 0.0, 1.0)}, "attitude"),
+    ({"attitude": (1.0, 0.0)}, "attitude"),
+    ({"attitude": ("0.1", "0.2", "0.3")}, "attitude"),  # Krylov angles as strings
+    ({"attitude": (0.1, INF, 0.3)}, "attitude"),
+    ({"attitude": "identity"}, "attitude"),
+    ({"attitude": [[1, 0, 0, 0], [1, 0]]}, "attitude"),
+    ({"target": ("1", 0, 0, 0)}, "target"),
+    ({"target": (False, True, False, False)}, "target"),
+    ({"target": (0.0, 0.0, 0.0, 0.0)}, "target"),
+    ({"target": None}, "target"),
+    ({"rate": ("0", "0", "0")}, "rate"),
+    ({"rate": (True, 0.0, 0.0)}, "rate"),
+    ({"rate": (0.0, 0.0, 1j)}, "rate"),
+    ({"rate": (NAN, 0.0, 0.0)}, "rate"),
+    ({"rate": (1e300, 1e300, 0.0)}, "rate"),  # |w| overflows
+    ({"rate": (0.0, 0.0)}, "rate"),
+    ({"relative_rate": ("0.1", 0.0, 0.0)}, "relative_rate"),
+    ({"relative_rate": (INF, 0.0, 0.0)}, "relative_rate"),
+    ({"rate": (0.0, 0.0, 0.0), "relative_rate": (0.0, 0.0, 0.0)}, "relative_rate"),
+    ({"atitude": (1.0, 0.0, 0.0, 0.0)}, "atitude"),
+]
+
+
+@pytest.mark.parametrize(("options", "name"), RESET, ids=[f"reset-{i}-{n}" for i, (_, n) in enumerate(RESET)])
+def test_bad_reset_options_rejected(options, name):
+    _raises(ValueError, name, gym.make(REORIENT).reset, seed=0, options=options)
+    _raises(ValueError, name, ReorientVectorEnv(num_envs=2).reset, seed=0, options=options)
+
+
+def test_bad_reset_options_container():
+    _raises(ValueError, "options", ReorientEnv().reset, options=[("rate", (0, 0, 0))])
+    venv = ReorientVectorEnv(num_envs=2)
+    _raises(ValueError, "options", venv.reset, options="rate")
+    _raises(ValueError, "reset_mask", venv.reset, options={"reset_mask": [True, False]})
+    _raises(ValueError, "reset_mask", venv.reset, options={"reset_mask": np.array([True])})
+    _raises(ValueError, "reset_mask", venv.reset, options={"reset_mask": np.zeros(2, bool)})
+
+
+# --- actions ------------------------------------------------------------------------------------
+ACTIONS = [
+    (np.zeros(3, dtype=complex), "action"),
+    ([0.0, 0.0, 1j], "action"),
+    (["0", "0", "0"], "action"),
+    (np.array(["0", "0", "0"]), "action"),
+    ([True, False, True], "action"),
+    (np.ones(3, dtype=bool), "action"),
+    ([0.0, [0.0, 1.0], 0.0], "action"),  # ragged
+    ([0.0, 0.0], "action"),
+    (np.zeros((1, 3)), "action"),
+    (0.5, "action"),
+    (None, "action"),
+    ("go", "action"),
+    ([NAN, 0.0, 0.0], "action"),
+    (np.array([0.0, INF, 0.0], dtype=np.float32), "action"),
+    (np.array([0.0, 0.0, -INF]), "action"),
+    ([object(), 0.0, 0.0], "action"),
+]
+
+
+@pytest.mark.parametrize(("action", "name"), ACTIONS, ids=[f"action-{i}" for i in range(len(ACTIONS))])
+def test_bad_single_action_rejected_and_nothing_stepped(action, name):
+    env = ReorientEnv()
+    env.reset(seed=0)
+    before = env._state.copy()
+    _raises(ValueError, name, env.step, action)
+    np.testing.assert_array_equal(env._state, before)
+    env.step(np.zeros(3))  # the env is still usable
+
+
+VECTOR_ACTIONS = [
+    (np.zeros((2, 3), dtype=complex), "actions"),
+    ([[0.0, 0.0, 0.0], [0.0, 0.0, 1j]], "actions"),
+    ([["0", "0", "0"], ["0", "0", "0"]], "actions"),
+    (np.ones((2, 3), dtype=bool), "actions"),
+    ([[True, False, True], [0.0, 0.0, 0.0]], "actions"),
+    ([[0.0, 0.0, 0.0], [0.0, 0.0]], "actions"),  # ragged
+    ([[0.0, 0.0, 0.0]], "actions"),
+    (np.zeros(6), "actions"),
+    (np.zeros((2, 3, 1)), "actions"),
+    (None, "actions"),
+    (np.array([[0.0, 0.0, 0.0], [0.0, NAN, 0.0]]), "sub-env 1"),
+    (np.array([[INF, 0.0, 0.0], [0.0, 0.0, 0.0]], dtype=np.float32), "sub-env 0"),
+    ([[0.0, 0.0, 0.0], [0.0, 0.0, -INF]], "sub-env 1"),
+    (np.zeros((2, 3), dtype=object), "actions"),
+]
+
+
+@pytest.mark.parametrize(("actions", "name"), VECTOR_ACTIONS, ids=[f"vactions-{i}" for i in range(len(VECTOR_ACTIONS))])
+def test_bad_vector_actions_rejected_and_nothing_stepped(actions, name):
+    venv = ReorientVectorEnv(num_envs=2)
+    venv.reset(seed=0)
+    before = venv._state.copy()
+    _raises(ValueError, name, venv.step, actions)
+    np.testing.assert_array_equal(venv._state, before)
+    venv.step(np.zeros((2, 3)))
+
+
+# --- seeds --------------------------------------------------------------------------------------
+SEEDS = [
+    (1.9, "seed"),
+    (2.0, "seed"),
+    ("3", "seed"),
+    (True, "seed"),
+    (np.bool_(False), "seed"),
+    (-1, "seed"),
+    (np.int64(-5), "seed"),
+    (NAN, "seed"),
+    ([1, 2], "seed"),
+]
+
+
+@pytest.mark.parametrize(("seed", "name"), SEEDS, ids=[f"seed-{i}" for i in range(len(SEEDS))])
+def test_bad_single_seed_rejected(seed, name):
+    msg = _raises(ValueError, name, ReorientEnv().reset, seed=seed)
+    assert ">= 0" in msg
+
+
+VECTOR_SEEDS = [
+    ([1.9, 2.9], "seed[0]"),
+    ([1, 2.5], "seed[1]"),
+    (["1", "2"], "seed[0]"),
+    ([True, False], "seed[0]"),
+    ([0, -1], "seed[1]"),
+    ([0, np.float64(1.0)], "seed[1]"),
+    (True, "seed"),
+    (1.5, "seed"),
+    ("7", "seed"),
+    (-3, "seed"),
+    ([1, 2, 3], "seed"),  # one too many
+    ([1], "seed"),
+    (np.array([0.5, 1.5]), "seed[0]"),
+    ({"a": 1}, "seed"),
+]
+
+
+@pytest.mark.parametrize(("seed", "name"), VECTOR_SEEDS, ids=[f"vseed-{i}" for i in range(len(VECTOR_SEEDS))])
+def test_bad_vector_seed_rejected(seed, name):
+    venv = ReorientVectorEnv(num_envs=2)
+    _raises(ValueError, name, venv.reset, seed=seed)
+
+
+def test_good_seeds_still_accepted():
+    ReorientEnv().reset(seed=np.int64(3))
+    venv = ReorientVectorEnv(num_envs=2)
+    venv.reset(seed=np.int32(3))
+    venv.reset(seed=[None, 4])
+    venv.reset(seed=np.array([1, 2]))
+    a = ReorientEnv().reset(seed=np.uint8(9))[0]
+    np.testing.assert_array_equal(a, ReorientEnv().reset(seed=9)[0])
+
+
+# --- API misuse ---------------------------------------------------------------------------------
+def _terminated_env(**overrides):
+    env = ReorientEnv(**overrides)
+    env.reset(seed=0, options={"rate": (2.0, 0.0, 0.0)})  # above max_rate: fails on the first step
+    _, _, terminated, _, info = env.step(np.zeros(3))
+    assert terminated and info["is_failure"]
+    return env
+
+
+def test_step_after_terminated_raises_reset_needed():
+    env = _terminated_env()
+    _raises(gym.error.ResetNeeded, "reset()", env.step, np.zeros(3))
+    env.reset(seed=1)
+    env.step(np.zeros(3))  # fine again
+
+
+def test_step_after_success_raises_even_with_hold_time_zero():
+    env = ReorientEnv(hold_time=0.0)
+    env.reset(seed=0, options={"attitude": (1, 0, 0, 0), "target": (1, 0, 0, 0)})
+    _, reward, terminated, _, info = env.step(np.zeros(3))
+    assert terminated and info["is_success"] and reward > 0
+    _raises(gym.error.ResetNeeded, "reset()", env.step, np.zeros(3))
+
+
+def test_hold_time_zero_needs_the_tolerances():
+    """``hold_time=0`` succeeds on the first step inside the tolerances, not on every step."""
+    venv = ReorientVectorEnv(num_envs=64, hold_time=0.0, max_episode_steps=None)
+    venv.reset(seed=0)
+    for _ in range(5):
+        _, reward, terminated, _, info = venv.step(np.zeros((64, 3)))
+        assert not terminated.any() and (reward < 0).all()  # random attitudes: far from the target
+
+
+def test_step_and_render_before_reset():
+    _raises(gym.error.ResetNeeded, "reset()", ReorientEnv().step, np.zeros(3))
+    _raises(gym.error.ResetNeeded, "render()", ReorientEnv(render_mode="rgb_array").render)
+    _raises(gym.error.ResetNeeded, "reset()", ReorientVectorEnv(num_envs=2).step, np.zeros((2, 3)))
+    _raises(gym.error.ResetNeeded, "render()", ReorientVectorEnv(num_envs=2, render_mode="rgb_array").render)
+    _raises(gym.error.ResetNeeded, "render()", gym.make(REORIENT, render_mode="rgb_array").render)
+    assert ReorientEnv().render() is None  # no render mode: nothing to draw, as Gymnasium's envs
+
+
+def test_vector_disabled_autoreset_needs_reset_of_ended_sub_envs():
+    venv = ReorientVectorEnv(num_envs=3, autoreset_mode="Disabled")
+    venv.reset(seed=0)
+    venv.reset(options={"rate": (2.0, 0.0, 0.0), "reset_mask": np.array([False, True, False])})
+    _, _, terminated, _, _ = venv.step(np.zeros((3, 3)))
+    assert terminated.tolist() == [False, True, False]
+    msg = _raises(gym.error.ResetNeeded, "reset_mask", venv.step, np.zeros((3, 3)))
+    assert "[1]" in msg
+    venv.reset(options={"reset_mask": terminated.copy()})
+    venv.step(np.zeros((3, 3)))
+
+
+MISUSE = [
+    (lambda: ReorientVectorEnv(num_envs=0), ValueError, "num_envs"),
+    (lambda: ReorientVectorEnv(num_envs=2.0), ValueError, "num_envs"),
+    (lambda: ReorientVectorEnv(num_envs=True), ValueError, "num_envs"),
+    (lambda: ReorientVectorEnv(num_envs=2, max_episode_steps=0), ValueError, "max_episode_steps"),
+    (lambda: ReorientVectorEnv(num_envs=2, max_episode_steps=2.5), ValueError, "max_episode_steps"),
+    (lambda: ReorientVectorEnv(num_envs=2, autoreset_mode="sometimes"), ValueError, "autoreset_mode"),
+    (lambda: ReorientVectorEnv(num_envs=2, info_mode="verbose"), ValueError, "info_mode"),
+    (lambda: ReorientVectorEnv(num_envs=2, parallel="yes"), ValueError, "parallel"),
+    (lambda: ReorientVectorEnv(num_envs=2, render_mode="human"), ValueError, "render_mode"),
+    (lambda: ReorientEnv(render_mode="human"), ValueError, "render_mode"),
+    (lambda: ReorientEnv(config=[("control_dt", 0.1)]), ValueError, "config"),
+    (lambda: ReorientEnv(config={"control_dt": "0.1"}), ValueError, "control_dt"),
+]
+
+
+@pytest.mark.parametrize(("call", "exc", "name"), MISUSE, ids=[f"misuse-{n}" for _, _, n in MISUSE])
+def test_api_misuse_rejected(call, exc, name):
+    _raises(exc, name, call)
+
+
+# --- non-finite states --------------------------------------------------------------------------
+EXTREME = [
+    (REORIENT, {"max_torque": (1e12,) * 3}, None),
+    (REORIENT, {"inertia": (1e-300,) * 3}, None),
+    (ORBITAL, {"inertia": (1e-300,) * 3}, None),
+    (REORIENT, {}, {"rate": (1e150, 1e150, 0.0)}),
+    (ORBITAL, {}, {"relative_rate": (1e100, 0.0, 0.0)}),
+]
+
+
+@pytest.mark.parametrize(("env_id", "overrides", "options"), EXTREME)
+def test_non_finite_state_ends_the_episode_as_failure(env_id, overrides, options):
+    env = gym.make(env_id, **overrides)
+    obs0, _ = env.reset(seed=3, options=options)
+    obs, reward, terminated, truncated, info = env.step(np.ones(3, dtype=np.float32))
+    assert terminated and info["is_failure"] and not info["is_success"] and info["non_finite_state"] is True
+    cfg = env.unwrapped.config
+    assert reward == -(cfg.reward_angle + cfg.reward_rate + cfg.reward_torque) - cfg.reward_failure
+    assert np.isfinite(obs).all() and np.isfinite(reward)
+    np.testing.assert_array_equal(obs, obs0)  # the last finite state: the one before the step
+    q = info["attitude"]
+    assert np.isfinite(q).all() and abs(np.linalg.norm(q) - 1.0) < 1e-12  # never a zero quaternion
+    assert np.isfinite(info["rate"]).all() and math.isfinite(info["error_angle"])
+    _raises(gym.error.ResetNeeded, "reset()", env.step, np.zeros(3))
+
+
+@pytest.mark.parametrize("mode", ["SameStep", "NextStep", "Disabled"])
+def test_non_finite_state_in_the_vector_env(mode):
+    """One sub-env of three diverges (huge initial rate); the others run on, untouched."""
+    n = 3
+    cls_kwargs = dict(num_envs=n, max_episode_steps=None, autoreset_mode=mode, info_mode="full")
+    venv, ref = ReorientVectorEnv(**cls_kwargs), ReorientVectorEnv(**cls_kwargs)
+    venv.reset(seed=5)
+    ref.reset(seed=5)
+    venv.reset(options={"rate": (1e150, 1e150, 0.0), "reset_mask": np.array([False, True, False])})
+    a = np.full((n, 3), 0.3)
+    obs, reward, terminated, truncated, info = venv.step(a)
+    robs, rreward, _, _, _ = ref.step(a)
+    assert terminated.tolist() == [False, True, False] and not truncated.any()
+    assert np.isfinite(obs).all() and np.isfinite(reward).all()
+    np.testing.assert_array_equal(obs[[0, 2]], robs[[0, 2]])
+    np.testing.assert_array_equal(reward[[0, 2]], rreward[[0, 2]])
+    ended = info["final_info"] if mode == "SameStep" else info
+    assert ended["is_failure"].tolist() == [False, True, False]
+    assert ended["non_finite_state"][1] and ended["_non_finite_state"].tolist() == [False, True, False]
+    q = ended["attitude"][1]
+    assert abs(np.linalg.norm(q) - 1.0) < 1e-12
+    if mode == "SameStep":
+        assert np.isfinite(info["final_obs"]).all()
+    # no key when nothing diverged
+    _, _, _, _, info2 = ref.step(a)
+    assert "non_finite_state" not in info2
+
+
+def test_non_finite_state_kernel_status():
+    """The kernel's own status code, for code that reads it (``kernel.NONFINITE``)."""
+    env = ReorientEnv(max_torque=(1e12,) * 3)
+    env.reset(seed=0)
+    env.step(np.ones(3))
+    assert int(env._status[0]) == K.NONFINITE and K.NONFINITE != K.FAILURE
