@@ -17,7 +17,7 @@ import pytest
 import sc_attitude_env
 from sc_attitude_env.core.validation import UnknownOptionError
 from sc_attitude_env.envs import kernel as K
-from sc_attitude_env.envs.attitude import OrbitalEnv, ReorientEnv
+from sc_attitude_env.envs.attitude import ReorientEnv
 from sc_attitude_env.envs.config import R_EARTH, AttitudeConfig, make_config
 from sc_attitude_env.envs.vector import OrbitalVectorEnv, ReorientVectorEnv
 
@@ -188,7 +188,8 @@ def test_unknown_option_is_type_and_value_error(call):
 def test_unknown_options_all_named():
     msg = _raises(UnknownOptionError, "'a'", AttitudeConfig, a=1, b=2, control_dt=0.1)
     assert "'b'" in msg and "valid options" in msg
-    assert "max_episode_steps is an argument" in _raises(TypeError, "max_episode_steps", make_config, None, max_episode_steps=3)
+    msg = _raises(TypeError, "max_episode_steps", make_config, None, max_episode_steps=3)
+    assert "max_episode_steps is an argument" in msg
 
 
 def test_torchrl_style_probe_of_an_optional_kwarg():
