@@ -15,6 +15,10 @@ over both. Override values are parsed as YAML (``net_arch=[64,64]``, ``gamma=0.9
 feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwargs.activation_fn`` is a
 name (``tanh``, ``relu``, ``elu``).
 
+``reward_shaping`` (``{time_cost, angle_potential, rate_potential}``) wraps the training envs in
+:class:`agents.shaping.ShapedRewardVecEnv`: a per-step time cost and potential-based shaping on top
+of the env's own reward (training only; the evaluation scores the env's suites).
+
 ``curriculum`` is a list of ``{at: <env steps>, env_kwargs: {...}}`` stages: at each ``at`` the
 training envs are rebuilt with those env kwargs (reward weights and curriculum fields only, see
 :data:`agents.callbacks.TRAINING_ONLY_FIELDS`; VecNormalize statistics kept).
@@ -56,6 +60,7 @@ SPECIAL_KEYS = (
     "features",
     "features_kwargs",
     "curriculum",
+    "reward_shaping",
 )
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
@@ -225,6 +230,16 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any]
     )
 
 
+def shape_rewards(venv, hp: dict[str, Any]):
+    """``venv`` wrapped in :class:`agents.shaping.ShapedRewardVecEnv` when ``hp`` has ``reward_shaping``."""
+    spec = hp.get("reward_shaping")
+    if not spec:
+        return venv
+    from agents.shaping import ShapedRewardVecEnv
+
+    return ShapedRewardVecEnv(venv, gamma=float(hp.get("gamma", 0.99)), **spec)
+
+
 def git_revision() -> str:
     root = Path(__file__).resolve().parent.parent
     try:
@@ -320,6 +335,13 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     if n_timesteps <= 0 or n_envs <= 0:
         raise ConfigError(f"n_timesteps and n_envs must be > 0, got {n_timesteps}, {n_envs}")
     sb3_kwargs(algo, hp)  # validates names early
+    if "reward_shaping" in hp:
+        from agents.shaping import check_shaping
+
+        try:
+            hp["reward_shaping"] = check_shaping(hp["reward_shaping"])
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
     hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps)
     if not hp["curriculum"]:
         hp.pop("curriculum")
@@ -352,6 +374,7 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     normalize = hp.get("normalize", False)
     algo_cls = _algo_class(cfg["algo"])
     venv, vec_kind = make_vec_env(cfg["env_id"], cfg["n_envs"], cfg["seed"], cfg["env_kwargs"], args.vec_env)
+    venv = shape_rewards(venv, hp)
     if normalize:
         nkw = dict(normalize) if isinstance(normalize, dict) else {}
         nkw.setdefault("gamma", hp.get("gamma", 0.99))
@@ -510,6 +533,7 @@ def _rebuild_venv(model: Any, cfg: dict[str, Any], env_kwargs: dict[str, Any], k
     old = model.get_env()
     seed = cfg["seed"] + model.num_timesteps  # fresh episodes, still determined by the seed
     venv, _ = make_vec_env(cfg["env_id"], cfg["n_envs"], seed, env_kwargs, kind)
+    venv = shape_rewards(venv, cfg["hyperparams"])
     if isinstance(old, VecNormalize):
         new = VecNormalize(
             venv,

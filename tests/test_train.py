@@ -282,3 +282,42 @@ def test_shipped_agent_reaches_documented_success(name):
     evaluate = pytest.importorskip("agents.evaluate")
     res = evaluate.evaluate(name, documented["suite"], episodes=documented["episodes"], keep_history=False)
     assert res.summary()["success_rate"] >= documented["success_rate"] - 1e-9
+
+
+def test_tensorboard_logging_reads_back_scalars(tmp_path):
+    """With the ``tensorboard`` extra installed, a run writes event files under ``<run>/tb/`` whose
+    scalars (SB3's training losses and the harness evaluation) read back with TensorBoard's own reader."""
+    pytest.importorskip("tensorboard", reason="the tensorboard extra: pip install 'sc-attitude-env[tensorboard]'")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    run = _run(
+        tmp_path,
+        "--n-timesteps",
+        "384",
+        "--n-envs",
+        "2",
+        "--eval-freq",
+        "128",
+        "--checkpoint-freq",
+        "0",
+        "--hyperparams",
+        "n_steps=64",
+        "batch_size=64",
+        "n_epochs=1",
+        name="tb",
+    )
+    event_dirs = sorted({p.parent for p in (run / "tb").rglob("events.out.tfevents.*")})
+    assert len(event_dirs) == 1, event_dirs
+    acc = EventAccumulator(str(event_dirs[0]))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    assert {"train/value_loss", "eval/success_rate", "time/fps"} <= tags, tags
+    fps = acc.Scalars("time/fps")
+    assert [e.step for e in fps] == [128, 256, 384]  # one record per rollout of 2 x 64 steps
+    assert all(e.value > 0 for e in fps)
+    loss = acc.Scalars("train/value_loss")
+    assert loss and all(np.isfinite(e.value) for e in loss)
+    rows = list(csv.DictReader((run / "evaluations.csv").open()))
+    success = acc.Scalars("eval/success_rate")
+    # the evaluation scalar is the CSV's value, logged with the next dump
+    assert success and success[0].value == pytest.approx(float(rows[0]["success_rate"]))

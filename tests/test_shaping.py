@@ -1,0 +1,119 @@
+"""Training-side reward shaping (agents.shaping): potential from the observation, the shaped reward
+step by step and summed over an episode, terminal potential, and the training CLI's hook."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from agents.shaping import ShapedRewardVecEnv, check_shaping, potential  # noqa: E402
+from sc_attitude_env.sb3 import make_sb3_vec_env  # noqa: E402
+
+ENV = "ScAttitude/Reorient-v0"
+
+
+@pytest.mark.parametrize("env_id", [ENV, "ScAttitude/Orbital-v0"])
+def test_potential_reads_error_angle_and_rate_from_obs(env_id):
+    venv = make_sb3_vec_env(env_id, 4, 0, initial_rate=0.05)
+    obs = venv.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs, _, _, infos = venv.step(rng.uniform(-1, 1, (4, 3)).astype(np.float32))
+        angle = np.array([i["error_angle"] for i in infos])
+        rate = np.array([i["relative_rate_norm"] for i in infos])
+        np.testing.assert_allclose(potential(obs, 1.0, 0.0), -angle / math.pi, atol=1e-6)
+        np.testing.assert_allclose(potential(obs, 0.0, 1.0), -rate / 1.0, atol=1e-6)  # max_rate 1 rad/s
+    venv.close()
+
+
+def _rollout(venv, steps, seed=0):
+    rng = np.random.default_rng(seed)
+    obs = venv.reset()
+    out = []
+    for _ in range(steps):
+        a = rng.uniform(-1, 1, (venv.num_envs, 3)).astype(np.float32)
+        obs2, r, d, infos = venv.step(a)
+        out.append((obs, obs2, r, d, infos))
+        obs = obs2
+    return out
+
+
+def test_shaped_reward_step_by_step_matches_the_formula():
+    kw = {"max_episode_steps": 7, "initial_rate": 0.02}
+    plain = make_sb3_vec_env(ENV, 3, 5, **kw)
+    shaped = ShapedRewardVecEnv(
+        make_sb3_vec_env(ENV, 3, 5, **kw), gamma=0.9, time_cost=0.3, angle_potential=2.0, rate_potential=0.5
+    )
+    a, b = _rollout(plain, 20), _rollout(shaped, 20)
+    saw_done = False
+    for (obs, obs2, r, d, infos), (_, obs2s, rs, ds, _) in zip(a, b):
+        np.testing.assert_array_equal(obs2, obs2s)  # observations untouched
+        np.testing.assert_array_equal(d, ds)
+        nxt = obs2.copy()
+        for i in np.flatnonzero(d):  # truncation here (7 steps): the last state's own potential
+            assert infos[i]["TimeLimit.truncated"]
+            nxt[i] = infos[i]["terminal_observation"]
+            saw_done = True
+        want = r - 0.3 + 0.9 * potential(nxt, 2.0, 0.5) - potential(obs, 2.0, 0.5)
+        np.testing.assert_allclose(rs, want, rtol=1e-5, atol=1e-5)
+    assert saw_done
+
+
+def test_terminal_potential_is_zero_and_episode_sum_telescopes():
+    # full torque against a low rate bound: every episode terminates (failure) within a few steps
+    kw = {"max_rate": 0.02, "max_episode_steps": 50}
+    plain = make_sb3_vec_env(ENV, 2, 1, **kw)
+    shaped = ShapedRewardVecEnv(make_sb3_vec_env(ENV, 2, 1, **kw), gamma=1.0, time_cost=0.1, angle_potential=3.0)
+    obs0 = shaped.reset()
+    plain.reset()
+    phi0 = potential(obs0, 3.0, 0.0)
+    total, total_plain, steps = np.zeros(2), np.zeros(2), np.zeros(2)
+    done_once = np.zeros(2, dtype=bool)
+    for _ in range(50):
+        a = np.ones((2, 3), dtype=np.float32)
+        _, rs, d, infos = shaped.step(a)
+        _, r, _, _ = plain.step(a)
+        live = ~done_once
+        total[live] += rs[live]
+        total_plain[live] += r[live]
+        steps[live] += 1
+        for i in np.flatnonzero(d & live):
+            assert infos[i]["is_failure"] and not infos[i]["TimeLimit.truncated"]
+        done_once |= d
+        if done_once.all():
+            break
+    assert done_once.all()
+    # gamma = 1, Phi(terminal) = 0: sum = env return - time_cost * steps - Phi(s_0)
+    np.testing.assert_allclose(total, total_plain - 0.1 * steps - phi0, rtol=1e-5, atol=1e-4)
+
+
+def test_check_shaping_rejects_bad_input():
+    assert check_shaping({"time_cost": "0.1"}) == {"time_cost": 0.1}
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['time'\]"):
+        check_shaping({"time": 1})
+    with pytest.raises(ValueError, match="reward_shaping.time_cost must be a finite number >= 0"):
+        check_shaping({"time_cost": -1})
+    with pytest.raises(ValueError, match="must be a mapping"):
+        check_shaping(0.1)
+    with pytest.raises(ValueError, match="gamma must be in"):
+        ShapedRewardVecEnv(make_sb3_vec_env(ENV, 1, 0), gamma=0.0)
+
+
+def test_train_cli_validates_and_records_reward_shaping(tmp_path, capsys):
+    from agents import train
+
+    with pytest.raises(SystemExit) as exc:
+        train.main(["--algo", "ppo", "--env", ENV, "--hyperparams", "reward_shaping={time: 1}"])
+    assert exc.value.code == 2 and "reward_shaping: unknown key(s) ['time']" in capsys.readouterr().err
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", ENV, "--hyperparams", "reward_shaping={time_cost: 0.05, angle_potential: 2}"]
+    )
+    cfg = train.resolve(args)
+    assert cfg["hyperparams"]["reward_shaping"] == {"time_cost": 0.05, "angle_potential": 2.0}
+    venv = train.shape_rewards(make_sb3_vec_env(ENV, 1, 0), cfg["hyperparams"])
+    assert isinstance(venv, ShapedRewardVecEnv) and venv.gamma == cfg["hyperparams"]["gamma"]
+    assert venv.time_cost == 0.05 and venv.angle_potential == 2.0
