@@ -24,6 +24,7 @@ SOURCES = (
     "core/sensors.py",
     "core/actuators.py",
     "envs/rng.py",
+    "envs/ziggurat.py",
     "envs/episode.py",
     "envs/kernel.py",
 )

@@ -12,10 +12,11 @@ reimplements, on a row, NumPy's
   ``rotr64(hi ^ lo, hi >> 58)``), with 128-bit arithmetic emitted as LLVM ``i128``;
 * ``Generator.random`` (``(u64 >> 11) * 2**-53``) and ``Generator.uniform(low, high)``
   (``low + (high - low) * random()``);
-* ``Generator.standard_normal`` (NumPy's 256-layer ziggurat, with NumPy's tables, which numba
-  ships for its own ``Generator`` support).
+* ``Generator.standard_normal`` (NumPy's 256-layer ziggurat, with NumPy's tables, which this
+  package holds in :mod:`sc_attitude_env.envs.ziggurat`).
 
-``tests/test_kernel.py`` checks every draw bitwise against NumPy. :func:`pcg_state` /
+``tests/test_kernel.py`` checks long streams of draws bitwise against NumPy and
+``tests/test_rng.py`` every ziggurat table entry at its decision boundaries. :func:`pcg_state` /
 :func:`set_pcg_state` move a state between a ``Generator`` and a row.
 """
 
@@ -28,7 +29,8 @@ import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
-from numba.np.random._constants import fi_double, ki_double, wi_double, ziggurat_nor_inv_r, ziggurat_nor_r
+
+from sc_attitude_env.envs import ziggurat
 
 __all__ = ["PCG_DIM", "pcg_state", "set_pcg_state", "pcg_rows"]
 
@@ -38,11 +40,11 @@ PCG_DIM = 4
 _MULT = (2549297995355413924 << 64) | 4865540595714422341  # PCG_DEFAULT_MULTIPLIER_128
 _MASK64 = (1 << 64) - 1
 
-_KI = np.asarray(ki_double, dtype=np.uint64)
-_WI = np.asarray(wi_double, dtype=np.float64)
-_FI = np.asarray(fi_double, dtype=np.float64)
-_NOR_R = float(ziggurat_nor_r)
-_NOR_INV_R = float(ziggurat_nor_inv_r)
+_KI = np.asarray(ziggurat.KI, dtype=np.uint64)
+_WI = np.asarray(ziggurat.WI, dtype=np.float64)
+_FI = np.asarray(ziggurat.FI, dtype=np.float64)
+_NOR_R = float(ziggurat.NOR_R)
+_NOR_INV_R = float(ziggurat.NOR_INV_R)
 _TWO_M53 = 1.0 / 9007199254740992.0
 
 _jit = nb.njit(cache=True, nogil=True, error_model="numpy")
