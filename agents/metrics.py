@@ -21,7 +21,15 @@ function of arrays, testable on hand-made trajectories:
 * ``fuel`` [N m s]: ``Q = int sum_i |M_i| dt`` (Petrov, Bodner & Alekseev 1970, eq. 13), torque held over each step;
 * ``peak_torque`` [N m]: ``max_t max_i |M_i|``; ``peak_torque_ratio`` [-]: of ``|M_i| / M_max,i``;
 * ``saturation`` [0-1]: fraction of steps with some ``|M_i| >= 0.999 M_max,i``;
-* ``episode_return`` [-]: sum of the env's rewards; ``duration`` [s]: episode length.
+* ``episode_return`` [-]: sum of the env's rewards; ``duration`` [s]: episode length;
+* acquire and hold (successful episodes; the hold window is the last ``hold_time`` seconds, all
+  inside the tolerance): ``hold_error_rms`` and ``hold_error_peak`` [arcsec], RMS and peak
+  pointing error over the window; ``rate_jitter`` [deg/s], RMS of ``|w_rel|`` over the window;
+* reaction wheels (when the env reports ``wheel_momentum``): ``peak_momentum`` [-], ``max_t max_k
+  |h_k| / h_max,k``; ``momentum_saturation`` [0-1], fraction of samples with some
+  ``|h_k| >= 0.999 h_max,k``;
+* faults (when the env reports one): ``recovery_time`` [s], from the fault onset to the first
+  sample after which the error angle and rate stay within tolerance to the end (None if never).
 
 Aggregates over a suite: mean with a 95% Student-t interval over the episodes where the metric is
 defined (``settle_time`` and the ratios: successful episodes only), and the success rate
@@ -55,6 +63,12 @@ __all__ = [
     "peak_torque",
     "saturation_fraction",
     "episode_metrics",
+    "hold_window",
+    "hold_metrics",
+    "rms",
+    "peak_momentum",
+    "momentum_saturation",
+    "recovery_time",
     "mean_interval",
     "wilson_interval",
     "aggregate",
@@ -111,9 +125,17 @@ METRICS: tuple[MetricInfo, ...] = (
     MetricInfo("saturation", "Saturated", "%", Better.NEUTRAL, ".0f", "fraction of steps with an axis at its bound"),
     MetricInfo("episode_return", "Return", "-", Better.HIGHER, ".1f", "sum of rewards"),
     MetricInfo("duration", "Duration", "s", Better.NEUTRAL, ".1f", "episode length"),
+    MetricInfo("hold_error_rms", "Hold RMS", "arcsec", Better.LOWER, ".0f", "RMS pointing error over the hold window"),
+    MetricInfo("hold_error_peak", "Hold peak", "arcsec", Better.LOWER, ".0f", "peak pointing error over the hold"),
+    MetricInfo("rate_jitter", "Jitter", "deg/s", Better.LOWER, ".4f", "RMS |w_rel| over the hold window"),
+    MetricInfo("peak_momentum", "Peak h/h_max", "-", Better.LOWER, ".2f", "max |h_k| / h_max,k (wheels)"),
+    MetricInfo(
+        "momentum_saturation", "h saturated", "%", Better.LOWER, ".0f", "fraction of samples with a wheel at capacity"
+    ),
+    MetricInfo("recovery_time", "Recovery", "s", Better.LOWER, ".1f", "fault onset to back within tolerance for good"),
 )
 METRIC_KEYS = tuple(m.key for m in METRICS)
-PERCENT_METRICS = frozenset({"success", "saturation"})
+PERCENT_METRICS = frozenset({"success", "saturation", "momentum_saturation"})
 """Stored as fractions in [0, 1], shown as percent."""
 
 
@@ -135,6 +157,12 @@ class History:
     reward: NDArray[np.float64]
     dt: float
     fuel: NDArray[np.float64] | None = None
+    wheel_momentum: NDArray[np.float64] | None = None
+    """(T+1, N) wheel momenta [N m s] (wheel envs only)."""
+    wheel_capacity: NDArray[np.float64] | None = None
+    """(N,) momentum capacity ``h_max,k`` [N m s] (wheel envs only)."""
+    fault_time: float | None = None
+    """Onset of the episode's actuator fault [s] (None: no fault)."""
 
     @property
     def steps(self) -> int:
@@ -221,6 +249,65 @@ def saturation_fraction(torque: ArrayLike, max_torque: ArrayLike, threshold: flo
     return float(np.mean(sat))
 
 
+def hold_window(time: ArrayLike, hold_time: float) -> NDArray[np.bool_]:
+    """Mask of the samples in the last ``hold_time`` seconds of the episode (the hold of a success)."""
+    t = np.asarray(time, dtype=np.float64)
+    return t >= t[-1] - float(hold_time) - 1e-9
+
+
+def rms(x: ArrayLike) -> float:
+    """Root mean square of the values (norms already taken)."""
+    a = np.asarray(x, dtype=np.float64)
+    return float(np.sqrt(np.mean(a * a))) if a.size else 0.0
+
+
+def hold_metrics(hist: History, hold_time: float) -> dict[str, float]:
+    """``hold_error_rms``, ``hold_error_peak`` [arcsec] and ``rate_jitter`` [deg/s] over the last
+    ``hold_time`` seconds."""
+    m = hold_window(hist.time, hold_time)
+    err = hist.error_angle[m]
+    return {
+        "hold_error_rms": rms(err) * ARCSEC_PER_RAD,
+        "hold_error_peak": float(np.max(err)) * ARCSEC_PER_RAD,
+        "rate_jitter": math.degrees(rms(hist.rate_norm[m])),
+    }
+
+
+def peak_momentum(momentum: ArrayLike, capacity: ArrayLike) -> float:
+    """``max_t max_k |h_k| / h_max,k`` for momenta (T+1, N) [N m s] and capacities (N,) or a scalar."""
+    h = np.abs(np.asarray(momentum, dtype=np.float64))
+    return float(np.max(h / np.asarray(capacity, dtype=np.float64))) if h.size else 0.0
+
+
+def momentum_saturation(momentum: ArrayLike, capacity: ArrayLike, threshold: float = SATURATION_THRESHOLD) -> float:
+    """Fraction of samples with some wheel at ``|h_k| >= threshold * h_max,k``; momenta (T+1, N)."""
+    h = np.abs(np.asarray(momentum, dtype=np.float64))
+    if h.shape[0] == 0:
+        return 0.0
+    return float(np.mean(np.any(h >= threshold * np.asarray(capacity, dtype=np.float64), axis=-1)))
+
+
+def recovery_time(
+    time: ArrayLike,
+    angle: ArrayLike,
+    rate: ArrayLike,
+    angle_tol: float,
+    rate_tol: float,
+    fault_time: float | None,
+) -> float | None:
+    """Time [s] from the fault onset ``fault_time`` to the first sample at or after it from which
+    the error angle and rate stay within tolerance to the end; None without a fault, or if the
+    episode ends outside the tolerance."""
+    if fault_time is None:
+        return None
+    t = np.asarray(time, dtype=np.float64)
+    after = t >= fault_time - 1e-9
+    if not after.any():
+        return None
+    settle = settle_time(t[after], np.asarray(angle)[after], np.asarray(rate)[after], angle_tol, rate_tol)
+    return None if settle is None else round(settle - float(fault_time), 9)
+
+
 def _ratio(settle: float | None, reference: float | None) -> float | None:
     return settle / reference if settle is not None and reference and reference > 0.0 else None
 
@@ -234,13 +321,15 @@ def episode_metrics(
     max_torque: ArrayLike,
     min_time: float | None = None,
     optimal_time: float | None = None,
+    hold_time: float | None = None,
 ) -> dict[str, float | None]:
     """All metrics of one episode (see the module table); ``min_time`` [s]: eigenaxis minimum
-    time, ``optimal_time`` [s]: minimum time with per-axis torque bounds (None: no ratio)."""
+    time, ``optimal_time`` [s]: minimum time with per-axis torque bounds (None: no ratio);
+    ``hold_time`` [s]: the env's hold (None: no hold metrics)."""
     settle = settle_time(hist.time, hist.error_angle, hist.rate_norm, success_angle, success_rate)
     settle = settle if success else None  # "enters and stays": only a completed hold counts
     settle = None if settle is None else round(settle, 9)  # the env's clock sums dt: 11.99999999999999
-    return {
+    out: dict[str, float | None] = {
         "success": float(bool(success)),
         "settle_time": settle,
         "settle_ratio": _ratio(settle, min_time),
@@ -254,7 +343,21 @@ def episode_metrics(
         "saturation": saturation_fraction(hist.torque, max_torque),
         "episode_return": float(np.sum(hist.reward)),
         "duration": round(float(hist.time[-1] - hist.time[0]), 9),
+        "hold_error_rms": None,
+        "hold_error_peak": None,
+        "rate_jitter": None,
+        "peak_momentum": None,
+        "momentum_saturation": None,
+        "recovery_time": recovery_time(
+            hist.time, hist.error_angle, hist.rate_norm, success_angle, success_rate, hist.fault_time
+        ),
     }
+    if success and hold_time is not None:
+        out.update(hold_metrics(hist, hold_time))
+    if hist.wheel_momentum is not None and hist.wheel_capacity is not None:
+        out["peak_momentum"] = peak_momentum(hist.wheel_momentum, hist.wheel_capacity)
+        out["momentum_saturation"] = momentum_saturation(hist.wheel_momentum, hist.wheel_capacity)
+    return out
 
 
 # --- aggregates ----------------------------------------------------------------------------------

@@ -119,3 +119,39 @@ def plot_metrics(suite: Suite, results: Mapping[str, Any], path: str | Path) -> 
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def plot_robustness(suites: Any, results: Mapping[str, Any], policies: list[str], path: str | Path) -> Path | None:
+    """Heatmap of the robustness suites: one row per policy, one column per (class, severity);
+    colour and first line: success rate [%]; second line: mean ``Settle/opt`` (true plant; or
+    ``Settle/eig`` without the optimum) over the successes."""
+    from agents.evaluate.robustness import severity_aggregates
+
+    cols = [(s, sev) for s in suites for sev in s.severities()]
+    if not cols or not policies:
+        return None
+    succ = np.full((len(policies), len(cols)), np.nan)
+    text = [["n/a"] * len(cols) for _ in policies]
+    for j, (s, sev) in enumerate(cols):
+        for i, name in enumerate(policies):
+            r = results.get(s.name, {}).get(name)
+            if r is None or not r.applicable:
+                continue
+            agg = severity_aggregates(s, r)[sev]
+            succ[i, j] = 100.0 * agg["success"].mean
+            ratio = agg["settle_ratio_opt"] if agg["settle_ratio_opt"].mean is not None else agg["settle_ratio"]
+            text[i][j] = f"{succ[i, j]:.0f}" + ("" if ratio.mean is None else f"\n{ratio.mean:.2f}")
+    fig, ax = plt.subplots(figsize=(1.0 + 0.85 * len(cols), 1.2 + 0.55 * len(policies)))
+    im = ax.imshow(np.ma.masked_invalid(succ), cmap="RdYlGn", vmin=0.0, vmax=100.0, aspect="auto")
+    for i in range(len(policies)):
+        for j in range(len(cols)):
+            ax.text(j, i, text[i][j], ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(cols)), [f"{s.name}\n{sev}" for s, sev in cols], fontsize=8)
+    ax.set_yticks(range(len(policies)), policies, fontsize=8)
+    fig.colorbar(im, ax=ax, label="success [%]", fraction=0.03)
+    ax.set_title("Robustness: success [%] and settle time / true-plant optimum, per class and severity", fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

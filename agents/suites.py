@@ -28,10 +28,23 @@ Suites (``python -m agents.evaluate --describe`` prints this as markdown):
 * ``orbital`` v1: 24 acquisitions of an LVLH-relative attitude (``Orbital-v0``, R = 7070 km,
   gravity gradient): targets cycle through 4 attitudes given by Krylov angles, random initial
   attitude, ``w_rel = 0`` or up to 0.005 rad/s per axis; the hold must last 10 s. 750 steps.
+* ``inertia`` v1 and ``authority`` v1 (robustness, ``group = "robustness"``): acquire and hold,
+  10 rest-to-rest slews (the same in every class and severity, every fifth one of 170-179.5 deg)
+  at 3 severities each; success = inside the tolerance for the whole 30 s hold window, 1000
+  steps (200 s). The env runs the perturbed plant (``config``), the policy is built from the
+  nominal one (``nominal_config``): ``inertia`` moments x U(1 -+ e) with products of inertia
+  U(-e/4, e/4) x mean moment, e = 20/35/50 % (SPEC 8.5, redrawn until physical); ``authority``
+  torque 1.0/0.5/0.3 of the commanded. The env seed of a slew is the same in every severity and
+  class, so every policy meets the same conditions (paired).
+
+Suites are registered (:func:`register_suite`) with their size and whether the bare
+``python -m agents.evaluate`` runs them (today: all of them; ``--suite all`` runs every registered
+suite).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -254,6 +267,8 @@ class Suite:
     seed: int | None = None
     canonical: bool = True
     """False when built with a non-default seed or size (results then carry that in the label)."""
+    group: str = "nominal"
+    """``"nominal"`` or ``"robustness"`` (perturbed plants, acquire and hold: reported per severity)."""
 
     def __len__(self) -> int:
         return len(self.scenarios)
@@ -273,6 +288,11 @@ class Suite:
                 return sc
         raise KeyError(f"suite {self.name!r} has no scenario {name!r}")
 
+    def severities(self) -> list[str]:
+        """The severity labels of a robustness suite in increasing order (``meta["level"]``); empty otherwise."""
+        levels = {sc.meta["level"]: sc.meta["severity"] for sc in self.scenarios if "level" in sc.meta}
+        return [levels[k] for k in sorted(levels)]
+
     def showcase_scenarios(self) -> list[Scenario]:
         """The showcase scenarios present in the suite, or the first scenario if a truncated suite lost them."""
         wanted = (self.showcase,) if isinstance(self.showcase, str) else tuple(self.showcase)
@@ -288,6 +308,7 @@ class Suite:
             "description": self.description,
             "showcase": self.showcase if isinstance(self.showcase, str) else list(self.showcase),
             "scenarios": [sc.to_dict() for sc in self.scenarios],
+            **({} if self.group == "nominal" else {"group": self.group}),
         }
 
     def fingerprint(self) -> str:
@@ -540,6 +561,153 @@ def paper_suite(n: int | None = None, seed: int | None = None) -> Suite:
     )
 
 
+# --- robustness suites: acquire and hold on a perturbed plant --------------------------------
+
+ROBUST_HOLD = 30.0
+"""Hold window of the robustness suites [s]: success = inside the tolerance for 30 s without a break."""
+ROBUST_STEPS = 1000
+"""Episode length of the robustness suites (200 s at 0.2 s): slow enough laws on a weak actuator finish."""
+ROBUST_SLEWS = 10
+"""Slews per severity (the same attitudes and targets at every severity and in every class)."""
+ROBUST_SEED = 4004
+ROBUST_CLASSES = ("inertia", "authority", "disturbance", "lag", "delay", "noise", "wheels", "fault", "robust")
+"""Perturbation classes in report order; the index seeds each class's draws (stable as classes are added)."""
+INERTIA_SEVERITIES = (0.20, 0.35, 0.50)
+"""Inertia class: principal moments scaled by U(1-e, 1+e) per axis, products of inertia U(-e/4, e/4)
+times the mean moment (SPEC 8.5), redrawn until physical."""
+AUTHORITY_SEVERITIES = (1.0, 0.5, 0.3)
+"""Authority class: every axis delivers this fraction of the commanded torque (``max_torque``)."""
+
+
+def _physical_inertia(J: np.ndarray) -> bool:
+    """Positive definite with principal moments satisfying the triangle inequalities."""
+    if not np.allclose(J, J.T):
+        return False
+    ev = np.linalg.eigvalsh(J)
+    return bool(ev[0] > 0.0 and ev[2] <= ev[0] + ev[1])
+
+
+def perturbed_inertia(nominal: Any, eps: float, rng: np.random.Generator) -> np.ndarray:
+    """A (3, 3) inertia drawn around the principal ``nominal`` moments (SPEC 8.5): moments scaled
+    by ``U(1 - eps, 1 + eps)``, products of inertia ``U(-eps/4, eps/4) * mean moment``; redrawn
+    until positive definite and triangle-satisfying."""
+    j = np.asarray(nominal, dtype=np.float64)
+    p = eps / 4.0
+    for _ in range(1000):
+        J = np.diag(j * rng.uniform(1.0 - eps, 1.0 + eps, 3))
+        off = rng.uniform(-p, p, 3) * float(np.mean(j))
+        J[0, 1] = J[1, 0] = off[0]
+        J[0, 2] = J[2, 0] = off[1]
+        J[1, 2] = J[2, 1] = off[2]
+        if _physical_inertia(J):
+            return J
+    raise RuntimeError(f"no physical inertia drawn around {nominal} with eps = {eps}")  # pragma: no cover
+
+
+def _robust_slew(base: int, i: int) -> tuple[np.ndarray, np.ndarray, str]:
+    """Attitude, target and kind of robustness slew ``i`` (every 5th one of 170-179.5 deg)."""
+    rng = np.random.default_rng([base, i])
+    target = random_quaternion(rng)
+    if i % NEAR_PI_EVERY == NEAR_PI_EVERY - 1:
+        angle = math.radians(rng.uniform(*NEAR_PI_DEG))
+        q = quat_mul(target, axis_angle_to_quat(_unit_vector(rng), angle))
+        return (-q if rng.random() < 0.5 else q), target, "near-180"
+    return _unit_s3(rng), target, "uniform"
+
+
+def _robustness_suite(
+    cls: str,
+    version: int,
+    description: str,
+    severities: tuple[float, ...],
+    labels: tuple[str, ...],
+    display: tuple[str, ...],
+    perturb: Any,
+    n: int | None,
+    seed: int | None,
+) -> Suite:
+    """Scenario ``j`` is slew ``j // S`` at severity ``j % S`` (``S`` severities, so the first
+    ``n`` scenarios cover every severity); ``labels`` go into the scenario names, ``display`` into
+    ``meta["severity"]``. ``perturb(config, severity, rng) -> config`` gives the true plant; the
+    policy's model is the nominal config."""
+    base = ROBUST_SEED if seed is None else int(seed)
+    size = ROBUST_SLEWS * len(severities)
+    n = size if n is None else int(n)
+    nominal = {"frame": "inertial", **SPACECRAFT, "hold_time": ROBUST_HOLD}
+    scenarios = []
+    for j in range(n):
+        i, k = divmod(j, len(severities))
+        q, target, kind = _robust_slew(base, i)
+        rng = np.random.default_rng([base, ROBUST_CLASSES.index(cls) + 1, k, i])
+        true = perturb(dict(nominal), severities[k], rng)
+        scenarios.append(
+            Scenario(
+                name=f"{cls}-{labels[k]}-{i:03d}",
+                env_id=REORIENT,
+                config=true,
+                options={"attitude": q, "target": target, "rate": (0.0, 0.0, 0.0)},
+                seed=base * 1000 + i,  # the same env seed at every severity and in every class
+                max_episode_steps=ROBUST_STEPS,
+                rest_to_rest=True,
+                eigenaxis_reference=True,
+                nominal_config=None if _freeze(true) == _freeze(nominal) else nominal,
+                meta=_meta(q, target, kind=kind, perturbation=cls, severity=display[k], level=k),
+            )
+        )
+    return Suite(
+        cls,
+        version,
+        description,
+        tuple(scenarios),
+        f"{cls}-{labels[-1]}-004",  # the first near-180 deg slew at the worst severity
+        base,
+        seed is None and n == size,
+        "robustness",
+    )
+
+
+def _perturb_inertia(config: dict, eps: float, rng: np.random.Generator) -> dict:
+    return {**config, "inertia": perturbed_inertia(config["inertia"], eps, rng)}
+
+
+def _perturb_authority(config: dict, a: float, rng: np.random.Generator) -> dict:
+    if a == 1.0:
+        return config
+    return {**config, "max_torque": tuple(a * np.asarray(config["max_torque"], dtype=np.float64))}
+
+
+def inertia_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) with the inertia off by +-20/35/50 % and products of inertia; the
+    policy is built from the nominal inertia."""
+    return _robustness_suite(
+        "inertia",
+        1,
+        "acquire and hold 30 s; true inertia +-20/35/50 % per moment with products of inertia, policy "
+        "built from the nominal one",
+        INERTIA_SEVERITIES,
+        ("20", "35", "50"),
+        ("±20%", "±35%", "±50%"),
+        _perturb_inertia,
+        n,
+        seed,
+    )
+
+
+def authority_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) with the actuator delivering 1.0/0.5/0.3 of the commanded torque."""
+    return _robustness_suite(
+        "authority",
+        1,
+        "acquire and hold 30 s; actuator torque 1.0/0.5/0.3 of the command, policy built from the nominal bound",
+        AUTHORITY_SEVERITIES,
+        ("1.0", "0.5", "0.3"),
+        ("×1.0", "×0.5", "×0.3"),
+        _perturb_authority,
+        n,
+        seed,
+    )
+
+
 @dataclass(frozen=True)
 class SuiteEntry:
     """A registered suite: ``build(n, seed) -> Suite`` with ``size`` scenarios by default (None:
@@ -578,6 +746,8 @@ register_suite("paper", paper_suite, None)
 register_suite("slew", slew_suite, SLEW_SIZE)
 register_suite("tumble", tumble_suite, TUMBLE_SIZE)
 register_suite("orbital", orbital_suite, ORBITAL_SIZE)
+register_suite("inertia", inertia_suite, None, group="robustness")
+register_suite("authority", authority_suite, None, group="robustness")
 
 
 def default_suites() -> tuple[str, ...]:
@@ -606,9 +776,7 @@ def get_suite(suite: str | Suite, episodes: int | None = None, seed: int | None 
     if isinstance(suite, Suite):
         if episodes is None or episodes >= len(suite):
             return suite
-        return Suite(
-            suite.name, suite.version, suite.description, suite.scenarios[:episodes], suite.showcase, suite.seed, False
-        )
+        return dataclasses.replace(suite, scenarios=suite.scenarios[:episodes], canonical=False)
     if suite not in SUITE_REGISTRY:
         raise ValueError(f"unknown suite {suite!r}; known suites: {', '.join(SUITE_REGISTRY)}")
     if episodes is not None and (

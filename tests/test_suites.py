@@ -25,6 +25,8 @@ PINNED = {
     "slew": (1, 50, "a7852710f9656750"),
     "tumble": (1, 30, "d32d262375e41c6b"),
     "orbital": (1, 24, "26a454bb1ab27a0d"),
+    "inertia": (1, 30, "8e9d9ae0898fb328"),
+    "authority": (1, 30, "93cfa87fe3437720"),
 }
 
 

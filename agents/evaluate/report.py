@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.evaluate import robustness as R
 from agents.evaluate.references import OptimalReferences
 from agents.evaluate.results import SuiteResult
 from agents.metrics import METRIC_KEYS, METRICS, PERCENT_METRICS, Aggregate
@@ -80,31 +81,54 @@ class Leaderboard:
                 "the optimum can score slightly below 1.",
                 "",
             ]
-        for sname, suite in self.suites.items():
+        nominal = {n: s for n, s in self.suites.items() if not R.is_robustness(s)}
+        robust = [s for s in self.suites.values() if R.is_robustness(s)]
+        for sname, suite in nominal.items():
             parts += [suite_table(suite, self.results.get(sname, {}), self.policies, self.references.get(sname)), ""]
+        if robust:
+            parts += [
+                "## Robustness",
+                "",
+                "Acquire and hold: success means entering the tolerance and staying in it for the whole hold "
+                "window (30 s). Every policy is built from the **nominal** spacecraft and flies the perturbed "
+                "one, on the same slews and env seeds (paired). Class success: over all episodes of the "
+                "class (every severity); worst class and mean over classes per policy. `Settle/opt`: settle "
+                "time over the minimum time of the *true* (perturbed) plant, successes only. Hold metrics "
+                "over the successes' hold windows. Heatmap: `robustness.png`.",
+                "",
+                R.headline_table(robust, self.results, self.policies),
+                "",
+            ]
+            for suite in robust:
+                parts += [R.robustness_table(suite, self.results.get(suite.name, {}), self.policies), ""]
         return "\n".join(parts)
 
     def rows(self) -> list[dict[str, Any]]:
-        """One flat row per (suite, policy) for the CSV."""
+        """One flat row per (suite, policy) for the CSV (``severity`` ``all``), and on robustness
+        suites one more per (suite, severity, policy)."""
         rows = []
         for sname, suite in self.suites.items():
             for spec in self.policies:
                 r = self.results.get(sname, {}).get(spec.name)
-                row: dict[str, Any] = {
-                    "suite": sname,
-                    "suite_version": suite.version,
-                    "suite_fingerprint": suite.fingerprint(),
-                    "policy": spec.name,
-                    "applicable": bool(r and r.applicable),
-                    "episodes": len(r.episodes) if r else 0,
-                    "errors": len(r.errors) if r else 0,
-                }
-                agg = r.aggregates if r and r.applicable else {}
-                for key in METRIC_KEYS:
-                    a = agg.get(key)
-                    for part in ("mean", "lo", "hi", "n"):
-                        row[f"{key}_{part}"] = "" if a is None or getattr(a, part) is None else getattr(a, part)
-                rows.append(row)
+                groups: list[tuple[str, dict[str, Aggregate]]] = [("all", r.aggregates if r and r.applicable else {})]
+                if r is not None and r.applicable and R.is_robustness(suite):
+                    groups += list(R.severity_aggregates(suite, r).items())
+                for severity, agg in groups:
+                    row: dict[str, Any] = {
+                        "suite": sname,
+                        "suite_version": suite.version,
+                        "suite_fingerprint": suite.fingerprint(),
+                        "policy": spec.name,
+                        "severity": severity,
+                        "applicable": bool(r and r.applicable),
+                        "episodes": (len(r.episodes) if severity == "all" else agg["success"].total) if r else 0,
+                        "errors": len(r.errors) if r else 0,
+                    }
+                    for key in METRIC_KEYS:
+                        a = agg.get(key)
+                        for part in ("mean", "lo", "hi", "n"):
+                            row[f"{key}_{part}"] = "" if a is None or getattr(a, part) is None else getattr(a, part)
+                    rows.append(row)
         return rows
 
     def to_dict(self, include_meta: bool = True) -> dict[str, Any]:
@@ -143,6 +167,20 @@ class Leaderboard:
             for m in METRICS
         }
         out["results"] = {s: {p: r.to_dict() for p, r in res.items()} for s, res in self.results.items()}
+        robust = [s for s in self.suites.values() if R.is_robustness(s)]
+        if robust:
+            out["robustness"] = {
+                "headline": {h.policy: h.to_dict() for h in R.headline(robust, self.results, self.policies)},
+                "severities": {
+                    s.name: {
+                        p: {sev: {k: a.to_dict() for k, a in agg.items()} for sev, agg in per.items()}
+                        for p, per in (
+                            (p, R.severity_aggregates(s, r)) for p, r in self.results.get(s.name, {}).items()
+                        )
+                    }
+                    for s in robust
+                },
+            }
         return out
 
     def write(self, out: str | Path, plots: bool = True) -> list[Path]:
@@ -168,6 +206,11 @@ class Leaderboard:
                     name = f"showcase_{sname}.png" if k == 0 else f"showcase_{sname}_{sc.name}.png"
                     paths.append(P.plot_showcase(suite, res, out / name, sc))
                 paths.append(P.plot_metrics(suite, res, out / f"metrics_{sname}.png"))
+            robust = [s for s in self.suites.values() if R.is_robustness(s)]
+            if robust:
+                paths.append(
+                    P.plot_robustness(robust, self.results, [p.name for p in self.policies], out / "robustness.png")
+                )
         return [p for p in paths if p is not None]
 
 

@@ -122,6 +122,7 @@ def run_batch(
                 max_torque=cfg.max_torque_array,
                 min_time=min_times[i],
                 optimal_time=optimal_times[i],
+                hold_time=cfg.hold_time,
             )
             res = EpisodeResult(names[i], status[i], metrics, None, hist if keep_history else None)
         results[i] = res
