@@ -38,6 +38,7 @@ import numpy as np
 
 from agents.suites import Scenario
 from sc_attitude_env.envs.config import Frame
+from sc_attitude_env.envs.layout import core_observation_layout
 
 __all__ = [
     "BASELINES",
@@ -293,7 +294,7 @@ def _algo_class(algo: str) -> type:
 
 
 def _obs_dim(scenario: Scenario) -> int:
-    return 13 if scenario.frame is Frame.ORBITAL else 7
+    return core_observation_layout(scenario.frame is Frame.ORBITAL).dim
 
 
 def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None, kind: str = "sb3") -> PolicySpec:

@@ -36,6 +36,7 @@ from sc_attitude_env.core.quaternion import cross
 from sc_attitude_env.core.quaternion import quat_mul as qmul
 from sc_attitude_env.core.validation import validate_inertia
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode
+from sc_attitude_env.envs.layout import core_observation_layout
 
 __all__ = [
     "AttitudePolicy",
@@ -80,7 +81,7 @@ class PlantModel:
 
     @property
     def obs_dim(self) -> int:
-        return 13 if self.frame is Frame.ORBITAL else 7
+        return core_observation_layout(self.frame is Frame.ORBITAL).dim
 
     @classmethod
     def from_config(cls, cfg: AttitudeConfig) -> PlantModel:
@@ -224,7 +225,8 @@ class AttitudePolicy:
             self.saturation = Saturation(saturation)
         except ValueError:
             raise ValueError(f"saturation must be one of {[s.value for s in Saturation]}, got {saturation!r}") from None
-        self.obs_dim = 13 if self.frame is Frame.ORBITAL else 7
+        self.obs_layout = core_observation_layout(self.frame is Frame.ORBITAL)
+        self.obs_dim = self.obs_layout.dim
 
     # ---------------------------------------------------------------- construction from an env
     @classmethod
@@ -299,10 +301,11 @@ class AttitudePolicy:
 
         ``d`` (n, 4), ``w_rel`` (n, 3) [rad/s]; orbital frame also ``s2``, ``s3`` (n, 3) (unit).
         """
-        out = {"d": unit_quaternion(obs[:, 0:4]), "w_rel": obs[:, 4:7] * self.max_rate}
-        if self.obs_dim == 13:
-            out["s2"] = obs[:, 7:10]
-            out["s3"] = obs[:, 10:13]
+        lay = self.obs_layout
+        out = {"d": unit_quaternion(obs[:, lay.error_quaternion]), "w_rel": obs[:, lay.rate] * self.max_rate}
+        if "orbit_normal" in lay:
+            out["s2"] = obs[:, lay.local_vertical]
+            out["s3"] = obs[:, lay.orbit_normal]
         return out
 
     def gyroscopic(self, w: NDArray[np.float64]) -> NDArray[np.float64]:

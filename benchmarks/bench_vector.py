@@ -12,8 +12,8 @@ actions in [-1, 1], registered episode length 500):
 * ``full info``: ``info_mode="full"`` (the single env's info keys, batched);
 * ``no resets``: defaults, and ``max_episode_steps=None`` (episodes rarely end: the step alone);
 * ``nsub=1``: defaults with ``n_substeps=1`` (one RK4 step per control step; not the default);
-* ``kernel serial`` / ``kernel parallel``: ``kernel.step_batch_serial`` / ``step_batch_parallel``
-  (the two paths of ``step_batch``) on a bare state array (no env, no resets).
+* ``kernel serial`` / ``kernel parallel``: ``kernel.step(..., parallel=False / True)`` (its two
+  paths) on bare row arrays (no env, no resets).
 
 References: ``CartPoleVectorEnv`` (steps counted as Gymnasium's ``benchmark_vector_step`` does:
 not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the single env
@@ -87,16 +87,15 @@ def kernel_stepper(n: int, rng: np.random.Generator, parallel: bool):
     cfg = AttitudeConfig()
     env = ReorientVectorEnv(num_envs=n, max_episode_steps=None)  # for a realistic initial state
     env.reset(seed=0)
-    state, p, spec = env._state, K.pack_params(cfg), K.physics_spec(cfg)
+    state, episode, p, spec = env._state, env._episode, K.pack_params(cfg), K.physics_spec(cfg)
     obs = np.zeros((n, cfg.obs_dim), np.float32)
     out = (obs, np.zeros(n), np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, np.int8))
     actions = action_bank(rng, n, np.float64)
-    fn = K.step_batch_parallel if parallel else K.step_batch_serial
     k = 0
 
     def step() -> int:
         nonlocal k
-        fn(state, actions[k % BANK], p, *out, spec)
+        K.step(state, episode, actions[k % BANK], p, *out, spec, parallel=parallel)
         k += 1
         return n
 

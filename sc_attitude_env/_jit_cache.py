@@ -26,9 +26,11 @@ SOURCES = (
     "envs/rng.py",
     "envs/ziggurat.py",
     "envs/episode.py",
+    "envs/layout.py",
     "envs/kernel.py",
 )
-"""The modules with cached compiled functions (they call into each other)."""
+"""The modules with cached compiled functions (they call into each other), and the layout whose
+offsets the kernels freeze as constants."""
 _STAMP = "sc_attitude_env-jit-sources.sha256"
 
 

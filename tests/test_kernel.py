@@ -174,11 +174,13 @@ def test_specialised_kernel_equals_the_general_integrator(kwargs):
     public general RK4 of core.dynamics (full J, floats) over 50 control steps."""
     cfg = make_config(None, initial_rate=0.3, **kwargs)
     spec = K.physics_spec(cfg)
-    assert (spec[0].ndim == 1) == ("inertia" not in kwargs)
-    assert (spec[2] is None) == (cfg.wstar3 == 0.0)
+    assert (spec[K.S_J].ndim == 1) == ("inertia" not in kwargs)
+    assert (spec[K.S_WSTAR3] is None) == (cfg.wstar3 == 0.0)
     p = K.pack_params(cfg)
     n = 20
     state = np.array([initial_state(cfg, np.random.default_rng(i)) for i in range(n)])
+    _, episode = K.new_rows(cfg, n)
+    K.nominal_episode_rows(episode, p, spec)
     q, w = state[:, K.Q].copy(), state[:, K.W].copy()
     out = (
         np.zeros((n, cfg.obs_dim), np.float32),
@@ -191,7 +193,7 @@ def test_specialised_kernel_equals_the_general_integrator(kwargs):
     J, Jinv = cfg.inertia_matrix, np.linalg.inv(cfg.inertia_matrix)
     h = cfg.control_dt / cfg.n_substeps
     for a in actions:
-        assert K.step_batch(state, a, p, *out, spec) == -1
+        assert K.step(state, episode, a, p, *out, spec) == -1
         m = a * np.asarray(cfg.max_torque_array)
         propagate(q, w, m, J, Jinv, cfg.wstar3, cfg.gg_coefficient, h, cfg.n_substeps)
     np.testing.assert_allclose(state[:, K.Q], q, rtol=0, atol=1e-13)

@@ -132,7 +132,7 @@ def test_vector_env_equals_single_envs_default_config_and_orbital_rates():
 
 
 def test_kernel_parallel_path_equals_row_by_row():
-    """From PARALLEL_MIN_ROWS rows on, step_batch can run in parallel: same numbers as rows stepped
+    """From PARALLEL_MIN_ROWS rows on, kernel.step can run in parallel: same numbers as rows stepped
     alone, whichever path the env uses (forced parallel, forced serial, or measured)."""
     n = K.PARALLEL_MIN_ROWS + 37
     envs = [
@@ -157,7 +157,8 @@ def test_kernel_parallel_path_equals_row_by_row():
                 np.zeros(1, bool),
                 np.zeros(1, np.int8),
             )
-            assert K.step_batch(rows[i : i + 1], a[i : i + 1], p, *out, envs[0]._spec) == -1
+            ep = envs[0]._episode[i : i + 1]
+            assert K.step(rows[i : i + 1], ep, a[i : i + 1], p, *out, envs[0]._spec) == -1
     for env in envs:
         np.testing.assert_array_equal(env._state, rows)
     chooser = envs[2]._chooser
@@ -441,7 +442,8 @@ def test_minimal_info_matches_full_and_copy_false_reuses_buffers(mode):
                     f[4]["final_info"][key][f[4]["_final_info"]], m[4]["final_info"][key][m[4]["_final_info"]]
                 )
     assert mini.step(actions[0])[0] is mini.step(actions[0])[0]
-    assert full.array_nbytes() == 5 * (20 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1 + 4 * 8 + 1)
+    # state row, episode row (inertia, inverse, authority), obs, reward, flags, action, masks, generator
+    assert full.array_nbytes() == 5 * (20 * 8 + 21 * 8 + 7 * 4 + 8 + 1 + 1 + 1 + 3 * 8 + 1 + 1 + 4 * 8 + 1)
 
 
 def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled():

@@ -22,8 +22,9 @@ import math
 
 import numba as nb
 import numpy as np
+from llvmlite import ir
 from numba import types
-from numba.extending import overload
+from numba.extending import intrinsic, overload
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -34,6 +35,8 @@ __all__ = [
     "derivatives",
     "rk4_step",
     "rk4_scalar",
+    "rk4",
+    "rhs",
     "propagate_one",
 ]
 
@@ -55,11 +58,12 @@ def gravity_gradient_coefficient(radius: float, mu: float = MU_EARTH) -> float:
 
 
 # --- type-specialised pieces of the right-hand side ---------------------------------------------
-# ``_deriv`` takes ``J``/``Jinv`` as a (3, 3) array or, for a diagonal inertia, the (3,) array of
-# its diagonal entries; ``wstar3``/``ggc`` as a float or as ``None`` (inertial frame / no gravity
-# gradient). Numba compiles one version per combination of types, so the batch kernel pays only
-# for the terms its config has (a diagonal inertia in the inertial frame needs about half the
-# flops of the general case). The general case (arrays and floats) is what the public API uses.
+# ``rhs`` takes ``J``/``Jinv`` as a (3, 3) array, a row-major 9-tuple (a per-episode inertia) or,
+# for a diagonal inertia, the (3,) array of its diagonal entries; ``wstar3``/``ggc`` as a float or
+# as ``None`` (inertial frame / no gravity gradient); each effect's term likewise (``None``: off).
+# Numba compiles one version per combination of types, so the batch kernel pays only for the terms
+# its config has (a diagonal inertia in the inertial frame needs about half the flops of the
+# general case). The general case (arrays and floats) is what the public API uses.
 
 
 def _mat3(J, x0, x1, x2):
@@ -75,6 +79,17 @@ def _mat3_impl(J, x0, x1, x2):
             return J[0] * x0, J[1] * x1, J[2] * x2
 
         return diagonal
+
+    if isinstance(J, types.UniTuple) and J.count == 9:  # row-major 3x3 (a per-episode inertia)
+
+        def row_major(J, x0, x1, x2):
+            return (
+                J[0] * x0 + J[1] * x1 + J[2] * x2,
+                J[3] * x0 + J[4] * x1 + J[5] * x2,
+                J[6] * x0 + J[7] * x1 + J[8] * x2,
+            )
+
+        return row_major
 
     def full(J, x0, x1, x2):
         return (
@@ -139,9 +154,100 @@ def _add_gravity_gradient_impl(ggc, J, q0, q1, q2, q3, t0, t1, t2):
     return gravity_gradient
 
 
+def _add_body_bias(bias, t0, t1, t2):
+    """``t + b_body``; compiled only (see the overload)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_add_body_bias, inline="always", jit_options={"cache": True})
+def _add_body_bias_impl(bias, t0, t1, t2):
+    if isinstance(bias, types.NoneType):  # off: compiled away
+
+        def none(bias, t0, t1, t2):
+            return t0, t1, t2
+
+        return none
+
+    def body_bias(bias, t0, t1, t2):  # a constant body-fixed torque (SPEC 8.3), bias = (b0, b1, b2) [N m]
+        return t0 + bias[0], t1 + bias[1], t2 + bias[2]
+
+    return body_bias
+
+
+# --- RK4 on a tuple state ------------------------------------------------------------------------
+# The integrated state is a tuple of floats ``x = (l0, l1, l2, l3, w1, w2, w3, ...)``; effects
+# with a state of their own (wheel momenta, ...) append theirs. These two intrinsics do the
+# elementwise tuple arithmetic of RK4 for any length, as the plain (un-fused, in-order) IEEE
+# operations that the scalar code ``x_i + k * y_i`` compiles to.
+
+
+def _check_tuples(*tys):
+    base = tys[0]
+    if not (isinstance(base, types.UniTuple) and isinstance(base.dtype, types.Float)):
+        return False
+    return all(t == base for t in tys)
+
+
+@intrinsic
+def tuple_axpy(typingctx, x, k, y):
+    """``x + k * y`` elementwise (``x``, ``y`` tuples of floats of one length, ``k`` a float)."""
+    if not (_check_tuples(x, y) and isinstance(k, types.Float)):
+        return None
+    sig = x(x, k, y)
+
+    def codegen(context, builder, signature, args):
+        xv, kv, yv = args
+        kv = context.cast(builder, kv, signature.args[1], x.dtype)
+        out = ir.Constant(context.get_value_type(x), ir.Undefined)
+        for i in range(x.count):
+            v = builder.fadd(builder.extract_value(xv, i), builder.fmul(kv, builder.extract_value(yv, i)))
+            out = builder.insert_value(out, v, i)
+        return out
+
+    return sig, codegen
+
+
+@intrinsic
+def tuple_rk4_combine(typingctx, x, s, a, b, c, d):
+    """``x + s * (a + 2 * (b + c) + d)`` elementwise: the RK4 update from the four stages."""
+    if not (_check_tuples(x, a, b, c, d) and isinstance(s, types.Float)):
+        return None
+    sig = x(x, s, a, b, c, d)
+
+    def codegen(context, builder, signature, args):
+        xv, sv, av, bv, cv, dv = args
+        sv = context.cast(builder, sv, signature.args[1], x.dtype)
+        two = ir.Constant(context.get_value_type(x.dtype), 2.0)
+        out = ir.Constant(context.get_value_type(x), ir.Undefined)
+        for i in range(x.count):
+            ai, bi, ci, di = (builder.extract_value(v, i) for v in (av, bv, cv, dv))
+            inner = builder.fadd(builder.fadd(ai, builder.fmul(two, builder.fadd(bi, ci))), di)
+            out = builder.insert_value(out, builder.fadd(builder.extract_value(xv, i), builder.fmul(sv, inner)), i)
+        return out
+
+    return sig, codegen
+
+
 @_jit_inline
-def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
-    """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
+def rhs(x, t, m, J, Jinv, terms):
+    """Time derivative of the integrated state ``x`` at time ``t`` [s], as a tuple like ``x``.
+
+    The right-hand side is a sum of small terms, each an ``@overload`` that compiles to nothing
+    when its entry of ``terms`` is ``None``:
+
+    * rigid body: kinematics ``dL/dt = 1/2 L (x) (0, w_rel)`` and Euler's equation
+      ``J dw/dt = M - w x (J w)``, always on;
+    * ``terms[0]`` ``wstar3``: the reference frame's rotation (orbital frame), in ``w_rel``;
+    * ``terms[1]`` ``ggc``: the gravity-gradient torque ``ggc s2 x (J s2)``;
+    * ``terms[2]`` ``body_bias``: a constant body-fixed disturbance torque ``(b0, b1, b2)`` [N m].
+
+    ``m`` is the control torque ``(m0, m1, m2)`` [N m] held over the step; ``J``/``Jinv`` a (3,)
+    diagonal, a (3, 3) matrix or a row-major 9-tuple (a per-episode inertia). The torques are
+    summed in the order listed (control, gyroscopic, gravity gradient, disturbances), which is
+    the order of the floating-point operations of the v0 envs.
+    """
+    wstar3, ggc, body_bias = terms
+    q0, q1, q2, q3, w0, w1, w2 = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
     # Relative rate w_rel = w - S(L) w*
     r0, r1, r2 = _relative_rate(wstar3, q0, q1, q2, q3, w0, w1, w2)
     # dL/dt = 1/2 B(L) w_rel = 1/2 L (x) (0, w_rel)   (Volosov & Shevchenko 2017, eq. 1)
@@ -149,83 +255,47 @@ def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
     dq1 = 0.5 * (q0 * r0 + q2 * r2 - q3 * r1)
     dq2 = 0.5 * (q0 * r1 + q3 * r0 - q1 * r2)
     dq3 = 0.5 * (q0 * r2 + q1 * r1 - q2 * r0)
-    # Torque: control + gravity gradient - gyroscopic  (Volosov & Shevchenko 2017, eqs. 2, 5)
+    # Torque: control - gyroscopic, then each external term  (Volosov & Shevchenko 2017, eqs. 2, 5)
     h0, h1, h2 = _mat3(J, w0, w1, w2)
-    t0 = m0 - (w1 * h2 - w2 * h1)
-    t1 = m1 - (w2 * h0 - w0 * h2)
-    t2 = m2 - (w0 * h1 - w1 * h0)
+    t0 = m[0] - (w1 * h2 - w2 * h1)
+    t1 = m[1] - (w2 * h0 - w0 * h2)
+    t2 = m[2] - (w0 * h1 - w1 * h0)
     t0, t1, t2 = _add_gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2)
+    t0, t1, t2 = _add_body_bias(body_bias, t0, t1, t2)
     dw0, dw1, dw2 = _mat3(Jinv, t0, t1, t2)
     return dq0, dq1, dq2, dq3, dw0, dw1, dw2
 
 
 @_jit_inline
-def rk4_scalar(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
-    """One classical RK4 step of length ``h`` [s] on scalars, then renormalise ``L`` (first integral).
+def rk4(x, t, m, J, Jinv, terms, h):
+    """One classical RK4 step of length ``h`` [s] from time ``t`` of the tuple state ``x`` (see
+    :func:`rhs`), torque held; then renormalise the attitude ``x[0:4]`` (a first integral).
 
-    The single copy of the integrator: :func:`propagate_one` and the env's batch kernel call it.
-    Returns the 7 new state scalars ``(l0, l1, l2, l3, w1, w2, w3)``.
+    The single copy of the integrator: :func:`rk4_scalar`, :func:`propagate_one` and the env's
+    batch kernel call it.
     """
-    a0, a1, a2, a3, a4, a5, a6 = _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc)
+    a = rhs(x, t, m, J, Jinv, terms)
     k = 0.5 * h
-    b0, b1, b2, b3, b4, b5, b6 = _deriv(
-        q0 + k * a0,
-        q1 + k * a1,
-        q2 + k * a2,
-        q3 + k * a3,
-        w0 + k * a4,
-        w1 + k * a5,
-        w2 + k * a6,
-        m0,
-        m1,
-        m2,
-        J,
-        Jinv,
-        wstar3,
-        ggc,
-    )
-    c0, c1, c2, c3, c4, c5, c6 = _deriv(
-        q0 + k * b0,
-        q1 + k * b1,
-        q2 + k * b2,
-        q3 + k * b3,
-        w0 + k * b4,
-        w1 + k * b5,
-        w2 + k * b6,
-        m0,
-        m1,
-        m2,
-        J,
-        Jinv,
-        wstar3,
-        ggc,
-    )
-    d0, d1, d2, d3, d4, d5, d6 = _deriv(
-        q0 + h * c0,
-        q1 + h * c1,
-        q2 + h * c2,
-        q3 + h * c3,
-        w0 + h * c4,
-        w1 + h * c5,
-        w2 + h * c6,
-        m0,
-        m1,
-        m2,
-        J,
-        Jinv,
-        wstar3,
-        ggc,
-    )
-    s = h / 6.0
-    q0 += s * (a0 + 2.0 * (b0 + c0) + d0)
-    q1 += s * (a1 + 2.0 * (b1 + c1) + d1)
-    q2 += s * (a2 + 2.0 * (b2 + c2) + d2)
-    q3 += s * (a3 + 2.0 * (b3 + c3) + d3)
-    w0 += s * (a4 + 2.0 * (b4 + c4) + d4)
-    w1 += s * (a5 + 2.0 * (b5 + c5) + d5)
-    w2 += s * (a6 + 2.0 * (b6 + c6) + d6)
-    n = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    return q0 * n, q1 * n, q2 * n, q3 * n, w0, w1, w2
+    b = rhs(tuple_axpy(x, k, a), t + k, m, J, Jinv, terms)
+    c = rhs(tuple_axpy(x, k, b), t + k, m, J, Jinv, terms)
+    d = rhs(tuple_axpy(x, h, c), t + h, m, J, Jinv, terms)
+    y = tuple_rk4_combine(x, h / 6.0, a, b, c, d)
+    n = 1.0 / math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+    return (y[0] * n, y[1] * n, y[2] * n, y[3] * n) + y[4:]
+
+
+@_jit_inline
+def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
+    """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
+    return rhs((q0, q1, q2, q3, w0, w1, w2), 0.0, (m0, m1, m2), J, Jinv, (wstar3, ggc, None))
+
+
+@_jit_inline
+def rk4_scalar(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
+    """:func:`rk4` of the rigid body on scalars: returns the 7 new state scalars
+    ``(l0, l1, l2, l3, w1, w2, w3)``."""
+    y = rk4((q0, q1, q2, q3, w0, w1, w2), 0.0, (m0, m1, m2), J, Jinv, (wstar3, ggc, None), h)
+    return y[0], y[1], y[2], y[3], y[4], y[5], y[6]
 
 
 @_jit_inline

@@ -15,12 +15,13 @@ import numpy as np
 from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
+from sc_attitude_env.envs.layout import observation_layout
 from sc_attitude_env.envs.render import render_axes
 from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector, reset_from_generator
 
 
 def observation_space(cfg: AttitudeConfig) -> gym.spaces.Box:
-    """``Box(-1, 1, (7,))`` inertial, ``Box(-1, 1, (13,))`` orbital, float32."""
+    """``Box(-1, 1, (n,), float32)``, ``n = observation_layout(cfg).dim`` (7 inertial, 13 orbital)."""
     return gym.spaces.Box(-1.0, 1.0, (cfg.obs_dim,), np.float32)
 
 
@@ -39,13 +40,16 @@ def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float3
         if np.shape(value)[-1:] != (size,):
             raise ValueError(f"{name} must have shape (..., {size}), got {np.shape(value)}")
     batch = np.broadcast_shapes(a.shape[:-1], np.shape(rate)[:-1], np.shape(target)[:-1])
-    state = np.zeros(batch + (K.STATE_DIM,))
-    state[..., K.Q] = a
-    state[..., K.W] = rate
-    state[..., K.TGT] = target
-    flat = state.reshape(-1, K.STATE_DIM)
-    obs = np.zeros((flat.shape[0], cfg.obs_dim), dtype=dtype)
-    K.observe_batch(flat, K.pack_params(cfg), obs)
+    n = int(np.prod(batch))
+    state, episode = K.new_rows(cfg, n)
+    view = state.reshape(batch + (state.shape[1],))
+    view[..., K.Q] = a
+    view[..., K.W] = rate
+    view[..., K.TGT] = target
+    params, spec = K.pack_params(cfg), K.physics_spec(cfg)
+    K.nominal_episode_rows(episode, params, spec)
+    obs = np.zeros((n, cfg.obs_dim), dtype=dtype)
+    K.observe_batch(state, episode, params, obs, spec)
     return obs.reshape(batch + (cfg.obs_dim,))
 
 
@@ -185,9 +189,12 @@ class AttitudeEnv(gym.Env):
         self.config = build_config(self.default_config, config, overrides)
         self.observation_space = observation_space(self.config)
         self.action_space = ACTION_SPACE
+        self.obs_layout = observation_layout(self.config)
+        """Named slices of the observation (``env.unwrapped.obs_layout.rate``), see
+        :mod:`~sc_attitude_env.envs.layout`."""
         self._params = K.pack_params(self.config)
         self._spec = K.physics_spec(self.config)
-        self._state = np.zeros((1, K.STATE_DIM))
+        self._state, self._episode = K.new_rows(self.config, 1)
         self._obs = np.zeros((1, self.config.obs_dim), dtype=np.float32)
         self._reward = np.zeros(1)
         self._term = np.zeros(1, dtype=np.bool_)
@@ -201,7 +208,9 @@ class AttitudeEnv(gym.Env):
         seed = seed_value(seed)
         ov = options_vector(options) if options else NO_OPTIONS
         super().reset(seed=seed)
-        reset_from_generator(self.np_random, self._state, self._params, ov, self._obs, self._status)
+        reset_from_generator(
+            self.np_random, self._state, self._episode, self._params, ov, self._obs, self._status, self._spec
+        )
         self._needs_reset = False
         self._ever_reset = True
         return self._obs[0].copy(), make_info(self._state[0], K.RUNNING)
@@ -216,9 +225,10 @@ class AttitudeEnv(gym.Env):
             a[0] = action  # the fast path: a float32/float64 array
         else:
             a[0] = real_rows(action, (3,), "action")
-        bad = K.step_rows_serial(
+        bad = K.step_serial(
             self._state,
             self._state,
+            self._episode,
             a,
             self._params,
             self._obs,

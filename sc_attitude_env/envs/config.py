@@ -120,6 +120,9 @@ class AttitudeConfig:
     """Penalty on the step that exceeds ``max_rate`` (failure)."""
     obs_mode: ObsMode = ObsMode.INVARIANT
     """``"invariant"`` (default) or ``"signed"`` error quaternion, see :class:`ObsMode`."""
+    disturbance_body_bias: tuple = (0.0, 0.0, 0.0)
+    """Constant body-fixed disturbance torque ``b_body`` [N m], body axes (SPEC 8.3: a residual
+    dipole or a thruster leak); added to the control torque. Default 0: off (compiled out)."""
 
     _inertia: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -136,6 +139,12 @@ class AttitudeConfig:
         if mt.shape != (3,) or not np.all(np.isfinite(mt)) or np.any(mt <= 0.0):
             raise ValueError(f"max_torque must be 3 finite bounds > 0 [N m], got {self.max_torque!r}")
         put("max_torque", _tuple(mt))
+        bb = _float_array(self.disturbance_body_bias, "disturbance_body_bias", "3 finite torques [N m]")
+        if bb.shape != (3,) or not np.all(np.isfinite(bb)):
+            raise ValueError(
+                f"disturbance_body_bias must be 3 finite torques [N m] (body axes), got {self.disturbance_body_bias!r}"
+            )
+        put("disturbance_body_bias", _tuple(bb + 0.0))  # + 0.0: -0.0 -> 0.0
         put("control_dt", _positive("control_dt", self.control_dt))
         put("n_substeps", _positive("n_substeps", self.n_substeps, integer=True))
         put("orbit_radius", _positive("orbit_radius", self.orbit_radius))
@@ -223,8 +232,11 @@ class AttitudeConfig:
 
     @property
     def obs_dim(self) -> int:
-        """7 in the inertial frame (d, w), 13 in the orbital frame (d, w_rel, s2, s3)."""
-        return 13 if self.orbital else 7
+        """Observation size: ``layout.observation_layout(self).dim`` (7 in the inertial frame:
+        d, w_rel; 13 in the orbital frame: d, w_rel, s2, s3; plus the enabled effects' entries)."""
+        from sc_attitude_env.envs.layout import observation_layout
+
+        return observation_layout(self).dim
 
     def replace(self, **changes: Any) -> AttitudeConfig:
         """A validated copy with some fields changed (unknown names raise :class:`UnknownOptionError`)."""

@@ -1,16 +1,21 @@
 """The env step as one compiled batch kernel: scale action, integrate, observe, reward, terminate.
 
-The single env is a batch of one; the vector env is a batch of N. Both call :func:`step_batch`
-and :func:`observe_batch`, so their numbers are identical by construction. The physics itself is
-the RK4 step of :mod:`sc_attitude_env.core.dynamics` (the scalar ``rk4_scalar`` that
-:func:`~sc_attitude_env.core.dynamics.propagate_one` repeats ``n_substeps`` times); this module
-adds only the task.
+The single env is a batch of one; the vector env is a batch of N. Both call :func:`step` (the
+single env its compiled body :func:`step_serial`), :func:`reset_rows` / :func:`autoreset` and
+:func:`observe_batch`, so their numbers are identical by construction. The physics itself is
+the RK4 step :func:`~sc_attitude_env.core.dynamics.rk4` of the right-hand side
+:func:`~sc_attitude_env.core.dynamics.rhs`, a sum of small terms (rigid body, gravity gradient,
+the effects'); this module adds the task and the per-row parameters.
 
-Per-env state is one float64 row (``state[i, :]``), the task parameters one float64 vector
-(``params``), both laid out by the index constants below and built by :func:`pack_params`.
+Each env has a state row (``state[i]``, changes every step) and an episode row (``episode[i]``,
+its per-episode parameters: inertia, inverse, torque authority and the effects' parameters,
+written at reset from its own generator), the config constants one float64 vector (``params``,
+:func:`pack_params`) and one typed tuple (:func:`physics_spec`) that selects what is compiled.
+All layouts are declared in :mod:`sc_attitude_env.envs.layout`; the constants below are
+generated from it. ``DEVELOPERS.md`` ("How to add an effect") describes how an effect plugs in.
 
 Speed (see ``benchmarks/``). There is one implementation of the per-env step,
-:func:`_step_block`, which steps up to ``LANES`` consecutive rows; :func:`step_batch` runs it over
+:func:`_step_block`, which steps up to ``LANES`` consecutive rows; :func:`step` runs it over
 the batch serially, or in parallel over the threads of numba's pool (``prange``) from
 ``PARALLEL_MIN_ROWS`` rows on. Inside a block the rows are copied to a small structure-of-arrays
 scratch so that LLVM vectorises the integration across rows (SIMD); the RK4 arithmetic per row is
@@ -27,49 +32,41 @@ import math
 
 import numba as nb
 import numpy as np
-from numba.extending import intrinsic
+from numba import types
+from numba.extending import intrinsic, overload
 
-from sc_attitude_env.core.dynamics import rk4_scalar
+from sc_attitude_env.core.dynamics import rk4
+from sc_attitude_env.envs import layout as LY
 from sc_attitude_env.envs import rng as R
 from sc_attitude_env.envs.config import AttitudeConfig, ObsMode
 
-# --- state row layout ---------------------------------------------------------------------------
-Q = slice(0, 4)  # attitude L (reference -> body), unit quaternion
-W = slice(4, 7)  # inertial body rate w [rad/s], body components
-TGT = slice(7, 11)  # target L_S
-TIME, FUEL, HOLD = 11, 12, 13  # [s], Q = int sum|M_i| dt [N m s], time inside tolerance [s]
-TORQUE = slice(14, 17)  # control torque applied over the last step [N m]
-ANGLE, RATE, STEPS = 17, 18, 19  # error angle [rad], |w_rel| [rad/s], control steps taken
-STATE_DIM = 20
+# --- layouts (declared in sc_attitude_env.envs.layout; every offset below is generated from there) --
+STATE, EPISODE, PARAMS, SCRATCH = LY.CORE_STATE, LY.CORE_EPISODE, LY.PARAMS, LY.SCRATCH
+Q, W, TGT, TORQUE = STATE.attitude, STATE.rate, STATE.target, STATE.torque  # slices
+_Q, _W, _TGT, _TORQUE = (STATE.offset(k) for k in ("attitude", "rate", "target", "torque"))
+TIME, FUEL, HOLD = STATE.index("time"), STATE.index("fuel"), STATE.index("hold")
+ANGLE, RATE, STEPS = STATE.index("error_angle"), STATE.index("relative_rate_norm"), STATE.index("steps")
+STATE_DIM = STATE.dim
+"""Length of the core state row (a config's row is ``layout.state_layout(cfg).dim`` long)."""
+assert _Q == 0 and _W == 4  # the integrated state (attitude, rate) is the row's first 7 entries
 
-# --- params layout (the inertia and the gravity-gradient factor travel in physics_spec) -----------
-P_MT = 0  # max torque (3)
-(
-    P_WSTAR,
-    P_H,
-    P_NSUB,
-    P_DT,
-    P_MAXRATE,
-    P_SANG,
-    P_SRATE,
-    P_HOLD,
-    P_MAXSTEPS,
-    P_RANG,
-    P_RRATE,
-    P_RTORQUE,
-    P_RSUCC,
-    P_RFAIL,
-    P_SIGNED,
-    P_ORBITAL,
-    P_TFIX,  # 1: config.target fixed (at P_TGT), 0: uniform on SO(3)
-    P_AFIX,  # 1: config.initial_attitude fixed (at P_ATT)
-    P_ANGMODE,  # 1: attitude at an angle uniform in [P_ANGLO, P_ANGHI] from the target
-    P_ANGLO,
-    P_ANGHI,
-    P_IRATE,  # config.initial_rate
-) = range(3, 25)
-P_TGT, P_ATT = 25, 29  # config.target (4), config.initial_attitude (4)
-PARAMS_DIM = 33
+E_J, E_JINV, E_AUTH = EPISODE.offset("inertia"), EPISODE.offset("inertia_inv"), EPISODE.offset("authority")
+
+P_MT = PARAMS.offset("max_torque")
+P_WSTAR, P_H, P_NSUB, P_DT = (PARAMS.index(k) for k in ("wstar3", "h", "n_substeps", "control_dt"))
+P_MAXRATE, P_SANG, P_SRATE, P_HOLD = (
+    PARAMS.index(k) for k in ("max_rate", "success_angle", "success_rate", "hold_time")
+)
+P_MAXSTEPS = PARAMS.index("max_steps")
+P_RANG, P_RRATE, P_RTORQUE, P_RSUCC, P_RFAIL = (
+    PARAMS.index(k) for k in ("reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure")
+)
+P_SIGNED, P_ORBITAL = PARAMS.index("signed"), PARAMS.index("orbital")
+P_TFIX, P_AFIX, P_ANGMODE = (PARAMS.index(k) for k in ("target_fixed", "attitude_fixed", "angle_mode"))
+P_ANGLO, P_ANGHI, P_IRATE = (PARAMS.index(k) for k in ("angle_lo", "angle_hi", "initial_rate"))
+P_TGT, P_ATT, P_J, P_JINV = (PARAMS.offset(k) for k in ("target", "attitude", "inertia", "inertia_inv"))
+PARAMS_DIM = PARAMS.dim
+"""Length of the core params vector (a config's is ``kernel.params_layout(cfg).dim`` long)."""
 
 # --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
 OV_T, OV_A, OV_R = 0, 5, 10  # flag + target (4); flag + attitude (4); rate mode + rate (3)
@@ -85,7 +82,7 @@ non-finite state (an extreme config or initial rate); the state row keeps the la
 LANES = 16
 """Rows stepped together by :func:`_step_block` (the SIMD width of the integration, with room)."""
 PARALLEL_MIN_ROWS = 1024
-"""From this batch size on, :func:`step_batch` spreads the blocks over numba's thread pool.
+"""From this batch size on, :func:`step` spreads the blocks over numba's thread pool.
 
 Below it the parallel gain is a few microseconds per step at most on 2 cores. On cores busy with other
 processes a parallel step can instead wait for a descheduled worker thread (several ms); the
@@ -119,13 +116,26 @@ def _unmanaged(typingctx, arr):
     return arr(arr), codegen
 
 
+def _unmanaged_or_none(arr):
+    """:func:`_unmanaged` of an array, None as it is; compiled only."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_unmanaged_or_none, inline="always", jit_options={"cache": True})
+def _unmanaged_or_none_impl(arr):
+    if isinstance(arr, types.NoneType):
+        return lambda arr: None
+    return lambda arr: _unmanaged(arr)
+
+
 def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np.ndarray:
-    """The config as the flat float64 vector the kernels read.
+    """The config as the flat float64 vector the kernels read (:func:`~.layout.params_layout`).
 
     ``max_episode_steps``: truncate after that many control steps (the vector env); ``None``: never
     (the single env, which ``gym.make`` wraps in ``TimeLimit``).
     """
-    p = np.zeros(PARAMS_DIM)
+    lay = LY.params_layout(cfg)
+    p = np.zeros(lay.dim)
     p[P_MT : P_MT + 3] = cfg.max_torque_array
     p[P_WSTAR] = cfg.wstar3  # also in physics_spec; the observation reads it here
     p[P_H] = cfg.control_dt / cfg.n_substeps
@@ -153,24 +163,173 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
         p[P_ANGMODE] = 1.0
         p[P_ANGLO], p[P_ANGHI] = cfg.initial_angle
     p[P_IRATE] = cfg.initial_rate
+    J = cfg.inertia_matrix
+    p[P_J : P_J + 9] = J.ravel()
+    p[P_JINV : P_JINV + 9] = np.linalg.inv(J).ravel()
+    # effects' constants, one line each (their fields: layout.params_layout)
+    if "body_bias" in lay:
+        p[lay.body_bias] = cfg.disturbance_body_bias
     return p
 
 
-def physics_spec(cfg: AttitudeConfig) -> tuple:
-    """``(J, Jinv, wstar3, ggc)`` for the step kernels, typed so that numba compiles only the terms
-    the config has: ``J``/``Jinv`` as the (3,) array of their diagonals if ``J`` is diagonal (else (3, 3)),
-    ``wstar3`` None in the inertial frame, ``ggc`` None without gravity gradient (see
-    :mod:`sc_attitude_env.core.dynamics`). The physics reads the inertia only from here. Every env
-    of a config gets the same spec, so single and vector envs run the same compiled code."""
-    J = cfg.inertia_matrix
-    Jinv = np.linalg.inv(J)
-    if np.count_nonzero(J - np.diag(np.diag(J))) == 0:
-        Jarg, Jinvarg = np.diag(J).copy(), np.diag(Jinv).copy()
+def _diagonal(J: np.ndarray) -> bool:
+    return np.count_nonzero(J - np.diag(np.diag(J))) == 0
+
+
+def physics_spec(cfg: AttitudeConfig, per_row: bool | None = None) -> tuple:
+    """What the compiled step and reset need besides the rows and ``params``, as one flat tuple
+    *typed* so that numba compiles only what the config has (``None`` = absent):
+
+    * ``spec[S_J]``, ``spec[S_JINV]``: ``J``/``Jinv``, the config's inertia as the (3,) array of its
+      diagonal if it is diagonal, else (3, 3); ``None``: each row's own, from its episode row;
+    * ``spec[S_AUTHORITY]``: authority: ``None`` (the torque bound is the config's) or ``1.0`` (each row's
+      bound is ``max_torque * authority`` of its episode row);
+    * ``spec[S_WSTAR3:]``: one slot per term of :func:`sc_attitude_env.core.dynamics.rhs` after the
+      rigid body: ``wstar3`` (None in the inertial frame), ``ggc`` (None without gravity
+      gradient), then one slot per effect: ``None`` when off, else an int64 array of the
+      effect's offsets (into ``params``, the episode row, the state row, the observation: each
+      effect documents its own).
+
+    Flat because numba's parallel loop takes tuples of arrays and scalars, not nested tuples.
+    ``per_row`` forces (True) or forbids (False) the per-episode inertia and authority; ``None``:
+    per row exactly when an effect of the config draws them at reset. Every env of a config gets
+    the same spec, so single and vector envs run the same compiled code.
+    """
+    if per_row is None:
+        per_row = False  # no effect draws the inertia or the authority yet (uncertainty models)
+    if per_row:
+        Jarg = Jinvarg = None
     else:
-        Jarg, Jinvarg = J.copy(), Jinv.copy()
+        J = cfg.inertia_matrix
+        Jinv = np.linalg.inv(J)
+        if _diagonal(J):
+            Jarg, Jinvarg = np.diag(J).copy(), np.diag(Jinv).copy()
+        else:
+            Jarg, Jinvarg = J.copy(), Jinv.copy()
     ws = float(cfg.wstar3) if cfg.wstar3 != 0.0 else None
     ggc = float(cfg.gg_coefficient) if cfg.gg_coefficient != 0.0 else None
-    return Jarg, Jinvarg, ws, ggc
+    plan, elan = LY.params_layout(cfg), LY.episode_layout(cfg)
+    # effects, one slot each, in the order of core.dynamics.rhs's ``terms``
+    body_bias = np.array([plan.offset("body_bias"), elan.offset("body_bias")]) if "body_bias" in elan else None
+    return (Jarg, Jinvarg, 1.0 if per_row else None, ws, ggc, body_bias)
+
+
+# positions in the spec (literal indices: numba indexes heterogeneous tuples statically)
+S_J, S_JINV, S_AUTHORITY, S_WSTAR3, S_GGC, S_BODY_BIAS = 0, 1, 2, 3, 4, 5
+
+
+# --- effect hooks: each compiles to nothing when the effect's slot is None --------------------------
+def _lane_matrix(M, ep, i, off):
+    """The inertia (or its inverse) of row ``i``: ``M`` itself, or row-major from ``ep[i, off:off+9]``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_lane_matrix, inline="always", jit_options={"cache": True})
+def _lane_matrix_impl(M, ep, i, off):
+    if isinstance(M, types.NoneType):
+
+        def per_row(M, ep, i, off):
+            e = ep[i]
+            return (
+                e[off],
+                e[off + 1],
+                e[off + 2],
+                e[off + 3],
+                e[off + 4],
+                e[off + 5],
+                e[off + 6],
+                e[off + 7],
+                e[off + 8],
+            )
+
+        return per_row
+    return lambda M, ep, i, off: M
+
+
+def _torque_bound(authority, params, ep, i, j):
+    """Torque bound [N m] of axis ``j`` of row ``i``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_torque_bound, inline="always", jit_options={"cache": True})
+def _torque_bound_impl(authority, params, ep, i, j):
+    if isinstance(authority, types.NoneType):
+        return lambda authority, params, ep, i, j: params[P_MT + j]
+    return lambda authority, params, ep, i, j: params[P_MT + j] * ep[i, E_AUTH + j]
+
+
+def _lane_vec3(slot, ep, i):
+    """An effect's 3 per-episode values of row ``i`` (``ep[i, slot[1]:slot[1]+3]``), or None when off."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_lane_vec3, inline="always", jit_options={"cache": True})
+def _lane_vec3_impl(slot, ep, i):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, ep, i: None
+
+    def values(slot, ep, i):
+        o = slot[1]
+        return ep[i, o], ep[i, o + 1], ep[i, o + 2]
+
+    return values
+
+
+@_jit_inline
+def _lane_terms(spec, ep, i):
+    """The ``terms`` argument of :func:`~sc_attitude_env.core.dynamics.rhs` for row ``i``: the
+    config-wide coefficients as they are, each effect's per-episode values read from its episode row."""
+    return spec[S_WSTAR3], spec[S_GGC], _lane_vec3(spec[S_BODY_BIAS], ep, i)
+
+
+def _reset_vec3(slot, e, p):
+    """Episode values of a per-episode 3-vector: the config's (``p[slot[0]:+3]``); no draw."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_reset_vec3, inline="always", jit_options={"cache": True})
+def _reset_vec3_impl(slot, e, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, e, p: None
+
+    def copy(slot, e, p):
+        for k in range(3):
+            e[slot[1] + k] = p[slot[0] + k]
+
+    return copy
+
+
+@_jit_inline
+def _nominal_episode(e, p, spec):
+    """Episode row ``e`` with the config's (nominal) values of every per-episode parameter."""
+    for k in range(9):
+        e[E_J + k] = p[P_J + k]
+        e[E_JINV + k] = p[P_JINV + k]
+    for k in range(3):
+        e[E_AUTH + k] = 1.0
+    # effects, in episode-layout order: one line each
+    _reset_vec3(spec[S_BODY_BIAS], e, p)  # body_bias: the config's constant
+
+
+@_jit_inline
+def _reset_effects(s, e, pcg, j, p, spec):
+    """The per-episode parameters of a fresh episode in episode row ``e`` (generator row ``j``),
+    and the effects' initial states in state row ``s`` (zeroed before).
+
+    The row first gets the config's values (:func:`_nominal_episode`); then each effect that
+    randomises its parameters draws them, after the initial attitude, rate and target and in the
+    order of the episode layout (fixed, so that seeds reproduce), one line each. Without any,
+    nothing is drawn.
+    """
+    _nominal_episode(e, p, spec)
+
+
+@_jit
+def nominal_episode_rows(episode, params, spec):
+    """Every row of ``episode`` with the config's values (no draws): for observing or stepping
+    states built outside a reset."""
+    for i in range(episode.shape[0]):
+        _nominal_episode(episode[i], params, spec)
 
 
 @_jit_inline
@@ -284,9 +443,17 @@ def _reward_status(angle, rate, usum, hold, finite, p):
     return r, st, hold
 
 
+@_jit_inline
+def _observe_effects(spec, s, e, obs):
+    """The effects' entries of the observation of one row (after the core ones): one line per
+    effect that observes (its slice from ``layout.observation_layout``, offsets in its slot)."""
+    return None
+
+
 @_jit
-def _observe(s, p, obs):
-    """Fill ``obs`` for one state row; store error angle and |w_rel| in the row; return them."""
+def _observe(s, e, p, obs, spec):
+    """Fill ``obs`` for one state row ``s`` (episode row ``e``); store error angle and |w_rel| in
+    the row; return them."""
     d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate = _obs_values(
         s[0],
         s[1],
@@ -295,10 +462,10 @@ def _observe(s, p, obs):
         s[4],
         s[5],
         s[6],
-        s[7],
-        s[8],
-        s[9],
-        s[10],
+        s[_TGT],
+        s[_TGT + 1],
+        s[_TGT + 2],
+        s[_TGT + 3],
         p[P_WSTAR],
         1.0 / p[P_MAXRATE],
         p[P_SIGNED] != 0.0,
@@ -306,6 +473,7 @@ def _observe(s, p, obs):
     obs[0], obs[1], obs[2], obs[3], obs[4], obs[5], obs[6] = d0, d1, d2, d3, o4, o5, o6
     if p[P_ORBITAL] != 0.0:
         obs[7], obs[8], obs[9], obs[10], obs[11], obs[12] = s2x, s2y, s2z, s3x, s3y, s3z
+    _observe_effects(spec, s, e, obs)
     angle = _error_angle(vn, d0)
     s[ANGLE] = angle
     s[RATE] = rate
@@ -313,11 +481,11 @@ def _observe(s, p, obs):
 
 
 @_jit
-def observe_batch(state, params, obs):
+def observe_batch(state, episode, params, obs, spec):
     """Observation of every row (reset, and the step after integration)."""
-    state, params, obs = _unmanaged(state), _unmanaged(params), _unmanaged(obs)
+    state, episode, params, obs = _unmanaged(state), _unmanaged(episode), _unmanaged(params), _unmanaged(obs)
     for i in range(state.shape[0]):
-        _observe(state[i], params, obs[i])
+        _observe(state[i], episode[i], params, obs[i], spec)
 
 
 # --- initial states -----------------------------------------------------------------------------
@@ -351,12 +519,14 @@ def _around(t0, t1, t2, t3, lo, hi, pcg, j):
 
 
 @_jit
-def _sample(s, pcg, j, p, ov):
-    """A fresh episode in row ``s`` from generator row ``j`` of ``pcg``: time 0, nothing accumulated.
+def _sample(s, e, pcg, j, p, ov, spec):
+    """A fresh episode in state row ``s`` and episode row ``e`` from generator row ``j`` of ``pcg``:
+    time 0, nothing accumulated.
 
     Draw order (fixed, so that seeds reproduce): target (4 normals), attitude (4 normals, or 3
-    normals and 1 uniform about the target), rate (3 uniforms); what the config fixes or the
-    options vector ``ov`` gives explicitly is not drawn.
+    normals and 1 uniform about the target), rate (3 uniforms), then the per-episode parameters
+    (:func:`_reset_effects`); what the config fixes or the options vector ``ov`` gives explicitly
+    is not drawn.
     """
     if ov[OV_T] != 0.0:
         t0, t1, t2, t3 = ov[OV_T + 1], ov[OV_T + 2], ov[OV_T + 3], ov[OV_T + 4]
@@ -388,30 +558,32 @@ def _sample(s, pcg, j, p, ov):
         w2 = R.uniform(pcg, j, -r, r) + f2
     else:
         w0, w1, w2 = f0, f1, f2
-    for k in range(STATE_DIM):
+    for k in range(s.shape[0]):
         s[k] = 0.0
-    s[0], s[1], s[2], s[3] = q0, q1, q2, q3
-    s[4], s[5], s[6] = w0, w1, w2
-    s[7], s[8], s[9], s[10] = t0, t1, t2, t3
+    s[_Q], s[_Q + 1], s[_Q + 2], s[_Q + 3] = q0, q1, q2, q3
+    s[_W], s[_W + 1], s[_W + 2] = w0, w1, w2
+    s[_TGT], s[_TGT + 1], s[_TGT + 2], s[_TGT + 3] = t0, t1, t2, t3
+    _reset_effects(s, e, pcg, j, p, spec)
 
 
 @_jit
-def reset_rows(state, rows, pcg, params, ov, obs, status):
+def reset_rows(state, episode, rows, pcg, params, ov, obs, status, spec):
     """New episodes in the rows ``rows`` (int array): sample (generator row = state row), observe."""
     for r in rows:
-        _sample(state[r], pcg, r, params, ov)
-        _observe(state[r], params, obs[r])
+        _sample(state[r], episode[r], pcg, r, params, ov, spec)
+        _observe(state[r], episode[r], params, obs[r], spec)
         status[r] = RUNNING
 
 
 @_jit
-def autoreset(state, pcg, params, ov, obs, status, done, final_obs, final_state, final_status):
+def autoreset(state, episode, pcg, params, ov, obs, status, done, final_obs, final_state, final_status, spec):
     """Same-step autoreset of every row where ``done``: keep its last observation (``final_obs``),
     state row (``final_state``, skipped if it has no rows) and status (``final_status``), then start
     a new episode there (as :func:`reset_rows`). Other rows of the ``final_*`` arrays are left as
     they are. Returns the number of rows reset."""
-    state, pcg, params, ov, obs = (
+    state, episode, pcg, params, ov, obs = (
         _unmanaged(state),
+        _unmanaged(episode),
         _unmanaged(pcg),
         _unmanaged(params),
         _unmanaged(ov),
@@ -426,43 +598,49 @@ def autoreset(state, pcg, params, ov, obs, status, done, final_obs, final_state,
             for k in range(obs.shape[1]):
                 final_obs[i, k] = obs[i, k]
             if keep_state:
-                for k in range(STATE_DIM):
+                for k in range(state.shape[1]):
                     final_state[i, k] = state[i, k]
             final_status[i] = status[i]
-            _sample(state[i], pcg, i, params, ov)
-            _observe(state[i], params, obs[i])
+            _sample(state[i], episode[i], pcg, i, params, ov, spec)
+            _observe(state[i], episode[i], params, obs[i], spec)
             status[i] = RUNNING
             count += 1
     return count
 
 
 # --- the step -----------------------------------------------------------------------------------
-# scratch rows of a block (x[k * LANES + lane])
-_XQ, _XM, _XU, _XMS, _XT, _XO, _XVN, _XRATE, _XANG = 0, 7, 10, 11, 12, 16, 29, 30, 31
-_XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = 32, 33, 34, 35, 36, 37
-_NX = 38
+# scratch rows of a block (x[k * LANES + lane]), from layout.SCRATCH
+_XQ, _XM, _XU, _XMS, _XT, _XO = (SCRATCH.offset(k) for k in ("x", "m", "usum", "msum", "target", "obs"))
+_XVN, _XRATE, _XANG = (SCRATCH.index(k) for k in ("vn", "rate", "angle"))
+_XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = (
+    SCRATCH.index(k) for k in ("time", "fuel", "hold", "steps", "reward", "status")
+)
+_NX = SCRATCH.dim
+_NOBS, _NOBS_ORBITAL = LY.CORE_OBSERVATION.dim, LY.CORE_OBSERVATION.dim + LY.ORBITAL_OBSERVATION.dim
 
 
 @_jit
-def _step_block(src, dst, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv, wsd, ggc):
+def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, spec):
     """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``): read ``src``, write ``dst``.
 
     The one implementation used for every batch size, serial or parallel; ``dst`` may be ``src``
-    (in place: each block reads all its rows before writing). ``x`` is a scratch of
-    ``_NX * LANES`` floats; ``J, Jinv, wsd, ggc`` is :func:`physics_spec` of the config. Each phase is a loop
-    over the rows (lanes) of the block; the arithmetic ones (integration, observation, reward)
-    are vectorised by LLVM, the others move the rows' memory.
+    (in place: each block reads all its rows before writing). ``ep`` holds the rows' episode
+    parameters; ``x`` is a scratch of ``_NX * LANES`` floats; ``spec`` is :func:`physics_spec`
+    of the config. Each phase is a loop over the rows (lanes) of the block; the arithmetic ones
+    (integration, observation, reward) are vectorised by LLVM, the others move the rows' memory.
     """
-    src, dst, action, params, obs = (
+    src, dst, ep, action, params, obs = (
         _unmanaged(src),
         _unmanaged(dst),
+        _unmanaged(ep),
         _unmanaged(action),
         _unmanaged(params),
         _unmanaged(obs),
     )
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
-    x, J, Jinv = _unmanaged(x), _unmanaged(J), _unmanaged(Jinv)
+    x = _unmanaged(x)
+    J, Jinv, authority = _unmanaged_or_none(spec[S_J]), _unmanaged_or_none(spec[S_JINV]), spec[S_AUTHORITY]
     L = LANES
     # 1. load the rows, scale the action: M_c = clip(u, -1, 1) * max_torque
     for b in range(nrows):
@@ -471,7 +649,7 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
         msum = 0.0
         for j in range(3):
             u = min(1.0, max(-1.0, float(action[i, j])))
-            m = u * params[P_MT + j]
+            m = u * _torque_bound(authority, params, ep, i, j)
             x[(_XM + j) * L + b] = m
             usum += abs(u)
             msum += abs(m)
@@ -479,33 +657,35 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
         x[_XMS * L + b] = msum
         s = src[i]
         for k in range(7):
-            x[(_XQ + k) * L + b] = s[k]
+            x[(_XQ + k) * L + b] = s[_Q + k]
         for k in range(4):
-            x[(_XT + k) * L + b] = s[7 + k]
+            x[(_XT + k) * L + b] = s[_TGT + k]
         x[_XTIME * L + b] = s[TIME]
         x[_XFUEL * L + b] = s[FUEL]
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
-    for _ in range(int(params[P_NSUB])):
+    for sub in range(int(params[P_NSUB])):
         for b in range(nrows):
-            (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]) = rk4_scalar(
-                x[b],
-                x[L + b],
-                x[2 * L + b],
-                x[3 * L + b],
-                x[4 * L + b],
-                x[5 * L + b],
-                x[6 * L + b],
-                x[_XM * L + b],
-                x[(_XM + 1) * L + b],
-                x[(_XM + 2) * L + b],
-                J,
-                Jinv,
-                wsd,
-                ggc,
+            i = i0 + b
+            y = rk4(
+                (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]),
+                x[_XTIME * L + b] + sub * h,
+                (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]),
+                _lane_matrix(J, ep, i, E_J),
+                _lane_matrix(Jinv, ep, i, E_JINV),
+                _lane_terms(spec, ep, i),
                 h,
+            )
+            x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b] = (
+                y[0],
+                y[1],
+                y[2],
+                y[3],
+                y[4],
+                y[5],
+                y[6],
             )
     # 3. observe (= _observe, lane by lane), error angle, reward and status
     inv = 1.0 / params[P_MAXRATE]
@@ -565,28 +745,29 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
         for b in range(nrows):
             if x[_XST * L + b] == NONFINITE:
                 for k in range(7):
-                    x[(_XQ + k) * L + b] = src[i0 + b, k]
+                    x[(_XQ + k) * L + b] = src[i0 + b, _Q + k]
     # 4. store: every column of the state row, observation, reward, episode end
-    nobs = obs.shape[1]
+    nobs = _NOBS_ORBITAL if params[P_ORBITAL] != 0.0 else _NOBS  # the core entries; the effects' follow
     maxsteps = params[P_MAXSTEPS]
     for b in range(nrows):
         i = i0 + b
         s = dst[i]
         for k in range(7):
-            s[k] = x[(_XQ + k) * L + b]
+            s[_Q + k] = x[(_XQ + k) * L + b]
         for k in range(4):
-            s[7 + k] = x[(_XT + k) * L + b]
+            s[_TGT + k] = x[(_XT + k) * L + b]
         s[TIME] = x[_XTIME * L + b]
         s[FUEL] = x[_XFUEL * L + b]
         s[HOLD] = x[_XHOLD * L + b]
         for j in range(3):
-            s[14 + j] = x[(_XM + j) * L + b]
+            s[_TORQUE + j] = x[(_XM + j) * L + b]
         s[ANGLE] = x[_XANG * L + b]
         s[RATE] = x[_XRATE * L + b]
         steps = x[_XSTEPS * L + b]
         s[STEPS] = steps
         for k in range(nobs):
             obs[i, k] = x[(_XO + k) * L + b]
+        _observe_effects(spec, s, ep[i], obs[i])
         reward[i] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
         status[i] = st
@@ -595,7 +776,7 @@ def _step_block(src, dst, action, params, obs, reward, terminated, truncated, st
     if nonfinite:  # the observation, error angle and |w_rel| of the kept (finite) state
         for b in range(nrows):
             if status[i0 + b] == NONFINITE:
-                _observe(dst[i0 + b], params, obs[i0 + b])
+                _observe(dst[i0 + b], ep[i0 + b], params, obs[i0 + b], spec)
 
 
 @_jit
@@ -615,35 +796,36 @@ def _first_nonfinite(action):
 
 
 @_jit
-def _step_blocks(src, dst, action, params, obs, reward, terminated, truncated, status, b0, b1, x, J, Jinv, wsd, ggc):
+def _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, x, spec):
     """:func:`_step_block` over the blocks ``b0 .. b1 - 1`` (of ``LANES`` rows), with scratch ``x``."""
     n = src.shape[0]
     for blk in range(b0, b1):
         i0 = blk * LANES
         nrows = min(LANES, n - i0)
-        _step_block(
-            src, dst, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, J, Jinv, wsd, ggc
-        )
+        _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, spec)
 
 
 @_jit
-def _step_serial(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
-    """The step of every row on the calling thread; -1, or the first row with a non-finite action."""
+def step_serial(src, dst, ep, action, params, obs, reward, terminated, truncated, status, spec):
+    """:func:`step` on the calling thread, compiled: ``-1``, or the first row with a non-finite action.
+
+    All arguments positional, ``dst`` the output state rows (may be ``src``). What :func:`step`
+    runs below :data:`PARALLEL_MIN_ROWS` rows; the single env calls it directly (no Python dispatch).
+    """
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
-    J, Jinv, wsd, ggc = spec
     owner = np.empty(_NX * LANES)  # the block scratch
     x = _unmanaged(owner)
     nblocks = (src.shape[0] + LANES - 1) // LANES
-    _step_blocks(src, dst, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, J, Jinv, wsd, ggc)
+    _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, spec)
     owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
     return -1
 
 
 @_jit_parallel
-def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated, status, spec):
-    """:func:`_step_serial` with the blocks shared among numba's threads (same numbers).
+def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, truncated, status, spec):
+    """:func:`step_serial` with the blocks shared among numba's threads (same numbers).
 
     Called from Python only: a cached compiled function calling a ``parallel=True`` one can crash
     when loaded from numba's cache (numba issue #8578), so nothing compiled calls this.
@@ -651,56 +833,44 @@ def _step_parallel(src, dst, action, params, obs, reward, terminated, truncated,
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
-    J, Jinv, wsd, ggc = spec
     nblocks = (src.shape[0] + LANES - 1) // LANES
     nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
     owner = np.empty((nchunks, _NX * LANES))  # one block scratch per work item
     scratch = _unmanaged(owner)
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
         b0, b1 = c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)
-        _step_blocks(
-            src, dst, action, params, obs, reward, terminated, truncated, status, b0, b1, scratch[c], J, Jinv, wsd, ggc
-        )
+        _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, scratch[c], spec)
     owner[0, 0] = 0.0  # keeps the owner alive until here
     return -1
 
 
-step_rows_serial = _step_serial
-"""The compiled serial step itself, ``(state, out, action, params, obs, reward, terminated,
-truncated, status, spec)`` (``out`` may be ``state``): what the single env calls, without the
-Python wrapper of :func:`step_batch`."""
+# The entry point is plain Python: it picks the compiled path (a compiled caller of the parallel
+# kernel is what numba#8578 crashes on), and costs ~0.2 us.
+def step(
+    state, episode, action, params, obs, reward, terminated, truncated, status, spec, *, out=None, parallel=None
+) -> int:
+    """Advance every env one control step: the one step entry point of the kernel.
 
-
-# The public entry points are plain Python: they pick the compiled path (a compiled caller of the
-# parallel kernel is what numba#8578 crashes on), and cost ~0.2 us.
-def step_batch(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
-    """Advance every env one control step in place.
+    ``state`` (N, state dim) and ``episode`` (N, episode dim) are the rows
+    (:mod:`~sc_attitude_env.envs.layout`), ``action`` (N, 3) float32 or float64 the normalised
+    torque (clipped to [-1, 1]), ``params`` :func:`pack_params` and ``spec`` :func:`physics_spec`
+    of the config; ``obs``, ``reward``, ``terminated``, ``truncated``, ``status`` (N, ...) are
+    written. ``out``: write the new state rows there (same shape; the vector env's fresh arrays)
+    instead of in place. ``parallel``: True on numba's thread pool, False on the calling thread,
+    None (default) parallel from :data:`PARALLEL_MIN_ROWS` rows on; the numbers never depend on it.
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
-    is stepped then). ``action`` (N, 3) float32 or float64 is the normalised torque, clipped to
-    [-1, 1]; ``spec`` is :func:`physics_spec` of the config. Serial below
-    :data:`PARALLEL_MIN_ROWS` rows, parallel from there on; the numbers do not depend on it.
+    is stepped then).
     """
-    fn = _step_parallel if state.shape[0] >= PARALLEL_MIN_ROWS else _step_serial
-    return fn(state, state, action, params, obs, reward, terminated, truncated, status, spec)
+    if parallel is None:
+        parallel = state.shape[0] >= PARALLEL_MIN_ROWS
+    fn = _step_parallel if parallel else step_serial
+    return fn(
+        state, state if out is None else out, episode, action, params, obs, reward, terminated, truncated, status, spec
+    )
 
 
-def step_batch_serial(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
-    """:func:`step_batch` on the calling thread only, whatever the batch size (same numbers)."""
-    return _step_serial(state, state, action, params, obs, reward, terminated, truncated, status, spec)
-
-
-def step_batch_parallel(state, action, params, obs, reward, terminated, truncated, status, spec) -> int:
-    """:func:`step_batch` on numba's thread pool, whatever the batch size (same numbers)."""
-    return _step_parallel(state, state, action, params, obs, reward, terminated, truncated, status, spec)
-
-
-def step_batch_to(state, out, action, params, obs, reward, terminated, truncated, status, parallel, spec) -> int:
-    """:func:`step_batch` writing the new state rows to ``out`` (same shape) instead of ``state``.
-
-    ``parallel`` (bool): run on numba's thread pool (same numbers either way). Used by the vector
-    env, whose ``info`` arrays are views of the state array a step returns: stepping into a fresh
-    array leaves the arrays handed out before untouched, at the cost of no copy.
-    """
-    fn = _step_parallel if parallel else _step_serial
-    return fn(state, out, action, params, obs, reward, terminated, truncated, status, spec)
+# --- rows of a config ---------------------------------------------------------------------------
+def new_rows(cfg: AttitudeConfig, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Zeroed ``(state, episode)`` arrays of ``n`` rows for ``cfg`` (filled by :func:`reset_rows`)."""
+    return np.zeros((n, LY.state_layout(cfg).dim)), np.zeros((n, LY.episode_layout(cfg).dim))

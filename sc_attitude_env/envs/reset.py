@@ -87,30 +87,36 @@ _ROW0 = np.zeros(1, dtype=np.intp)
 def reset_from_generator(
     rng: np.random.Generator,
     state: np.ndarray,
+    episode: np.ndarray,
     params: np.ndarray,
     ov: np.ndarray,
     obs: np.ndarray,
     status: np.ndarray,
+    spec: tuple,
 ) -> None:
-    """Row 0 of ``state`` (and ``obs``, ``status``) reset with draws from ``rng``, which advances.
+    """Row 0 of ``state`` and ``episode`` (and ``obs``, ``status``) reset with draws from ``rng``,
+    which advances.
 
     What the single env does on ``reset``. ``rng`` must be a ``PCG64`` Generator (Gymnasium's
     ``np_random``): the compiled sampler continues its stream exactly (see :mod:`.rng`).
     """
     pcg = pcg_state(rng)[None]
-    K.reset_rows(state, _ROW0, pcg, params, ov, obs, status)
+    K.reset_rows(state, episode, _ROW0, pcg, params, ov, obs, status, spec)
     set_pcg_state(rng, pcg[0])
 
 
 def initial_state(cfg: AttitudeConfig, rng: np.random.Generator, options: dict[str, Any] | None = None) -> np.ndarray:
-    """One state row (see :mod:`sc_attitude_env.envs.kernel`) at time 0, drawn from ``rng`` (PCG64).
+    """One state row (:func:`~sc_attitude_env.envs.layout.state_layout`) at time 0, drawn from ``rng`` (PCG64).
 
     Draw order (fixed, so seeds are reproducible): target (4 normals), attitude (4 normals, or 3
     normals and a uniform angle), rate (3 uniforms); an option given explicitly, or a value the
     config fixes, skips its draw. The same compiled sampler serves the single env and every
     sub-env of the vector env.
     """
-    state = np.zeros((1, K.STATE_DIM))
+    state, episode = K.new_rows(cfg, 1)
     obs = np.zeros((1, cfg.obs_dim), dtype=np.float32)
-    reset_from_generator(rng, state, K.pack_params(cfg), options_vector(options), obs, np.zeros(1, np.int8))
+    spec = K.physics_spec(cfg)
+    reset_from_generator(
+        rng, state, episode, K.pack_params(cfg), options_vector(options), obs, np.zeros(1, np.int8), spec
+    )
     return state[0]

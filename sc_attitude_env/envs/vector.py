@@ -1,7 +1,8 @@
 """Native batched vector envs: ``gym.make_vec("ScAttitude/Reorient-v0", num_envs=N)``.
 
-The whole batch is one ``(N, STATE_DIM)`` array stepped by the same compiled kernel as the single
-env (:func:`sc_attitude_env.envs.kernel.step_batch`), and every sub-env draws its initial states
+The whole batch is one ``(N, state dim)`` array of state rows and one of episode rows
+(:mod:`~sc_attitude_env.envs.layout`), stepped by the same compiled kernel as the single env
+(:func:`sc_attitude_env.envs.kernel.step`), and every sub-env draws its initial states
 from its own generator, seeded as a single env reset with ``seed + i``, inside the same compiled
 sampler (``kernel.reset_rows`` / ``kernel.autoreset``: no Python call per reset sub-env). So
 sub-env ``i`` is, number for number, the single env ``gym.make(id, max_episode_steps=T)`` reset
@@ -28,6 +29,7 @@ from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.attitude import ACTION_SPACE, INFO_FIELDS, build_config, observation_space
 from sc_attitude_env.envs.config import AttitudeConfig, Frame
+from sc_attitude_env.envs.layout import observation_layout
 from sc_attitude_env.envs.render import render_axes
 from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector
 from sc_attitude_env.envs.rng import PCG_DIM, pcg_state, set_pcg_state
@@ -48,9 +50,6 @@ class InfoMode(str, Enum):
     They are views of the state array of that step: each step writes its new states to a fresh
     array (about 160 bytes per sub-env) instead of overwriting the previous one. About 20-25 %
     slower than ``minimal`` at N = 8192 (``benchmarks/bench_vector.py``)."""
-
-
-_NO_ROWS = np.zeros((0, K.STATE_DIM))
 
 
 def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: np.ndarray) -> dict[str, Any]:
@@ -287,9 +286,12 @@ class AttitudeVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
 
+        self.obs_layout = observation_layout(self.config)
+        """Named slices of one sub-env's observation (see :mod:`~sc_attitude_env.envs.layout`)."""
         self._params = K.pack_params(self.config, self.max_episode_steps)
         self._spec = K.physics_spec(self.config)
-        self._state = np.zeros((n, K.STATE_DIM))
+        self._state, self._episode = K.new_rows(self.config, n)
+        self._no_rows = np.zeros((0, self._state.shape[1]))
         self._obs = np.zeros((n, self.config.obs_dim), dtype=np.float32)
         self._reward = np.zeros(n)
         self._term = np.zeros(n, dtype=np.bool_)
@@ -401,7 +403,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._ensure_generators(rows)
         if self.copy:  # arrays returned earlier (obs, info views of the state) must not change
             self._state, self._obs = self._state.copy(), self._obs.copy()
-        K.reset_rows(self._state, rows, self._pcg, self._params, ov, self._obs, self._status)
+        K.reset_rows(self._state, self._episode, rows, self._pcg, self._params, ov, self._obs, self._status, self._spec)
         self._term[rows] = False
         self._trunc[rows] = False
         self._autoreset[rows] = False
@@ -454,13 +456,13 @@ class AttitudeVectorEnv(VectorEnv):
             obs, reward, term, trunc = self._obs, self._reward, self._term, self._trunc
         state = self._state
         out = self._pool_state.take() if self._fresh_state else state
-        buffers = (state, out, act, self._params, obs, reward, term, trunc, self._status)
+        buffers = (state, self._episode, act, self._params, obs, reward, term, trunc, self._status, self._spec)
         if self._chooser is None:
-            bad = K.step_batch_to(*buffers, self._parallel, self._spec)
+            bad = K.step(*buffers, out=out, parallel=self._parallel)
         else:
             path = self._chooser.choose()
             t0 = time.perf_counter()
-            bad = K.step_batch_to(*buffers, bool(path), self._spec)
+            bad = K.step(*buffers, out=out, parallel=bool(path))
             self._chooser.record(path, time.perf_counter() - t0)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] (sub-env {bad}) must be finite, got {np.asarray(act[bad]).tolist()}")
@@ -475,7 +477,9 @@ class AttitudeVectorEnv(VectorEnv):
         final_obs = final_info = done = None
         if self.autoreset_mode is AutoresetMode.NEXT_STEP:
             if pending is not None:
-                K.reset_rows(state, pending, self._pcg, self._params, NO_OPTIONS, obs, status)
+                K.reset_rows(
+                    state, self._episode, pending, self._pcg, self._params, NO_OPTIONS, obs, status, self._spec
+                )
                 self._reward[pending] = 0.0
                 self._term[pending] = False
                 self._trunc[pending] = False
@@ -487,10 +491,21 @@ class AttitudeVectorEnv(VectorEnv):
             if done.any():
                 # rows of sub-envs that did not end hold zeros, as in Gymnasium's batched infos
                 final_obs = self._pool_final_obs.take()
-                final_state = self._pool_final_state.take() if self.info_mode is InfoMode.FULL else _NO_ROWS
+                final_state = self._pool_final_state.take() if self.info_mode is InfoMode.FULL else self._no_rows
                 final_status = np.zeros(n, dtype=np.int8)
                 K.autoreset(
-                    state, self._pcg, self._params, NO_OPTIONS, obs, status, done, final_obs, final_state, final_status
+                    state,
+                    self._episode,
+                    self._pcg,
+                    self._params,
+                    NO_OPTIONS,
+                    obs,
+                    status,
+                    done,
+                    final_obs,
+                    final_state,
+                    final_status,
+                    self._spec,
                 )
                 ended = _read_only(done.copy())
                 final_info = _batched_info(final_state, final_status, self.info_mode, ended)
@@ -518,6 +533,7 @@ class AttitudeVectorEnv(VectorEnv):
         """Bytes of the env's per-sub-env arrays (state, buffers, actions, generator states)."""
         arrays = (
             self._state,
+            self._episode,
             self._obs,
             self._reward,
             self._term,

@@ -1,0 +1,267 @@
+"""The per-row layouts of the compiled envs, declared once: every offset is generated from here.
+
+An env's numbers live in a few float64 row arrays, one row per (sub-)env, plus one vector of
+config constants, each described by a :class:`Layout` (an ordered list of named fields):
+
+* the **state** row (:func:`state_layout`): what changes every step — the physical state
+  (attitude, rate, and the effects' states), the target and the episode bookkeeping;
+* the **episode** row (:func:`episode_layout`): the per-episode parameters, written at reset
+  only (from the sub-env's own generator when an effect randomises them, else the config's
+  values) and read by the step: inertia and its inverse, torque-authority scale, and the
+  effects' parameters. Kept apart from the state so that the step does not move them;
+* the **observation** (:func:`observation_layout`): the named slices of the observation vector,
+  exported for controllers and harnesses (``observation_layout(cfg).rate`` instead of ``obs[4:7]``);
+* the config constants (:data:`PARAMS`) and the step's scratch (:data:`SCRATCH`), internal to the
+  kernel.
+
+The core fields come first and are the same for every config, so the kernel addresses them with
+compile-time constants generated here (``kernel.TIME`` is ``STATE.index("time")``). Effects that a
+config enables append their fields after the core ones (see ``DEVELOPERS.md``, "How to add an
+effect"); their offsets are config-dependent and travel to the kernel in the effect's slot of the
+physics spec. A field's ``doc`` gives its unit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the config imports nothing from here; avoid a cycle at runtime anyway
+    from sc_attitude_env.envs.config import AttitudeConfig
+
+__all__ = [
+    "Field",
+    "Layout",
+    "CORE_STATE",
+    "CORE_EPISODE",
+    "CORE_OBSERVATION",
+    "ORBITAL_OBSERVATION",
+    "PARAMS",
+    "SCRATCH",
+    "state_layout",
+    "episode_layout",
+    "params_layout",
+    "core_observation_layout",
+    "observation_layout",
+]
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named run of ``size`` consecutive float64 entries of a row; ``doc`` says what and its unit."""
+
+    name: str
+    size: int
+    doc: str = ""
+
+
+class Layout:
+    """Ordered fields laid out back to back: offsets, slices, total size.
+
+    ``layout.rate`` (attribute access) is the field's ``slice``; :meth:`offset` its first index;
+    :meth:`index` the index of a size-1 field; ``layout.dim`` the row length. Layouts compare
+    equal when their fields do.
+    """
+
+    __slots__ = ("fields", "dim", "_slices")
+
+    def __init__(self, fields: Iterable[Field]):
+        fields = tuple(fields)
+        slices: dict[str, slice] = {}
+        off = 0
+        for f in fields:
+            if not f.name.isidentifier() or f.name in slices or f.name in Layout.__dict__:
+                raise ValueError(f"layout field names must be unique identifiers, got {f.name!r}")
+            if f.size < 0:
+                raise ValueError(f"layout field {f.name!r} must have size >= 0, got {f.size}")
+            slices[f.name] = slice(off, off + f.size)
+            off += f.size
+        object.__setattr__(self, "fields", fields)
+        object.__setattr__(self, "dim", off)
+        object.__setattr__(self, "_slices", slices)
+
+    def __getattr__(self, name: str) -> slice:
+        try:
+            return self._slices[name]
+        except KeyError:
+            raise AttributeError(f"layout has no field {name!r}; fields: {', '.join(self._slices)}") from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("Layout is immutable")
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._slices
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Layout) and self.fields == other.fields
+
+    def __hash__(self) -> int:
+        return hash(self.fields)
+
+    def __repr__(self) -> str:
+        parts = ", ".join(f"{f.name}[{s.start}:{s.stop}]" for f, s in zip(self.fields, self._slices.values()))
+        return f"Layout({parts}; dim={self.dim})"
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._slices)
+
+    def slice(self, name: str) -> slice:
+        return self.__getattr__(name)
+
+    def offset(self, name: str) -> int:
+        """First index of field ``name``."""
+        return self.__getattr__(name).start
+
+    def size(self, name: str) -> int:
+        s = self.__getattr__(name)
+        return s.stop - s.start
+
+    def index(self, name: str) -> int:
+        """Index of the size-1 field ``name``."""
+        s = self.__getattr__(name)
+        if s.stop - s.start != 1:
+            raise ValueError(f"layout field {name!r} has size {s.stop - s.start}, not 1; use .slice()")
+        return s.start
+
+    def extended(self, fields: Iterable[Field]) -> Layout:
+        """This layout followed by ``fields``."""
+        return Layout(self.fields + tuple(fields))
+
+
+# --- the state row: changes every step --------------------------------------------------------------
+CORE_STATE = Layout(
+    (
+        Field("attitude", 4, "L (reference -> body), unit quaternion, scalar first"),
+        Field("rate", 3, "inertial body rate w [rad/s], body components"),
+        Field("target", 4, "target attitude L_S (reference frame), unit quaternion"),
+        Field("time", 1, "time since the episode start [s]"),
+        Field("fuel", 1, "Q = int sum|M_i| dt [N m s]"),
+        Field("hold", 1, "time spent inside both tolerances [s]"),
+        Field("torque", 3, "control torque applied over the last step, body axes [N m]"),
+        Field("error_angle", 1, "error angle of the current state [rad]"),
+        Field("relative_rate_norm", 1, "|w_rel| of the current state [rad/s]"),
+        Field("steps", 1, "control steps taken in this episode"),
+    )
+)
+"""The fields every config has, in this order (the v0 envs' row: 20 floats)."""
+
+# --- the episode row: per-episode parameters, written at reset -----------------------------------------
+CORE_EPISODE = Layout(
+    (
+        Field("inertia", 9, "this episode's inertia J, row-major 3x3 [kg m^2]"),
+        Field("inertia_inv", 9, "J^-1, row-major 3x3 [1/(kg m^2)]"),
+        Field("authority", 3, "torque-authority scale per body axis (1: the config's max_torque)"),
+    )
+)
+"""Per-episode parameters every config has: the config's values unless an effect draws them."""
+
+# --- the observation ------------------------------------------------------------------------------------
+CORE_OBSERVATION = Layout(
+    (
+        Field("error_quaternion", 4, "d = conj(L_S) (x) L (canonical d0 >= 0 unless obs_mode='signed')"),
+        Field("rate", 3, "w_rel / max_rate, clipped to [-1, 1]"),
+    )
+)
+ORBITAL_OBSERVATION = Layout(
+    (
+        Field("local_vertical", 3, "s2: second column of S(L), the orbital y0 axis in body axes"),
+        Field("orbit_normal", 3, "s3: third column of S(L), the orbital z0 axis in body axes"),
+    )
+)
+"""The observation entries the orbital frame adds after the core ones."""
+
+# --- the config constants the kernel reads (one vector per env) -------------------------------------------
+PARAMS = Layout(
+    (
+        Field("max_torque", 3, "per-axis torque bounds [N m]"),
+        Field("wstar3", 1, "orbital rate w*3 [rad/s] (0: inertial frame)"),
+        Field("h", 1, "RK4 step control_dt / n_substeps [s]"),
+        Field("n_substeps", 1, "RK4 steps per control step"),
+        Field("control_dt", 1, "[s]"),
+        Field("max_rate", 1, "[rad/s]"),
+        Field("success_angle", 1, "[rad]"),
+        Field("success_rate", 1, "[rad/s]"),
+        Field("hold_time", 1, "[s]"),
+        Field("max_steps", 1, "truncation after this many steps (inf: never)"),
+        Field("reward_angle", 1, ""),
+        Field("reward_rate", 1, ""),
+        Field("reward_torque", 1, ""),
+        Field("reward_success", 1, ""),
+        Field("reward_failure", 1, ""),
+        Field("signed", 1, "1: signed error quaternion"),
+        Field("orbital", 1, "1: orbital frame (the observation has s2, s3)"),
+        Field("target_fixed", 1, "1: config.target fixed (at target)"),
+        Field("attitude_fixed", 1, "1: config.initial_attitude fixed (at attitude)"),
+        Field("angle_mode", 1, "1: attitude at an angle uniform in [angle_lo, angle_hi] from the target"),
+        Field("angle_lo", 1, "[rad]"),
+        Field("angle_hi", 1, "[rad]"),
+        Field("initial_rate", 1, "[rad/s]"),
+        Field("target", 4, "config.target"),
+        Field("attitude", 4, "config.initial_attitude"),
+        Field("inertia", 9, "the config's (nominal) inertia, row-major [kg m^2]"),
+        Field("inertia_inv", 9, "its inverse"),
+    )
+)
+"""The config as the float64 vector the kernels read (``kernel.pack_params``)."""
+
+# --- the step's scratch (structure of arrays over the LANES rows of a block) -------------------------------
+SCRATCH = Layout(
+    (
+        Field("x", 7, "integrated state: attitude (4), rate (3)"),
+        Field("m", 3, "control torque [N m]"),
+        Field("usum", 1, "sum |u_i|"),
+        Field("msum", 1, "sum |M_i| [N m]"),
+        Field("target", 4, ""),
+        Field("obs", 13, "observation (core: up to 13 entries)"),
+        Field("vn", 1, "|vec d|"),
+        Field("rate", 1, "|w_rel|"),
+        Field("angle", 1, "error angle"),
+        Field("time", 1, ""),
+        Field("fuel", 1, ""),
+        Field("hold", 1, ""),
+        Field("steps", 1, ""),
+        Field("reward", 1, ""),
+        Field("status", 1, ""),
+    )
+)
+
+
+# --- per-config layouts: the core fields, then each enabled effect's ----------------------------------------
+# How to add an effect (DEVELOPERS.md): append its fields in the function of each row it needs, under
+# its config condition, one line each. Order = the order of the effects here.
+def state_layout(cfg: AttitudeConfig) -> Layout:
+    """The state row of ``cfg``: :data:`CORE_STATE`, then the enabled effects' state fields."""
+    extra: list[Field] = []
+    return CORE_STATE.extended(extra) if extra else CORE_STATE
+
+
+def episode_layout(cfg: AttitudeConfig) -> Layout:
+    """The episode row of ``cfg``: :data:`CORE_EPISODE`, then the enabled effects' parameters."""
+    extra: list[Field] = []
+    if any(b != 0.0 for b in cfg.disturbance_body_bias):
+        extra.append(Field("body_bias", 3, "body-fixed disturbance torque of this episode, body axes [N m]"))
+    return CORE_EPISODE.extended(extra) if extra else CORE_EPISODE
+
+
+def params_layout(cfg: AttitudeConfig) -> Layout:
+    """The config-constants vector of ``cfg``: :data:`PARAMS`, then the enabled effects' constants."""
+    extra: list[Field] = []
+    if any(b != 0.0 for b in cfg.disturbance_body_bias):
+        extra.append(Field("body_bias", 3, "config.disturbance_body_bias, body axes [N m]"))
+    return PARAMS.extended(extra) if extra else PARAMS
+
+
+def core_observation_layout(orbital: bool) -> Layout:
+    """The observation without effects: error quaternion (4), scaled relative rate (3) and, in the
+    orbital frame, ``s2`` (3) and ``s3`` (3): the v0 envs' 7 or 13 entries."""
+    return CORE_OBSERVATION.extended(ORBITAL_OBSERVATION.fields) if orbital else CORE_OBSERVATION
+
+
+def observation_layout(cfg: AttitudeConfig) -> Layout:
+    """The observation of ``cfg``: :func:`core_observation_layout`, then the enabled effects'
+    entries. ``observation_layout(cfg).dim`` is the observation size."""
+    extra: list[Field] = []
+    base = core_observation_layout(cfg.orbital)
+    return base.extended(extra) if extra else base
