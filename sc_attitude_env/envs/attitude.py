@@ -201,8 +201,34 @@ class AttitudeEnv(gym.Env):
         self._trunc = np.zeros(1, dtype=np.bool_)
         self._status = np.zeros(1, dtype=np.int8)
         self._action = np.zeros((1, 3))
+        self._bind_step()
         self._needs_reset = True
         self._ever_reset = False
+
+    def _bind_step(self) -> None:
+        self._step_args = (
+            self._state,
+            self._state,
+            self._episode,
+            self._action,
+            self._params,
+            self._obs,
+            self._reward,
+            self._term,
+            self._trunc,
+            self._status,
+            self._spec,
+        )
+        self._step_fn = K.step_serial_for(*self._step_args)  # this env's own buffers: fixed types
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        del state["_step_fn"], state["_step_args"]  # compiled code: rebound on unpickling
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._bind_step()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         seed = seed_value(seed)
@@ -225,19 +251,7 @@ class AttitudeEnv(gym.Env):
             a[0] = action  # the fast path: a float32/float64 array
         else:
             a[0] = real_rows(action, (3,), "action")
-        bad = K.step_serial(
-            self._state,
-            self._state,
-            self._episode,
-            a,
-            self._params,
-            self._obs,
-            self._reward,
-            self._term,
-            self._trunc,
-            self._status,
-            self._spec,
-        )
+        bad = self._step_fn(*self._step_args)
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")
         status = int(self._status[0])

@@ -870,6 +870,14 @@ def step(
     )
 
 
+def step_serial_for(*args):
+    """:func:`step_serial` compiled for exactly the types of ``args`` (its 11 positional
+    arguments), as a callable without numba's per-call type dispatch (~0.5 us of a ~4 us single
+    env step). Only for callers whose argument types never change (the single env's own buffers):
+    it does not check them."""
+    return step_serial.compile(tuple(nb.typeof(a) for a in args))
+
+
 # --- rows of a config ---------------------------------------------------------------------------
 def new_rows(cfg: AttitudeConfig, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Zeroed ``(state, episode)`` arrays of ``n`` rows for ``cfg`` (filled by :func:`reset_rows`)."""
