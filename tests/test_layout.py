@@ -5,6 +5,7 @@ example effect, the constant body-fixed disturbance torque ``disturbance_body_bi
 from __future__ import annotations
 
 import math
+import pickle
 
 import gymnasium as gym
 import numpy as np
@@ -37,6 +38,8 @@ def test_layout_offsets_are_generated_back_to_back():
         lay.z  # noqa: B018
     with pytest.raises(ValueError, match="unique identifiers"):
         LY.Layout([LY.Field("a", 1), LY.Field("a", 2)])
+    clone = pickle.loads(pickle.dumps(lay))
+    assert clone == lay and clone.c == slice(5, 8)
 
 
 def test_core_layouts_keep_the_v0_positions():

@@ -71,8 +71,8 @@ class Layout:
         slices: dict[str, slice] = {}
         off = 0
         for f in fields:
-            if not f.name.isidentifier() or f.name in slices or f.name in Layout.__dict__:
-                raise ValueError(f"layout field names must be unique identifiers, got {f.name!r}")
+            if not f.name.isidentifier() or f.name.startswith("_") or f.name in slices or f.name in Layout.__dict__:
+                raise ValueError(f"layout field names must be unique identifiers without a leading '_', got {f.name!r}")
             if f.size < 0:
                 raise ValueError(f"layout field {f.name!r} must have size >= 0, got {f.size}")
             slices[f.name] = slice(off, off + f.size)
@@ -82,6 +82,8 @@ class Layout:
         object.__setattr__(self, "_slices", slices)
 
     def __getattr__(self, name: str) -> slice:
+        if name.startswith("_"):  # not a field (e.g. probed by pickle and copy before __init__)
+            raise AttributeError(name)
         try:
             return self._slices[name]
         except KeyError:
@@ -89,6 +91,9 @@ class Layout:
 
     def __setattr__(self, name, value):
         raise AttributeError("Layout is immutable")
+
+    def __reduce__(self):
+        return (Layout, (self.fields,))
 
     def __contains__(self, name: str) -> bool:
         return name in self._slices
