@@ -64,6 +64,7 @@ from sc_attitude_env.core.quaternion import (
     random_quaternion,
 )
 from sc_attitude_env.envs.config import Frame
+from sc_attitude_env.plain import to_plain
 
 __all__ = [
     "REORIENT",
@@ -120,22 +121,13 @@ def _freeze(value: Any) -> Any:
     return value
 
 
-def _plain(value: Any) -> Any:
-    """Frozen values -> JSON-able builtins (read-only dicts -> dicts, tuples -> lists)."""
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, tuple):
-        return [_plain(v) for v in value]
-    return value
-
-
 @functools.lru_cache(maxsize=256)
 def _resolved_config(env_id: str, config: FrozenDict) -> Any:
     import gymnasium as gym
 
     import sc_attitude_env  # noqa: F401  (registers the ids)
 
-    env = gym.make(env_id, config=_plain(config))
+    env = gym.make(env_id, config=to_plain(config))
     try:
         return env.unwrapped.config
     finally:
@@ -200,7 +192,7 @@ class Scenario:
     def env_kwargs(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """Config overrides for ``gym.make(env_id, config=...)``, updated by ``extra``
         (a policy's ``required_env_kwargs``, e.g. ``{"obs_mode": "signed"}``)."""
-        kw = _plain(self.config)
+        kw = to_plain(self.config)
         kw.update(extra or {})
         return kw
 
@@ -218,7 +210,7 @@ class Scenario:
 
     def nominal_env_kwargs(self, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """Config overrides of the nominal model (what the policy is built from), updated by ``extra``."""
-        kw = _plain(self.config if self.nominal_config is None else self.nominal_config)
+        kw = to_plain(self.config if self.nominal_config is None else self.nominal_config)
         kw.update(extra or {})
         return kw
 
@@ -242,16 +234,16 @@ class Scenario:
         return {
             "name": self.name,
             "env_id": self.env_id,
-            "config": _plain(self.config),
-            "options": _plain(self.options),
+            "config": to_plain(self.config),
+            "options": to_plain(self.options),
             "seed": self.seed,
             "max_episode_steps": self.max_episode_steps,
-            "policy_kwargs": _plain(self.policy_kwargs),
+            "policy_kwargs": to_plain(self.policy_kwargs),
             "policies": None if self.policies is None else list(self.policies),
             "rest_to_rest": self.rest_to_rest,
             "eigenaxis_reference": self.eigenaxis_reference,
-            "meta": _plain(self.meta),
-            **({} if self.nominal_config is None else {"nominal_config": _plain(self.nominal_config)}),
+            "meta": to_plain(self.meta),
+            **({} if self.nominal_config is None else {"nominal_config": to_plain(self.nominal_config)}),
         }
 
 

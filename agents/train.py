@@ -40,14 +40,15 @@ import argparse
 import inspect
 import os
 import platform
-import shlex
-import subprocess
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from agents.provenance import command_line, describe_revision, git_revision, is_dirty
+from sc_attitude_env.plain import to_plain
 
 ALGOS = ("ppo", "sac")
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
@@ -240,34 +241,6 @@ def shape_rewards(venv, hp: dict[str, Any]):
     return ShapedRewardVecEnv(venv, gamma=float(hp.get("gamma", 0.99)), **spec)
 
 
-def git_revision() -> str:
-    root = Path(__file__).resolve().parent.parent
-    try:
-        rev = subprocess.run(
-            ["git", "describe", "--always", "--dirty", "--abbrev=12"],
-            cwd=root,
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout.strip()
-        return rev or "unknown"
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
-def _plain(obj: Any) -> Any:
-    """YAML-safe copy (tuples -> lists, numpy scalars -> Python)."""
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if hasattr(obj, "item") and callable(obj.item):
-        return obj.item()
-    if hasattr(obj, "value") and not isinstance(obj, (int, float, str, bool)):  # enums
-        return obj.value
-    return obj
-
-
 # -- CLI ----------------------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
@@ -406,12 +379,12 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
             **sb3_kwargs(cfg["algo"], hp),
         )
     revision = git_revision()
-    command = "python -m agents.train " + " ".join(shlex.quote(a) for a in argv)
+    command = command_line("agents.train", argv)
     config_out = {
         "algo": cfg["algo"],
         "env_id": cfg["env_id"],
-        "env_kwargs": _plain(cfg["env_kwargs"]),
-        "hyperparams": _plain(hp),
+        "env_kwargs": to_plain(cfg["env_kwargs"]),
+        "hyperparams": to_plain(hp),
         "seed": cfg["seed"],
         "n_timesteps": cfg["n_timesteps"],
         "n_envs": cfg["n_envs"],
@@ -431,6 +404,8 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     else:
         cmd_file.write_text(command + "\n")
     (run_dir / "git_revision.txt").write_text(revision + "\n")
+    if is_dirty(revision):
+        print(f"warning: {describe_revision(revision)}; commit first for a run meant to be shipped", file=sys.stderr)
 
     callbacks = []
     if args.eval_freq and args.eval_freq > 0:

@@ -59,6 +59,7 @@ from sc_attitude_env.core.quaternion import (
 )
 from sc_attitude_env.envs.attitude import observe
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode, make_config
+from sc_attitude_env.plain import to_plain
 
 __all__ = [
     "PAPER_INERTIA",
@@ -603,18 +604,6 @@ def format_table(exps: dict[str, Experiment]) -> str:
     return "\n".join(lines)
 
 
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    return x
-
-
 def write_outputs(
     exps: dict[str, Experiment], out: Path, plots: bool = True, wall_time: float | None = None
 ) -> list[Path]:
@@ -622,7 +611,7 @@ def write_outputs(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = [Path(f) for f in _figures(exps, out)] if plots else []
-    payload = {e.name: _jsonable(e.numbers) for e in exps.values()}
+    payload = {e.name: to_plain(e.numbers) for e in exps.values()}
     payload["notes"] = {
         "env": "paper runs: max_torque 1e6 N m, control_dt 0.05 s, n_substeps 1 (RK4 0.05 s), zero-order hold; "
         "'max_abs_quaternion_diff_zoh_vs_in_stage' compares with the law evaluated in every RK4 stage",

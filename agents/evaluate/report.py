@@ -8,10 +8,8 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import Enum
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +21,7 @@ from agents.evaluate.results import SuiteResult
 from agents.metrics import METRIC_KEYS, METRICS, PERCENT_METRICS, Aggregate
 from agents.policies import PolicySpec
 from agents.suites import Suite
+from sc_attitude_env.plain import to_plain
 
 __all__ = [
     "Leaderboard",
@@ -194,7 +193,7 @@ class Leaderboard:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["suite", "policy"])
             writer.writeheader()
             writer.writerows(rows)
-        paths[2].write_text(json.dumps(_json_safe(self.to_dict()), indent=1) + "\n")
+        paths[2].write_text(json.dumps(to_plain(self.to_dict(), finite=True), indent=1) + "\n")
         if plots:
             from agents import plots as P
 
@@ -212,20 +211,6 @@ class Leaderboard:
                     P.plot_robustness(robust, self.results, [p.name for p in self.policies], out / "robustness.png")
                 )
         return [p for p in paths if p is not None]
-
-
-def _json_safe(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {str(k): _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, (np.floating, np.integer)):
-        return _json_safe(x.item())
-    if isinstance(x, Enum):
-        return x.value
-    return x
 
 
 TABLE_METRICS = (
