@@ -139,7 +139,6 @@ BASELINES: dict[str, tuple[str, str]] = {
 }
 """Baseline name -> (``module:Class``, description)."""
 
-REST_TO_REST_ONLY = frozenset({"eigenaxis", "optimal"})
 NEEDS_CASADI = frozenset({"optimal"})
 """Baselines that need the optional CasADi solver (skipped by :func:`default_policies` without it)."""
 
@@ -190,7 +189,7 @@ def baseline_spec(name: str) -> PolicySpec:
             raise ValueError(f"baseline {name!r} is not available: {missing}")
     cls = _import_class(path)
     frames = _frame_values(cls)
-    rest_only = name in REST_TO_REST_ONLY or bool(getattr(cls, "rest_to_rest_only", False))
+    rest_only = bool(getattr(cls, "rest_to_rest_only", False))
 
     def applies(scenario: Scenario) -> bool:
         return scenario.frame in frames and (scenario.rest_to_rest or not rest_only)

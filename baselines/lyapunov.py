@@ -21,12 +21,10 @@ rates in the observation are the inertial rates ``w``.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, as_gain_matrix, plant_from_env
+from baselines.policy import AttitudePolicy, Saturation, as_gain_matrix
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.envs.config import Frame, ObsMode
 
@@ -62,17 +60,6 @@ class _QuaternionFeedback(AttitudePolicy):
     def law(self, vec_d: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
         """``-alpha vec_d + rho w x Jw - K w`` (n, 3) [N m]; ``vec_d`` already carries the branch sign."""
         return -self.alpha * vec_d + self.rho * self.gyroscopic(w) - w @ self.K.T
-
-    @classmethod
-    def from_env(cls, env: Any, **gains: Any):
-        """Build from the env's public config (inertia, torque bounds, rate scale); ``gains`` as the constructor."""
-        plant = plant_from_env(env)
-        cls._check_plant(plant)
-        return cls.from_plant(plant, **gains)
-
-    @classmethod
-    def from_plant(cls, plant: PlantModel, **gains: Any):
-        return cls(plant.inertia, plant.max_torque, plant.max_rate, **gains)
 
 
 class LyapunovController(_QuaternionFeedback):

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, cross, plant_from_env, qmul
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, cross, qmul
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.envs.config import Frame
 
@@ -123,23 +123,10 @@ class OrbitalController(AttitudePolicy):
             )
 
     @classmethod
-    def from_env(cls, env: Any, **gains: Any) -> OrbitalController:
-        """Build from the env's public config (inertia, torque bounds, rate scale, orbit, frame)."""
-        plant = plant_from_env(env)
-        cls._check_plant(plant)
-        return cls.from_plant(plant, **gains)
-
-    @classmethod
-    def from_plant(cls, plant: PlantModel, **gains: Any) -> OrbitalController:
-        return cls(
-            plant.inertia,
-            plant.max_torque,
-            plant.max_rate,
-            wstar3=plant.wstar3,
-            gg_coefficient=plant.gg_coefficient,
-            frame=plant.frame,
-            **gains,
-        )
+    def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Also the orbit (``wstar3``, ``gg_coefficient``) and the frame."""
+        args, _ = super().plant_arguments(plant)
+        return args, {"wstar3": plant.wstar3, "gg_coefficient": plant.gg_coefficient, "frame": plant.frame}
 
     def torque(self, obs, state, episode_start):
         parts = self.split(obs)

@@ -67,7 +67,7 @@ class PlantModel:
     ``inertia`` (3, 3) [kg m^2]; ``max_torque`` (3,) [N m]; ``max_rate`` [rad/s] (observation
     scale of the rates); ``control_dt`` [s]; ``frame``; ``wstar3`` [rad/s] orbital rate (0 in the
     inertial frame); ``gg_coefficient`` ``3 mu/R^3`` [1/s^2] (0 if the gravity gradient is off);
-    ``obs_mode``.
+    ``obs_mode``; ``n_substeps`` RK4 steps per control step.
     """
 
     inertia: NDArray[np.float64]
@@ -78,6 +78,7 @@ class PlantModel:
     wstar3: float
     gg_coefficient: float
     obs_mode: ObsMode
+    n_substeps: int = 1
 
     @property
     def obs_dim(self) -> int:
@@ -94,6 +95,7 @@ class PlantModel:
             wstar3=float(cfg.wstar3),
             gg_coefficient=float(cfg.gg_coefficient),
             obs_mode=cfg.obs_mode,
+            n_substeps=int(cfg.n_substeps),
         )
 
 
@@ -199,6 +201,8 @@ class AttitudePolicy:
     required_env_kwargs: dict[str, Any] = {}
     #: frames the law is defined for.
     frames: tuple[Frame, ...] = (Frame.INERTIAL,)
+    #: True if the law only applies to episodes that start at rest (a planned slew).
+    rest_to_rest_only: bool = False
 
     def __init__(
         self,
@@ -229,6 +233,29 @@ class AttitudePolicy:
         self.obs_dim = self.obs_layout.dim
 
     # ---------------------------------------------------------------- construction from an env
+    @classmethod
+    def from_env(cls, env: Any, **kwargs: Any) -> Any:
+        """Build from the env's public config (see :func:`env_config`); ``kwargs`` (gains, options) as the
+        constructor. Raises ``ValueError`` if the env's frame or ``obs_mode`` does not suit the law."""
+        plant = plant_from_env(env)
+        cls._check_plant(plant)
+        return cls.from_plant(plant, **kwargs)
+
+    @classmethod
+    def from_plant(cls, plant: PlantModel, **kwargs: Any) -> Any:
+        """Build from a :class:`PlantModel`: the plant arguments of :meth:`plant_arguments`, then ``kwargs``."""
+        args, plant_kwargs = cls.plant_arguments(plant)
+        return cls(*args, **plant_kwargs, **kwargs)
+
+    @classmethod
+    def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """The constructor's positional and keyword arguments that come from the plant.
+
+        Every baseline takes ``(inertia, max_torque, max_rate)``; a subclass whose constructor needs
+        more of the plant (the control step, the orbit) extends this, and nothing else.
+        """
+        return (plant.inertia, plant.max_torque, plant.max_rate), {}
+
     @classmethod
     def _check_plant(cls, plant: PlantModel) -> None:
         """Raise ``ValueError`` if the env's configuration does not suit the law."""

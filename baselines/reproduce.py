@@ -34,6 +34,7 @@ import argparse
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -50,6 +51,7 @@ from baselines.policy import AttitudePolicy, cross, qmul
 from baselines.slew import EigenaxisSlewController
 from sc_attitude_env.core.quaternion import (
     axis_angle_to_quat,
+    dcm,
     error_angle,
     krylov_to_quat,
     quat_canonical,
@@ -123,39 +125,45 @@ def paper_config(frame: Frame = Frame.INERTIAL, **overrides: Any) -> AttitudeCon
     return make_config(None, **base)
 
 
-def run_env(config: AttitudeConfig, policy: AttitudePolicy, options: dict[str, Any], duration: float) -> Trajectory:
+def run_env(
+    config: AttitudeConfig,
+    policy: AttitudePolicy,
+    options: dict[str, Any],
+    duration: float | None = None,
+    *,
+    before_step: Callable[[NDArray, Any, NDArray], None] | None = None,
+    after_step: Callable[[dict[str, Any]], None] | None = None,
+) -> Trajectory:
     """Run one episode of ``config`` with ``policy`` through the env (``gym.make``), reset with ``options``.
 
-    The episode lasts ``duration`` [s] (``max_episode_steps = duration / control_dt``) unless it
-    terminates first.
+    The episode lasts ``duration`` [s] (``max_episode_steps = duration / control_dt``; None: the
+    registered limit) unless it terminates first. ``before_step(obs, state, episode_start)`` is
+    called before each ``predict``, ``after_step(info)`` after each step.
     """
     env_id = "ScAttitude/Orbital-v0" if config.orbital else "ScAttitude/Reorient-v0"
-    n_steps = int(round(duration / config.control_dt))
-    env = gym.make(env_id, config=config, max_episode_steps=n_steps)
+    limit = {} if duration is None else {"max_episode_steps": int(round(duration / config.control_dt))}
+    env = gym.make(env_id, config=config, **limit)
     obs, info = env.reset(seed=0, options=options)
     ts, qs, ws, ms = [info["time"]], [info["attitude"]], [info["rate"]], []
     state, start = None, True
     while True:
-        action, state = policy.predict(obs, state, np.array([start]))
+        starts = np.array([start])
+        if before_step is not None:
+            before_step(obs, state, starts)
+        action, state = policy.predict(obs, state, starts)
         start = False
         obs, _, terminated, truncated, info = env.step(action)
         ts.append(info["time"])
         qs.append(info["attitude"])
         ws.append(info["rate"])
         ms.append(info["torque"])
+        if after_step is not None:
+            after_step(info)
         if terminated or truncated:
             break
     env.close()
     ms.append(np.zeros(3))
     return Trajectory(np.array(ts), np.array(qs), np.array(ws), np.array(ms), np.array(info["target"]), info["fuel"])
-
-
-def _columns_23(q: NDArray) -> tuple[NDArray, NDArray]:
-    """Second and third columns of ``S(L)`` (SPEC section 1) for a quaternion (4,)."""
-    q0, q1, q2, q3 = q
-    s2 = np.array([2.0 * (q1 * q2 + q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2.0 * (q2 * q3 - q0 * q1)])
-    s3 = np.array([2.0 * (q1 * q3 - q0 * q2), 2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3])
-    return s2, s3
 
 
 def simulate_in_stage(
@@ -181,7 +189,8 @@ def simulate_in_stage(
         # SPEC section 2, written out independently of the env's numba kernel
         u, _ = policy.predict(observe(config, q, w, target, np.float64))
         m = np.asarray(u, dtype=np.float64) * mt
-        s2, s3 = _columns_23(q)
+        S = dcm(q)  # S(L): s2, s3 its second and third columns (SPEC section 1)
+        s2, s3 = S[:, 1], S[:, 2]
         w_rel = w - ws3 * s3
         dq = 0.5 * qmul(q[None], np.concatenate([[0.0], w_rel])[None])[0]
         torque = m - cross(w[None], (J @ w)[None])[0] + ggc * cross(s2[None], (J @ s2)[None])[0]
@@ -411,32 +420,18 @@ def experiment_slew(fixed_time_factor: float = 1.5) -> Experiment:
     for key, kw in (("min_time", {}), ("fixed_time", {"duration": fixed_time_factor * exact.time})):
         pol = EigenaxisSlewController.from_env(cfg, **kw)
         plan = pol.plan(np.concatenate([quat_canonical(quat_mul(quat_conj(target), q0)), np.zeros(3)]))
-        env = gym.make("ScAttitude/Reorient-v0", config=cfg)
-        obs, info = env.reset(seed=0, options=options)
-        ts, qs, ws, ms, raw = [0.0], [info["attitude"]], [info["rate"]], [], []
-        state, start, t_arrive = None, True, None
-        while True:
-            starts = np.array([start])
-            demand, _ = pol.torque(np.asarray(obs, dtype=np.float64)[None], state, starts)
-            raw.append(demand[0])
-            action, state = pol.predict(obs, state, starts)
-            start = False
-            obs, _, terminated, truncated, info = env.step(action)
-            ts.append(info["time"])
-            qs.append(info["attitude"])
-            ws.append(info["rate"])
-            ms.append(info["torque"])
-            if (
-                t_arrive is None
-                and info["error_angle"] <= cfg.success_angle
-                and info["relative_rate_norm"] <= cfg.success_rate
-            ):
-                t_arrive = info["time"]
-            if terminated or truncated:
-                break
-        env.close()
-        ms.append(np.zeros(3))
-        tr = Trajectory(np.array(ts), np.array(qs), np.array(ws), np.array(ms), target, info["fuel"])
+        raw, arrivals, infos = [], [], []
+
+        def demand(obs, state, starts, pol=pol, raw=raw):  # the law's torque before saturation
+            raw.append(pol.torque(np.asarray(obs, dtype=np.float64)[None], state, starts)[0][0])
+
+        def arrival(info, arrivals=arrivals, infos=infos):
+            infos[:] = [info]
+            if info["error_angle"] <= cfg.success_angle and info["relative_rate_norm"] <= cfg.success_rate:
+                arrivals.append(info["time"])
+
+        tr = run_env(cfg, pol, options, before_step=demand, after_step=arrival)
+        info, t_arrive = infos[0], (arrivals[0] if arrivals else None)
         exp.traj[key] = tr
         k_end = int(np.argmin(np.abs(tr.t - plan.duration)))
         results[key] = {

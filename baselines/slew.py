@@ -48,7 +48,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.eigenaxis import EigenaxisSchedule, eigenaxis_closed_form, eigenaxis_fixed_time, eigenaxis_min_time
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, per_env_state, plant_from_env
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, per_env_state
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import dcm, quat_canonical, quat_conj, quat_mul
 from sc_attitude_env.envs.config import Frame
@@ -158,15 +158,10 @@ class EigenaxisSlewController(AttitudePolicy):
         self.trim_damping = number("trim_damping", trim_damping, 0.0)
 
     @classmethod
-    def from_env(cls, env: Any, **kwargs: Any) -> EigenaxisSlewController:
-        """Build from the env's public config (inertia, torque bounds, rate bound, control step)."""
-        plant = plant_from_env(env)
-        cls._check_plant(plant)
-        return cls.from_plant(plant, **kwargs)
-
-    @classmethod
-    def from_plant(cls, plant: PlantModel, **kwargs: Any) -> EigenaxisSlewController:
-        return cls(plant.inertia, plant.max_torque, plant.max_rate, plant.control_dt, **kwargs)
+    def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Also the control step (the schedule is played on the env's grid)."""
+        args, kwargs = super().plant_arguments(plant)
+        return (*args, plant.control_dt), kwargs
 
     # ---------------------------------------------------------------- planning
     @property

@@ -48,6 +48,12 @@ def _key_floats(a: ArrayLike) -> list[float]:
     return [float(x) for x in np.asarray(a, dtype=np.float64).ravel()]
 
 
+def _problem_key(kind: SlewKind, J, mmax, q0, qf, w0, wf, **settings) -> dict:
+    """The cache key of a solve: the problem's data and the solver ``settings`` (JSON-able)."""
+    data = {"inertia": J, "max_torque": mmax, "q0": q0, "qf": qf, "w0": w0, "wf": wf}
+    return {"kind": kind.value, **{k: _key_floats(v) for k, v in data.items()}, **settings}
+
+
 def _save(slew: OptimalSlew, path: Path) -> None:
     """Write ``slew`` to ``path`` atomically."""
     meta = {

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.optimal.problem import OptimalSlew, OptimalSolveError, SlewKind, _as_int, _as_positive, _casadi
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, env_config, per_env_state
+from baselines.policy import AttitudePolicy, PlantModel, Saturation, per_env_state
 from sc_attitude_env.core.quaternion import IDENTITY, quat_conj, quat_mul
 from sc_attitude_env.envs.config import Frame
 
@@ -33,24 +33,8 @@ class OptimalTrack:
 
 def _failed_plan(J, mmax, d, w, nsub, reason: str) -> OptimalSlew:
     """A zero-length plan (the controller then only holds), used when the solver fails."""
-    return OptimalSlew(
-        SlewKind.GRID,
-        0.0,
-        np.zeros(1),
-        np.zeros((0, 3)),
-        np.concatenate([d, w])[None],
-        J,
-        mmax,
-        d,
-        IDENTITY.copy(),
-        w,
-        np.zeros(3),
-        nsub,
-        None,
-        math.nan,
-        0.0,
-        0,
-        reason,
+    return OptimalSlew.zero_length(
+        SlewKind.GRID, J, mmax, d, IDENTITY.copy(), w, np.zeros(3), nsub, None, math.nan, reason
     )
 
 
@@ -101,6 +85,8 @@ class OptimalSlewController(AttitudePolicy):
     planned for as well (fixed-time NLP).
     """
 
+    rest_to_rest_only = True
+
     def __init__(
         self,
         inertia: ArrayLike,
@@ -134,12 +120,10 @@ class OptimalSlewController(AttitudePolicy):
         self._memo: dict[bytes, OptimalSlew] = {}
 
     @classmethod
-    def from_env(cls, env: Any, **kwargs: Any) -> OptimalSlewController:
-        """Build from the env's public config (inertia, bounds, rate bound, control step, sub-steps)."""
-        cfg = env_config(env)
-        plant = PlantModel.from_config(cfg)
-        cls._check_plant(plant)
-        return cls(plant.inertia, plant.max_torque, plant.max_rate, plant.control_dt, cfg.n_substeps, **kwargs)
+    def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Also the control step and the RK4 sub-steps (the plan is solved on the env's grid)."""
+        args, kwargs = super().plant_arguments(plant)
+        return (*args, plant.control_dt, plant.n_substeps), kwargs
 
     # ---------------------------------------------------------------- planning
     def plan(self, observation: ArrayLike) -> OptimalSlew:

@@ -190,6 +190,44 @@ class OptimalSlew:
     meta: dict = field(default_factory=dict)
     """Extra settings (max_rate, dt, torque_margin, ...)."""
 
+    @classmethod
+    def zero_length(
+        cls,
+        kind: SlewKind,
+        inertia,
+        max_torque,
+        q0,
+        qf,
+        w0,
+        wf,
+        n_substeps: int,
+        eigenaxis_time,
+        reference_time,
+        status,
+        meta=None,
+    ) -> OptimalSlew:
+        """A manoeuvre of no intervals (nothing to do, or a failed solve): the state stays ``(q0, w0)``."""
+        return cls(
+            kind,
+            0.0,
+            np.zeros(1),
+            np.zeros((0, 3)),
+            np.concatenate([q0, w0])[None],
+            inertia,
+            max_torque,
+            q0,
+            qf,
+            w0,
+            wf,
+            n_substeps,
+            eigenaxis_time,
+            reference_time,
+            0.0,
+            0,
+            status,
+            meta=dict(meta or {}),
+        )
+
     @property
     def n_intervals(self) -> int:
         return int(self.torques.shape[0])

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from baselines.optimal.cache import _cache_path, _key_floats, _lookup, _store
+from baselines.optimal.cache import _cache_path, _lookup, _problem_key, _store
 from baselines.optimal.nlp import _check, _guess, _ok, _Raw, _solve_nlp, _transfer
 from baselines.optimal.problem import (
     OptimalSlew,
@@ -83,20 +83,20 @@ def optimal_min_time(
     if not (math.isfinite(float(smoothing)) and float(smoothing) >= 0.0):
         raise ValueError(f"smoothing must be a finite number >= 0, got {smoothing!r}")
     tol = _as_positive(tol, "tol")
-    key = {
-        "kind": SlewKind.MIN_TIME.value,
-        "inertia": _key_floats(J),
-        "max_torque": _key_floats(mmax),
-        "q0": _key_floats(q0),
-        "qf": _key_floats(qf),
-        "w0": _key_floats(w0),
-        "wf": _key_floats(wf),
-        "n": n,
-        "nsub": nsub,
-        "max_rate": max_rate,
-        "smoothing": float(smoothing),
-        "tol": tol,
-    }
+    key = _problem_key(
+        SlewKind.MIN_TIME,
+        J,
+        mmax,
+        q0,
+        qf,
+        w0,
+        wf,
+        n=n,
+        nsub=nsub,
+        max_rate=max_rate,
+        smoothing=float(smoothing),
+        tol=tol,
+    )
     path = _cache_path(cache, key)
     hit = _lookup(path)
     if hit is not None:
@@ -104,26 +104,8 @@ def optimal_min_time(
 
     rest = not (np.any(w0) or np.any(wf))
     if rest and float(error_angle(q0, qf)) == 0.0:  # nothing to do
-        t_eig = 0.0
-        result = OptimalSlew(
-            SlewKind.MIN_TIME,
-            0.0,
-            np.zeros(1),
-            np.zeros((0, 3)),
-            np.concatenate([q0, w0])[None],
-            J,
-            mmax,
-            q0,
-            qf,
-            w0,
-            wf,
-            nsub,
-            t_eig,
-            0.0,
-            0.0,
-            0,
-            "Trivial",
-            meta={"max_rate": max_rate},
+        result = OptimalSlew.zero_length(
+            SlewKind.MIN_TIME, J, mmax, q0, qf, w0, wf, nsub, 0.0, 0.0, "Trivial", meta={"max_rate": max_rate}
         )
         return _store(result, path)
 
@@ -220,20 +202,20 @@ def optimal_grid_slew(
         cache=cache,
     )
     J, mmax, q0, qf, w0, wf, nsub = ref.inertia, ref.max_torque, ref.q0, ref.qf, ref.w0, ref.wf, ref.n_substeps
-    key = {
-        "kind": SlewKind.GRID.value,
-        "inertia": _key_floats(J),
-        "max_torque": _key_floats(mmax),
-        "q0": _key_floats(q0),
-        "qf": _key_floats(qf),
-        "w0": _key_floats(w0),
-        "wf": _key_floats(wf),
-        "n": ref.n_intervals,
-        "nsub": nsub,
-        "max_rate": ref.meta.get("max_rate"),
-        "dt": dt,
-        "margin": margin,
-    }
+    key = _problem_key(
+        SlewKind.GRID,
+        J,
+        mmax,
+        q0,
+        qf,
+        w0,
+        wf,
+        n=ref.n_intervals,
+        nsub=nsub,
+        max_rate=ref.meta.get("max_rate"),
+        dt=dt,
+        margin=margin,
+    )
     path = _cache_path(cache, key)
     hit = _lookup(path)
     if hit is not None:
