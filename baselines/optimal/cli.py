@@ -35,30 +35,19 @@ def parser() -> argparse.ArgumentParser:
         prog="python -m baselines.optimal",
         description="Minimum-time slew vs eigenaxis slew (symmetric body, 180 deg about a principal axis by default).",
     )
-    p.add_argument(
-        "--inertia",
-        type=float,
-        nargs=3,
-        default=(1.0, 1.0, 1.0),
-        metavar=("J1", "J2", "J3"),
-        help="principal moments [kg m^2]: finite, > 0, satisfying the triangle inequalities (default 1 1 1)",
+    vectors = (  # flag, default, metavar, help
+        (
+            "--inertia",
+            (1.0, 1.0, 1.0),
+            ("J1", "J2", "J3"),
+            "principal moments [kg m^2]: finite, > 0, triangle inequalities",
+        ),
+        ("--max-torque", (1.0, 1.0, 1.0), ("M1", "M2", "M3"), "per-axis torque bounds [N m]: finite, > 0"),
+        ("--axis", (0.0, 0.0, 1.0), ("X", "Y", "Z"), "rotation axis in body axes: finite, not zero; normalised"),
     )
-    p.add_argument(
-        "--max-torque",
-        type=float,
-        nargs=3,
-        default=(1.0, 1.0, 1.0),
-        metavar=("M1", "M2", "M3"),
-        help="per-axis torque bounds [N m]: finite, > 0 (default 1 1 1)",
-    )
-    p.add_argument(
-        "--axis",
-        type=float,
-        nargs=3,
-        default=(0.0, 0.0, 1.0),
-        metavar=("X", "Y", "Z"),
-        help="rotation axis in body axes: finite, not zero; normalised (default 0 0 1)",
-    )
+    for flag, default, metavar, text in vectors:
+        shown = " ".join(f"{v:g}" for v in default)
+        p.add_argument(flag, type=float, nargs=3, default=default, metavar=metavar, help=f"{text} (default {shown})")
     p.add_argument(
         "--angle",
         type=float,
