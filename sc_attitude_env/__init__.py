@@ -12,7 +12,7 @@ from gymnasium.envs.registration import register, registry
 
 from sc_attitude_env import _jit_cache
 
-_jit_cache.check()  # before any compiled function is loaded: drop a cache older than its sources
+_jit_cache.install()  # before any compiled module is imported: cache keyed by the sources' digest
 
 __version__ = "0.1.0"
 
