@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import math
 import os
 import platform
 import sys
@@ -105,12 +106,23 @@ def valid_hyperparams(algo: str) -> list[str]:
 
 def load_hyperparams(algo: str, env_id: str, overrides: dict[str, Any], path: Path | None = None) -> dict[str, Any]:
     """``default`` entry, then the env's entry, then ``overrides`` (``env_kwargs`` dicts are merged)."""
+    flag = "--hyperparams-file" if path is not None else "hyperparameter file"
     path = path or HYPERPARAMS_DIR / f"{algo}.yml"
-    table = yaml.safe_load(path.read_text()) or {}
+    try:
+        table = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise ConfigError(f"{flag} {path}: cannot read ({exc.strerror or exc})") from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{flag} {path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    if not isinstance(table, dict):
+        raise ConfigError(f"{flag} {path}: must be a mapping of env ids to hyperparameters, got {type(table).__name__}")
     if "default" not in table:
-        raise ConfigError(f"{path}: missing 'default' entry")
+        raise ConfigError(f"{flag} {path}: missing 'default' entry")
+    for key in ("default", env_id):
+        if table.get(key) is not None and not isinstance(table[key], dict):
+            raise ConfigError(f"{flag} {path}: entry {key!r} must be a mapping of hyperparameters, got {table[key]!r}")
     hp: dict[str, Any] = {}
-    for layer in (table["default"], table.get(env_id) or {}, overrides):
+    for layer in (table["default"] or {}, table.get(env_id) or {}, overrides):
         for k, v in layer.items():
             if k in ("env_kwargs", "policy_kwargs", "features_kwargs") and isinstance(v, dict):
                 hp[k] = {**hp.get(k, {}), **v}
@@ -120,7 +132,136 @@ def load_hyperparams(algo: str, env_id: str, overrides: dict[str, Any], path: Pa
     unknown = sorted(set(hp) - set(valid))
     if unknown:
         raise ConfigError(f"unknown {algo} hyperparameter(s) {unknown}; valid: {', '.join(valid)}")
-    return hp
+    return check_hyperparam_values(hp)
+
+
+def _hp_checks() -> dict[str, Any]:
+    """Validators of hyperparameter values: ``name -> f(value, name) -> value`` (raise ValueError)."""
+    from sc_attitude_env.core import validation as V
+
+    def num(value: Any, name: str) -> Any:  # YAML reads 3e-4 (no dot) as a string
+        if isinstance(value, str):
+            try:
+                return float(value)
+            except ValueError:
+                pass
+        return value
+
+    def pos(value, name):
+        return V.positive(num(value, name), name)
+
+    def nonneg(value, name):
+        return V.positive(num(value, name), name, allow_zero=True)
+
+    def unit(value, name):
+        return V.in_range(num(value, name), name, 0.0, 1.0)
+
+    def unit_open(value, name):
+        return V.in_range(num(value, name), name, 0.0, 1.0, lo_open=True)
+
+    def count(lo):
+        return lambda value, name: V.integer(num(value, name), name, lo=lo)
+
+    def schedule(value, name):  # a number > 0 or lin_<number > 0>
+        if isinstance(value, str) and value.startswith("lin_"):
+            V.positive(num(value[4:], name), f"{name} (lin_<initial value>)")
+            return value
+        return pos(value, name)
+
+    def optional(check):
+        return lambda value, name: None if value is None else check(value, name)
+
+    def flag(value, name):
+        if not isinstance(value, bool):
+            raise ValueError(f"{name} must be true or false, got {value!r}")
+        return value
+
+    def ent_coef(value, name):  # SAC: auto, auto_<init>
+        if isinstance(value, str) and (value == "auto" or value.startswith("auto_")):
+            if value != "auto":
+                V.positive(num(value[5:], name), f"{name} (auto_<initial value>)")
+            return value
+        return nonneg(value, name)
+
+    def target_entropy(value, name):
+        return value if value == "auto" else V.finite(num(value, name), name)
+
+    def train_freq(value, name):
+        if isinstance(value, (list, tuple)):
+            if len(value) != 2 or value[1] not in ("step", "episode"):
+                raise ValueError(f"{name} must be an integer >= 1 or [n, 'step' | 'episode'], got {value!r}")
+            return [V.integer(num(value[0], name), name, lo=1), value[1]]
+        return V.integer(num(value, name), name, lo=1)
+
+    def gradient_steps(value, name):
+        v = V.integer(num(value, name), name, lo=-1)
+        if v == 0:
+            raise ValueError(f"{name} must be an integer >= 1 or -1 (as many as env steps), got {value!r}")
+        return v
+
+    def mapping(value, name):
+        if value is not None and not isinstance(value, dict):
+            raise ValueError(f"{name} must be a mapping, got {value!r}")
+        return value
+
+    def normalize(value, name):
+        if not isinstance(value, (bool, dict)):
+            raise ValueError(f"{name} must be true, false or a mapping of VecNormalize arguments, got {value!r}")
+        return value
+
+    def policy(value, name):
+        if not isinstance(value, str) or not value:
+            raise ValueError(f"{name} must be a policy name such as MlpPolicy, got {value!r}")
+        return value
+
+    return {
+        "n_timesteps": pos,
+        "n_envs": count(1),
+        "learning_rate": schedule,
+        "clip_range": schedule,
+        "clip_range_vf": optional(schedule),
+        "n_steps": count(1),
+        "batch_size": count(1),
+        "n_epochs": count(1),
+        "gamma": unit_open,
+        "gae_lambda": unit,
+        "ent_coef": ent_coef,
+        "vf_coef": nonneg,
+        "max_grad_norm": pos,
+        "target_kl": optional(pos),
+        "normalize_advantage": flag,
+        "use_sde": flag,
+        "sde_sample_freq": count(-1),
+        "stats_window_size": count(1),
+        "buffer_size": count(1),
+        "learning_starts": count(0),
+        "tau": unit_open,
+        "train_freq": train_freq,
+        "gradient_steps": gradient_steps,
+        "target_update_interval": count(1),
+        "target_entropy": target_entropy,
+        "optimize_memory_usage": flag,
+        "use_sde_at_warmup": flag,
+        "normalize": normalize,
+        "policy": policy,
+        "policy_kwargs": mapping,
+        "env_kwargs": mapping,
+        "features_kwargs": mapping,
+    }
+
+
+def check_hyperparam_values(hp: dict[str, Any]) -> dict[str, Any]:
+    """Each known hyperparameter's value in its range (``learning_rate=abc``, ``n_steps=0``,
+    ``gamma=2`` raise :class:`ConfigError` naming it); numeric strings (YAML's ``3e-4``) become numbers."""
+    checks = _hp_checks()
+    out = dict(hp)
+    for key, value in hp.items():
+        if key in checks:
+            try:
+                out[key] = checks[key](value, key)
+            except ValueError as exc:
+                raise ConfigError(f"hyperparameter {exc}") from None
+    return out
 
 
 def check_env_id(env_id: str) -> None:
@@ -153,6 +294,11 @@ def check_curriculum(env_id: str, env_kwargs: dict[str, Any], stages: Any, n_tim
         isinstance(st, dict) and set(st) == {"at", "env_kwargs"} for st in stages
     ):
         raise ConfigError(f"curriculum must be a list of {{at: steps, env_kwargs: {{...}}}}, got {stages!r}")
+    for st in stages:
+        if isinstance(st["at"], bool) or not isinstance(st["at"], (int, float)) or not math.isfinite(st["at"]):
+            raise ConfigError(f"curriculum stage 'at' must be a number of env steps > 0, got {st['at']!r}")
+        if not isinstance(st["env_kwargs"], dict):
+            raise ConfigError(f"curriculum stage env_kwargs must be a mapping, got {st['env_kwargs']!r}")
     out, kw = [], dict(env_kwargs)
     for st in sorted(stages, key=lambda st: float(st["at"])):
         at = int(float(st["at"]))
@@ -290,8 +436,54 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def check_args(args: argparse.Namespace) -> None:
+    """The flags' own ranges, files and folders, before anything runs (raises :class:`ConfigError`
+    naming the flag)."""
+    import zipfile
+
+    from sc_attitude_env.core import validation as V
+
+    def check(fn, *a, **kw):
+        try:
+            return fn(*a, **kw)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+
+    if args.seed < 0:
+        raise ConfigError(f"--seed must be an integer >= 0, got {args.seed}")
+    if args.n_timesteps is not None:
+        check(V.positive, args.n_timesteps, "--n-timesteps")
+    if args.n_envs is not None and args.n_envs < 1:
+        raise ConfigError(f"--n-envs must be an integer >= 1, got {args.n_envs}")
+    check(V.positive, args.eval_freq, "--eval-freq", allow_zero=True)
+    if args.eval_episodes < 1:
+        raise ConfigError(f"--eval-episodes must be an integer >= 1, got {args.eval_episodes}")
+    check(V.positive, args.checkpoint_freq, "--checkpoint-freq", allow_zero=True)
+    if args.time_budget is not None:
+        check(V.positive, args.time_budget, "--time-budget", unit="minutes")
+    if args.threads < 1:
+        raise ConfigError(f"--threads must be an integer >= 1, got {args.threads}")
+    if args.run_name is not None:
+        check(V.plain_name, args.run_name, "--run-name")
+    check(V.writable_dir, args.output_dir, "--output-dir")
+    if args.hyperparams_file is not None and not Path(args.hyperparams_file).is_file():
+        raise ConfigError(f"--hyperparams-file {args.hyperparams_file}: no such file")
+    if args.resume is not None:
+        if not Path(args.resume).is_file():
+            raise ConfigError(f"--resume {args.resume}: file not found")
+        try:
+            with zipfile.ZipFile(args.resume) as z:
+                names = set(z.namelist())
+                bad = z.testzip()
+        except (zipfile.BadZipFile, OSError) as exc:
+            raise ConfigError(f"--resume {args.resume}: not a stable-baselines3 model zip ({exc})") from None
+        if bad is not None or not {"data", "policy.pth"} <= names:
+            raise ConfigError(f"--resume {args.resume}: not a stable-baselines3 model zip (needs data and policy.pth)")
+
+
 def resolve(args: argparse.Namespace) -> dict[str, Any]:
     """Validate the command line; return the resolved run config (raises :class:`ConfigError`)."""
+    check_args(args)
     algo = args.algo.lower()
     if algo not in ALGOS:
         raise ConfigError(f"unknown algo {args.algo!r}; valid: {', '.join(ALGOS)}")
@@ -307,6 +499,8 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     hp.pop("n_envs", None)
     if n_timesteps <= 0 or n_envs <= 0:
         raise ConfigError(f"n_timesteps and n_envs must be > 0, got {n_timesteps}, {n_envs}")
+    if algo == "ppo" and int(hp.get("n_steps", 2048)) * n_envs < 2:
+        raise ConfigError(f"n_steps * n_envs must be > 1 for PPO, got {hp.get('n_steps')} * {n_envs}")
     sb3_kwargs(algo, hp)  # validates names early
     if "reward_shaping" in hp:
         from agents.shaping import check_shaping
@@ -315,6 +509,9 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
             hp["reward_shaping"] = check_shaping(hp["reward_shaping"])
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
+    aliases = sorted(getattr(_algo_class(algo), "policy_aliases", {}))
+    if aliases and hp.get("policy", "MlpPolicy") not in aliases:
+        raise ConfigError(f"hyperparameter policy must be one of {', '.join(aliases)}, got {hp.get('policy')!r}")
     hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps)
     if not hp["curriculum"]:
         hp.pop("curriculum")
@@ -331,8 +528,8 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
-def train(args: argparse.Namespace, argv: list[str]) -> Path:
-    cfg = resolve(args)
+def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None = None) -> Path:
+    cfg = cfg or resolve(args)
     import torch
 
     torch.set_num_threads(max(1, args.threads))
@@ -547,13 +744,29 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.resume is not None and not args.resume.exists():
-        parser.error(f"--resume {args.resume}: file not found")
     try:
-        train(args, argv)
+        cfg = resolve(args)
     except ConfigError as exc:
         parser.error(str(exc))
+    run_dir = args.output_dir / cfg["run_name"]
+    new_dir = not run_dir.exists()
+    try:
+        train(args, argv, cfg)
+    except BaseException as exc:
+        # a failed run leaves no partial folder behind: one this command created is removed unless
+        # training produced something to keep (an evaluation, a checkpoint, a model)
+        if new_dir and run_dir.is_dir() and not any((run_dir / f).exists() for f in _TRAINING_OUTPUTS):
+            import shutil
+
+            shutil.rmtree(run_dir, ignore_errors=True)
+        if isinstance(exc, ConfigError):
+            parser.error(str(exc))
+        raise
     return 0
+
+
+_TRAINING_OUTPUTS = ("evaluations.csv", "checkpoints", "model.zip", "best_model.zip")
+"""Files of a run worth keeping after a failure (``--resume`` continues from a checkpoint)."""
 
 
 if __name__ == "__main__":

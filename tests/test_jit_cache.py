@@ -19,13 +19,13 @@ PKG = Path(sc_attitude_env.__file__).resolve().parent
 
 # a compiled function of kernel.py that inlines one of dynamics.py: an edit of dynamics.py alone
 # changes its result, and numba's own check (kernel.py's source stamp) does not see it
-PROBE_DYNAMICS = '''
+PROBE_DYNAMICS = """
 
 @_jit_inline
 def _probe_factor():
     return 2.0
-'''
-PROBE_KERNEL = '''
+"""
+PROBE_KERNEL = """
 
 from sc_attitude_env.core.dynamics import _probe_factor  # noqa: E402
 
@@ -33,7 +33,7 @@ from sc_attitude_env.core.dynamics import _probe_factor  # noqa: E402
 @_jit
 def _cache_probe(x):
     return x * _probe_factor()
-'''
+"""
 RUN = """
 import sys
 import numpy as np

@@ -214,7 +214,7 @@ def test_sac_smoke(tmp_path):
             ["--algo", "ppo", "--env", ENV, "--hyperparams", "curriculum=[{at: 10, env_kwargs: {inertia: [1, 1, 1]}}]"],
             "curriculum may only change",
         ),
-        (["--algo", "ppo", "--env", ENV, "--time-budget", "0"], "--time-budget must be > 0"),
+        (["--algo", "ppo", "--env", ENV, "--time-budget", "0"], "--time-budget must be a finite number > 0"),
         (
             ["--algo", "ppo", "--env", ENV, "--env-kwargs", "reward_tork=1"],
             "unexpected keyword argument 'reward_tork'",

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+import tempfile
 from collections.abc import Iterable
 from typing import Any
 
@@ -27,6 +29,8 @@ __all__ = [
     "real_rows",
     "seed_value",
     "validate_inertia",
+    "writable_dir",
+    "plain_name",
 ]
 
 
@@ -199,3 +203,32 @@ def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:
             "inequality J1 + J2 >= J3"
         )
     return arr
+
+
+def writable_dir(path: Any, name: str = "--out") -> None:
+    """``path`` is a writable folder, or one that can be created; ``ValueError`` naming ``name``.
+
+    Nothing is left behind: a probe file is created and removed in the nearest existing folder,
+    and a missing folder is not created.
+    """
+    p = os.fspath(path)
+    if os.path.exists(p) and not os.path.isdir(p):
+        raise ValueError(f"{name}: {p!r} exists and is not a folder")
+    probe = os.path.abspath(p)
+    while not os.path.exists(probe):
+        probe = os.path.dirname(probe)
+    if not os.path.isdir(probe):
+        raise ValueError(f"{name}: cannot create {p!r}: {probe!r} is not a folder")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=probe, prefix=".write-test-")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise ValueError(f"{name}: {p!r} is not writable ({exc.strerror or exc})") from None
+
+
+def plain_name(value: Any, name: str) -> str:
+    """A file or folder name without a path: not empty, no ``/`` or ``\\``, not ``.`` or ``..``."""
+    if not isinstance(value, str) or not value or value in (".", "..") or any(c in value for c in "/\\\0"):
+        raise ValueError(f"{name} must be a plain folder name (no '/', '\\', '..'), got {value!r}")
+    return value
