@@ -112,7 +112,7 @@ def install() -> bool:
         _DIGEST = sources_digest()
         from numba.core import caching
 
-        impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl")
+        impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
         classes = impl._locator_classes
         ours = _make_locators()
         if not ours:
