@@ -116,6 +116,25 @@ def main(argv: list[str] | None = None) -> int:
     groups_dirs = ([args.runs] if args.runs else []) + args.more
     if not groups_dirs:
         p.error("give at least one run dir")
+    if len(args.label) > len(groups_dirs):
+        p.error(f"--label given {len(args.label)} times for {len(groups_dirs)} group(s) of runs")
+    need = ("timesteps", "success_rate", "mean_final_error_deg", "mean_settle_ratio", "mean_fuel", "wall_time_s")
+    for d in (d for g in groups_dirs for d in g):
+        try:
+            cols = read_evaluations(d)
+        except (ValueError, OSError, UnicodeDecodeError, csv.Error) as exc:
+            p.error(f"runs: {exc}")
+        missing = [c for c in need if c not in cols]
+        if missing:
+            p.error(f"runs: {Path(d) / 'evaluations.csv'} lacks the numeric column(s) {missing}")
+    if args.out.suffix.lower() not in (".png", ".pdf", ".svg"):
+        p.error(f"--out must be a .png, .pdf or .svg file, got {str(args.out)!r}")
+    try:
+        from sc_attitude_env.core import validation as V
+
+        V.writable_dir(args.out.parent, "--out")
+    except ValueError as exc:
+        p.error(str(exc))
     labels = args.label + [f"group {i}" for i in range(len(args.label), len(groups_dirs))]
     vlines = {}
     for v in args.vline:
@@ -124,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
             vlines[float(x)] = text
         except ValueError:
             p.error(f"--vline must be STEPS:LABEL, got {v!r}")
+        if not np.isfinite(float(x)) or float(x) < 0:
+            p.error(f"--vline STEPS must be a finite number >= 0, got {v!r}")
     try:
         out = plot_learning_curves(dict(zip(labels, groups_dirs)), args.out, vlines=vlines)
     except ValueError as exc:

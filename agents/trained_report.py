@@ -105,6 +105,51 @@ def ship(run_dir: Path, name: str, checkpoint: str = "best", root: Path = TRAINE
     return dest
 
 
+def _checkpoint_zip(run_dir: Path, checkpoint: str) -> Path:
+    if checkpoint in ("best", "final"):
+        return Path(run_dir) / f"{'best_' if checkpoint == 'best' else ''}model.zip"
+    return Path(checkpoint)
+
+
+def check_ship(run_dir: Path, name: str, checkpoint: str, root: Path = TRAINED) -> None:
+    """The arguments of ``ship`` before anything is copied (``ValueError`` naming the argument)."""
+    import zipfile
+
+    from sc_attitude_env.core import validation as V
+
+    V.plain_name(name, "name")
+    if not Path(run_dir).is_dir():
+        raise ValueError(f"run_dir {str(run_dir)!r}: no such folder")
+    if not (Path(run_dir) / "config.yml").is_file():
+        raise ValueError(f"run_dir {str(run_dir)!r}: no config.yml (not a run folder of agents.train)")
+    try:
+        cfg = yaml.safe_load((Path(run_dir) / "config.yml").read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"run_dir {str(run_dir)!r}: unreadable config.yml ({exc})") from None
+    if not isinstance(cfg, dict) or not {"algo", "env_id", "n_timesteps", "n_envs", "seed"} <= set(cfg):
+        raise ValueError(f"run_dir {str(run_dir)!r}: config.yml lacks algo/env_id/n_timesteps/n_envs/seed")
+    zip_path = _checkpoint_zip(run_dir, checkpoint)
+    if not zip_path.is_file():
+        raise ValueError(f"--checkpoint {checkpoint}: no file {str(zip_path)!r} (best, final or a checkpoint zip)")
+    try:
+        with zipfile.ZipFile(zip_path) as z:
+            ok = {"data", "policy.pth"} <= set(z.namelist())
+    except (zipfile.BadZipFile, OSError):
+        ok = False
+    if not ok:
+        raise ValueError(f"--checkpoint {checkpoint}: {str(zip_path)!r} is not a stable-baselines3 model zip")
+    V.writable_dir(root / name, "name")
+
+
+def check_report_out(out: Path) -> None:
+    """``--out``: an existing, writable folder (it holds the shipped agents the report scores)."""
+    from sc_attitude_env.core import validation as V
+
+    if not Path(out).is_dir():
+        raise ValueError(f"--out {str(out)!r}: no such folder (it must hold the shipped agents, e.g. agents/trained)")
+    V.writable_dir(out, "--out")
+
+
 def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder: Path) -> str:
     s = scores["slew"]
     return "\n".join(
@@ -161,13 +206,30 @@ def main(argv: list[str] | None = None) -> int:
         sp.add_argument("--checkpoint", default="best", help="best, final or a checkpoint zip of the run")
         sp.add_argument("--note", default=None, help="how the checkpoint was selected (goes into config.yml)")
         a = sp.parse_args(argv[1:])
-        print(f"shipped {ship(a.run_dir, a.name, a.checkpoint, note=a.note)}")
+        try:
+            check_ship(a.run_dir, a.name, a.checkpoint)
+        except ValueError as exc:
+            sp.error(str(exc))
+        dest = TRAINED / a.name
+        new_dir = not dest.exists()
+        try:
+            print(f"shipped {ship(a.run_dir, a.name, a.checkpoint, note=a.note)}")
+        except BaseException:
+            if new_dir:  # no half-shipped agent folder left behind
+                import shutil
+
+                shutil.rmtree(dest, ignore_errors=True)
+            raise
         return 0
     p = argparse.ArgumentParser(prog="python -m agents.trained_report", description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, default=TRAINED)
     p.add_argument("--no-optimal", action="store_true", help="skip the CasADi optimal reference and policy")
     p.add_argument("--no-plots", action="store_true")
     args = p.parse_args(argv)
+    try:
+        check_report_out(args.out)
+    except ValueError as exc:
+        p.error(str(exc))
 
     from agents.evaluate import evaluate, evaluate_all
     from agents.policies import default_policies, load_sb3, trained_agents

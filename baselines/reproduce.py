@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -49,6 +50,7 @@ from baselines.lyapunov import LyapunovController, UnwindingController
 from baselines.orbital import OrbitalController
 from baselines.policy import AttitudePolicy, cross, qmul
 from baselines.slew import EigenaxisSlewController
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import (
     axis_angle_to_quat,
     dcm,
@@ -629,10 +631,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("results/reproduce"), help="output directory (JSON, PNG)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     args = parser.parse_args(argv)
+    try:  # every flag before the run (which takes a while): exit 2 naming it
+        V.writable_dir(args.out, "--out")
+    except ValueError as exc:
+        parser.error(str(exc))
+    if not args.no_plots:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            parser.error("the figures need matplotlib (pip install matplotlib), or pass --no-plots")
     t0 = time.perf_counter()
     exps = run_all()
     print(format_table(exps))
-    files = write_outputs(exps, args.out, plots=not args.no_plots, wall_time=time.perf_counter() - t0)
+    new_dir = not Path(args.out).exists()
+    try:
+        files = write_outputs(exps, args.out, plots=not args.no_plots, wall_time=time.perf_counter() - t0)
+    except BaseException:
+        if new_dir:  # no partial output folder left behind
+            shutil.rmtree(args.out, ignore_errors=True)
+        raise
     print(f"\nwrote {', '.join(str(f) for f in files)}")
     print(f"wall time {time.perf_counter() - t0:.1f} s")
     return 0
