@@ -497,3 +497,133 @@ def test_non_finite_state_kernel_status():
     env.reset(seed=0)
     env.step(np.ones(3))
     assert int(env._status[0]) == K.NONFINITE and K.NONFINITE != K.FAILURE
+
+
+# --- command lines ------------------------------------------------------------------------------
+# (module, argv, text the message must contain); each exits with status 2 before doing any work.
+TRAIN = ["--algo", "ppo", "--env", REORIENT]
+CLI = [
+    ("agents.train", TRAIN + ["--n-timesteps", "nan"], "--n-timesteps"),
+    ("agents.train", TRAIN + ["--n-timesteps", "-1"], "--n-timesteps"),
+    ("agents.train", TRAIN + ["--n-timesteps", "inf"], "--n-timesteps"),
+    ("agents.train", TRAIN + ["--n-envs", "0"], "--n-envs"),
+    ("agents.train", TRAIN + ["--seed", "-1"], "--seed"),
+    ("agents.train", TRAIN + ["--eval-episodes", "0"], "--eval-episodes"),
+    ("agents.train", TRAIN + ["--eval-freq", "nan"], "--eval-freq"),
+    ("agents.train", TRAIN + ["--checkpoint-freq", "-5"], "--checkpoint-freq"),
+    ("agents.train", TRAIN + ["--time-budget", "0"], "--time-budget"),
+    ("agents.train", TRAIN + ["--time-budget", "nan"], "--time-budget"),
+    ("agents.train", TRAIN + ["--threads", "0"], "--threads"),
+    ("agents.train", TRAIN + ["--run-name", "../../x"], "--run-name"),
+    ("agents.train", TRAIN + ["--run-name", "a/b"], "--run-name"),
+    ("agents.train", TRAIN + ["--output-dir", "/etc/passwd"], "--output-dir"),
+    ("agents.train", TRAIN + ["--output-dir", "/etc/passwd/runs"], "--output-dir"),
+    ("agents.train", TRAIN + ["--output-dir", "/proc/no-such/runs"], "--output-dir"),
+    ("agents.train", TRAIN + ["--hyperparams-file", "/no/such.yml"], "--hyperparams-file"),
+    ("agents.train", TRAIN + ["--hyperparams-file", "{bad_yaml}"], "--hyperparams-file"),
+    ("agents.train", TRAIN + ["--hyperparams-file", "{list_yaml}"], "--hyperparams-file"),
+    ("agents.train", TRAIN + ["--hyperparams-file", "{entry_yaml}"], "--hyperparams-file"),
+    ("agents.train", TRAIN + ["--resume", "{bad_zip}"], "--resume"),
+    ("agents.train", TRAIN + ["--resume", "/no/such.zip"], "--resume"),
+    ("agents.train", TRAIN + ["--hyperparams", "learning_rate=abc"], "learning_rate"),
+    ("agents.train", TRAIN + ["--hyperparams", "learning_rate=lin_abc"], "learning_rate"),
+    ("agents.train", TRAIN + ["--hyperparams", "learning_rate=-3e-4"], "learning_rate"),
+    ("agents.train", TRAIN + ["--hyperparams", "n_steps=0"], "n_steps"),
+    ("agents.train", TRAIN + ["--hyperparams", "n_steps=2.5"], "n_steps"),
+    ("agents.train", TRAIN + ["--hyperparams", "gamma=2"], "gamma"),
+    ("agents.train", TRAIN + ["--hyperparams", "gamma=0"], "gamma"),
+    ("agents.train", TRAIN + ["--hyperparams", "gae_lambda=1.5"], "gae_lambda"),
+    ("agents.train", TRAIN + ["--hyperparams", "batch_size=0"], "batch_size"),
+    ("agents.train", TRAIN + ["--hyperparams", "n_epochs=true"], "n_epochs"),
+    ("agents.train", TRAIN + ["--hyperparams", "ent_coef=-0.1"], "ent_coef"),
+    ("agents.train", TRAIN + ["--hyperparams", "clip_range=0"], "clip_range"),
+    ("agents.train", TRAIN + ["--hyperparams", "max_grad_norm=nan"], "max_grad_norm"),
+    ("agents.train", TRAIN + ["--hyperparams", "normalize=maybe"], "normalize"),
+    ("agents.train", TRAIN + ["--hyperparams", "policy=NoSuchPolicy"], "policy"),
+    ("agents.train", TRAIN + ["--hyperparams", "n_timesteps=abc"], "n_timesteps"),
+    ("agents.train", TRAIN + ["--hyperparams", "curriculum=[{at: abc, env_kwargs: {}}]"], "curriculum"),
+    ("agents.train", ["--algo", "sac", "--env", REORIENT, "--hyperparams", "tau=0"], "tau"),
+    ("agents.train", ["--algo", "sac", "--env", REORIENT, "--hyperparams", "buffer_size=0"], "buffer_size"),
+    ("agents.train", ["--algo", "sac", "--env", REORIENT, "--hyperparams", "train_freq=[1, hour]"], "train_freq"),
+    ("agents.train", ["--algo", "sac", "--env", REORIENT, "--hyperparams", "gradient_steps=0"], "gradient_steps"),
+    ("agents.train", ["--algo", "sac", "--env", REORIENT, "--hyperparams", "ent_coef=auto_x"], "ent_coef"),
+    ("agents.train", TRAIN + ["--env-kwargs", "control_dt='0.2'"], "control_dt"),
+    ("agents.train", TRAIN + ["--env-kwargs", "orbit_radius=1000"], "orbit_radius"),
+    ("baselines.reproduce", ["--out", "/etc/passwd"], "--out"),
+    ("baselines.reproduce", ["--out", "/etc/passwd/sub"], "--out"),
+    ("baselines.reproduce", ["--out", "/proc/no-such/out"], "--out"),
+    ("agents.trained_report", ["--out", "/no/such/folder"], "--out"),
+    ("agents.trained_report", ["--out", "/etc/passwd"], "--out"),
+    ("agents.trained_report", ["ship", "/no/such/run", "x"], "run_dir"),
+    ("agents.trained_report", ["ship", "{run}", "../escape"], "name"),
+    ("agents.trained_report", ["ship", "{run}", "x", "--checkpoint", "best"], "--checkpoint"),
+    ("agents.trained_report", ["ship", "{run}", "x", "--checkpoint", "{bad_zip}"], "--checkpoint"),
+    ("agents.trained_report", ["ship", "{bad_run}", "x"], "run_dir"),
+    ("agents.learning_curves", ["/no/such/run"], "runs"),
+    ("agents.learning_curves", ["{bad_run}"], "runs"),
+    ("agents.learning_curves", ["{run}", "--out", "curves.txt"], "--out"),
+    ("agents.learning_curves", ["{run}", "--out", "/etc/passwd/c.png"], "--out"),
+    ("agents.learning_curves", ["{run}", "--label", "a", "--label", "b"], "--label"),
+    ("agents.learning_curves", ["{run}", "--vline", "x:label"], "--vline"),
+    ("agents.learning_curves", ["{run}", "--vline", "inf:label"], "--vline"),
+    ("agents.learning_curves", [], "run dir"),
+]
+
+
+@pytest.fixture
+def cli_files(tmp_path):
+    """Files the CLI cases refer to: bad YAML, a corrupt zip, a run folder, a broken run folder."""
+    (tmp_path / "bad.yml").write_text("default: [1, 2\n")
+    (tmp_path / "list.yml").write_text("- 1\n- 2\n")
+    (tmp_path / "entry.yml").write_text(f"default:\n  gamma: 0.9\n{REORIENT}: 3\n")
+    (tmp_path / "bad.zip").write_bytes(b"PK\x03\x04 not really a zip")
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yml").write_text("algo: ppo\nenv_id: ScAttitude/Reorient-v0\nn_timesteps: 10\nn_envs: 1\nseed: 0\n")
+    (run / "evaluations.csv").write_text(
+        "timesteps,success_rate,mean_final_error_deg,mean_settle_ratio,mean_fuel,wall_time_s\n10,0.5,1.0,1.2,3.0,4\n"
+    )
+    bad_run = tmp_path / "bad_run"
+    bad_run.mkdir()
+    (bad_run / "evaluations.csv").write_text("timesteps\n")
+    return {
+        "bad_yaml": tmp_path / "bad.yml",
+        "list_yaml": tmp_path / "list.yml",
+        "entry_yaml": tmp_path / "entry.yml",
+        "bad_zip": tmp_path / "bad.zip",
+        "run": run,
+        "bad_run": bad_run,
+    }
+
+
+@pytest.mark.parametrize(("module", "argv", "name"), CLI, ids=[f"cli-{m.split('.')[1]}-{n}" for m, _, n in CLI])
+def test_bad_cli_input_exits_2_naming_the_flag(module, argv, name, cli_files, tmp_path, monkeypatch, capsys):
+    import importlib
+
+    monkeypatch.chdir(tmp_path)  # any output would land here: checked below
+    mod = importlib.import_module(module)
+    argv = [str(cli_files[a[1:-1]]) if a[1:-1] in cli_files and a[0] == "{" else a for a in argv]
+    if module == "agents.train" and "--output-dir" not in argv:
+        argv += ["--output-dir", str(tmp_path / "runs")]
+    if module == "agents.trained_report" and argv[:1] == ["ship"]:
+        monkeypatch.setattr(mod, "TRAINED", tmp_path / "trained")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    with pytest.raises(SystemExit) as exc:
+        mod.main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert name in err.splitlines()[-1], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # no folder or file left behind
+
+
+def test_train_failure_after_setup_leaves_no_run_folder(tmp_path, monkeypatch):
+    """A run that fails once its folder exists (here: building the envs) removes that folder."""
+    from agents import train
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("envs could not be built")
+
+    monkeypatch.setattr(train, "make_vec_env", broken)
+    with pytest.raises(RuntimeError, match="envs could not be built"):
+        train.main(TRAIN + ["--output-dir", str(tmp_path / "runs"), "--run-name", "r", "--n-timesteps", "64"])
+    assert not (tmp_path / "runs" / "r").exists()
