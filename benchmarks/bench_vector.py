@@ -21,6 +21,16 @@ not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the s
 
     python benchmarks/bench_vector.py            # ~1 min
     python benchmarks/bench_vector.py --quick    # N <= 8192, ~40 s
+    python benchmarks/bench_vector.py --contention   # one busy process started by the script, ~1 min
+
+``--contention`` starts one CPU-bound process of its own (a pure-Python loop, as a learner or
+another job would be) for the duration of the measurement and compares, at N = 1024 and 8192
+(``--sizes``), the default vector env (``parallel=None``: the serial/parallel chooser) with the
+same env forced to the serial kernel path (``parallel=False``) and to the parallel one
+(``parallel=True``); each ratio is the median over interleaved rounds of same-round rates. The
+target is default >= 0.95x serial-only with one core busy. Without ``--contention`` the same
+columns appear in the table as ``native``, ``serial only`` and ``parallel only`` (quiet machine:
+the chooser should pick parallel where it is faster).
 """
 
 from __future__ import annotations
@@ -29,7 +39,9 @@ import argparse
 import functools
 import math
 import os
+import subprocess
 import sys
+import time
 import tracemalloc
 
 import gymnasium as gym
@@ -163,6 +175,55 @@ def memory(n: int) -> tuple[float, float, float]:
     return env.array_nbytes() / n, traced / n, rss / n
 
 
+BUSY = "while True: pass"
+"""The busy process of ``--contention``: one core's worth of pure-Python work."""
+
+
+def contention(sizes: list[int], rounds: int, min_time: float) -> None:
+    """Default env (chooser) vs forced serial / parallel paths with one busy process of our own."""
+    busy = subprocess.Popen([sys.executable, "-c", BUSY])
+    try:
+        time.sleep(1.0)  # let the busy process take its core
+        print(f"# contention: vector env steps/s with one busy process (pid {busy.pid}, `{BUSY}`) running")
+        print(f"# {rounds} rounds x >= {min_time} s per measurement, interleaved")
+        print(f"# machine: {C.machine()}")
+        rng = np.random.default_rng(0)
+        rows = []
+        for n in sizes:
+            default, env, _ = native_stepper(n, rng)
+            steppers = {
+                "default": default,
+                "serial only": native_stepper(n, rng, parallel=False)[0],
+                "parallel only": native_stepper(n, rng, parallel=True)[0],
+            }
+            for step in steppers.values():  # warm-up: the chooser settles, caches are hot
+                C.rate(step, min_time)
+            rates: dict[str, list[float]] = {k: [] for k in steppers}
+            for _ in range(rounds):
+                for k, step in steppers.items():
+                    rates[k].append(C.rate(step, min_time))
+            ratio = functools.partial(_ratio, rates)
+            rows.append(
+                [n]
+                + [C.fmt_rate(C.median(rates[k])) for k in steppers]
+                + [ratio("default", "serial only"), ratio("parallel only", "serial only")]
+            )
+            ch = env._chooser
+            costs = (
+                ""
+                if ch is None
+                else f"; chooser costs ms/step serial {ch.cost[0] * 1e3:.3g}, parallel {ch.cost[1] * 1e3:.3g}"
+            )
+            print(f"  N={n}: load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}{costs}", flush=True)
+            del steppers, env
+        print()
+        print(C.table(("N", "default", "serial only", "parallel only", "default / serial", "parallel / serial"), rows))
+        print("\ntarget: default >= 0.95x serial only with one core busy")
+    finally:
+        busy.kill()  # the process this function started, by its handle
+        busy.wait()
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="N <= 8192, 2 short rounds")
@@ -170,7 +231,11 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--rounds", type=int, default=None)
     p.add_argument("--min-time", type=float, default=None, help="seconds per measurement")
     p.add_argument("--sync-max", type=int, default=None, help="largest N for SyncVectorEnv")
+    p.add_argument("--contention", action="store_true", help="with one busy process started by the script")
     args = p.parse_args(argv)
+    if args.contention:
+        contention(args.sizes or [1024, 8192], args.rounds or 5, args.min_time or 0.5)
+        return
     sizes = args.sizes or ([1, 64, 1024, 8192] if args.quick else [1, 64, 1024, 8192, 65536])
     rounds = args.rounds or (3 if args.quick else 7)
     min_time = args.min_time or (0.1 if args.quick else 0.15)
@@ -181,6 +246,8 @@ def main(argv: list[str] | None = None) -> None:
     rng = np.random.default_rng(0)
     names = (
         "native",
+        "serial only",
+        "parallel only",
         "same-step",
         "full info",
         "no resets",
@@ -195,6 +262,8 @@ def main(argv: list[str] | None = None) -> None:
         native, native_env, stats = native_stepper(n, rng)
         steppers = {
             "native": native,
+            "serial only": native_stepper(n, rng, parallel=False)[0],
+            "parallel only": native_stepper(n, rng, parallel=True)[0],
             "same-step": native_stepper(n, rng, autoreset_mode="SameStep")[0],
             "full info": native_stepper(n, rng, info_mode="full")[0],
             "no resets": native_stepper(n, rng, max_episode_steps=None)[0],
@@ -205,6 +274,8 @@ def main(argv: list[str] | None = None) -> None:
         }
         if n <= sync_max:
             steppers["SyncVectorEnv"] = sync_stepper(n, rng)
+        for step in steppers.values():  # warm-up: caches hot, the path chooser past its first probes
+            C.rate(step, min_time)
         rates: dict[str, list[float]] = {k: [] for k in steppers}
         for _ in range(rounds):
             for k, step in steppers.items():
@@ -216,6 +287,8 @@ def main(argv: list[str] | None = None) -> None:
             [n]
             + [C.fmt_rate(med.get(k, math.nan)) for k in names]
             + [
+                ratio("native", "serial only"),
+                ratio("native", "parallel only"),
                 ratio("native", "CartPoleVectorEnv"),
                 ratio("full info", "CartPoleVectorEnv"),
                 ratio("no resets", "CartPoleVectorEnv"),
@@ -236,7 +309,16 @@ def main(argv: list[str] | None = None) -> None:
     print()
     print(
         C.table(
-            ("N",) + names + ("native / CartPole", "full info / CartPole", "no resets / CartPole", "native / Sync"),
+            ("N",)
+            + names
+            + (
+                "native / serial only",
+                "native / parallel only",
+                "native / CartPole",
+                "full info / CartPole",
+                "no resets / CartPole",
+                "native / Sync",
+            ),
             rows,
         )
     )

@@ -627,3 +627,56 @@ def test_train_failure_after_setup_leaves_no_run_folder(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="envs could not be built"):
         train.main(TRAIN + ["--output-dir", str(tmp_path / "runs"), "--run-name", "r", "--n-timesteps", "64"])
     assert not (tmp_path / "runs" / "r").exists()
+
+
+# --- the serial/parallel chooser on busy cores --------------------------------------------------
+def _drive(chooser, cost, calls: int, t0: float = 0.0) -> tuple[list[float], float]:
+    """Run ``calls`` steps with step times ``cost(path, call, first_of_burst)``; (time per path, end time)."""
+    from sc_attitude_env.envs.vector import _PathChooser  # noqa: F401  (type of chooser)
+
+    spent = [0.0, 0.0]
+    t = t0
+    last = None
+    for k in range(calls):
+        path = chooser.choose()
+        dt = cost(path, k, path != last)
+        chooser.record(path, dt)
+        spent[path] += dt
+        t += dt
+        last = path
+    return spent, t
+
+
+def test_chooser_keeps_serial_when_a_core_is_busy():
+    """Parallel steps 50x slower (a descheduled worker, the first of a burst slower still): the
+    time spent re-measuring the parallel path stays within the chooser's budget (1 %)."""
+    from sc_attitude_env.envs.vector import _PathChooser
+
+    ch = _PathChooser()
+    serial, parallel = 0.4e-3, 20e-3
+    spent, total = _drive(ch, lambda p, k, first: serial if p == 0 else (3 * parallel if first else parallel), 200_000)
+    assert ch.cost[0] == serial and ch.cost[1] == parallel
+    assert spent[1] / total < 0.012, spent  # the previous fixed schedule (every 128 steps) spent ~60 %
+
+
+def test_chooser_keeps_parallel_on_idle_cores_and_follows_load_changes():
+    from sc_attitude_env.envs.vector import _PathChooser
+
+    ch = _PathChooser()
+    quiet = lambda p, k, first: 0.4e-3 if p == 0 else 0.22e-3  # noqa: E731
+    spent, total = _drive(ch, quiet, 20_000)
+    assert spent[0] / total < 0.02  # probes of the slower serial path: <= ~1 % (budget) + start-up
+    # a busy process arrives: parallel becomes 50x slower; the chooser leaves it within a few probes
+    busy = lambda p, k, first: 0.4e-3 if p == 0 else 20e-3  # noqa: E731
+    _drive(ch, busy, 50)
+    assert ch.choose() == 0 or ch.left > 0
+    spent, total = _drive(ch, busy, 100_000)
+    assert spent[1] / total < 0.02
+    # and it goes away again: parallel wins back within a bounded number of steps
+    for _ in range(100):
+        spent, _ = _drive(ch, quiet, 1_000)
+        if ch.cost[1] < ch.cost[0]:
+            break
+    assert ch.cost[1] < ch.cost[0] and ch.choose() in (0, 1)
+    spent, total = _drive(ch, quiet, 5_000)
+    assert spent[0] / total < 0.05

@@ -121,23 +121,31 @@ class _PathChooser:
 
     Both paths give the same numbers, so switching only changes speed. Parallel wins on idle
     cores; on cores shared with other busy processes it can wait milliseconds for a descheduled
-    worker thread, and serial wins. Each path's cost is the median of its last ``window``
-    timings (one stall does not move it). Every ``probe_every`` steps the other path runs for a
-    burst of ``burst`` steps, whose first step is not timed: after a stretch of serial steps the
-    idle worker threads need a wake-up that a single probe would count against the parallel path.
+    worker thread (20 ms a step at N = 8192 with one core busy, against 0.4 ms serial), and
+    serial wins. Each path's cost is the median of its last ``window`` timings (one stall does
+    not move it). The other path is re-measured now and then by a probe: a burst of ``burst``
+    steps, whose first step is not timed (after a stretch of serial steps the idle worker threads
+    need a wake-up that a single probe would count against the parallel path). A probe is paid
+    for by the time the best path runs until the next one: the next probe comes after
+    ``probe time / (budget * best cost)`` steps (at least ``probe_every``), so probing costs at
+    most ``budget`` of the time however slow the other path is, and probes stay frequent when
+    the two paths are close (then a probe costs little and the best one may change).
     """
 
-    def __init__(self, probe_every: int = 128, window: int = 9, burst: int = 3):
+    def __init__(self, probe_every: int = 128, window: int = 9, burst: int = 3, budget: float = 0.01):
         self.samples: tuple[collections.deque, collections.deque] = (
             collections.deque(maxlen=window),
             collections.deque(maxlen=window),
         )
         self.cost: list[float | None] = [None, None]  # seconds per step: serial, parallel (median)
-        self.probe_every, self.burst = probe_every, burst
+        self.probe_every, self.burst, self.budget = probe_every, burst, budget
         self.calls = 0
         self.path = 0  # the path of the current burst (or the best one)
         self.left = burst  # steps left in the current burst; starts by timing serial
         self.skip = True  # do not time the first step of a burst
+        self.probing = False  # the current burst re-measures the path that is not the best
+        self.probe_time = 0.0  # seconds spent in the current probe, first step included
+        self.next_probe = probe_every  # call count of the next probe
 
     def choose(self) -> int:
         """0: serial, 1: parallel."""
@@ -147,22 +155,32 @@ class _PathChooser:
             return self.path
         serial, parallel = self.cost
         if parallel is None:
-            self.path, self.left, self.skip = 1, self.burst - 1, True
+            self._burst(1, probe=False)
             return 1
         best = 0 if serial <= parallel else 1
-        if self.calls % self.probe_every == 0:
-            self.path, self.left, self.skip = 1 - best, self.burst - 1, True
+        if self.calls >= self.next_probe:
+            self._burst(1 - best, probe=True)
             return self.path
         self.path = best
         return best
 
+    def _burst(self, path: int, probe: bool) -> None:
+        self.path, self.left, self.skip, self.probing, self.probe_time = path, self.burst - 1, True, probe, 0.0
+
     def record(self, path: int, seconds: float) -> None:
         if self.skip:
             self.skip = False
-            return
-        d = self.samples[path]
-        d.append(seconds)
-        self.cost[path] = sorted(d)[len(d) // 2]
+        else:
+            d = self.samples[path]
+            d.append(seconds)
+            self.cost[path] = sorted(d)[len(d) // 2]
+        if self.probing:
+            self.probe_time += seconds
+            if self.left == 0:  # the probe's last step: schedule the next one within the budget
+                self.probing = False
+                best = min(c for c in self.cost if c is not None)
+                wait = self.probe_time / (self.budget * max(best, 1e-9))
+                self.next_probe = self.calls + max(self.probe_every, min(int(wait), 1 << 30))
 
 
 class AttitudeVectorEnv(VectorEnv):
