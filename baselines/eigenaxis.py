@@ -73,6 +73,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import brentq
 
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import as_quaternion, quat_conj, quat_mul, quat_to_axis_angle
 from sc_attitude_env.core.validation import validate_inertia
 
@@ -126,12 +127,7 @@ def _as_axis(axis: ArrayLike) -> NDArray[np.float64]:
 
 
 def _as_angle(angle: float) -> float:
-    try:
-        phi = float(angle)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"angle must be a finite number in [0, 2*pi] rad: {exc}") from None
-    if not (math.isfinite(phi) and 0.0 <= phi <= _TWO_PI * (1.0 + 1e-12)):
-        raise ValueError(f"angle must be finite and in [0, 2*pi] rad (normally [0, pi]), got {angle!r}")
+    phi = V.in_range(angle, "angle", 0.0, _TWO_PI * (1.0 + 1e-12), unit="rad (2*pi at most, normally [0, pi])")
     return min(phi, _TWO_PI)
 
 
@@ -735,12 +731,7 @@ def eigenaxis_fixed_time(
     shorter than the minimum time (under ``max_rate`` if given).
     """
     base = EigenaxisSchedule(inertia, axis, angle, max_torque, max_rate)
-    try:
-        dur = float(duration)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"duration must be a finite number of seconds: {exc}") from None
-    if not math.isfinite(dur):
-        raise ValueError(f"duration must be finite [s], got {duration!r}")
+    dur = V.finite(duration, "duration", unit="[s]")
     t_min = base.time
     if dur < t_min * (1.0 - 1e-12):
         raise ValueError(f"duration must be >= the minimum slew time {t_min:.12g} s, got duration={duration!r} s")

@@ -28,6 +28,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.dynamics import rk4_step
 from sc_attitude_env.core.quaternion import error_angle
 
@@ -108,25 +109,11 @@ def _as_rate(w: ArrayLike | None, name: str) -> NDArray[np.float64]:
 
 
 def _as_int(value: Any, name: str, lo: int) -> int:
-    try:
-        v = int(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}") from None
-    if v != value or v < lo:
-        raise ValueError(f"{name} must be an integer >= {lo}, got {value!r}")
-    return v
+    return V.integer(value, name, lo=lo)
 
 
 def _as_positive(value: Any, name: str, allow_none: bool = False) -> float | None:
-    if value is None and allow_none:
-        return None
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return v
+    return None if value is None and allow_none else V.positive(value, name)
 
 
 def _time_scale(J: NDArray, mmax: NDArray) -> float:
