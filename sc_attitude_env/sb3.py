@@ -41,7 +41,11 @@ def _info_rows(info: dict[str, Any], n: int) -> list[dict[str, Any]]:
     cols = [info[k].tolist() if info[k].ndim == 1 else list(info[k]) for k in keys]
     if not keys:
         return [{} for _ in range(n)]
-    return [dict(zip(keys, values)) for values in zip(*cols)]
+    rows = [dict(zip(keys, values)) for values in zip(*cols)]
+    if "non_finite_state" in info:  # as the single env: the key only where it happened
+        for i in np.flatnonzero(~info["_non_finite_state"]):
+            del rows[i]["non_finite_state"]
+    return rows
 
 
 class Sb3VecEnv(VecEnv):

@@ -680,3 +680,30 @@ def test_chooser_keeps_parallel_on_idle_cores_and_follows_load_changes():
     assert ch.cost[1] < ch.cost[0] and ch.choose() in (0, 1)
     spent, total = _drive(ch, quiet, 5_000)
     assert spent[0] / total < 0.05
+
+
+def test_non_finite_state_through_the_sb3_adapter():
+    """SB3's infos carry ``non_finite_state`` only for the sub-env it happened to, as DummyVecEnv
+    over single envs would."""
+    from sc_attitude_env.sb3 import make_sb3_vec_env
+
+    venv = make_sb3_vec_env(REORIENT, 3, 0, max_torque=(1e12,) * 3)
+    venv.reset()
+    obs, rewards, dones, infos = venv.step(np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]))
+    assert dones.tolist() == [False, True, False] and np.isfinite(obs).all() and np.isfinite(rewards).all()
+    assert infos[1]["is_failure"] and infos[1]["non_finite_state"] is True
+    assert np.isfinite(infos[1]["terminal_observation"]).all()
+    assert "non_finite_state" not in infos[0] and "non_finite_state" not in infos[2]
+
+
+def test_step_after_truncation_is_documented_gymnasium_behaviour():
+    """``TimeLimit`` (Gymnasium's wrapper) does not stop steps after a truncation; the env itself
+    raises only after ``terminated`` (it cannot see the wrapper's step count). Documented."""
+    env = gym.make(REORIENT, max_episode_steps=2)
+    env.reset(seed=0)
+    env.step(np.zeros(3))
+    _, _, terminated, truncated, _ = env.step(np.zeros(3))
+    assert truncated and not terminated
+    _, _, _, truncated, _ = env.step(np.zeros(3))  # Gymnasium semantics: allowed, still truncated
+    assert truncated
+    assert "TimeLimit" in ReorientEnv.__doc__ and "ResetNeeded" in ReorientEnv.__doc__
