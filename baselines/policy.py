@@ -131,7 +131,7 @@ def plant_from_env(env: Any) -> PlantModel:
 
 
 def _vector3(value: ArrayLike, name: str, *, positive: bool = True) -> NDArray[np.float64]:
-    arr = np.asarray(value, dtype=np.float64)
+    arr = V.float_array(value, name, f"a scalar or 3 values, finite{' and > 0' if positive else ''}")
     if arr.shape == ():
         arr = np.full(3, float(arr))
     if arr.shape != (3,) or not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0.0)):
@@ -146,7 +146,7 @@ def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
 
 def as_gain_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:
     """A symmetric positive-definite (3, 3) gain from a scalar ``k`` (``k I``), 3 diagonal entries or a matrix."""
-    arr = np.asarray(value, dtype=np.float64)
+    arr = V.float_array(value, name, "a scalar, 3 diagonal values or a symmetric 3x3 matrix")
     if arr.shape == ():
         arr = float(arr) * np.eye(3)
     elif arr.shape == (3,):

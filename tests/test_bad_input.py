@@ -17,7 +17,7 @@ import pytest
 import sc_attitude_env
 from sc_attitude_env.core.validation import UnknownOptionError
 from sc_attitude_env.envs import kernel as K
-from sc_attitude_env.envs.attitude import ReorientEnv
+from sc_attitude_env.envs.attitude import OrbitalEnv, ReorientEnv
 from sc_attitude_env.envs.config import R_EARTH, AttitudeConfig, make_config
 from sc_attitude_env.envs.vector import OrbitalVectorEnv, ReorientVectorEnv
 
@@ -427,6 +427,8 @@ MISUSE = [
     (lambda: ReorientVectorEnv(num_envs=2, parallel="yes"), ValueError, "parallel"),
     (lambda: ReorientVectorEnv(num_envs=2, render_mode="human"), ValueError, "render_mode"),
     (lambda: ReorientEnv(render_mode="human"), ValueError, "render_mode"),
+    (lambda: ReorientVectorEnv(num_envs=2, copy="no"), ValueError, "copy"),
+    (lambda: ReorientVectorEnv(num_envs="4"), ValueError, "num_envs"),
     (lambda: ReorientEnv(config=[("control_dt", 0.1)]), ValueError, "config"),
     (lambda: ReorientEnv(config={"control_dt": "0.1"}), ValueError, "control_dt"),
 ]
@@ -707,3 +709,46 @@ def test_step_after_truncation_is_documented_gymnasium_behaviour():
     _, _, _, truncated, _ = env.step(np.zeros(3))  # Gymnasium semantics: allowed, still truncated
     assert truncated
     assert "TimeLimit" in ReorientEnv.__doc__ and "ResetNeeded" in ReorientEnv.__doc__
+
+
+# --- baselines (controllers built from an env) --------------------------------------------------
+def _lyapunov(**kw):
+    from baselines.lyapunov import LyapunovController
+
+    return LyapunovController.from_env(ReorientEnv(), **kw)
+
+
+def _orbital(**kw):
+    from baselines.orbital import OrbitalController
+
+    return OrbitalController.from_env(OrbitalEnv(), **kw)
+
+
+def _slew(**kw):
+    from baselines.slew import EigenaxisSlewController
+
+    return EigenaxisSlewController.from_env(ReorientEnv(), **kw)
+
+
+BASELINES = [
+    (lambda: _lyapunov(alpha="1"), "alpha"),
+    (lambda: _lyapunov(alpha=0.0), "alpha"),
+    (lambda: _lyapunov(alpha=True), "alpha"),
+    (lambda: _lyapunov(rho=1.5), "rho"),
+    (lambda: _lyapunov(rho="x"), "rho"),
+    (lambda: _lyapunov(K="30"), "K"),
+    (lambda: _lyapunov(K=[[1, 2, 0], [0, 1, 0], [0, 0, 1]]), "K"),
+    (lambda: _lyapunov(K=-1.0), "K"),
+    (lambda: _orbital(tau=0.0), "tau"),
+    (lambda: _orbital(tau="2"), "tau"),
+    (lambda: _orbital(gain=NAN), "gain"),
+    (lambda: _slew(torque_margin=1.5), "torque_margin"),
+    (lambda: _slew(rate_margin=0.0), "rate_margin"),
+    (lambda: _slew(trim_damping="0.9"), "trim_damping"),
+    (lambda: _slew(duration=-1.0), "duration"),
+]
+
+
+@pytest.mark.parametrize(("call", "name"), BASELINES, ids=[f"baseline-{n}" for _, n in BASELINES])
+def test_bad_baseline_gains_rejected(call, name):
+    _raises(ValueError, name, call)

@@ -292,6 +292,8 @@ class AttitudeVectorEnv(VectorEnv):
             choices = ", ".join(repr(m.value) for m in InfoMode)
             raise ValueError(f"info_mode must be one of {choices}, got {info_mode!r}") from None
 
+        if not isinstance(copy, (bool, np.bool_)):
+            raise ValueError(f"copy must be True or False, got {copy!r}")
         n = int(num_envs)
         self.num_envs = n
         self.render_mode = render_mode
