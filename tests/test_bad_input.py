@@ -465,11 +465,13 @@ def test_non_finite_state_ends_the_episode_as_failure(env_id, overrides, options
     _raises(gym.error.ResetNeeded, "reset()", env.step, np.zeros(3))
 
 
+@pytest.mark.parametrize("parallel", [False, True])
 @pytest.mark.parametrize("mode", ["SameStep", "NextStep", "Disabled"])
-def test_non_finite_state_in_the_vector_env(mode):
-    """One sub-env of three diverges (huge initial rate); the others run on, untouched."""
+def test_non_finite_state_in_the_vector_env(mode, parallel):
+    """One sub-env of three diverges (huge initial rate); the others run on, untouched (both
+    kernel paths)."""
     n = 3
-    cls_kwargs = dict(num_envs=n, max_episode_steps=None, autoreset_mode=mode, info_mode="full")
+    cls_kwargs = dict(num_envs=n, max_episode_steps=None, autoreset_mode=mode, info_mode="full", parallel=parallel)
     venv, ref = ReorientVectorEnv(**cls_kwargs), ReorientVectorEnv(**cls_kwargs)
     venv.reset(seed=5)
     ref.reset(seed=5)
