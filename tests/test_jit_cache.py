@@ -109,7 +109,7 @@ def test_every_compiled_module_is_hashed():
 def test_this_process_uses_the_keyed_directory():
     from sc_attitude_env.envs import kernel as K
 
-    if not K._step_serial.stats.cache_path:  # pragma: no cover - a read-only install without a cache
+    if not K.step_serial.stats.cache_path:  # pragma: no cover - a read-only install without a cache
         pytest.skip("no cache path")
-    assert Path(K._step_serial.stats.cache_path).name == _jit_cache.cache_dir_name()
+    assert Path(K.step_serial.stats.cache_path).name == _jit_cache.cache_dir_name()
     assert _jit_cache.cache_dir_name() == "numba-" + _jit_cache.sources_digest()[:20]
