@@ -102,7 +102,7 @@ def test_per_row_inertia_and_authority_equal_configs_of_their_own():
     n = 37  # more than two blocks of LANES rows, the last one partial
     inertias, scales = [], rng.uniform(0.3, 1.0, (n, 3))
     for _ in range(n):
-        J = np.diag(rng.uniform(20.0, 40.0, 3))  # physical: J1 + J2 >= J3
+        J = np.diag(rng.uniform(25.0, 40.0, 3))  # physical with margin: J1 + J2 >= 50 > J3 + 2
         J[0, 1] = J[1, 0] = rng.uniform(-1.0, 1.0)
         J[0, 2] = J[2, 0] = rng.uniform(-1.0, 1.0)
         inertias.append(J)
