@@ -28,6 +28,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from sc_attitude_env.envs.layout import CORE_OBSERVATION
+
 __all__ = ["SHAPING_KEYS", "ShapedRewardVecEnv", "check_shaping", "potential"]
 
 SHAPING_KEYS = ("time_cost", "angle_potential", "rate_potential")
@@ -55,12 +57,16 @@ def check_shaping(spec: Any) -> dict[str, float]:
     return out
 
 
+_D, _RATE = CORE_OBSERVATION.error_quaternion, CORE_OBSERVATION.rate  # first in every env's observation
+
+
 def potential(obs: np.ndarray, angle_potential: float, rate_potential: float) -> np.ndarray:
-    """``Phi(obs)``: (n, obs_dim) -> (n,). ``obs[:, 0:4]`` error quaternion, ``obs[:, 4:7]`` scaled rate."""
+    """``Phi(obs)``: (n, obs_dim) -> (n,), from the error quaternion and the scaled rate entries."""
     obs = np.asarray(obs, dtype=np.float64)
-    vn = np.linalg.norm(obs[:, 1:4], axis=1)
-    theta = 2.0 * np.arctan2(vn, np.abs(obs[:, 0]))  # [0, pi], either quaternion sign
-    rate = np.minimum(np.linalg.norm(obs[:, 4:7], axis=1), 1.0)  # |w_rel| / max_rate
+    d = obs[:, _D]
+    vn = np.linalg.norm(d[:, 1:], axis=1)
+    theta = 2.0 * np.arctan2(vn, np.abs(d[:, 0]))  # [0, pi], either quaternion sign
+    rate = np.minimum(np.linalg.norm(obs[:, _RATE], axis=1), 1.0)  # |w_rel| / max_rate
     return -(angle_potential * theta / math.pi + rate_potential * rate)
 
 
