@@ -154,6 +154,10 @@ validation build of the suite (``get_suite(suite, n, seed=1)``), never on the ca
 the results table reports."""
 
 
+VALIDATION_SUITES = {"ScAttitude/Reorient-v0": "slew", "ScAttitude/Orbital-v0": "orbital"}
+"""The suite whose validation build scores each env id's agents during training (``suite=None``)."""
+
+
 def suite_evaluate(
     policy: Any, suite: str = "slew", n_episodes: int = 32, seed: int | None = VALIDATION_SEED
 ) -> dict[str, float] | None:
@@ -192,6 +196,10 @@ def harness_evaluate(
 class HarnessEvalCallback(BaseCallback):
     """Every ``eval_freq`` env steps: evaluate deterministically, log a CSV row, keep the best model.
 
+    ``suite``: the harness suite of the validation episodes, default :data:`VALIDATION_SUITES` of
+    ``env_id`` (``slew`` for Reorient-v0, ``orbital`` for Orbital-v0); without one (or without the
+    harness) the fallback evaluation on the env's own episodes is used.
+
     Best = highest success rate, ties broken by lower mean settle ratio (or settle time), then by
     lower mean final pointing error.
     """
@@ -204,7 +212,7 @@ class HarnessEvalCallback(BaseCallback):
         eval_freq: int,
         n_episodes: int = 32,
         seed: int = 12345,
-        suite: str = "slew",
+        suite: str | None = None,
         use_harness: bool = True,
         verbose: int = 1,
     ):
@@ -215,8 +223,8 @@ class HarnessEvalCallback(BaseCallback):
         self.eval_freq = int(eval_freq)
         self.n_episodes = int(n_episodes)
         self.seed = int(seed)
-        self.suite = suite
-        self.use_harness = use_harness and env_id == "ScAttitude/Reorient-v0"
+        self.suite = VALIDATION_SUITES.get(env_id) if suite is None else suite
+        self.use_harness = use_harness and self.suite is not None
         self.csv_path = self.run_dir / "evaluations.csv"
         self.best_key: tuple | None = None
         self._next = 0

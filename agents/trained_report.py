@@ -36,8 +36,45 @@ from agents.provenance import command_line, describe_revision, git_revision, is_
 TRAINED = Path(__file__).resolve().parent / "trained"
 SUBSET = 10
 """Scenarios of the ``slew`` suite in the documented subset (the first ``SUBSET``)."""
-TARGETS = {"success": 0.95, "settle_ratio": 1.3}
-"""Issue targets on ``slew``: success rate >= 0.95, mean settle ratio <= 1.3, fuel <= Lyapunov's."""
+TARGETS = {
+    "success": 0.95,
+    "settle_ratio_opt": 1.15,
+    "orbital_success": 0.95,
+    "seeds_success": 0.95,
+    "seeds": 5,
+    "wall_s": 1800.0,
+}
+"""The targets each agent is checked against (met/missed in ``RESULTS.md`` and the README):
+
+* Reorient-v0 agents, ``slew`` suite: success >= 95 % and mean ``Settle/opt`` <= 1.15 (faster
+  than the eigenaxis slew), fuel shown next to the eigenaxis slew's and the optimum's;
+* Orbital-v0 agents, ``orbital`` suite: success >= 95 % and mean settle time <= the orbital law's;
+* every agent with ``seeds/`` (the ``evaluations.csv`` of each seed of its shipped config): all
+  ``seeds`` (5) seeds' last validation evaluations reach >= 95 % success;
+* every agent: training wall time <= 30 min (``train_time_s.txt``; CPU time shown next to it).
+"""
+
+
+def seed_runs(folder: Path) -> list[Path]:
+    """``<agent>/seeds/s<k>/`` folders (each with the ``evaluations.csv`` of one training seed)."""
+    root = folder / "seeds"
+    return sorted(p for p in root.glob("s*") if (p / "evaluations.csv").exists()) if root.exists() else []
+
+
+def seed_finals(folder: Path) -> list[tuple[str, float, int]]:
+    """``(seed dir name, last validation success rate, its timesteps)`` of each seed run."""
+    import csv
+
+    out = []
+    for run in seed_runs(folder):
+        rows = list(csv.DictReader((run / "evaluations.csv").open()))
+        if rows:
+            out.append((run.name, float(rows[-1]["success_rate"]), int(float(rows[-1]["timesteps"]))))
+    return out
+
+
+README_START, README_END = "<!-- trained-agents:start -->", "<!-- trained-agents:end -->"
+"""Markers of the README section that ``--readme README.md`` regenerates."""
 
 
 def _read(path: Path) -> str | None:
@@ -148,10 +185,109 @@ def check_report_out(out: Path) -> None:
     if not Path(out).is_dir():
         raise ValueError(f"--out {str(out)!r}: no such folder (it must hold the shipped agents, e.g. agents/trained)")
     V.writable_dir(out, "--out")
+def _fmt(x: float, spec: str) -> str:
+    return "nan" if not math.isfinite(x) else format(x, spec)
+
+
+def target_rows(
+    res: Any,
+    suite: str,
+    budget: dict[str, Any],
+    folder: Path,
+    eig_opt: float,
+    eig_fuel: float,
+    opt_fuel: float,
+    orb_settle: float,
+) -> list[tuple[str, str, bool | None]]:
+    """``(target, measured, met)`` rows of one agent (``met`` None: reported, not a target)."""
+    success = _mean(res, "success")
+    rows: list[tuple[str, str, bool | None]] = []
+    if suite == "slew":
+        ratio = _mean(res, "settle_ratio_opt")
+        fuel = _mean(res, "fuel")
+        rows += [
+            (f"`slew` success >= {TARGETS['success']:.0%}", f"{success:.0%}", success >= TARGETS["success"]),
+            (
+                f"`slew` mean Settle/opt <= {TARGETS['settle_ratio_opt']} (eigenaxis {_fmt(eig_opt, '.3f')})",
+                f"{_fmt(ratio, '.3f')} (Settle/eig {_fmt(_mean(res, 'settle_ratio'), '.3f')})",
+                bool(ratio <= TARGETS["settle_ratio_opt"]),
+            ),
+            (
+                "`slew` fuel (reported): eigenaxis, optimum",
+                f"{_fmt(fuel, '.2f')} N m s (eigenaxis {_fmt(eig_fuel, '.2f')}, optimum {_fmt(opt_fuel, '.2f')})",
+                None,
+            ),
+        ]
+    elif suite == "orbital":
+        settle = _mean(res, "settle_time")
+        rows += [
+            (
+                f"`orbital` success >= {TARGETS['orbital_success']:.0%}",
+                f"{success:.0%}",
+                success >= TARGETS["orbital_success"],
+            ),
+            (
+                f"`orbital` mean settle <= the orbital law's ({_fmt(orb_settle, '.1f')} s)",
+                f"{_fmt(settle, '.1f')} s",
+                bool(settle <= orb_settle),
+            ),
+        ]
+    finals = seed_finals(folder)
+    if finals:
+        good = sum(sr >= TARGETS["seeds_success"] for _, sr, _ in finals)
+        detail = ", ".join(f"{name} {sr:.0%}" for name, sr, _ in finals)
+        rows.append(
+            (
+                f"{TARGETS['seeds']} of {TARGETS['seeds']} seeds >= {TARGETS['seeds_success']:.0%} validation success",
+                f"{good} of {len(finals)} ({detail})",
+                len(finals) >= TARGETS["seeds"] and good == len(finals),
+            )
+        )
+    wall = float(budget["wall"]) if budget["wall"] else math.nan
+    cpu = budget["cpu"] or "?"
+    rows.append(
+        (
+            f"training wall time <= {TARGETS['wall_s'] / 60:.0f} min",
+            f"{_fmt(wall / 60, '.1f')} min wall, {cpu} s CPU, {budget['n_envs']} envs",
+            bool(wall <= TARGETS["wall_s"]),
+        )
+    )
+    return rows
+
+
+def readme_table(table_rows: list[tuple[dict[str, Any], dict[str, Any], list]]) -> str:
+    """The README's agents table: one row per agent, its targets met/missed (from :func:`target_rows`)."""
+    lines = [
+        "| agent | env | env steps | wall / CPU time [s] | targets (measured; met or missed) |",
+        "|---|---|---|---|---|",
+    ]
+    for b, cfg, rows in table_rows:
+        cells = "; ".join(
+            f"{t}: {m}" + ("" if ok is None else (" (met)" if ok else " (**missed**)")) for t, m, ok in rows
+        )
+        lines.append(
+            f"| `{b['name']}` | {cfg['env_id'].split('/')[-1]} | {b['timesteps']:,} | "
+            f"{b['wall']} / {b['cpu']} | {cells} |"
+        )
+    return "\n".join(lines)
+
+
+def replace_section(text: str, body: str, start: str = README_START, end: str = README_END) -> str:
+    """``text`` with the lines between the ``start`` and ``end`` markers replaced by ``body``."""
+    if start not in text or end not in text:
+        raise ValueError(f"markers {start!r} and {end!r} not found")
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{start}\n{body}\n{end}{tail}"
 
 
 def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder: Path) -> str:
-    s = scores["slew"]
+    suite = scores["suite"]
+    s = scores[suite]
+    targets = [
+        f"- {t['target']}: {t['measured']}" + ("" if t["met"] is None else (" (met)" if t["met"] else " (**missed**)"))
+        for t in scores.get("targets", [])
+    ]
     return "\n".join(
         [
             f"# {name}",
@@ -175,11 +311,20 @@ def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder:
             f"`{cfg.get('env_kwargs', {})}`",
             "- hyperparameters: see `config.yml`",
             "",
-            f"Canonical `slew` suite ({s['n_episodes']} episodes, measured by `python -m agents.trained_report`): "
-            f"success {s['success_rate']:.0%}, mean settle time {s['mean_settle_time_s']:.2f} s = "
-            f"{s['mean_settle_ratio']:.3f} x the eigenaxis minimum time, mean fuel {s['mean_fuel']:.2f} N m s "
-            f"({s['mean_fuel'] / scores['lyapunov_fuel']:.3f} x the Lyapunov law's), mean final error "
-            f"{s['mean_final_error_deg']:.3f} deg. First {scores['subset']['episodes']} scenarios: success "
+            "Targets (issue 16; `../RESULTS.md`):",
+            "",
+            *targets,
+            "",
+            f"Canonical `{suite}` suite ({s['n_episodes']} episodes, measured by `python -m agents.trained_report`): "
+            f"success {s['success_rate']:.0%}, mean settle time {s['mean_settle_time_s']:.2f} s"
+            + (
+                f" = {s['mean_settle_ratio']:.3f} x the eigenaxis minimum time = "
+                f"{s.get('mean_settle_ratio_opt', math.nan):.3f} x the true minimum time"
+                if suite == "slew"
+                else ""
+            )
+            + f", mean fuel {s['mean_fuel']:.2f} N m s, mean final error {s['mean_final_error_deg']:.3f} deg. "
+            f"First {scores['subset']['episodes']} scenarios: success "
             f"{scores['subset']['success_rate']:.0%} (checked by `tests/test_train.py`). Full table: `../RESULTS.md`.",
             "",
         ]
@@ -225,12 +370,25 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=TRAINED)
     p.add_argument("--no-optimal", action="store_true", help="skip the CasADi optimal reference and policy")
     p.add_argument("--no-plots", action="store_true")
+    p.add_argument(
+        "--readme",
+        type=Path,
+        default=None,
+        metavar="PATH",
+        help=f"also replace the section between {README_START} and {README_END} of this markdown file",
+    )
     args = p.parse_args(argv)
     try:
         check_report_out(args.out)
     except ValueError as exc:
         p.error(str(exc))
+    if args.readme is not None:  # fail before the evaluation, not after
+        try:
+            replace_section(args.readme.read_text(), "")
+        except (OSError, ValueError) as exc:
+            p.error(f"--readme {args.readme}: {exc}")
 
+    from agents.callbacks import VALIDATION_SUITES
     from agents.evaluate import evaluate, evaluate_all
     from agents.policies import default_policies, load_sb3, trained_agents
 
@@ -248,6 +406,13 @@ def main(argv: list[str] | None = None) -> int:
     slew = board.results.get("slew", {})
     lyap = slew.get("lyapunov")
     lyap_fuel = _mean(lyap, "fuel") if lyap else math.nan
+    eig, opt = slew.get("eigenaxis"), slew.get("optimal")
+    eig_opt = _mean(eig, "settle_ratio_opt") if eig else math.nan
+    eig_fuel = _mean(eig, "fuel") if eig else math.nan
+    opt_fuel = _mean(opt, "fuel") if opt else math.nan
+    orb = board.results.get("orbital", {}).get("orbital")
+    orb_settle = _mean(orb, "settle_time") if orb else math.nan
+    table_rows: list[tuple[dict[str, Any], dict[str, Any], list]] = []
 
     budgets = budget_rows(args.out)
     lines = [
@@ -273,46 +438,61 @@ def main(argv: list[str] | None = None) -> int:
         "with other jobs; the CPU time of the training process is the better measure of the cost on an "
         "idle core. Reproduce with the command in each agent's `command.txt`.",
         "",
-        "## Targets on `slew`",
+        "## Targets",
         "",
-        f"Success rate >= {TARGETS['success']:.0%}, mean settle time <= {TARGETS['settle_ratio']}x the eigenaxis "
-        f"minimum time, mean fuel <= the Lyapunov law's ({lyap_fuel:.2f} N m s).",
+        f"Reorient-v0 agents on `slew`: success >= {TARGETS['success']:.0%} and mean `Settle/opt` <= "
+        f"{TARGETS['settle_ratio_opt']} (the eigenaxis slew: {eig_opt:.3f}); fuel next to the eigenaxis slew's "
+        f"({eig_fuel:.2f} N m s) and the optimum's ({opt_fuel:.2f} N m s). Orbital-v0 agents on `orbital`: "
+        f"success >= {TARGETS['orbital_success']:.0%} and mean settle time <= the orbital law's "
+        f"({orb_settle:.1f} s). Agents shipped with `seeds/`: {TARGETS['seeds']} of {TARGETS['seeds']} seeds of "
+        f"the shipped config reach >= {TARGETS['seeds_success']:.0%} success at their last validation "
+        f"evaluation. Every agent: training wall time <= {TARGETS['wall_s'] / 60:.0f} min.",
         "",
-        "| agent | success | settle / eigenaxis | fuel [N m s] | fuel / Lyapunov | all targets |",
-        "|---|---|---|---|---|---|",
+        "| agent | target | measured | met |",
+        "|---|---|---|---|",
     ]
     for b in budgets:
-        r = slew.get(b["name"])
+        folder = args.out / b["name"]
+        cfg = yaml.safe_load((folder / "config.yml").read_text())
+        suite = VALIDATION_SUITES.get(cfg["env_id"], "slew")
+        r = board.results.get(suite, {}).get(b["name"])
         if r is None:
             continue
-        s, ratio, fuel = _mean(r, "success"), _mean(r, "settle_ratio"), _mean(r, "fuel")
-        ok = [s >= TARGETS["success"], ratio <= TARGETS["settle_ratio"], fuel <= lyap_fuel]
-        mark = lambda v, good: f"{v} {'(met)' if good else '(missed)'}"  # noqa: E731
-        lines.append(
-            f"| `{b['name']}` | {mark(f'{s:.0%}', ok[0])} | {mark(f'{ratio:.3f}', ok[1])} | "
-            f"{mark(f'{fuel:.2f}', ok[2])} | {fuel / lyap_fuel:.3f} | {'yes' if all(ok) else 'no'} |"
-        )
+        rows = target_rows(r, suite, b, folder, eig_opt, eig_fuel, opt_fuel, orb_settle)
+        for target, measured, met in rows:
+            mark = "n/a" if met is None else ("met" if met else "**missed**")
+            lines.append(f"| `{b['name']}` | {target} | {measured} | {mark} |")
         sub = evaluate(
-            load_sb3(agents[b["name"]], name=b["name"], kind="trained"), "slew", episodes=SUBSET, keep_history=False
+            load_sb3(agents[b["name"]], name=b["name"], kind="trained"), suite, episodes=SUBSET, keep_history=False
         ).summary()
+        summary = r.summary()
         scores = {
-            "slew": {
-                k: r.summary()[k]
+            suite: {
+                k: summary[k]
                 for k in (
                     "n_episodes",
                     "success_rate",
                     "mean_settle_ratio",
+                    "mean_settle_ratio_opt",
                     "mean_settle_time_s",
                     "mean_fuel",
                     "mean_final_error_deg",
                 )
+                if k in summary
             },
+            "suite": suite,
             "lyapunov_fuel": lyap_fuel,
-            "subset": {"suite": "slew", "episodes": SUBSET, "success_rate": sub["success_rate"]},
+            "targets": [{"target": t, "measured": m, "met": ok} for t, m, ok in rows],
+            "subset": {"suite": suite, "episodes": SUBSET, "success_rate": sub["success_rate"]},
         }
-        (args.out / b["name"] / "scores.json").write_text(json.dumps(scores, indent=1) + "\n")
-        cfg = yaml.safe_load((args.out / b["name"] / "config.yml").read_text())
-        (args.out / b["name"] / "README.md").write_text(agent_readme(b["name"], cfg, scores, args.out / b["name"]))
+        (folder / "scores.json").write_text(json.dumps(scores, indent=1) + "\n")
+        (folder / "README.md").write_text(agent_readme(b["name"], cfg, scores, folder))
+        table_rows.append((b, cfg, rows))
+    lines += [
+        "",
+        "Measured by the scoring harness on the canonical suites; the seed column counts each seed's last "
+        "evaluation on the validation build of the suite (generation seed 1), never the canonical suite.",
+    ]
     if (args.out / "learning_curves.png").exists():
         lines += [
             "",
@@ -335,6 +515,13 @@ def main(argv: list[str] | None = None) -> int:
     ]
     (args.out / "RESULTS.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {args.out / 'RESULTS.md'}")
+    if args.readme is not None:
+        body = (
+            f"Generated by `python -m agents.trained_report --readme {args.readme}` (scoring harness, canonical "
+            "suites; details in `agents/trained/RESULTS.md`):\n\n" + readme_table(table_rows)
+        )
+        args.readme.write_text(replace_section(args.readme.read_text(), body))
+        print(f"updated {args.readme}")
     return 0
 
 

@@ -1,0 +1,80 @@
+"""agents.trained_report: the targets table (met/missed from measured numbers), the seeds count and
+the README section it regenerates."""
+
+from __future__ import annotations
+
+import csv
+import math
+from types import SimpleNamespace
+
+import pytest
+
+pytest.importorskip("yaml")
+
+from agents import trained_report as tr  # noqa: E402
+from agents.callbacks import EVAL_COLUMNS  # noqa: E402
+
+
+def _res(**means):
+    return SimpleNamespace(aggregates={k: SimpleNamespace(mean=v) for k, v in means.items()})
+
+
+def _seeds(folder, finals):
+    for k, success in enumerate(finals):
+        d = folder / "seeds" / f"s{k}"
+        d.mkdir(parents=True)
+        with (d / "evaluations.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(EVAL_COLUMNS)
+            w.writerow([100, 1, "x", 32, 0.0, 90, "nan", "nan", 20, -10])
+            w.writerow([200, 2, "x", 32, success, 0.2, 20, 1.1, 25, -5])
+
+
+def test_target_rows_slew_met_and_missed(tmp_path):
+    budget = {"wall": "1500.0", "cpu": "400.0", "n_envs": 32}
+    _seeds(tmp_path, [1.0, 1.0, 0.97, 1.0, 0.5])
+    res = _res(success=1.0, settle_ratio_opt=1.149, settle_ratio=1.0, fuel=30.0)
+    rows = tr.target_rows(res, "slew", budget, tmp_path, 1.17, 27.1, 42.8, 22.4)
+    met = [ok for _, _, ok in rows]
+    assert met == [True, True, None, False, True]  # success, Settle/opt, fuel (reported), seeds, wall
+    assert "4 of 5" in rows[3][1] and "s4 50%" in rows[3][1]
+    assert "25.0 min wall" in rows[4][1]
+    slow = tr.target_rows(
+        _res(success=0.94, settle_ratio_opt=1.151, settle_ratio=1.0, fuel=30.0),
+        "slew",
+        {"wall": "1801", "cpu": "1", "n_envs": 1},
+        tmp_path / "none",
+        1.17,
+        27.1,
+        42.8,
+        22.4,
+    )
+    assert [ok for _, _, ok in slow] == [False, False, None, False]  # no seeds/: no seeds row
+
+
+def test_target_rows_orbital_and_nan_is_missed(tmp_path):
+    budget = {"wall": "600", "cpu": "300", "n_envs": 32}
+    rows = tr.target_rows(_res(success=1.0, settle_time=20.0), "orbital", budget, tmp_path, 1.17, 1, 1, 22.4)
+    assert [ok for _, _, ok in rows] == [True, True, True]
+    rows = tr.target_rows(_res(success=0.0, settle_time=math.nan), "orbital", budget, tmp_path, 1.17, 1, 1, 22.4)
+    assert [ok for _, _, ok in rows] == [False, False, True]  # no successful episode: settle target missed
+
+
+def test_seed_finals_reads_last_rows(tmp_path):
+    _seeds(tmp_path, [0.9, 1.0])
+    assert tr.seed_finals(tmp_path) == [("s0", 0.9, 200), ("s1", 1.0, 200)]
+
+
+def test_replace_section():
+    text = f"a\n{tr.README_START}\nold\n{tr.README_END}\nb\n"
+    assert tr.replace_section(text, "new") == f"a\n{tr.README_START}\nnew\n{tr.README_END}\nb\n"
+    with pytest.raises(ValueError, match="markers"):
+        tr.replace_section("no markers", "x")
+
+
+def test_readme_flag_checks_markers_before_evaluating(tmp_path, capsys):
+    readme = tmp_path / "README.md"
+    readme.write_text("no markers here\n")
+    with pytest.raises(SystemExit) as exc:
+        tr.main(["--readme", str(readme), "--out", str(tmp_path)])
+    assert exc.value.code == 2 and "markers" in capsys.readouterr().err
