@@ -240,11 +240,16 @@ def test_bad_cli_input_lists_valid_env_kwargs(capsys):
 
 
 def test_hyperparams_files_resolve():
-    for algo in train.ALGOS:
+    files = [(algo, None) for algo in train.ALGOS] + [("ppo", train.HYPERPARAMS_DIR / "ppo_time.yml")]
+    for algo, path in files:
         for env_id in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"):
-            hp = train.load_hyperparams(algo, env_id, {})
+            hp = train.load_hyperparams(algo, env_id, {}, path)
             train.sb3_kwargs(algo, hp)
             assert "n_timesteps" in hp and "n_envs" in hp
+            args = train.build_parser().parse_args(
+                ["--algo", algo, "--env", env_id] + (["--hyperparams-file", str(path)] if path else [])
+            )
+            train.resolve(args)  # env kwargs, curriculum and reward shaping validate
 
 
 def test_learning_curves(tmp_path):
