@@ -507,6 +507,24 @@ def main(argv: list[str] | None = None) -> int:
         ]
         if (args.out / "learning_curves.md").exists():
             lines += [(args.out / "learning_curves.md").read_text().strip()]
+    for b in budgets:  # per-agent learning curves over the seeds of its shipped config
+        png = args.out / b["name"] / "learning_curves.png"
+        if not png.exists():
+            continue
+        lines += [
+            "",
+            f"## Learning curves of `{b['name']}` over the seeds of its config",
+            "",
+            f"![learning curves of {b['name']}]({b['name']}/learning_curves.png)",
+            "",
+            f"`python -m agents.learning_curves agents/trained/{b['name']}/seeds/s* --label {b['name']} --out "
+            f"agents/trained/{b['name']}/learning_curves.png`: deterministic evaluation during training on the "
+            "validation build of the suite (generation seed 1, 32 scenarios), mean and min-max band over the "
+            "seeds (each seed thin). Last evaluation of each seed:",
+            "",
+        ]
+        if png.with_suffix(".md").exists():
+            lines += [png.with_suffix(".md").read_text().strip()]
     lines += [
         "",
         "## Leaderboard (all suites)",

@@ -5,17 +5,20 @@
 #   side only). The env's angle cost -theta/pi is ~1/180 per step at 1 deg, so without a time
 #   cost a policy loses almost nothing by creeping into the tolerance. A pure time cost with
 #   potential-based shaping on the angle (reward_angle = reward_rate = 0, time_cost 0.05,
-#   angle_potential 2) did not learn to reach the target in 700k steps (runs/explore/A); keeping
-#   the env's dense angle cost and adding the time cost learnt by 400k steps (runs/explore/B);
-#   time_cost 1.0 with no torque cost learnt the same curve (runs/explore/C, stopped at 1.2M).
+#   angle_potential 2) did not learn to reach the target in 700k steps (exploratory run A); keeping
+#   the env's dense angle cost and adding the time cost learnt by 400k steps (exploratory run B,
+#   bit for bit seed 0 of this config); time_cost 1.0 with no torque cost learnt the same curve
+#   (run C, stopped at 1.2M steps); log_std_init -1.0 learnt slower (validation settle ratio
+#   1.28 vs 1.22 at 1M steps, run D).
 # - reward_failure 100 (a training-only field): with a time cost, exceeding the rate bound must
 #   cost more than the time an episode would otherwise take, or spinning up to end it pays.
 # - reward_torque 0.02: fuel is reported, not a target, for these agents; a small weight keeps
 #   the hold from chattering.
 # - n_envs 32 x n_steps 128 (the same 4096 steps per update as ppo.yml's 16 x 256): on this
 #   2-core machine PPO with 16/32/64 native envs took 2.6/2.0/1.8 s CPU per 24,576 steps (env,
-#   inference and update; runs/bench_nenvs.py); the update dominates beyond 32 envs, and 64 envs
-#   would cut the rollout to 64 steps per env (shorter than an episode).
+#   inference and update, 4096 steps per update, measured ad hoc under load ~2.5); the update
+#   dominates beyond 32 envs, and 64 envs would cut the rollout to 64 steps per env (shorter
+#   than an episode of ~90 steps).
 default:
   policy: MlpPolicy
   n_timesteps: 2.0e+6
