@@ -10,6 +10,8 @@
 #   bit for bit seed 0 of this config); time_cost 1.0 with no torque cost learnt the same curve
 #   (run C, stopped at 1.2M steps); log_std_init -1.0 learnt slower (validation settle ratio
 #   1.28 vs 1.22 at 1M steps, run D).
+# - n_timesteps 1.2M: run B's validation settle ratio was 1.173 at 1.2M steps and 1.15-1.20
+#   from there to 2M, so the extra 0.8M steps bought nothing measurable on this budget.
 # - reward_failure 100 (a training-only field): with a time cost, exceeding the rate bound must
 #   cost more than the time an episode would otherwise take, or spinning up to end it pays.
 # - reward_torque 0.02: fuel is reported, not a target, for these agents; a small weight keeps
@@ -21,7 +23,7 @@
 #   than an episode of ~90 steps).
 default:
   policy: MlpPolicy
-  n_timesteps: 2.0e+6
+  n_timesteps: 1.2e+6
   n_envs: 32
   features: multiscale
   normalize: {norm_obs: false, norm_reward: true}
