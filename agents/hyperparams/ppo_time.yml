@@ -41,6 +41,9 @@ default:
 
 ScAttitude/Reorient-v0: {}
 
-# hold_time 10 s as the `orbital` suite (a training-only field).
+# hold_time 10 s as the `orbital` suite (a training-only field). reward_failure 1000: with 100
+# (the default entry) seed 0 learnt to end every episode by spinning past the rate bound (~95
+# steps, return -167 against ~-350 for running out the 500 steps) and never succeeded in 1.2M
+# steps; the penalty must exceed the largest cost of a whole episode, 500 x (0.2 + 1 + 0.1 + 0.02).
 ScAttitude/Orbital-v0:
-  env_kwargs: {hold_time: 10.0}
+  env_kwargs: {hold_time: 10.0, reward_failure: 1000.0}
