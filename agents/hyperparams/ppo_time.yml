@@ -10,10 +10,14 @@
 #   bit for bit seed 0 of this config); time_cost 1.0 with no torque cost learnt the same curve
 #   (run C, stopped at 1.2M steps); log_std_init -1.0 learnt slower (validation settle ratio
 #   1.28 vs 1.22 at 1M steps, run D).
-# - n_timesteps 1.2M: run B's validation settle ratio was 1.173 at 1.2M steps and 1.15-1.20
-#   from there to 2M, so the extra 0.8M steps bought nothing measurable on this budget.
-# - reward_failure 100 (a training-only field): with a time cost, exceeding the rate bound must
-#   cost more than the time an episode would otherwise take, or spinning up to end it pays.
+# - n_timesteps 1M: the budget of five seeds in one working session on a shared 2-core machine;
+#   run B's validation settle ratio was 1.22 at 1M steps, 1.17 at 1.2M and 1.15-1.20 up to 2M.
+# - reward_failure 1000 (a training-only field): with a time cost, exceeding the rate bound must
+#   cost more than a whole episode can (500 x (0.2 + 1 + 0.1 + 0.02) at most), or ending the
+#   episode by spinning up pays. With 100, seed 1 (Reorient-v0) and seed 0 (Orbital-v0) learnt
+#   exactly that (episodes of ~95 steps ending in failure, return ~-165 against ~-350 for running
+#   out the 500 steps) and never succeeded in 0.8M and 1.2M steps; seed 0 (Reorient-v0) found
+#   success first.
 # - reward_torque 0.02: fuel is reported, not a target, for these agents; a small weight keeps
 #   the hold from chattering.
 # - n_envs 32 x n_steps 128 (the same 4096 steps per update as ppo.yml's 16 x 256): on this
@@ -23,7 +27,7 @@
 #   than an episode of ~90 steps).
 default:
   policy: MlpPolicy
-  n_timesteps: 1.2e+6
+  n_timesteps: 1.0e+6
   n_envs: 32
   features: multiscale
   normalize: {norm_obs: false, norm_reward: true}
@@ -37,13 +41,10 @@ default:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
   reward_shaping: {time_cost: 0.2}
-  env_kwargs: {reward_torque: 0.02, reward_failure: 100.0}
+  env_kwargs: {reward_torque: 0.02, reward_failure: 1000.0}
 
 ScAttitude/Reorient-v0: {}
 
-# hold_time 10 s as the `orbital` suite (a training-only field). reward_failure 1000: with 100
-# (the default entry) seed 0 learnt to end every episode by spinning past the rate bound (~95
-# steps, return -167 against ~-350 for running out the 500 steps) and never succeeded in 1.2M
-# steps; the penalty must exceed the largest cost of a whole episode, 500 x (0.2 + 1 + 0.1 + 0.02).
+# hold_time 10 s as the `orbital` suite (a training-only field).
 ScAttitude/Orbital-v0:
-  env_kwargs: {hold_time: 10.0, reward_failure: 1000.0}
+  env_kwargs: {hold_time: 10.0}
