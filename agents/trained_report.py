@@ -185,6 +185,8 @@ def check_report_out(out: Path) -> None:
     if not Path(out).is_dir():
         raise ValueError(f"--out {str(out)!r}: no such folder (it must hold the shipped agents, e.g. agents/trained)")
     V.writable_dir(out, "--out")
+
+
 def _fmt(x: float, spec: str) -> str:
     return "nan" if not math.isfinite(x) else format(x, spec)
 
