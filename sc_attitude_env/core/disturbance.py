@@ -1,4 +1,4 @@
-"""Disturbance torques (``docs/SPEC.md`` section 8.3; Wie 2008, ch. 11; Markley & Crassidis 2014, 3.4).
+"""Disturbance torques (``docs/SPEC.md`` section 8.3; Wie 2008; Markley & Crassidis 2014).
 
 ``M_d(t, L) = b_body + S(L) b_ref + sum_{k=1,2} c_k sin(k n t + phi_k)`` [N m, body axes]:
 

@@ -1,6 +1,6 @@
 """Reaction wheels: spin-axis layouts, torque allocation, motor and speed limits, friction, and the
-wheels' term of the right-hand side (``docs/SPEC.md`` section 8.1; Markley & Crassidis 2014,
-section 7.3; Wie 2008, section 7.3).
+wheels' term of the right-hand side (``docs/SPEC.md`` section 8.1; the standard model of
+Markley & Crassidis 2014 and Wie 2008).
 
 Model. ``N`` wheels with unit spin axes ``a_k`` (body axes), the columns of ``A`` (3, N), each with
 axial inertia ``I_w`` [kg m^2]. The state of wheel ``k`` is its absolute axial angular momentum
