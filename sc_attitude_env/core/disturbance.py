@@ -22,9 +22,21 @@ import math
 
 import numba as nb
 import numpy as np
+from numba import types
+from numba.extending import overload
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["N_COEFFS", "coefficients", "periodic_basis", "disturbance_torque", "evaluate"]
+__all__ = [
+    "N_COEFFS",
+    "MAX_PHASE_STEP",
+    "coefficients",
+    "periodic_basis",
+    "basis_near",
+    "advance_phase",
+    "disturbance_torque",
+    "add_disturbance",
+    "evaluate",
+]
 
 _jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 
@@ -91,3 +103,58 @@ def evaluate(cf: ArrayLike, q: ArrayLike, t: ArrayLike, n: float) -> NDArray[np.
     out = np.empty((q.shape[0], 3))
     _evaluate(np.ascontiguousarray(cf, dtype=np.float64), q, t, float(n), out)
     return out
+
+
+# --- the disturbance term of core.dynamics.rhs (compiled away when off) -------------------------
+# Per row the kernel passes ``dist = (cf, n, s_ref, c_ref, t_ref)``: the 18 coefficients as a
+# tuple, the orbital rate, and ``sin(n t_ref)``, ``cos(n t_ref)`` at the start ``t_ref`` of the
+# control step (advanced step by step in the state row, :func:`advance_phase`). The stage times
+# are within one control step of ``t_ref``, so the basis at ``t`` follows from the angle-addition
+# formulas with ``sin``/``cos`` of ``x = n (t - t_ref)`` by their Taylor series (``|x| <= 0.1``,
+# which the config guarantees: error below ``x^11/11! < 3e-19``): no transcendental call per stage.
+
+MAX_PHASE_STEP = 0.1
+"""Largest ``n * control_dt`` [rad] the stage series is used for (the config checks it)."""
+
+
+@_jit_inline
+def _sin_cos_small(x):
+    """``(sin x, cos x)`` for ``|x| <= 0.1`` by Taylor series (to ``x^10``)."""
+    z = x * x
+    s = x * (1.0 - z / 6.0 * (1.0 - z / 20.0 * (1.0 - z / 42.0 * (1.0 - z / 72.0 * (1.0 - z / 110.0)))))
+    c = 1.0 - z / 2.0 * (1.0 - z / 12.0 * (1.0 - z / 30.0 * (1.0 - z / 56.0 * (1.0 - z / 90.0))))
+    return s, c
+
+
+@_jit_inline
+def basis_near(n, s_ref, c_ref, t_ref, t):
+    """:func:`periodic_basis` at ``t`` from ``sin``/``cos`` of ``n t_ref`` (``|n (t - t_ref)| <= 0.1``)."""
+    ds, dc = _sin_cos_small(n * (t - t_ref))
+    s = s_ref * dc + c_ref * ds
+    c = c_ref * dc - s_ref * ds
+    return s, c, 2.0 * s * c, (c - s) * (c + s)
+
+
+@_jit_inline
+def advance_phase(s, c, sin_step, cos_step):
+    """``(sin, cos)`` of ``n t`` advanced by one control step (``sin_step = sin(n dt)`` ...)."""
+    return s * cos_step + c * sin_step, c * cos_step - s * sin_step
+
+
+def add_disturbance(dist, x, t, t0, t1, t2):
+    """``t + M_d`` for :func:`sc_attitude_env.core.dynamics.rhs`; compiled only."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(add_disturbance, inline="always", jit_options={"cache": True})
+def _add_disturbance_impl(dist, x, t, t0, t1, t2):
+    if isinstance(dist, types.NoneType):  # off: compiled away
+        return lambda dist, x, t, t0, t1, t2: (t0, t1, t2)
+
+    def disturbance(dist, x, t, t0, t1, t2):
+        cf, n, s_ref, c_ref, t_ref = dist
+        s1, c1, s2, c2 = basis_near(n, s_ref, c_ref, t_ref, t)
+        d0, d1, d2 = disturbance_torque(cf, x[0], x[1], x[2], x[3], s1, c1, s2, c2)
+        return t0 + d0, t1 + d1, t2 + d2
+
+    return disturbance

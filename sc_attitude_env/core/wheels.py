@@ -40,6 +40,8 @@ import math
 
 import numba as nb
 import numpy as np
+from numba import types
+from numba.extending import overload
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -56,6 +58,7 @@ __all__ = [
     "wheel_torque",
     "clamp_speeds",
     "command_wheels",
+    "add_wheels",
     "total_momentum",
 ]
 
@@ -249,3 +252,103 @@ def total_momentum(q: ArrayLike, w: ArrayLike, h: ArrayLike, J: ArrayLike, A: Ar
     v = np.stack([l1, l2, l3], axis=-1)
     t = 2.0 * np.cross(v, H)
     return H + l0[..., None] * t + np.cross(v, t)
+
+
+# --- the wheels' term of core.dynamics.rhs (tuple state, compiled away when off) ----------------
+# The kernel integrates the wheel momenta as entries 7.. of RK4's tuple state and passes, per row,
+# ``wheels = (A, u, inv_iw, friction)``: ``A`` the spin axes as a tuple ``(a_00, a_01, a_02, a_10,
+# ...)`` (wheel-major, 3 per wheel), ``u`` the held motor torques (one per wheel), ``inv_iw = 1/I_w``
+# and ``friction`` ``(c_v, c_c, Omega_c)`` or None (off, compiled away).
+
+
+def add_wheels(wheels, x, t0, t1, t2):
+    """``(t + wheel torque, dh/dt)`` for :func:`sc_attitude_env.core.dynamics.rhs`; compiled only."""
+    raise NotImplementedError("compiled-only helper")
+
+
+def _friction_of(friction, om):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_friction_of, inline="always", jit_options={"cache": True})
+def _friction_of_impl(friction, om):
+    if isinstance(friction, types.NoneType):
+        return lambda friction, om: 0.0
+    return lambda friction, om: friction[0] * om + friction[1] * math.tanh(om / friction[2])
+
+
+# The term unrolled for 3 and 4 wheels (the layouts the envs accept).
+def _wheels3(wheels, x, t0, t1, t2):
+    A, u, inv_iw, fr = wheels
+    w0, w1, w2 = x[4], x[5], x[6]
+    h0 = x[7]
+    om0 = h0 * inv_iw - (A[0] * w0 + A[1] * w1 + A[2] * w2)
+    n0 = u[0] - _friction_of(fr, om0)
+    h1 = x[8]
+    om1 = h1 * inv_iw - (A[3] * w0 + A[4] * w1 + A[5] * w2)
+    n1 = u[1] - _friction_of(fr, om1)
+    h2 = x[9]
+    om2 = h2 * inv_iw - (A[6] * w0 + A[7] * w1 + A[8] * w2)
+    n2 = u[2] - _friction_of(fr, om2)
+    r0 = A[0] * n0 + A[3] * n1 + A[6] * n2
+    g0 = A[0] * h0 + A[3] * h1 + A[6] * h2
+    r1 = A[1] * n0 + A[4] * n1 + A[7] * n2
+    g1 = A[1] * h0 + A[4] * h1 + A[7] * h2
+    r2 = A[2] * n0 + A[5] * n1 + A[8] * n2
+    g2 = A[2] * h0 + A[5] * h1 + A[8] * h2
+    return (
+        (t0 - r0 - (w1 * g2 - w2 * g1), t1 - r1 - (w2 * g0 - w0 * g2), t2 - r2 - (w0 * g1 - w1 * g0)),
+        (
+            n0,
+            n1,
+            n2,
+        ),
+    )
+
+
+def _wheels4(wheels, x, t0, t1, t2):
+    A, u, inv_iw, fr = wheels
+    w0, w1, w2 = x[4], x[5], x[6]
+    h0 = x[7]
+    om0 = h0 * inv_iw - (A[0] * w0 + A[1] * w1 + A[2] * w2)
+    n0 = u[0] - _friction_of(fr, om0)
+    h1 = x[8]
+    om1 = h1 * inv_iw - (A[3] * w0 + A[4] * w1 + A[5] * w2)
+    n1 = u[1] - _friction_of(fr, om1)
+    h2 = x[9]
+    om2 = h2 * inv_iw - (A[6] * w0 + A[7] * w1 + A[8] * w2)
+    n2 = u[2] - _friction_of(fr, om2)
+    h3 = x[10]
+    om3 = h3 * inv_iw - (A[9] * w0 + A[10] * w1 + A[11] * w2)
+    n3 = u[3] - _friction_of(fr, om3)
+    r0 = A[0] * n0 + A[3] * n1 + A[6] * n2 + A[9] * n3
+    g0 = A[0] * h0 + A[3] * h1 + A[6] * h2 + A[9] * h3
+    r1 = A[1] * n0 + A[4] * n1 + A[7] * n2 + A[10] * n3
+    g1 = A[1] * h0 + A[4] * h1 + A[7] * h2 + A[10] * h3
+    r2 = A[2] * n0 + A[5] * n1 + A[8] * n2 + A[11] * n3
+    g2 = A[2] * h0 + A[5] * h1 + A[8] * h2 + A[11] * h3
+    return (
+        (t0 - r0 - (w1 * g2 - w2 * g1), t1 - r1 - (w2 * g0 - w0 * g2), t2 - r2 - (w0 * g1 - w1 * g0)),
+        (
+            n0,
+            n1,
+            n2,
+            n3,
+        ),
+    )
+
+
+@overload(add_wheels, inline="always", jit_options={"cache": True})
+def _add_wheels_impl(wheels, x, t0, t1, t2):
+    if isinstance(wheels, types.NoneType):  # no wheels: compiled away
+
+        def none(wheels, x, t0, t1, t2):
+            return (t0, t1, t2), ()
+
+        return none
+    n = wheels[1].count
+    if n == 3:
+        return _wheels3
+    if n == 4:
+        return _wheels4
+    raise NotImplementedError(f"the compiled wheel term has 3 or 4 wheels, got {n}")

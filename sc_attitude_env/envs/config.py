@@ -19,10 +19,20 @@ from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.dynamics import MU_EARTH, gravity_gradient_coefficient, orbital_rate
 from sc_attitude_env.core.quaternion import as_quaternion
 from sc_attitude_env.core.validation import UnknownOptionError, validate_inertia
+from sc_attitude_env.core.wheels import ISOTROPIC_PYRAMID_ELEVATION, orthogonal_axes, pyramid_axes, validate_axes
 
 _float_array = V.float_array
 
-__all__ = ["Frame", "ObsMode", "AttitudeConfig", "UnknownOptionError", "validate_inertia", "make_config", "R_EARTH"]
+__all__ = [
+    "Frame",
+    "ObsMode",
+    "WheelLayout",
+    "AttitudeConfig",
+    "UnknownOptionError",
+    "validate_inertia",
+    "make_config",
+    "R_EARTH",
+]
 
 R_EARTH = 6_378_137.0
 """Earth's equatorial radius [m] (WGS 84): the smallest ``orbit_radius`` accepted with Earth's ``mu``."""
@@ -45,6 +55,19 @@ class ObsMode(str, Enum):
     SIGNED = "signed"
     """``d`` with the sign of the propagated quaternion (not invariant). Only a controller that is
     defined on quaternions rather than attitudes needs it: the unwinding law (14)."""
+
+
+class WheelLayout(str, Enum):
+    """How the control torque is produced."""
+
+    NONE = "none"
+    """No wheels: ideal torquers apply ``M_c`` to the body directly (the v0 envs)."""
+    ORTHOGONAL = "orthogonal"
+    """Three reaction wheels along the body axes."""
+    PYRAMID = "pyramid"
+    """Four wheels in a pyramid about body ``z`` (``wheel_pyramid_angle``), SPEC 8.1."""
+    CUSTOM = "custom"
+    """Wheels along the spin axes given in ``wheel_axes``."""
 
 
 def _positive(name: str, value: Any, *, integer: bool = False, allow_zero: bool = False) -> float:
@@ -124,6 +147,58 @@ class AttitudeConfig:
     """Constant body-fixed disturbance torque ``b_body`` [N m], body axes (SPEC 8.3: a residual
     dipole or a thruster leak); added to the control torque. Default 0: off (compiled out)."""
 
+    # --- reaction wheels (docs/SPEC.md 8.1); used only when wheels != "none" -------------------
+    wheels: WheelLayout = WheelLayout.NONE
+    """Actuator: ``"none"`` (torquers), ``"orthogonal"``, ``"pyramid"`` or ``"custom"`` wheels."""
+    wheel_axes: tuple | None = None
+    """Spin axes (N, 3) in body axes, ``3 <= N <= 6``, spanning 3-D (``wheels="custom"`` only)."""
+    wheel_pyramid_angle: float = ISOTROPIC_PYRAMID_ELEVATION
+    """Elevation of the pyramid's spin axes above the body ``xy`` plane [rad], in (0, pi/2);
+    default 35.26 deg: the isotropic pyramid (axes 54.74 deg from ``z``)."""
+    wheel_inertia: float = 0.02
+    """Axial inertia ``I_w`` of each wheel [kg m^2], > 0."""
+    wheel_max_torque: float = 1.0
+    """Motor torque bound ``u_max`` per wheel [N m], > 0."""
+    wheel_max_speed: float = 400.0
+    """Speed bound ``Omega_max`` relative to the body [rad/s], > 0; capacity ``I_w Omega_max``."""
+    wheel_friction_viscous: float = 0.0
+    """Viscous friction coefficient ``c_v`` [N m s/rad], >= 0."""
+    wheel_friction_coulomb: float = 0.0
+    """Coulomb friction torque ``c_c`` [N m], >= 0 (smoothed as ``c_c tanh(Omega/Omega_c)``)."""
+    wheel_friction_speed: float = 1.0
+    """Width ``Omega_c`` of the Coulomb friction's ``tanh`` [rad/s], > 0."""
+    wheel_initial_momentum: Any = 0.0
+    """Wheel momentum relative to the body ``I_w Omega_k`` at reset [N m s]: one value for all
+    wheels or one per wheel (N,) (the centre of the draw below)."""
+    wheel_initial_momentum_spread: float = 0.0
+    """Half-width of a uniform draw per wheel and episode around ``wheel_initial_momentum``
+    [N m s], >= 0 (0: fixed)."""
+
+    # --- disturbance torques (docs/SPEC.md 8.3), drawn per episode ------------------------------
+    disturbance_body: Any = (0.0, 0.0)
+    """Magnitude range ``(lo, hi)`` [N m] of the body-fixed bias (random direction); one number
+    ``x`` means ``(x, x)``; ``(0, 0)`` off."""
+    disturbance_reference: Any = (0.0, 0.0)
+    """Magnitude range [N m] of the bias fixed in the reference frame (random direction)."""
+    disturbance_periodic_1: Any = (0.0, 0.0)
+    """Magnitude range [N m] of ``c_1`` in ``c_1 sin(n t + phi_1)``, ``n = sqrt(mu/R^3)``
+    (random direction, a random phase per axis)."""
+    disturbance_periodic_2: Any = (0.0, 0.0)
+    """Magnitude range [N m] of ``c_2`` in ``c_2 sin(2 n t + phi_2)``."""
+
+    # --- model uncertainty (docs/SPEC.md 8.5), drawn per episode --------------------------------
+    inertia_uncertainty: float = 0.0
+    """``eps`` in [0, 1): principal moments scaled by ``U(1 - eps, 1 + eps)`` each."""
+    inertia_product_uncertainty: float = 0.0
+    """``p`` in [0, 1]: products of inertia ``U(-p, p)`` times the mean moment (redrawn until physical)."""
+    torque_authority_min: float = 1.0
+    """``a_lo`` in (0, 1]: delivered torque scaled by ``U(a_lo, 1)`` (torquers or wheel motors)."""
+    wheel_capacity_min: float = 1.0
+    """In (0, 1]: each episode's wheel speed limit scaled by ``U(x, 1)`` (capacity likewise)."""
+    misalignment_max: float = 0.0
+    """``delta_max`` [rad] in [0, pi/2]: actuator axes turned by a fixed rotation of angle
+    ``U(0, delta_max)`` about a random axis."""
+
     _inertia: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -185,6 +260,9 @@ class AttitudeConfig:
         put("hold_time", _positive("hold_time", self.hold_time, allow_zero=True))
         for name in ("reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure"):
             put(name, _positive(name, getattr(self, name), allow_zero=True))
+        _validate_wheels(self, put)
+        _validate_disturbance(self, put)
+        _validate_uncertainty(self, put)
         # RK4 is accurate for a rotation of well under 1 rad per integration step and diverges near
         # 2.8 rad: bound the step by the largest inertial rate an episode can reach before it fails,
         # |w| <= |w_rel| + |w*| <= max_rate + |w*3| (w*3 = 0 in the inertial frame).
@@ -238,9 +316,180 @@ class AttitudeConfig:
 
         return observation_layout(self).dim
 
+    @property
+    def n_wheels(self) -> int:
+        """Number of reaction wheels (0 without wheels)."""
+        return len(self.wheel_axes) if self.wheel_axes is not None else 0
+
+    @property
+    def wheel_axes_matrix(self) -> np.ndarray:
+        """Spin-axis matrix ``A`` (3, N), unit columns ((3, 0) without wheels)."""
+        if self.wheel_axes is None:
+            return np.zeros((3, 0))
+        return np.ascontiguousarray(np.array(self.wheel_axes, dtype=np.float64).T)
+
+    @property
+    def wheel_capacity(self) -> float:
+        """Nominal momentum capacity of one wheel ``I_w Omega_max`` [N m s] (0 without wheels)."""
+        return self.wheel_inertia * self.wheel_max_speed if self.n_wheels else 0.0
+
+    @property
+    def orbit_rate(self) -> float:
+        """``n = sqrt(mu / R^3)`` [rad/s] of the periodic disturbances (either frame)."""
+        return -orbital_rate(self.orbit_radius, self.mu)
+
+    @property
+    def has_disturbance(self) -> bool:
+        return any(getattr(self, f)[1] > 0.0 for f in DISTURBANCE_FIELDS)
+
+    @property
+    def has_uncertainty(self) -> bool:
+        """Any parameter drawn per episode (inertia, authority, wheel capacity, misalignment)."""
+        return (
+            self.inertia_uncertainty > 0.0
+            or self.inertia_product_uncertainty > 0.0
+            or self.torque_authority_min < 1.0
+            or (self.n_wheels > 0 and self.wheel_capacity_min < 1.0)
+            or self.misalignment_max > 0.0
+        )
+
     def replace(self, **changes: Any) -> AttitudeConfig:
         """A validated copy with some fields changed (unknown names raise :class:`UnknownOptionError`)."""
         return make_config(self, **changes)
+
+
+DISTURBANCE_FIELDS = ("disturbance_body", "disturbance_reference", "disturbance_periodic_1", "disturbance_periodic_2")
+"""The disturbance terms' magnitude-range fields, in the order of the sampler (SPEC 8.3)."""
+
+
+def _unit_interval(name: str, value: Any, *, lo_open: bool, hi_open: bool, lo: float = 0.0, hi: float = 1.0) -> float:
+    v = _positive(name, value, allow_zero=True) if lo == 0.0 else float(value)
+    ok = (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+    if not ok:
+        interval = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        raise ValueError(f"{name} must be in {interval}, got {value!r}")
+    return v
+
+
+def _validate_wheels(cfg: AttitudeConfig, put) -> None:
+    put("wheels", _enum(WheelLayout, "wheels", cfg.wheels))
+    for name in ("wheel_inertia", "wheel_max_torque", "wheel_max_speed", "wheel_friction_speed"):
+        put(name, _positive(name, getattr(cfg, name)))
+    for name in ("wheel_friction_viscous", "wheel_friction_coulomb", "wheel_initial_momentum_spread"):
+        put(name, _positive(name, getattr(cfg, name), allow_zero=True))
+    beta = _positive("wheel_pyramid_angle", cfg.wheel_pyramid_angle)
+    if not beta < math.pi / 2:
+        raise ValueError(f"wheel_pyramid_angle must be in (0, pi/2) [rad], got {cfg.wheel_pyramid_angle!r}")
+    put("wheel_pyramid_angle", beta)
+    layout = cfg.wheels
+    if layout is WheelLayout.CUSTOM:
+        if cfg.wheel_axes is None:
+            raise ValueError('wheels="custom" needs wheel_axes: the (N, 3) spin axes')
+        A = validate_axes(cfg.wheel_axes, "wheel_axes")
+    elif cfg.wheel_axes is not None and not _same_axes(cfg, layout):
+        raise ValueError(f'wheel_axes is only used with wheels="custom", got wheels={layout.value!r}')
+    elif layout is WheelLayout.ORTHOGONAL:
+        A = orthogonal_axes()
+    elif layout is WheelLayout.PYRAMID:
+        A = pyramid_axes(beta)
+    else:
+        A = None
+    put("wheel_axes", None if A is None else tuple(tuple(r) for r in A.T.tolist()))
+    n = 0 if A is None else A.shape[1]
+    h0 = _float_array(cfg.wheel_initial_momentum, "wheel_initial_momentum", "finite momenta [N m s]")
+    if h0.ndim == 0:
+        h0 = np.full(max(n, 1), float(h0)) if n else h0
+    elif h0.shape != (n,):
+        raise ValueError(f"wheel_initial_momentum must be one value or {n} (one per wheel) [N m s], got {h0.tolist()}")
+    if not np.all(np.isfinite(h0)):
+        raise ValueError(f"wheel_initial_momentum must be finite [N m s], got {cfg.wheel_initial_momentum!r}")
+    if n:
+        put("wheel_initial_momentum", _tuple(h0))
+        limit = (
+            cfg.wheel_inertia
+            * cfg.wheel_max_speed
+            * _unit_interval("wheel_capacity_min", cfg.wheel_capacity_min, lo_open=True, hi_open=False)
+        )
+        reach = float(np.max(np.abs(h0))) + cfg.wheel_initial_momentum_spread
+        if reach > limit * (1 + 1e-12):
+            raise ValueError(
+                f"wheel_initial_momentum (max |.| {np.max(np.abs(h0)):.4g}) + wheel_initial_momentum_spread "
+                f"({cfg.wheel_initial_momentum_spread:.4g}) must not exceed the smallest drawn capacity "
+                f"wheel_inertia * wheel_max_speed * wheel_capacity_min = {limit:.4g} N m s"
+            )
+        # RK4 stability of the friction terms (stiffness c / I_w per integration step)
+        h = cfg.control_dt / cfg.n_substeps
+        stiffness = cfg.wheel_friction_viscous + cfg.wheel_friction_coulomb / cfg.wheel_friction_speed
+        stiff = stiffness * h / cfg.wheel_inertia
+        if stiff > 1.0:
+            raise ValueError(
+                "wheel friction too stiff for the integration step: (wheel_friction_viscous + "
+                "wheel_friction_coulomb / wheel_friction_speed) * control_dt / n_substeps / wheel_inertia "
+                f"must be <= 1, got {stiff:.3g}: raise n_substeps or wheel_friction_speed"
+            )
+    else:
+        put("wheel_initial_momentum", float(h0) if h0.ndim == 0 else _tuple(h0))
+
+
+def _same_axes(cfg: AttitudeConfig, layout: WheelLayout) -> bool:
+    """``wheel_axes`` equal to the layout's own (a validated config fed back through ``replace``)."""
+    if layout is WheelLayout.ORTHOGONAL:
+        A = orthogonal_axes()
+    elif layout is WheelLayout.PYRAMID:
+        A = pyramid_axes(float(cfg.wheel_pyramid_angle))
+    else:
+        return False
+    try:
+        return np.array_equal(np.asarray(cfg.wheel_axes, dtype=np.float64), A.T)
+    except (TypeError, ValueError):
+        return False
+
+
+def _magnitude_range(name: str, value: Any) -> tuple[float, float]:
+    arr = _float_array(value, name, "a magnitude range (lo, hi) [N m] or one magnitude")
+    if arr.shape == ():
+        arr = np.array([float(arr), float(arr)])
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)) or not (0.0 <= arr[0] <= arr[1]):
+        raise ValueError(f"{name} must be a magnitude range (lo, hi) with 0 <= lo <= hi [N m], got {value!r}")
+    return float(arr[0]), float(arr[1])
+
+
+def _validate_disturbance(cfg: AttitudeConfig, put) -> None:
+    for name in DISTURBANCE_FIELDS:
+        put(name, _magnitude_range(name, getattr(cfg, name)))
+
+
+def _validate_uncertainty(cfg: AttitudeConfig, put) -> None:
+    eps = _unit_interval("inertia_uncertainty", cfg.inertia_uncertainty, lo_open=False, hi_open=True)
+    p = _unit_interval("inertia_product_uncertainty", cfg.inertia_product_uncertainty, lo_open=False, hi_open=False)
+    put("inertia_uncertainty", eps)
+    put("inertia_product_uncertainty", p)
+    for name in ("torque_authority_min", "wheel_capacity_min"):
+        put(name, _unit_interval(name, getattr(cfg, name), lo_open=True, hi_open=False))
+    put(
+        "misalignment_max",
+        _unit_interval("misalignment_max", cfg.misalignment_max, lo_open=False, hi_open=False, hi=math.pi / 2),
+    )
+    if eps > 0.0 or p > 0.0:
+        rate = physical_fraction(cfg._inertia, eps, p)
+        if rate < 0.01:
+            raise ValueError(
+                f"inertia_uncertainty = {eps:g} and inertia_product_uncertainty = {p:g} are too wide for "
+                f"the inertia {cfg.inertia}: only {100 * rate:.2g} % of the draws are physical (need >= 1 %)"
+            )
+
+
+def physical_fraction(inertia: np.ndarray, eps: float, p: float, n: int = 4000) -> float:
+    """Fraction of inertia draws (SPEC 8.5) around ``inertia`` that are physical (Monte Carlo, fixed seed)."""
+    lam, V = np.linalg.eigh(inertia)
+    g = np.random.default_rng(0)
+    s = g.uniform(1.0 - eps, 1.0 + eps, (n, 3))
+    P = np.zeros((n, 3, 3))
+    iu = np.triu_indices(3, 1)
+    P[:, iu[0], iu[1]] = g.uniform(-p, p, (n, 3)) * lam.mean()
+    J = np.einsum("ij,nj,kj->nik", V, lam * s, V) + P + np.swapaxes(P, 1, 2)
+    m = np.linalg.eigvalsh(J)
+    return float(np.mean((m[:, 0] > 0.0) & (m[:, 0] + m[:, 1] >= m[:, 2])))
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(AttitudeConfig) if f.init)
