@@ -134,9 +134,13 @@ def test_bad_values_rejected_naming_the_field(field, value, named):
                 "wheel_capacity_min": 0.5,
             },
             "wheel_capacity_min",
-        ),  # fmt: skip
+        ),
         ({"wheels": "orthogonal", "wheel_friction_viscous": 1.0}, "wheel_friction_viscous"),  # stiff
-        ({"inertia_uncertainty": 0.99, "inertia_product_uncertainty": 1.0}, "inertia_product_uncertainty"),
+        # a slender body: products of 0.3 x the mean moment are never physical
+        (
+            {"inertia": (1.0, 100.0, 100.0), "inertia_uncertainty": 0.5, "inertia_product_uncertainty": 0.3},
+            "inertia_product_uncertainty",
+        ),
     ],
 )
 def test_bad_combinations_rejected(kwargs, named):
