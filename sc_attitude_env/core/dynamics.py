@@ -27,6 +27,9 @@ from numba import types
 from numba.extending import intrinsic, overload
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core.disturbance import add_disturbance
+from sc_attitude_env.core.wheels import add_wheels
+
 __all__ = [
     "MU_EARTH",
     "orbital_rate",
@@ -239,14 +242,18 @@ def rhs(x, t, m, J, Jinv, terms):
       ``J dw/dt = M - w x (J w)``, always on;
     * ``terms[0]`` ``wstar3``: the reference frame's rotation (orbital frame), in ``w_rel``;
     * ``terms[1]`` ``ggc``: the gravity-gradient torque ``ggc s2 x (J s2)``;
-    * ``terms[2]`` ``body_bias``: a constant body-fixed disturbance torque ``(b0, b1, b2)`` [N m].
+    * ``terms[2]`` ``body_bias``: a constant body-fixed disturbance torque ``(b0, b1, b2)`` [N m];
+    * ``terms[3]`` ``dist``: the drawn disturbance torques ``M_d(t, L)``
+      (:func:`sc_attitude_env.core.disturbance.add_disturbance`);
+    * ``terms[4]`` ``wheels``: reaction wheels (:func:`sc_attitude_env.core.wheels.add_wheels`),
+      whose momenta are the entries ``x[7:]``; their derivatives follow ``dw/dt`` in the result.
 
     ``m`` is the control torque ``(m0, m1, m2)`` [N m] held over the step; ``J``/``Jinv`` a (3,)
     diagonal, a (3, 3) matrix or a row-major 9-tuple (a per-episode inertia). The torques are
     summed in the order listed (control, gyroscopic, gravity gradient, disturbances), which is
     the order of the floating-point operations of the v0 envs.
     """
-    wstar3, ggc, body_bias = terms
+    wstar3, ggc, body_bias, dist, wheels = terms
     q0, q1, q2, q3, w0, w1, w2 = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
     # Relative rate w_rel = w - S(L) w*
     r0, r1, r2 = _relative_rate(wstar3, q0, q1, q2, q3, w0, w1, w2)
@@ -262,8 +269,10 @@ def rhs(x, t, m, J, Jinv, terms):
     t2 = m[2] - (w0 * h1 - w1 * h0)
     t0, t1, t2 = _add_gravity_gradient(ggc, J, q0, q1, q2, q3, t0, t1, t2)
     t0, t1, t2 = _add_body_bias(body_bias, t0, t1, t2)
+    t0, t1, t2 = add_disturbance(dist, x, t, t0, t1, t2)
+    (t0, t1, t2), dh = add_wheels(wheels, x, t0, t1, t2)
     dw0, dw1, dw2 = _mat3(Jinv, t0, t1, t2)
-    return dq0, dq1, dq2, dq3, dw0, dw1, dw2
+    return (dq0, dq1, dq2, dq3, dw0, dw1, dw2) + dh
 
 
 @_jit_inline
@@ -287,14 +296,14 @@ def rk4(x, t, m, J, Jinv, terms, h):
 @_jit_inline
 def _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc):
     """Time derivative of (L, w) for one state; returns 7 scalars (dL/dt, dw/dt)."""
-    return rhs((q0, q1, q2, q3, w0, w1, w2), 0.0, (m0, m1, m2), J, Jinv, (wstar3, ggc, None))
+    return rhs((q0, q1, q2, q3, w0, w1, w2), 0.0, (m0, m1, m2), J, Jinv, (wstar3, ggc, None, None, None))
 
 
 @_jit_inline
 def rk4_scalar(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc, h):
     """:func:`rk4` of the rigid body on scalars: returns the 7 new state scalars
     ``(l0, l1, l2, l3, w1, w2, w3)``."""
-    y = rk4((q0, q1, q2, q3, w0, w1, w2), 0.0, (m0, m1, m2), J, Jinv, (wstar3, ggc, None), h)
+    y = rk4((q0, q1, q2, q3, w0, w1, w2), 0.0, (m0, m1, m2), J, Jinv, (wstar3, ggc, None, None, None), h)
     return y[0], y[1], y[2], y[3], y[4], y[5], y[6]
 
 

@@ -35,10 +35,13 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic, overload
 
-from sc_attitude_env.core.dynamics import rk4
+from sc_attitude_env.core.disturbance import advance_phase, disturbance_torque
+from sc_attitude_env.core.dynamics import _mat3, rk4
+from sc_attitude_env.core.wheels import allocation_matrix
+from sc_attitude_env.envs import episode as EP
 from sc_attitude_env.envs import layout as LY
 from sc_attitude_env.envs import rng as R
-from sc_attitude_env.envs.config import AttitudeConfig, ObsMode
+from sc_attitude_env.envs.config import DISTURBANCE_FIELDS, AttitudeConfig, ObsMode
 
 # --- layouts (declared in sc_attitude_env.envs.layout; every offset below is generated from there) --
 STATE, EPISODE, PARAMS, SCRATCH = LY.CORE_STATE, LY.CORE_EPISODE, LY.PARAMS, LY.SCRATCH
@@ -67,6 +70,15 @@ P_ANGLO, P_ANGHI, P_IRATE = (PARAMS.index(k) for k in ("angle_lo", "angle_hi", "
 P_TGT, P_ATT, P_J, P_JINV = (PARAMS.offset(k) for k in ("target", "attitude", "inertia", "inertia_inv"))
 PARAMS_DIM = PARAMS.dim
 """Length of the core params vector (a config's is ``kernel.params_layout(cfg).dim`` long)."""
+
+# scratch rows of a block (x[k * LANES + lane]), from layout.SCRATCH
+_XQ, _XM, _XU, _XMS, _XT, _XO = (SCRATCH.offset(k) for k in ("x", "m", "usum", "msum", "target", "obs"))
+_XVN, _XRATE, _XANG = (SCRATCH.index(k) for k in ("vn", "rate", "angle"))
+_XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = (
+    SCRATCH.index(k) for k in ("time", "fuel", "hold", "steps", "reward", "status")
+)
+_XWH, _XWU, _XPH = (SCRATCH.offset(k) for k in ("wheel_h", "wheel_u", "phase"))
+_NX = SCRATCH.dim
 
 # --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
 OV_T, OV_A, OV_R = 0, 5, 10  # flag + target (4); flag + attitude (4); rate mode + rate (3)
@@ -169,6 +181,28 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
     # effects' constants, one line each (their fields: layout.params_layout)
     if "body_bias" in lay:
         p[lay.body_bias] = cfg.disturbance_body_bias
+    if "wheel_axes" in lay:  # reaction wheels
+        A = cfg.wheel_axes_matrix
+        p[lay.wheel_allocation] = allocation_matrix(A).ravel()
+        p[lay.wheel_axes] = A.T.ravel()
+        p[lay.wheel_inertia], p[lay.wheel_max_torque] = cfg.wheel_inertia, cfg.wheel_max_torque
+        p[lay.wheel_max_speed] = cfg.wheel_max_speed
+        p[lay.wheel_friction] = (cfg.wheel_friction_viscous, cfg.wheel_friction_coulomb, cfg.wheel_friction_speed)
+        p[lay.wheel_initial_momentum] = cfg.wheel_initial_momentum
+        p[lay.wheel_momentum_spread] = cfg.wheel_initial_momentum_spread
+    if "disturbance_ranges" in lay:  # drawn disturbance torques
+        p[lay.disturbance_ranges] = np.array([getattr(cfg, f) for f in DISTURBANCE_FIELDS]).ravel()
+        n = cfg.orbit_rate
+        p[lay.orbit_rate] = n
+        p[lay.orbit_phase_step] = (math.sin(n * cfg.control_dt), math.cos(n * cfg.control_dt))
+    if "inertia_axes" in lay:  # per-episode uncertainty
+        lam, V = np.linalg.eigh(cfg.inertia_matrix)
+        p[lay.inertia_axes], p[lay.inertia_moments] = V.ravel(), lam
+        p[lay.inertia_uncertainty] = cfg.inertia_uncertainty
+        p[lay.inertia_product_uncertainty] = cfg.inertia_product_uncertainty
+        p[lay.torque_authority_min] = cfg.torque_authority_min
+        p[lay.wheel_capacity_min] = cfg.wheel_capacity_min if cfg.n_wheels else 1.0
+        p[lay.misalignment_max] = cfg.misalignment_max
     return p
 
 
@@ -195,8 +229,9 @@ def physics_spec(cfg: AttitudeConfig, per_row: bool | None = None) -> tuple:
     per row exactly when an effect of the config draws them at reset. Every env of a config gets
     the same spec, so single and vector envs run the same compiled code.
     """
-    if per_row is None:
-        per_row = False  # no effect draws the inertia or the authority yet (uncertainty models)
+    if per_row is None:  # drawn per episode: the inertia, or the torquers' authority
+        per_row = cfg.inertia_uncertainty > 0.0 or cfg.inertia_product_uncertainty > 0.0
+        per_row = per_row or (cfg.torque_authority_min < 1.0 and not cfg.n_wheels)
     if per_row:
         Jarg = Jinvarg = None
     else:
@@ -211,11 +246,79 @@ def physics_spec(cfg: AttitudeConfig, per_row: bool | None = None) -> tuple:
     plan, elan = LY.params_layout(cfg), LY.episode_layout(cfg)
     # effects, one slot each, in the order of core.dynamics.rhs's ``terms``
     body_bias = np.array([plan.offset("body_bias"), elan.offset("body_bias")]) if "body_bias" in elan else None
-    return (Jarg, Jinvarg, 1.0 if per_row else None, ws, ggc, body_bias)
+    slan, olan = LY.state_layout(cfg), LY.observation_layout(cfg)
+    dist = wheels = wheels4 = friction = uncertain = misalign = None
+    if "disturbance" in elan:
+        dist = np.array(
+            [
+                plan.offset("disturbance_ranges"),
+                plan.offset("orbit_rate"),
+                plan.offset("orbit_phase_step"),
+                elan.offset("disturbance"),
+                slan.offset("orbit_phase"),
+                slan.offset("disturbance_torque"),
+            ]
+        )
+    if "wheel_axes" in elan:
+        wheels = np.array(
+            [cfg.n_wheels]
+            + [plan.offset(k) for k in _WHEEL_PARAMS]
+            + [elan.offset(k) for k in ("wheel_axes", "wheel_speed_max", "wheel_authority")]
+            + [slan.offset(k) for k in ("wheel_momentum", "wheel_speed", "angular_momentum")]
+            + [olan.offset("wheel_momentum")]
+        )
+        wheels4 = np.zeros(1) if cfg.n_wheels == 4 else None
+        if cfg.wheel_friction_viscous != 0.0 or cfg.wheel_friction_coulomb != 0.0:
+            friction = np.array([plan.offset("wheel_friction")])
+    if "inertia_axes" in plan:
+        uncertain = np.array(
+            [plan.offset(k) for k in _UNCERTAIN_PARAMS]
+            + [elan.offset("misalignment") if "misalignment" in elan else -1]
+        )
+    if "misalignment" in elan and not cfg.n_wheels:
+        misalign = np.array([elan.offset("misalignment")])
+    return (
+        Jarg,
+        Jinvarg,
+        1.0 if per_row else None,
+        ws,
+        ggc,
+        body_bias,
+        dist,
+        wheels,
+        wheels4,
+        friction,
+        uncertain,
+        misalign,
+    )
 
 
 # positions in the spec (literal indices: numba indexes heterogeneous tuples statically)
 S_J, S_JINV, S_AUTHORITY, S_WSTAR3, S_GGC, S_BODY_BIAS = 0, 1, 2, 3, 4, 5
+S_DIST, S_WHEELS, S_WHEELS4, S_FRICTION, S_UNCERTAIN, S_MISALIGN = 6, 7, 8, 9, 10, 11
+# the offsets in the effects' slots (index into the int64 slot array)
+_WHEEL_PARAMS = (
+    "wheel_allocation",
+    "wheel_axes",
+    "wheel_inertia",
+    "wheel_max_torque",
+    "wheel_max_speed",
+    "wheel_initial_momentum",
+    "wheel_momentum_spread",
+)
+(WL_N, WL_P_ALLOC, WL_P_AXES, WL_P_IW, WL_P_UMAX, WL_P_OMAX, WL_P_H0, WL_P_SPREAD) = range(8)
+(WL_E_AXES, WL_E_OMAX, WL_E_AUTH, WL_S_H, WL_S_SPEED, WL_S_HTOT, WL_O_OBS) = range(8, 15)
+DL_P_RANGES, DL_P_N, DL_P_STEP, DL_E_CF, DL_S_PHASE, DL_S_TORQUE = range(6)
+_UNCERTAIN_PARAMS = (
+    "inertia_axes",
+    "inertia_moments",
+    "inertia_uncertainty",
+    "inertia_product_uncertainty",
+    "torque_authority_min",
+    "wheel_capacity_min",
+    "misalignment_max",
+)
+UL_P_V, UL_P_LAM, UL_P_EPS, UL_P_P, UL_P_AUTH, UL_P_CAP, UL_P_MIS, UL_E_MIS = range(8)
 
 
 # --- effect hooks: each compiles to nothing when the effect's slot is None --------------------------
@@ -275,11 +378,341 @@ def _lane_vec3_impl(slot, ep, i):
     return values
 
 
+# --- the drawn disturbance torques (SPEC 8.3): lane term, phase, info ---------------------------------
+def _lane_dist(slot, ep, i, p, x, b):
+    """``dist`` of :func:`~sc_attitude_env.core.disturbance.add_disturbance` for row ``i`` (lane ``b``)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_lane_dist, inline="always", jit_options={"cache": True})
+def _lane_dist_impl(slot, ep, i, p, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, ep, i, p, x, b: None
+
+    def lane(slot, ep, i, p, x, b):
+        e, o, L = ep[i], slot[DL_E_CF], LANES
+        cf = (
+            e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4], e[o + 5], e[o + 6], e[o + 7], e[o + 8],
+            e[o + 9], e[o + 10], e[o + 11], e[o + 12], e[o + 13], e[o + 14], e[o + 15], e[o + 16], e[o + 17],
+        )  # fmt: skip
+        return cf, p[slot[DL_P_N]], x[_XPH * L + b], x[(_XPH + 1) * L + b], x[_XTIME * L + b]
+
+    return lane
+
+
+# --- reaction wheels (SPEC 8.1): lane term, integrated state, command, clamp ---------------------------
+def _lane_wheels(slot, four, friction, ep, i, p, x, b):
+    """``wheels`` of :func:`~sc_attitude_env.core.wheels.add_wheels` for row ``i`` (lane ``b``)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_lane_wheels, inline="always", jit_options={"cache": True})
+def _lane_wheels_impl(slot, four, friction, ep, i, p, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, friction, ep, i, p, x, b: None
+    if isinstance(four, types.NoneType):
+
+        def three(slot, four, friction, ep, i, p, x, b):
+            e, o, L = ep[i], slot[WL_E_AXES], LANES
+            A = (e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4], e[o + 5], e[o + 6], e[o + 7], e[o + 8])
+            u = (x[_XWU * L + b], x[(_XWU + 1) * L + b], x[(_XWU + 2) * L + b])
+            return A, u, 1.0 / p[slot[WL_P_IW]], _friction_lane(friction, p)
+
+        return three
+
+    def four_wheels(slot, four, friction, ep, i, p, x, b):
+        e, o, L = ep[i], slot[WL_E_AXES], LANES
+        A = (
+            e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4], e[o + 5],
+            e[o + 6], e[o + 7], e[o + 8], e[o + 9], e[o + 10], e[o + 11],
+        )  # fmt: skip
+        u = (x[_XWU * L + b], x[(_XWU + 1) * L + b], x[(_XWU + 2) * L + b], x[(_XWU + 3) * L + b])
+        return A, u, 1.0 / p[slot[WL_P_IW]], _friction_lane(friction, p)
+
+    return four_wheels
+
+
+def _friction_lane(friction, p):
+    """``(c_v, c_c, Omega_c)`` of the wheels' friction, or None (off)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_friction_lane, inline="always", jit_options={"cache": True})
+def _friction_lane_impl(friction, p):
+    if isinstance(friction, types.NoneType):
+        return lambda friction, p: None
+
+    def values(friction, p):
+        o = friction[0]
+        return p[o], p[o + 1], p[o + 2]
+
+    return values
+
+
+def _lane_state(slot, four, x, b):
+    """RK4's tuple state of lane ``b``: attitude and rate (7), then the wheel momenta (3 or 4)."""
+    raise NotImplementedError("compiled-only helper")
+
+
 @_jit_inline
-def _lane_terms(spec, ep, i):
-    """The ``terms`` argument of :func:`~sc_attitude_env.core.dynamics.rhs` for row ``i``: the
-    config-wide coefficients as they are, each effect's per-episode values read from its episode row."""
-    return spec[S_WSTAR3], spec[S_GGC], _lane_vec3(spec[S_BODY_BIAS], ep, i)
+def _core_lane(x, b):
+    L = LANES
+    return (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b])
+
+
+@overload(_lane_state, inline="always", jit_options={"cache": True})
+def _lane_state_impl(slot, four, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, x, b: _core_lane(x, b)
+    if isinstance(four, types.NoneType):
+        return lambda slot, four, x, b: (
+            _core_lane(x, b)
+            + (
+                x[_XWH * LANES + b],
+                x[(_XWH + 1) * LANES + b],
+                x[(_XWH + 2) * LANES + b],
+            )
+        )
+    return lambda slot, four, x, b: (
+        _core_lane(x, b)
+        + (
+            x[_XWH * LANES + b],
+            x[(_XWH + 1) * LANES + b],
+            x[(_XWH + 2) * LANES + b],
+            x[(_XWH + 3) * LANES + b],
+        )
+    )
+
+
+@_jit_inline
+def _store_lane_state(y, x, b):
+    """Write RK4's tuple state ``y`` back to lane ``b`` of the scratch (entries 7.. are wheel momenta)."""
+    L = LANES
+    x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b] = (
+        y[0],
+        y[1],
+        y[2],
+        y[3],
+        y[4],
+        y[5],
+        y[6],
+    )
+    for k in range(len(y) - 7):
+        x[(_XWH + k) * L + b] = y[7 + k]
+
+
+def _control(slot, m):
+    """The torque applied to the body directly: ``m``, or zero when wheels actuate (their term acts)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_control, inline="always", jit_options={"cache": True})
+def _control_impl(slot, m):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, m: m
+    return lambda slot, m: (0.0, 0.0, 0.0)
+
+
+def _load_effects(spec, s, ep, i, p, x, b):
+    """Step phase 1 for the effects of row ``i`` (lane ``b``): after the torque command ``x[_XM]``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_load_effects, inline="always", jit_options={"cache": True})
+def _load_effects_impl(spec, s, ep, i, p, x, b):
+    dist, wheels, misalign = spec[S_DIST], spec[S_WHEELS], spec[S_MISALIGN]
+    if all(isinstance(t, types.NoneType) for t in (dist, wheels, misalign)):
+        return lambda spec, s, ep, i, p, x, b: None
+
+    def load(spec, s, ep, i, p, x, b):
+        _load_phase(spec[S_DIST], s, x, b)
+        _misalign_torque(spec[S_MISALIGN], ep, i, x, b)
+        _command_wheels(spec[S_WHEELS], s, ep, i, p, x, b)
+
+    return load
+
+
+def _load_phase(slot, s, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_load_phase, inline="always", jit_options={"cache": True})
+def _load_phase_impl(slot, s, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, x, b: None
+
+    def load(slot, s, x, b):
+        o = slot[DL_S_PHASE]
+        x[_XPH * LANES + b] = s[o]
+        x[(_XPH + 1) * LANES + b] = s[o + 1]
+
+    return load
+
+
+def _misalign_torque(slot, ep, i, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_misalign_torque, inline="always", jit_options={"cache": True})
+def _misalign_torque_impl(slot, ep, i, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, ep, i, x, b: None
+
+    def rotate(slot, ep, i, x, b):  # torquers turned by dR: M = dR M_c (SPEC 8.5)
+        e, o, L = ep[i], slot[0], LANES
+        m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
+        r0 = e[o] * m0 + e[o + 1] * m1 + e[o + 2] * m2
+        r1 = e[o + 3] * m0 + e[o + 4] * m1 + e[o + 5] * m2
+        r2 = e[o + 6] * m0 + e[o + 7] * m1 + e[o + 8] * m2
+        x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
+        x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
+
+    return rotate
+
+
+def _command_wheels(slot, s, ep, i, p, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_command_wheels, inline="always", jit_options={"cache": True})
+def _command_wheels_impl(slot, s, ep, i, p, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, ep, i, p, x, b: None
+
+    def command(slot, s, ep, i, p, x, b):
+        """The held motor torques (SPEC 8.1): ``u = -A+ M_c`` clipped per wheel, scaled by the
+        episode's authority, cut by the speed limit over the control step; the body-torque record
+        ``x[_XM]`` becomes their reaction ``-A u`` (true axes)."""
+        L, e = LANES, ep[i]
+        n = slot[WL_N]
+        pa, ea, oh = slot[WL_P_ALLOC], slot[WL_E_AXES], slot[WL_S_H]
+        iw, umax = p[slot[WL_P_IW]], p[slot[WL_P_UMAX]]
+        omax = e[slot[WL_E_OMAX]]
+        g = iw / p[P_DT]
+        m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
+        w0, w1, w2 = s[_W], s[_W + 1], s[_W + 2]
+        r0 = r1 = r2 = 0.0
+        for k in range(n):
+            u = -(p[pa + 3 * k] * m0 + p[pa + 3 * k + 1] * m1 + p[pa + 3 * k + 2] * m2)
+            u = min(umax, max(-umax, u)) * e[slot[WL_E_AUTH] + k]
+            a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
+            hk = s[oh + k]
+            om = hk / iw - (a0 * w0 + a1 * w1 + a2 * w2)
+            if u > 0.0:  # the speed limit cuts only what would drive the wheel past it
+                u = min(u, max(0.0, (omax - om) * g))
+            elif u < 0.0:
+                u = max(u, min(0.0, (-omax - om) * g))
+            x[(_XWU + k) * L + b] = u
+            x[(_XWH + k) * L + b] = hk
+            r0 -= a0 * u
+            r1 -= a1 * u
+            r2 -= a2 * u
+        x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
+        x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
+
+    return command
+
+
+def _after_substep(slot, ep, i, p, x, b, Jinv):
+    """After each RK4 step: the wheels' speed clamp (an H-conserving impulse; zero inside the limit)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_after_substep, inline="always", jit_options={"cache": True})
+def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, ep, i, p, x, b, Jinv: None
+
+    def clamp(slot, ep, i, p, x, b, Jinv):
+        L, e = LANES, ep[i]
+        n, ea = slot[WL_N], slot[WL_E_AXES]
+        iw, omax = p[slot[WL_P_IW]], e[slot[WL_E_OMAX]]
+        for _ in range(3):  # as core.wheels.clamp_speeds
+            changed = False
+            for k in range(n):
+                a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
+                w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
+                om = x[(_XWH + k) * L + b] / iw - (a0 * w0 + a1 * w1 + a2 * w2)
+                if om > omax:
+                    target = omax
+                elif om < -omax:
+                    target = -omax
+                else:
+                    continue
+                j0, j1, j2 = _mat3(Jinv, a0, a1, a2)
+                dh = (target - om) / (1.0 / iw + a0 * j0 + a1 * j1 + a2 * j2)
+                x[(_XWH + k) * L + b] += dh
+                x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0 - j0 * dh, w1 - j1 * dh, w2 - j2 * dh
+                changed = True
+            if not changed:
+                break
+
+    return clamp
+
+
+def _store_effects(spec, s, p, x, b):
+    """Step phase 4 for the effects: their integrated states and phases into the new state row ``s``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_effects, inline="always", jit_options={"cache": True})
+def _store_effects_impl(spec, s, p, x, b):
+    dist, wheels = spec[S_DIST], spec[S_WHEELS]
+
+    def store(spec, s, p, x, b):
+        _store_wheels(spec[S_WHEELS], s, x, b)
+        _store_phase(spec[S_DIST], s, p, x, b)
+
+    if isinstance(dist, types.NoneType) and isinstance(wheels, types.NoneType):
+        return lambda spec, s, p, x, b: None
+    return store
+
+
+def _store_wheels(slot, s, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_wheels, inline="always", jit_options={"cache": True})
+def _store_wheels_impl(slot, s, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, x, b: None
+
+    def store(slot, s, x, b):
+        for k in range(slot[WL_N]):
+            s[slot[WL_S_H] + k] = x[(_XWH + k) * LANES + b]
+
+    return store
+
+
+def _store_phase(slot, s, p, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_phase, inline="always", jit_options={"cache": True})
+def _store_phase_impl(slot, s, p, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, p, x, b: None
+
+    def store(slot, s, p, x, b):
+        st = slot[DL_P_STEP]
+        sn, cn = advance_phase(x[_XPH * LANES + b], x[(_XPH + 1) * LANES + b], p[st], p[st + 1])
+        s[slot[DL_S_PHASE]], s[slot[DL_S_PHASE] + 1] = sn, cn
+
+    return store
+
+
+@_jit_inline
+def _lane_terms(spec, ep, i, p, x, b):
+    """The ``terms`` argument of :func:`~sc_attitude_env.core.dynamics.rhs` for row ``i`` (lane ``b``
+    of the scratch ``x``): the config-wide coefficients as they are, each effect's per-episode
+    values read from its episode row, the wheels' held motor torques from the scratch."""
+    return (
+        spec[S_WSTAR3],
+        spec[S_GGC],
+        _lane_vec3(spec[S_BODY_BIAS], ep, i),
+        _lane_dist(spec[S_DIST], ep, i, p, x, b),
+        _lane_wheels(spec[S_WHEELS], spec[S_WHEELS4], spec[S_FRICTION], ep, i, p, x, b),
+    )
 
 
 def _reset_vec3(slot, e, p):
@@ -309,6 +742,145 @@ def _nominal_episode(e, p, spec):
         e[E_AUTH + k] = 1.0
     # effects, in episode-layout order: one line each
     _reset_vec3(spec[S_BODY_BIAS], e, p)  # body_bias: the config's constant
+    _nominal_wheels(spec[S_WHEELS], e, p)  # nominal axes, speed limit, authority 1
+    _nominal_misalignment(spec[S_UNCERTAIN], e)  # identity
+    # the disturbance coefficients are zero (the row is zeroed) until drawn
+
+
+def _nominal_wheels(slot, e, p):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_nominal_wheels, inline="always", jit_options={"cache": True})
+def _nominal_wheels_impl(slot, e, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, e, p: None
+
+    def nominal(slot, e, p):
+        n = slot[WL_N]
+        for k in range(3 * n):
+            e[slot[WL_E_AXES] + k] = p[slot[WL_P_AXES] + k]
+        e[slot[WL_E_OMAX]] = p[slot[WL_P_OMAX]]
+        for k in range(n):
+            e[slot[WL_E_AUTH] + k] = 1.0
+
+    return nominal
+
+
+def _nominal_misalignment(slot, e):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_nominal_misalignment, inline="always", jit_options={"cache": True})
+def _nominal_misalignment_impl(slot, e):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, e: None
+
+    def identity(slot, e):
+        o = slot[UL_E_MIS]
+        if o >= 0:
+            for k in range(9):
+                e[o + k] = 1.0 if k % 4 == 0 else 0.0
+
+    return identity
+
+
+def _draw_uncertainty(slot, wheels, e, pcg, j, p):
+    """Per-episode model uncertainty (SPEC 8.5), in this order: inertia (redrawn until physical),
+    torque authority (per torque axis, or per wheel), wheel capacity, misalignment."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_draw_uncertainty, inline="always", jit_options={"cache": True})
+def _draw_uncertainty_impl(slot, wheels, e, pcg, j, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, wheels, e, pcg, j, p: None
+    has_wheels = not isinstance(wheels, types.NoneType)
+
+    def draw(slot, wheels, e, pcg, j, p):
+        eps, pp = p[slot[UL_P_EPS]], p[slot[UL_P_P]]
+        if eps > 0.0 or pp > 0.0:
+            V, lam = np.empty((3, 3)), np.empty(3)
+            Jm, Jinv = np.empty((3, 3)), np.empty((3, 3))
+            for k in range(9):
+                V[k // 3, k % 3] = p[slot[UL_P_V] + k]
+            for k in range(3):
+                lam[k] = p[slot[UL_P_LAM] + k]
+            EP.draw_inertia(pcg, j, V, lam, eps, pp, Jm, Jinv)
+            for k in range(9):
+                e[E_J + k] = Jm[k // 3, k % 3]
+                e[E_JINV + k] = Jinv[k // 3, k % 3]
+        alo = p[slot[UL_P_AUTH]]
+        if alo < 1.0:
+            if has_wheels:
+                for k in range(wheels[WL_N]):
+                    e[wheels[WL_E_AUTH] + k] = R.uniform(pcg, j, alo, 1.0)
+            else:
+                for k in range(3):
+                    e[E_AUTH + k] = R.uniform(pcg, j, alo, 1.0)
+        if has_wheels:
+            clo = p[slot[UL_P_CAP]]
+            if clo < 1.0:
+                e[wheels[WL_E_OMAX]] = p[wheels[WL_P_OMAX]] * R.uniform(pcg, j, clo, 1.0)
+        dmax = p[slot[UL_P_MIS]]
+        if dmax > 0.0:
+            dR = np.empty((3, 3))
+            EP.draw_misalignment(pcg, j, dmax, dR)
+            o = slot[UL_E_MIS]
+            for k in range(9):
+                e[o + k] = dR[k // 3, k % 3]
+            if has_wheels:  # the wheels spin about dR a_k
+                ea, pa = wheels[WL_E_AXES], wheels[WL_P_AXES]
+                for k in range(wheels[WL_N]):
+                    a0, a1, a2 = p[pa + 3 * k], p[pa + 3 * k + 1], p[pa + 3 * k + 2]
+                    for r in range(3):
+                        e[ea + 3 * k + r] = dR[r, 0] * a0 + dR[r, 1] * a1 + dR[r, 2] * a2
+
+    return draw
+
+
+def _draw_disturbance(slot, s, e, pcg, j, p):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_draw_disturbance, inline="always", jit_options={"cache": True})
+def _draw_disturbance_impl(slot, s, e, pcg, j, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, e, pcg, j, p: None
+
+    def draw(slot, s, e, pcg, j, p):
+        ranges, cf = np.empty((4, 2)), np.empty(18)
+        for k in range(8):
+            ranges[k // 2, k % 2] = p[slot[DL_P_RANGES] + k]
+        EP.draw_disturbance(pcg, j, ranges, cf)
+        for k in range(18):
+            e[slot[DL_E_CF] + k] = cf[k]
+        s[slot[DL_S_PHASE]], s[slot[DL_S_PHASE] + 1] = 0.0, 1.0  # sin, cos of n t at t = 0
+
+    return draw
+
+
+def _initial_wheels(slot, s, e, pcg, j, p):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_initial_wheels, inline="always", jit_options={"cache": True})
+def _initial_wheels_impl(slot, s, e, pcg, j, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, e, pcg, j, p: None
+
+    def initial(slot, s, e, pcg, j, p):
+        """``h_k = I_w Omega_k + I_w a_k^T w``, ``I_w Omega_k`` the config's value (+ a uniform draw)."""
+        iw, spread = p[slot[WL_P_IW]], p[slot[WL_P_SPREAD]]
+        ea = slot[WL_E_AXES]
+        for k in range(slot[WL_N]):
+            rel = p[slot[WL_P_H0] + k]
+            if spread > 0.0:
+                rel += R.uniform(pcg, j, -spread, spread)
+            a_w = e[ea + 3 * k] * s[_W] + e[ea + 3 * k + 1] * s[_W + 1] + e[ea + 3 * k + 2] * s[_W + 2]
+            s[slot[WL_S_H] + k] = rel + iw * a_w
+
+    return initial
 
 
 @_jit_inline
@@ -322,6 +894,9 @@ def _reset_effects(s, e, pcg, j, p, spec):
     nothing is drawn.
     """
     _nominal_episode(e, p, spec)
+    _draw_uncertainty(spec[S_UNCERTAIN], spec[S_WHEELS], e, pcg, j, p)  # SPEC 8.5
+    _draw_disturbance(spec[S_DIST], s, e, pcg, j, p)  # SPEC 8.3
+    _initial_wheels(spec[S_WHEELS], s, e, pcg, j, p)  # SPEC 8.1
 
 
 @_jit
@@ -443,11 +1018,84 @@ def _reward_status(angle, rate, usum, hold, finite, p):
     return r, st, hold
 
 
-@_jit_inline
-def _observe_effects(spec, s, e, obs):
-    """The effects' entries of the observation of one row (after the core ones): one line per
-    effect that observes (its slice from ``layout.observation_layout``, offsets in its slot)."""
-    return None
+def _observe_effects(spec, s, e, p, obs):
+    """The effects' entries of the observation of one row (after the core ones) and their derived
+    state fields (info): one line per effect."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_effects, inline="always", jit_options={"cache": True})
+def _observe_effects_impl(spec, s, e, p, obs):
+    if isinstance(spec[S_WHEELS], types.NoneType) and isinstance(spec[S_DIST], types.NoneType):
+        return lambda spec, s, e, p, obs: None
+
+    def observe(spec, s, e, p, obs):
+        _observe_wheels(spec[S_WHEELS], s, e, p, obs)
+        _observe_disturbance(spec[S_DIST], s, e, p)
+
+    return observe
+
+
+def _observe_wheels(slot, s, e, p, obs):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_wheels, inline="always", jit_options={"cache": True})
+def _observe_wheels_impl(slot, s, e, p, obs):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, e, p, obs: None
+
+    def observe(slot, s, e, p, obs):
+        """Wheel speeds, ``Omega_k / Omega_max`` (nominal) in the observation, and the total
+        angular momentum ``S(L)^T (J w + A h)`` in reference components (SPEC 8.1)."""
+        iw, inv_omax = p[slot[WL_P_IW]], 1.0 / p[slot[WL_P_OMAX]]
+        ea, oh, osp, oo = slot[WL_E_AXES], slot[WL_S_H], slot[WL_S_SPEED], slot[WL_O_OBS]
+        w0, w1, w2 = s[_W], s[_W + 1], s[_W + 2]
+        H0 = e[E_J] * w0 + e[E_J + 1] * w1 + e[E_J + 2] * w2
+        H1 = e[E_J + 3] * w0 + e[E_J + 4] * w1 + e[E_J + 5] * w2
+        H2 = e[E_J + 6] * w0 + e[E_J + 7] * w1 + e[E_J + 8] * w2
+        for k in range(slot[WL_N]):
+            a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
+            hk = s[oh + k]
+            om = hk / iw - (a0 * w0 + a1 * w1 + a2 * w2)
+            s[osp + k] = om
+            obs[oo + k] = min(1.0, max(-1.0, om * inv_omax))
+            H0 += a0 * hk
+            H1 += a1 * hk
+            H2 += a2 * hk
+        # S(L)^T H: rotate by L (t = 2 l x H, H + l0 t + l x t)
+        l0, l1, l2, l3 = s[_Q], s[_Q + 1], s[_Q + 2], s[_Q + 3]
+        t0 = 2.0 * (l2 * H2 - l3 * H1)
+        t1 = 2.0 * (l3 * H0 - l1 * H2)
+        t2 = 2.0 * (l1 * H1 - l2 * H0)
+        o = slot[WL_S_HTOT]
+        s[o] = H0 + l0 * t0 + (l2 * t2 - l3 * t1)
+        s[o + 1] = H1 + l0 * t1 + (l3 * t0 - l1 * t2)
+        s[o + 2] = H2 + l0 * t2 + (l1 * t1 - l2 * t0)
+
+    return observe
+
+
+def _observe_disturbance(slot, s, e, p):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_disturbance, inline="always", jit_options={"cache": True})
+def _observe_disturbance_impl(slot, s, e, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, e, p: None
+
+    def observe(slot, s, e, p):
+        """``M_d`` at the row's attitude and time (SPEC 8.3), for ``info["disturbance_torque"]``."""
+        o = slot[DL_S_PHASE]
+        sn, cn = s[o], s[o + 1]
+        d0, d1, d2 = disturbance_torque(
+            e[slot[DL_E_CF] :], s[_Q], s[_Q + 1], s[_Q + 2], s[_Q + 3], sn, cn, 2.0 * sn * cn, (cn - sn) * (cn + sn)
+        )
+        t = slot[DL_S_TORQUE]
+        s[t], s[t + 1], s[t + 2] = d0, d1, d2
+
+    return observe
 
 
 @_jit
@@ -473,7 +1121,7 @@ def _observe(s, e, p, obs, spec):
     obs[0], obs[1], obs[2], obs[3], obs[4], obs[5], obs[6] = d0, d1, d2, d3, o4, o5, o6
     if p[P_ORBITAL] != 0.0:
         obs[7], obs[8], obs[9], obs[10], obs[11], obs[12] = s2x, s2y, s2z, s3x, s3y, s3z
-    _observe_effects(spec, s, e, obs)
+    _observe_effects(spec, s, e, p, obs)
     angle = _error_angle(vn, d0)
     s[ANGLE] = angle
     s[RATE] = rate
@@ -609,13 +1257,6 @@ def autoreset(state, episode, pcg, params, ov, obs, status, done, final_obs, fin
 
 
 # --- the step -----------------------------------------------------------------------------------
-# scratch rows of a block (x[k * LANES + lane]), from layout.SCRATCH
-_XQ, _XM, _XU, _XMS, _XT, _XO = (SCRATCH.offset(k) for k in ("x", "m", "usum", "msum", "target", "obs"))
-_XVN, _XRATE, _XANG = (SCRATCH.index(k) for k in ("vn", "rate", "angle"))
-_XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = (
-    SCRATCH.index(k) for k in ("time", "fuel", "hold", "steps", "reward", "status")
-)
-_NX = SCRATCH.dim
 _NOBS, _NOBS_ORBITAL = LY.CORE_OBSERVATION.dim, LY.CORE_OBSERVATION.dim + LY.ORBITAL_OBSERVATION.dim
 
 
@@ -664,29 +1305,26 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         x[_XFUEL * L + b] = s[FUEL]
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
+        _load_effects(spec, s, ep, i, params, x, b)  # misalignment, wheel commands, disturbance phase
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
+    wheels, wheels4 = spec[S_WHEELS], spec[S_WHEELS4]
     for sub in range(int(params[P_NSUB])):
         for b in range(nrows):
             i = i0 + b
             y = rk4(
-                (x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b]),
+                _lane_state(wheels, wheels4, x, b),
                 x[_XTIME * L + b] + sub * h,
-                (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]),
+                _control(wheels, (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b])),
                 _lane_matrix(J, ep, i, E_J),
                 _lane_matrix(Jinv, ep, i, E_JINV),
-                _lane_terms(spec, ep, i),
+                _lane_terms(spec, ep, i, params, x, b),
                 h,
             )
-            x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b] = (
-                y[0],
-                y[1],
-                y[2],
-                y[3],
-                y[4],
-                y[5],
-                y[6],
-            )
+            _store_lane_state(y, x, b)
+        for b in range(nrows):
+            i = i0 + b
+            _after_substep(wheels, ep, i, params, x, b, _lane_matrix(Jinv, ep, i, E_JINV))
     # 3. observe (= _observe, lane by lane), error angle, reward and status
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0
@@ -767,7 +1405,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         s[STEPS] = steps
         for k in range(nobs):
             obs[i, k] = x[(_XO + k) * L + b]
-        _observe_effects(spec, s, ep[i], obs[i])
+        _store_effects(spec, s, params, x, b)
+        _observe_effects(spec, s, ep[i], params, obs[i])
         reward[i] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
         status[i] = st

@@ -229,6 +229,9 @@ SCRATCH = Layout(
         Field("steps", 1, ""),
         Field("reward", 1, ""),
         Field("status", 1, ""),
+        Field("wheel_h", 4, "wheel momenta (up to 4 wheels) [N m s]"),
+        Field("wheel_u", 4, "held motor torques [N m]"),
+        Field("phase", 2, "sin(n t), cos(n t) at the step's start"),
     )
 )
 
@@ -239,6 +242,14 @@ SCRATCH = Layout(
 def state_layout(cfg: AttitudeConfig) -> Layout:
     """The state row of ``cfg``: :data:`CORE_STATE`, then the enabled effects' state fields."""
     extra: list[Field] = []
+    n = cfg.n_wheels
+    if n:  # reaction wheels (SPEC 8.1)
+        extra.append(Field("wheel_momentum", n, "wheels' absolute axial momenta h [N m s] (integrated)"))
+        extra.append(Field("wheel_speed", n, "wheel speeds relative to the body Omega [rad/s]"))
+        extra.append(Field("angular_momentum", 3, "total momentum S(L)^T (J w + A h), reference frame [N m s]"))
+    if cfg.has_disturbance:  # drawn disturbance torques (SPEC 8.3)
+        extra.append(Field("orbit_phase", 2, "sin(n t), cos(n t) of the periodic disturbances"))
+        extra.append(Field("disturbance_torque", 3, "M_d of the current state, body axes [N m]"))
     return CORE_STATE.extended(extra) if extra else CORE_STATE
 
 
@@ -247,6 +258,15 @@ def episode_layout(cfg: AttitudeConfig) -> Layout:
     extra: list[Field] = []
     if any(b != 0.0 for b in cfg.disturbance_body_bias):
         extra.append(Field("body_bias", 3, "body-fixed disturbance torque of this episode, body axes [N m]"))
+    n = cfg.n_wheels
+    if n:
+        extra.append(Field("wheel_axes", 3 * n, "this episode's spin axes (misaligned), wheel-major, body axes"))
+        extra.append(Field("wheel_speed_max", 1, "this episode's speed limit Omega_max [rad/s]"))
+        extra.append(Field("wheel_authority", n, "this episode's motor torque scale per wheel"))
+    if cfg.has_disturbance:
+        extra.append(Field("disturbance", 18, "M_d coefficients b_body, b_ref, P_1, Q_1, P_2, Q_2 [N m]"))
+    if cfg.misalignment_max > 0.0:
+        extra.append(Field("misalignment", 9, "actuator misalignment rotation dR, row-major"))
     return CORE_EPISODE.extended(extra) if extra else CORE_EPISODE
 
 
@@ -255,6 +275,34 @@ def params_layout(cfg: AttitudeConfig) -> Layout:
     extra: list[Field] = []
     if any(b != 0.0 for b in cfg.disturbance_body_bias):
         extra.append(Field("body_bias", 3, "config.disturbance_body_bias, body axes [N m]"))
+    n = cfg.n_wheels
+    if n:
+        extra += [
+            Field("wheel_allocation", 3 * n, "A+ (N, 3) row-major, of the nominal axes"),
+            Field("wheel_axes", 3 * n, "nominal spin axes, wheel-major"),
+            Field("wheel_inertia", 1, "I_w [kg m^2]"),
+            Field("wheel_max_torque", 1, "u_max [N m]"),
+            Field("wheel_max_speed", 1, "nominal Omega_max [rad/s]"),
+            Field("wheel_friction", 3, "c_v [N m s/rad], c_c [N m], Omega_c [rad/s]"),
+            Field("wheel_initial_momentum", n, "I_w Omega at reset, centre [N m s]"),
+            Field("wheel_momentum_spread", 1, "half-width of its uniform draw [N m s]"),
+        ]
+    if cfg.has_disturbance:
+        extra += [
+            Field("disturbance_ranges", 8, "(lo, hi) [N m] of body, reference, periodic n, 2n"),
+            Field("orbit_rate", 1, "n = sqrt(mu/R^3) [rad/s]"),
+            Field("orbit_phase_step", 2, "sin(n control_dt), cos(n control_dt)"),
+        ]
+    if cfg.has_uncertainty:
+        extra += [
+            Field("inertia_axes", 9, "principal axes V of the nominal inertia, row-major"),
+            Field("inertia_moments", 3, "principal moments [kg m^2]"),
+            Field("inertia_uncertainty", 1, "eps"),
+            Field("inertia_product_uncertainty", 1, "p"),
+            Field("torque_authority_min", 1, "a_lo"),
+            Field("wheel_capacity_min", 1, ""),
+            Field("misalignment_max", 1, "[rad]"),
+        ]
     return PARAMS.extended(extra) if extra else PARAMS
 
 
@@ -268,5 +316,7 @@ def observation_layout(cfg: AttitudeConfig) -> Layout:
     """The observation of ``cfg``: :func:`core_observation_layout`, then the enabled effects'
     entries. ``observation_layout(cfg).dim`` is the observation size."""
     extra: list[Field] = []
+    if cfg.n_wheels:
+        extra.append(Field("wheel_momentum", cfg.n_wheels, "I_w Omega_k / capacity = Omega_k / Omega_max (nominal)"))
     base = core_observation_layout(cfg.orbital)
     return base.extended(extra) if extra else base
