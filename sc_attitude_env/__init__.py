@@ -3,7 +3,8 @@
 Importing the package registers the environment ids (Gymnasium 1.x has no entry-point plugins):
 
 * ``ScAttitude/Reorient-v0``: inertial frame, reorientation to a target attitude;
-* ``ScAttitude/Orbital-v0``: orbital (LVLH) frame of a circular orbit with gravity gradient.
+* ``ScAttitude/Orbital-v0``: orbital (LVLH) frame of a circular orbit with gravity gradient;
+* ``ScAttitude/ReorientWheels-v0``: Reorient-v0 actuated by three reaction wheels of limited capacity.
 
 Other code can use ``gym.make("sc_attitude_env:ScAttitude/Reorient-v0")`` without importing first.
 """
@@ -18,11 +19,12 @@ __version__ = "0.1.0"
 
 DEFAULT_MAX_EPISODE_STEPS = 500
 
-ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0")
+ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0", "ScAttitude/ReorientWheels-v0")
 
 _ENTRY = {
     "ScAttitude/Reorient-v0": ("ReorientEnv", "ReorientVectorEnv"),
     "ScAttitude/Orbital-v0": ("OrbitalEnv", "OrbitalVectorEnv"),
+    "ScAttitude/ReorientWheels-v0": ("ReorientWheelsEnv", "ReorientWheelsVectorEnv"),
 }
 
 for _id, (_single, _vector) in _ENTRY.items():

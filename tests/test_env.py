@@ -26,7 +26,7 @@ from sc_attitude_env.core.quaternion import (
     quat_to_axis_angle,
 )
 
-REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
 IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
 
 

@@ -20,7 +20,7 @@ from sc_attitude_env.envs.config import make_config
 from sc_attitude_env.envs.reset import initial_state
 from tests.test_vector import ENDS, run_against_single_envs
 
-REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
 FULL_INERTIA = ((40.0, 1.5, -2.0), (1.5, 20.0, 0.8), (-2.0, 0.8, 30.0))
 
 

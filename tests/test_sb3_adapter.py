@@ -18,7 +18,7 @@ import sc_attitude_env
 from sc_attitude_env.envs.vector import ReorientVectorEnv
 from sc_attitude_env.sb3 import Sb3VecEnv, make_sb3_vec_env
 
-REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
 ENDS = dict(
     initial_angle=(0.0, 0.01),
     success_angle=0.05,

@@ -15,7 +15,7 @@ import sc_attitude_env
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.vector import AttitudeVectorEnv, InfoMode, OrbitalVectorEnv, ReorientVectorEnv
 
-REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
 IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
 INFO_KEYS = (
     "attitude",

@@ -15,7 +15,7 @@ import numpy as np
 from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
-from sc_attitude_env.envs.layout import observation_layout
+from sc_attitude_env.envs.layout import episode_layout, observation_layout, state_layout
 from sc_attitude_env.envs.render import render_axes
 from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector, reset_from_generator
 
@@ -80,9 +80,26 @@ INFO_FIELDS: tuple[tuple[str, slice | int], ...] = (
 env both build their ``info`` from this table, plus ``is_success`` and ``is_failure``."""
 
 
-def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
+EFFECT_INFO_KEYS = ("wheel_momentum", "wheel_speed", "angular_momentum", "disturbance_torque")
+"""``info`` keys of the effects, each present when its effect is on (a field of the state row):
+``wheel_momentum`` ``h`` [N m s], ``wheel_speed`` ``Omega`` [rad/s], ``angular_momentum``
+``S(L)^T (J w + A h)`` [N m s, reference frame], ``disturbance_torque`` ``M_d`` [N m, body axes]."""
+
+
+def effect_info_fields(cfg: AttitudeConfig) -> tuple[tuple[str, slice], ...]:
+    """The effects' ``info`` keys of ``cfg`` and their slices of the state row (empty for the v0 envs)."""
+    lay = state_layout(cfg)
+    return tuple((k, lay.slice(k)) for k in EFFECT_INFO_KEYS if k in lay)
+
+
+def info_fields(cfg: AttitudeConfig) -> tuple[tuple[str, slice | int], ...]:
+    """:data:`INFO_FIELDS` followed by the effects' keys of ``cfg``."""
+    return INFO_FIELDS + effect_info_fields(cfg)
+
+
+def make_info(row: np.ndarray, status: int, extra: tuple[tuple[str, slice], ...] = ()) -> dict[str, Any]:
     """The ``info`` dict of one env from its state row (arrays: views of one fresh copy of the
-    row; scalars as Python floats)."""
+    row; scalars as Python floats); ``extra`` the effects' fields (:func:`effect_info_fields`)."""
     # Written out (not a loop over INFO_FIELDS): this runs on every step and the literal is ~2x
     # faster; tests/test_vector.py checks both envs give the same keys and values.
     r = row.copy()
@@ -101,7 +118,47 @@ def make_info(row: np.ndarray, status: int) -> dict[str, Any]:
     }
     if status == K.NONFINITE:
         info["non_finite_state"] = True
+    for key, sl in extra:
+        info[key] = r[sl]
     return info
+
+
+def reports_episode(cfg: AttitudeConfig) -> bool:
+    """Whether ``cfg`` draws or adds per-episode parameters (then ``info["episode"]`` at reset)."""
+    return cfg.n_wheels > 0 or cfg.has_disturbance or cfg.has_uncertainty
+
+
+def episode_info(cfg: AttitudeConfig, episode: np.ndarray) -> dict[str, np.ndarray]:
+    """The per-episode parameters of episode rows ``episode`` (..., E) as named arrays (copies):
+
+    ``inertia`` (..., 3, 3) [kg m^2]; ``torque_authority`` (..., 3) per torque axis, or (..., N)
+    per wheel motor; with wheels ``wheel_axes`` (..., N, 3) (misaligned) and ``wheel_capacity``
+    (...,) ``I_w Omega_max`` [N m s]; ``misalignment`` (..., 3, 3) when drawn; with disturbances
+    ``disturbance_body``, ``disturbance_reference`` (..., 3) [N m] and, for ``k = 1, 2``,
+    ``disturbance_periodic_k`` (..., 3) amplitudes ``>= 0`` [N m] with phases
+    ``disturbance_phase_k`` (..., 3) [rad] (``c sin(k n t + phi)`` per body axis).
+    """
+    e = np.asarray(episode)
+    lay = episode_layout(cfg)
+    lead = e.shape[:-1]
+    out: dict[str, np.ndarray] = {"inertia": e[..., lay.inertia].reshape(lead + (3, 3)).copy()}
+    n = cfg.n_wheels
+    if n:
+        out["torque_authority"] = e[..., lay.wheel_authority].copy()
+        out["wheel_axes"] = e[..., lay.wheel_axes].reshape(lead + (n, 3)).copy()
+        out["wheel_capacity"] = cfg.wheel_inertia * e[..., lay.index("wheel_speed_max")]
+    else:
+        out["torque_authority"] = e[..., lay.authority].copy()
+    if "misalignment" in lay:
+        out["misalignment"] = e[..., lay.misalignment].reshape(lead + (3, 3)).copy()
+    if "disturbance" in lay:
+        cf = e[..., lay.disturbance]
+        out["disturbance_body"], out["disturbance_reference"] = cf[..., 0:3].copy(), cf[..., 3:6].copy()
+        for k, base in ((1, 6), (2, 12)):
+            P, Q = cf[..., base : base + 3], cf[..., base + 3 : base + 6]
+            out[f"disturbance_periodic_{k}"] = np.hypot(P, Q)
+            out[f"disturbance_phase_{k}"] = np.arctan2(Q, P)
+    return out
 
 
 class AttitudeEnv(gym.Env):
@@ -201,6 +258,8 @@ class AttitudeEnv(gym.Env):
         self._trunc = np.zeros(1, dtype=np.bool_)
         self._status = np.zeros(1, dtype=np.int8)
         self._action = np.zeros((1, 3))
+        self._info_extra = effect_info_fields(self.config)
+        self._reports_episode = reports_episode(self.config)
         self._bind_step()
         self._needs_reset = True
         self._ever_reset = False
@@ -239,7 +298,10 @@ class AttitudeEnv(gym.Env):
         )
         self._needs_reset = False
         self._ever_reset = True
-        return self._obs[0].copy(), make_info(self._state[0], K.RUNNING)
+        info = make_info(self._state[0], K.RUNNING, self._info_extra)
+        if self._reports_episode:  # the values drawn for this episode (controllers see the nominal config)
+            info["episode"] = episode_info(self.config, self._episode[0])
+        return self._obs[0].copy(), info
 
     def step(self, action):
         if self._needs_reset:
@@ -262,7 +324,7 @@ class AttitudeEnv(gym.Env):
             float(self._reward[0]),
             terminated,
             bool(self._trunc[0]),
-            make_info(self._state[0], status),
+            make_info(self._state[0], status, self._info_extra),
         )
 
     def render(self):
@@ -281,3 +343,63 @@ class ReorientEnv(AttitudeEnv):
 class OrbitalEnv(AttitudeEnv):
     __doc__ = AttitudeEnv.__doc__
     default_config = AttitudeConfig(frame=Frame.ORBITAL)
+
+
+REORIENT_WHEELS_CONFIG = AttitudeConfig(
+    frame=Frame.INERTIAL, wheels="orthogonal", wheel_inertia=0.02, wheel_max_speed=400.0, wheel_max_torque=1.0
+)
+"""The default config of ``ScAttitude/ReorientWheels-v0``: Reorient-v0 with three orthogonal wheels."""
+
+
+class ReorientWheelsEnv(AttitudeEnv):
+    """Reorientation with three reaction wheels whose capacity binds on the largest slews.
+
+    ``ScAttitude/ReorientWheels-v0`` is ``ScAttitude/Reorient-v0`` (same spacecraft, target and
+    initial-state distributions, reward, success and failure, 500 control steps of 0.2 s) with the
+    torque produced by three reaction wheels along the body axes instead of ideal torquers
+    (``docs/SPEC.md`` section 8.1). No disturbance, no uncertainty (both reachable through
+    ``gym.make`` keywords, as everything below).
+
+    ## The wheels
+    Axial inertia ``I_w = 0.02`` kg m^2 each, motor torque ``u_max = 1`` N m (the Reorient-v0 bound),
+    speed limit ``Omega_max = 400`` rad/s (3820 rpm): a capacity ``h_max = I_w Omega_max = 8`` N m s
+    per wheel. No friction, wheels at rest at reset. The body carries ``J = diag(40, 20, 30)`` kg m^2.
+
+    Why the capacity binds: a rest-to-rest 180 deg eigenaxis slew at the full torque bound
+    (Petrov, Bodner & Alekseev 1970; ``baselines.eigenaxis_min_time``) peaks at a body momentum
+    ``|(J e)_i| phidot_max`` on wheel ``i``: 11.21 N m s about body x (22.42 s), 9.71 about z
+    (19.42 s), 7.93 about y (15.85 s); over uniformly random axes the largest per-wheel need is
+    above 8 N m s for about half of the 180 deg slews (``tests/test_reorient_wheels.py`` computes
+    these numbers). So the biggest slews need more momentum than one wheel holds: a controller
+    must cap its rate (about x at ``8/40 = 0.2`` rad/s) or lose torque on that axis when the wheel
+    saturates; slews up to about 90 deg fit (momentum grows as ``sqrt(angle)``).
+
+    ## Action space
+    ``Box(-1, 1, (3,), float32)``: the normalised body-torque command ``M_c = clip(u, -1, 1) *
+    max_torque`` [N m], allocated to the wheels as ``-A+ M_c`` (here ``-M_c``), clipped per wheel
+    to ``u_max``, and cut where it would drive a wheel past ``Omega_max`` (only that wheel, only
+    the direction that would exceed it).
+
+    ## Observation space
+    ``Box(-1, 1, (10,), float32)``: Reorient-v0's 7 entries (error quaternion, ``w / max_rate``), then
+    ``Omega_k / Omega_max`` for the three wheels (the momentum each stores relative to the body,
+    over its capacity). ``env.unwrapped.obs_layout`` names the slices.
+
+    ## Info
+    Reorient-v0's keys (``torque`` is the wheels' reaction ``-A u`` on the body [N m], ``fuel`` its
+    integral ``int sum|M_i| dt``), plus ``wheel_momentum`` ``h`` [N m s] (absolute axial momenta),
+    ``wheel_speed`` ``Omega`` [rad/s] and ``angular_momentum`` ``S(L)^T (J w + A h)`` [N m s,
+    inertial components: constant here, no external torque]. At reset ``info["episode"]`` holds
+    the episode's parameters (inertia, motor authority, wheel axes and capacity).
+
+    ## Reward, starting state, episode end, arguments
+    As :class:`AttitudeEnv` (Reorient-v0). The wheel, disturbance and uncertainty fields of
+    :class:`~sc_attitude_env.envs.config.AttitudeConfig` are ``gym.make`` keywords, e.g.
+    ``gym.make("ScAttitude/ReorientWheels-v0", disturbance_body=(0.01, 0.05),
+    inertia_uncertainty=0.2, torque_authority_min=0.8, misalignment_max=0.01)``.
+
+    ## Version history
+    * v0: initial version.
+    """
+
+    default_config = REORIENT_WHEELS_CONFIG

@@ -27,7 +27,15 @@ from gymnasium.vector.utils import batch_space
 from sc_attitude_env import DEFAULT_MAX_EPISODE_STEPS
 from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
-from sc_attitude_env.envs.attitude import ACTION_SPACE, INFO_FIELDS, build_config, observation_space
+from sc_attitude_env.envs.attitude import (
+    ACTION_SPACE,
+    REORIENT_WHEELS_CONFIG,
+    build_config,
+    episode_info,
+    info_fields,
+    observation_space,
+    reports_episode,
+)
 from sc_attitude_env.envs.config import AttitudeConfig, Frame
 from sc_attitude_env.envs.layout import observation_layout
 from sc_attitude_env.envs.render import render_axes
@@ -52,7 +60,9 @@ class InfoMode(str, Enum):
     slower than ``minimal`` at N = 8192 (``benchmarks/bench_vector.py``)."""
 
 
-def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: np.ndarray) -> dict[str, Any]:
+def _batched_info(
+    state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: np.ndarray, fields: tuple = ()
+) -> dict[str, Any]:
     """The batched ``info`` of the rows ``state`` (N, STATE_DIM) with ``status`` (N,).
 
     Same keys and values as :func:`sc_attitude_env.envs.attitude.make_info` row by row (views of
@@ -61,7 +71,7 @@ def _batched_info(state: np.ndarray, status: np.ndarray, mode: InfoMode, mask: n
     """
     info: dict[str, Any] = {}
     if mode is InfoMode.FULL:
-        for key, index in INFO_FIELDS:
+        for key, index in fields:
             info[key] = state[:, index]
             info["_" + key] = mask
     info["is_success"] = status == K.SUCCESS
@@ -309,6 +319,7 @@ class AttitudeVectorEnv(VectorEnv):
         self.obs_layout = observation_layout(self.config)
         """Named slices of one sub-env's observation (see :mod:`~sc_attitude_env.envs.layout`)."""
         self._params = K.pack_params(self.config, self.max_episode_steps)
+        self._info_fields = info_fields(self.config)
         self._spec = K.physics_spec(self.config)
         self._state, self._episode = K.new_rows(self.config, n)
         self._no_rows = np.zeros((0, self._state.shape[1]))
@@ -430,8 +441,16 @@ class AttitudeVectorEnv(VectorEnv):
         self._was_reset[rows] = True
         self._ready = bool(self._was_reset.all())
         mask = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
-        info = _batched_info(self._state, self._status, self.info_mode, _read_only(mask))
+        info = _batched_info(self._state, self._status, self.info_mode, _read_only(mask), self._info_fields)
+        if self.info_mode is InfoMode.FULL and reports_episode(self.config):
+            info["episode"], info["_episode"] = episode_info(self.config, self._episode), _read_only(mask.copy())
         return (self._obs.copy() if self.copy else self._obs), info
+
+    def episode_params(self) -> dict[str, np.ndarray]:
+        """The per-episode parameters each sub-env currently runs with, batched (copies; see
+        :func:`sc_attitude_env.envs.attitude.episode_info`): what the single env reports in
+        ``info["episode"]`` at its reset, also after autoresets."""
+        return episode_info(self.config, self._episode)
 
     # -- step ------------------------------------------------------------------------------------
     def _actions(self, actions: Any) -> np.ndarray:
@@ -528,13 +547,13 @@ class AttitudeVectorEnv(VectorEnv):
                     self._spec,
                 )
                 ended = _read_only(done.copy())
-                final_info = _batched_info(final_state, final_status, self.info_mode, ended)
+                final_info = _batched_info(final_state, final_status, self.info_mode, ended, self._info_fields)
                 rows = np.flatnonzero(done)
                 self._pool_final_obs.give(final_obs, rows)
                 if self.info_mode is InfoMode.FULL:
                     self._pool_final_state.give(final_state, rows)
 
-        info = _batched_info(state, status, self.info_mode, self._all_true)
+        info = _batched_info(state, status, self.info_mode, self._all_true, self._info_fields)
         if final_obs is not None:
             info["final_obs"], info["_final_obs"] = final_obs, _read_only(done)
             info["final_info"], info["_final_info"] = final_info, ended
@@ -573,6 +592,13 @@ class ReorientVectorEnv(AttitudeVectorEnv):
 
     __doc__ = AttitudeVectorEnv.__doc__
     default_config = AttitudeConfig(frame=Frame.INERTIAL)
+
+
+class ReorientWheelsVectorEnv(AttitudeVectorEnv):
+    """Vector env of ``ScAttitude/ReorientWheels-v0`` (inertial frame, three reaction wheels)."""
+
+    __doc__ = AttitudeVectorEnv.__doc__
+    default_config = REORIENT_WHEELS_CONFIG
 
 
 class OrbitalVectorEnv(AttitudeVectorEnv):
