@@ -117,12 +117,17 @@ MAX_PHASE_STEP = 0.1
 """Largest ``n * control_dt`` [rad] the stage series is used for (the config checks it)."""
 
 
+# Taylor coefficients (multiplications only: divisions would dominate the disturbance term's cost)
+_S3, _S5, _S7, _S9, _S11 = -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362880.0, -1.0 / 39916800.0
+_C2, _C4, _C6, _C8, _C10 = -0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3628800.0
+
+
 @_jit_inline
 def _sin_cos_small(x):
     """``(sin x, cos x)`` for ``|x| <= 0.1`` by Taylor series (to ``x^10``)."""
     z = x * x
-    s = x * (1.0 - z / 6.0 * (1.0 - z / 20.0 * (1.0 - z / 42.0 * (1.0 - z / 72.0 * (1.0 - z / 110.0)))))
-    c = 1.0 - z / 2.0 * (1.0 - z / 12.0 * (1.0 - z / 30.0 * (1.0 - z / 56.0 * (1.0 - z / 90.0))))
+    s = x * (1.0 + z * (_S3 + z * (_S5 + z * (_S7 + z * (_S9 + z * _S11)))))
+    c = 1.0 + z * (_C2 + z * (_C4 + z * (_C6 + z * (_C8 + z * _C10))))
     return s, c
 
 

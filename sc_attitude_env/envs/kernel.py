@@ -77,7 +77,9 @@ _XVN, _XRATE, _XANG = (SCRATCH.index(k) for k in ("vn", "rate", "angle"))
 _XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = (
     SCRATCH.index(k) for k in ("time", "fuel", "hold", "steps", "reward", "status")
 )
-_XWH, _XWU, _XPH = (SCRATCH.offset(k) for k in ("wheel_h", "wheel_u", "phase"))
+_XWH, _XWU, _XPH, _XWA, _XCF, _XJ, _XJINV = (
+    SCRATCH.offset(k) for k in ("wheel_h", "wheel_u", "phase", "wheel_axes", "dist_cf", "inertia", "inertia_inv")
+)
 _NX = SCRATCH.dim
 
 # --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
@@ -138,6 +140,39 @@ def _unmanaged_or_none_impl(arr):
     if isinstance(arr, types.NoneType):
         return lambda arr: None
     return lambda arr: _unmanaged(arr)
+
+
+def _unmanaged_any(v):
+    """:func:`_unmanaged` of an array; anything else (None, a float) as it is; compiled only."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_unmanaged_any, inline="always", jit_options={"cache": True})
+def _unmanaged_any_impl(v):
+    if isinstance(v, types.Array):
+        return lambda v: _unmanaged(v)
+    return lambda v: v
+
+
+@_jit_inline
+def _unmanaged_spec(spec):
+    """The physics spec with every array slot :func:`_unmanaged`: the effects' offset arrays are
+    read in every row, and a managed array passed to an inlined helper costs an atomic
+    reference-count update per call."""
+    return (
+        _unmanaged_any(spec[0]),
+        _unmanaged_any(spec[1]),
+        spec[2],
+        spec[3],
+        spec[4],
+        _unmanaged_any(spec[5]),
+        _unmanaged_any(spec[6]),
+        _unmanaged_any(spec[7]),
+        _unmanaged_any(spec[8]),
+        _unmanaged_any(spec[9]),
+        _unmanaged_any(spec[10]),
+        _unmanaged_any(spec[11]),
+    )
 
 
 def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np.ndarray:
@@ -322,31 +357,51 @@ UL_P_V, UL_P_LAM, UL_P_EPS, UL_P_P, UL_P_AUTH, UL_P_CAP, UL_P_MIS, UL_E_MIS = ra
 
 
 # --- effect hooks: each compiles to nothing when the effect's slot is None --------------------------
-def _lane_matrix(M, ep, i, off):
-    """The inertia (or its inverse) of row ``i``: ``M`` itself, or row-major from ``ep[i, off:off+9]``."""
+def _lane_matrix(M, x, b, off):
+    """The inertia (or its inverse) of lane ``b``: ``M`` itself (the config's), or the row's own,
+    row-major from the block scratch ``x[(off + k) * LANES + b]`` (copied there by :func:`_load_inertia`)."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_lane_matrix, inline="always", jit_options={"cache": True})
-def _lane_matrix_impl(M, ep, i, off):
+def _lane_matrix_impl(M, x, b, off):
     if isinstance(M, types.NoneType):
 
-        def per_row(M, ep, i, off):
-            e = ep[i]
+        def per_row(M, x, b, off):
+            L = LANES
             return (
-                e[off],
-                e[off + 1],
-                e[off + 2],
-                e[off + 3],
-                e[off + 4],
-                e[off + 5],
-                e[off + 6],
-                e[off + 7],
-                e[off + 8],
+                x[off * L + b],
+                x[(off + 1) * L + b],
+                x[(off + 2) * L + b],
+                x[(off + 3) * L + b],
+                x[(off + 4) * L + b],
+                x[(off + 5) * L + b],
+                x[(off + 6) * L + b],
+                x[(off + 7) * L + b],
+                x[(off + 8) * L + b],
             )
 
         return per_row
-    return lambda M, ep, i, off: M
+    return lambda M, x, b, off: M
+
+
+def _load_inertia(M, ep, i, x, b):
+    """Copy row ``i``'s own inertia and inverse into lane ``b`` of the scratch (per-episode inertia only)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_load_inertia, inline="always", jit_options={"cache": True})
+def _load_inertia_impl(M, ep, i, x, b):
+    if not isinstance(M, types.NoneType):
+        return lambda M, ep, i, x, b: None
+
+    def load(M, ep, i, x, b):
+        e, L = ep[i], LANES
+        for k in range(9):
+            x[(_XJ + k) * L + b] = e[E_J + k]
+            x[(_XJINV + k) * L + b] = e[E_JINV + k]
+
+    return load
 
 
 def _torque_bound(authority, params, ep, i, j):
@@ -379,55 +434,59 @@ def _lane_vec3_impl(slot, ep, i):
 
 
 # --- the drawn disturbance torques (SPEC 8.3): lane term, phase, info ---------------------------------
-def _lane_dist(slot, ep, i, p, x, b):
+def _lane_dist(slot, n, x, b):
     """``dist`` of :func:`~sc_attitude_env.core.disturbance.add_disturbance` for row ``i`` (lane ``b``)."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_lane_dist, inline="always", jit_options={"cache": True})
-def _lane_dist_impl(slot, ep, i, p, x, b):
+def _lane_dist_impl(slot, n, x, b):
     if isinstance(slot, types.NoneType):
-        return lambda slot, ep, i, p, x, b: None
+        return lambda slot, n, x, b: None
 
-    def lane(slot, ep, i, p, x, b):
-        e, o, L = ep[i], slot[DL_E_CF], LANES
+    def lane(slot, n, x, b):
+        L, c = LANES, _XCF * LANES + b
         cf = (
-            e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4], e[o + 5], e[o + 6], e[o + 7], e[o + 8],
-            e[o + 9], e[o + 10], e[o + 11], e[o + 12], e[o + 13], e[o + 14], e[o + 15], e[o + 16], e[o + 17],
+            x[c], x[c + L], x[c + 2 * L], x[c + 3 * L], x[c + 4 * L], x[c + 5 * L],
+            x[c + 6 * L], x[c + 7 * L], x[c + 8 * L], x[c + 9 * L], x[c + 10 * L], x[c + 11 * L],
+            x[c + 12 * L], x[c + 13 * L], x[c + 14 * L], x[c + 15 * L], x[c + 16 * L], x[c + 17 * L],
         )  # fmt: skip
-        return cf, p[slot[DL_P_N]], x[_XPH * L + b], x[(_XPH + 1) * L + b], x[_XTIME * L + b]
+        return cf, n, x[_XPH * L + b], x[(_XPH + 1) * L + b], x[_XTIME * L + b]
 
     return lane
 
 
 # --- reaction wheels (SPEC 8.1): lane term, integrated state, command, clamp ---------------------------
-def _lane_wheels(slot, four, friction, ep, i, p, x, b):
+def _lane_wheels(slot, four, consts, x, b):
     """``wheels`` of :func:`~sc_attitude_env.core.wheels.add_wheels` for row ``i`` (lane ``b``)."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_lane_wheels, inline="always", jit_options={"cache": True})
-def _lane_wheels_impl(slot, four, friction, ep, i, p, x, b):
+def _lane_wheels_impl(slot, four, consts, x, b):
     if isinstance(slot, types.NoneType):
-        return lambda slot, four, friction, ep, i, p, x, b: None
+        return lambda slot, four, consts, x, b: None
     if isinstance(four, types.NoneType):
 
-        def three(slot, four, friction, ep, i, p, x, b):
-            e, o, L = ep[i], slot[WL_E_AXES], LANES
-            A = (e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4], e[o + 5], e[o + 6], e[o + 7], e[o + 8])
+        def three(slot, four, consts, x, b):
+            L, c = LANES, _XWA * LANES + b
+            A = (
+                x[c], x[c + L], x[c + 2 * L], x[c + 3 * L], x[c + 4 * L], x[c + 5 * L],
+                x[c + 6 * L], x[c + 7 * L], x[c + 8 * L],
+            )  # fmt: skip
             u = (x[_XWU * L + b], x[(_XWU + 1) * L + b], x[(_XWU + 2) * L + b])
-            return A, u, 1.0 / p[slot[WL_P_IW]], _friction_lane(friction, p)
+            return A, u, consts[0], consts[1]
 
         return three
 
-    def four_wheels(slot, four, friction, ep, i, p, x, b):
-        e, o, L = ep[i], slot[WL_E_AXES], LANES
+    def four_wheels(slot, four, consts, x, b):
+        L, c = LANES, _XWA * LANES + b
         A = (
-            e[o], e[o + 1], e[o + 2], e[o + 3], e[o + 4], e[o + 5],
-            e[o + 6], e[o + 7], e[o + 8], e[o + 9], e[o + 10], e[o + 11],
+            x[c], x[c + L], x[c + 2 * L], x[c + 3 * L], x[c + 4 * L], x[c + 5 * L],
+            x[c + 6 * L], x[c + 7 * L], x[c + 8 * L], x[c + 9 * L], x[c + 10 * L], x[c + 11 * L],
         )  # fmt: skip
         u = (x[_XWU * L + b], x[(_XWU + 1) * L + b], x[(_XWU + 2) * L + b], x[(_XWU + 3) * L + b])
-        return A, u, 1.0 / p[slot[WL_P_IW]], _friction_lane(friction, p)
+        return A, u, consts[0], consts[1]
 
     return four_wheels
 
@@ -525,26 +584,29 @@ def _load_effects_impl(spec, s, ep, i, p, x, b):
         return lambda spec, s, ep, i, p, x, b: None
 
     def load(spec, s, ep, i, p, x, b):
-        _load_phase(spec[S_DIST], s, x, b)
+        _load_phase(spec[S_DIST], s, ep, i, x, b)
         _misalign_torque(spec[S_MISALIGN], ep, i, x, b)
         _command_wheels(spec[S_WHEELS], s, ep, i, p, x, b)
 
     return load
 
 
-def _load_phase(slot, s, x, b):
+def _load_phase(slot, s, ep, i, x, b):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_load_phase, inline="always", jit_options={"cache": True})
-def _load_phase_impl(slot, s, x, b):
+def _load_phase_impl(slot, s, ep, i, x, b):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, x, b: None
+        return lambda slot, s, ep, i, x, b: None
 
-    def load(slot, s, x, b):
-        o = slot[DL_S_PHASE]
-        x[_XPH * LANES + b] = s[o]
-        x[(_XPH + 1) * LANES + b] = s[o + 1]
+    def load(slot, s, ep, i, x, b):
+        o, L = slot[DL_S_PHASE], LANES
+        x[_XPH * L + b] = s[o]
+        x[(_XPH + 1) * L + b] = s[o + 1]
+        e, c = ep[i], slot[DL_E_CF]
+        for k in range(18):
+            x[(_XCF + k) * L + b] = e[c + k]
 
     return load
 
@@ -596,6 +658,9 @@ def _command_wheels_impl(slot, s, ep, i, p, x, b):
             u = -(p[pa + 3 * k] * m0 + p[pa + 3 * k + 1] * m1 + p[pa + 3 * k + 2] * m2)
             u = min(umax, max(-umax, u)) * e[slot[WL_E_AUTH] + k]
             a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
+            x[(_XWA + 3 * k) * L + b] = a0
+            x[(_XWA + 3 * k + 1) * L + b] = a1
+            x[(_XWA + 3 * k + 2) * L + b] = a2
             hk = s[oh + k]
             om = hk / iw - (a0 * w0 + a1 * w1 + a2 * w2)
             if u > 0.0:  # the speed limit cuts only what would drive the wheel past it
@@ -624,13 +689,14 @@ def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
         return lambda slot, ep, i, p, x, b, Jinv: None
 
     def clamp(slot, ep, i, p, x, b, Jinv):
-        L, e = LANES, ep[i]
-        n, ea = slot[WL_N], slot[WL_E_AXES]
-        iw, omax = p[slot[WL_P_IW]], e[slot[WL_E_OMAX]]
+        L = LANES
+        n = slot[WL_N]
+        iw, omax = p[slot[WL_P_IW]], ep[i, slot[WL_E_OMAX]]
         for _ in range(3):  # as core.wheels.clamp_speeds
             changed = False
             for k in range(n):
-                a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
+                c = (_XWA + 3 * k) * L + b
+                a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
                 w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
                 om = x[(_XWH + k) * L + b] / iw - (a0 * w0 + a1 * w1 + a2 * w2)
                 if om > omax:
@@ -701,17 +767,44 @@ def _store_phase_impl(slot, s, p, x, b):
     return store
 
 
+def _effect_constants(spec, p):
+    """The effects' config constants the integration reads, fetched once per block (loads from
+    ``params`` inside the SIMD loop would defeat its vectorisation): ``(n, wheels)``, ``n`` the
+    orbital rate of the disturbances or None, ``wheels`` ``(1/I_w, friction or None)`` or None."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_effect_constants, inline="always", jit_options={"cache": True})
+def _effect_constants_impl(spec, p):
+    dist, wheels, _friction = spec[S_DIST], spec[S_WHEELS], spec[S_FRICTION]
+    no_dist, no_wheels = isinstance(dist, types.NoneType), isinstance(wheels, types.NoneType)
+
+    def consts(spec, p):
+        n = None if no_dist else p[spec[S_DIST][DL_P_N]]
+        w = None if no_wheels else (1.0 / p[spec[S_WHEELS][WL_P_IW]], _friction_lane(spec[S_FRICTION], p))
+        return n, w
+
+    if no_dist and no_wheels:
+        return lambda spec, p: (None, None)
+    if no_dist:
+        return lambda spec, p: (None, (1.0 / p[spec[S_WHEELS][WL_P_IW]], _friction_lane(spec[S_FRICTION], p)))
+    if no_wheels:
+        return lambda spec, p: (p[spec[S_DIST][DL_P_N]], None)
+    return consts
+
+
 @_jit_inline
-def _lane_terms(spec, ep, i, p, x, b):
+def _lane_terms(spec, ep, i, consts, x, b):
     """The ``terms`` argument of :func:`~sc_attitude_env.core.dynamics.rhs` for row ``i`` (lane ``b``
-    of the scratch ``x``): the config-wide coefficients as they are, each effect's per-episode
-    values read from its episode row, the wheels' held motor torques from the scratch."""
+    of the scratch ``x``): the config-wide coefficients as they are, the effects' per-episode
+    values and the wheels' held motor torques from the scratch, ``consts`` from
+    :func:`_effect_constants`."""
     return (
         spec[S_WSTAR3],
         spec[S_GGC],
         _lane_vec3(spec[S_BODY_BIAS], ep, i),
-        _lane_dist(spec[S_DIST], ep, i, p, x, b),
-        _lane_wheels(spec[S_WHEELS], spec[S_WHEELS4], spec[S_FRICTION], ep, i, p, x, b),
+        _lane_dist(spec[S_DIST], consts[0], x, b),
+        _lane_wheels(spec[S_WHEELS], spec[S_WHEELS4], consts[1], x, b),
     )
 
 
@@ -1281,7 +1374,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     reward, terminated = _unmanaged(reward), _unmanaged(terminated)
     truncated, status = _unmanaged(truncated), _unmanaged(status)
     x = _unmanaged(x)
-    J, Jinv, authority = _unmanaged_or_none(spec[S_J]), _unmanaged_or_none(spec[S_JINV]), spec[S_AUTHORITY]
+    spec = _unmanaged_spec(spec)
+    J, Jinv, authority = spec[S_J], spec[S_JINV], spec[S_AUTHORITY]
     L = LANES
     # 1. load the rows, scale the action: M_c = clip(u, -1, 1) * max_torque
     for b in range(nrows):
@@ -1305,10 +1399,12 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         x[_XFUEL * L + b] = s[FUEL]
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
+        _load_inertia(J, ep, i, x, b)  # per-episode inertia: into the scratch
         _load_effects(spec, s, ep, i, params, x, b)  # misalignment, wheel commands, disturbance phase
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
     wheels, wheels4 = spec[S_WHEELS], spec[S_WHEELS4]
+    consts = _effect_constants(spec, params)
     for sub in range(int(params[P_NSUB])):
         for b in range(nrows):
             i = i0 + b
@@ -1316,15 +1412,15 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
                 _lane_state(wheels, wheels4, x, b),
                 x[_XTIME * L + b] + sub * h,
                 _control(wheels, (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b])),
-                _lane_matrix(J, ep, i, E_J),
-                _lane_matrix(Jinv, ep, i, E_JINV),
-                _lane_terms(spec, ep, i, params, x, b),
+                _lane_matrix(J, x, b, _XJ),
+                _lane_matrix(Jinv, x, b, _XJINV),
+                _lane_terms(spec, ep, i, consts, x, b),
                 h,
             )
             _store_lane_state(y, x, b)
         for b in range(nrows):
             i = i0 + b
-            _after_substep(wheels, ep, i, params, x, b, _lane_matrix(Jinv, ep, i, E_JINV))
+            _after_substep(wheels, ep, i, params, x, b, _lane_matrix(Jinv, x, b, _XJINV))
     # 3. observe (= _observe, lane by lane), error angle, reward and status
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0

@@ -232,6 +232,10 @@ SCRATCH = Layout(
         Field("wheel_h", 4, "wheel momenta (up to 4 wheels) [N m s]"),
         Field("wheel_u", 4, "held motor torques [N m]"),
         Field("phase", 2, "sin(n t), cos(n t) at the step's start"),
+        Field("wheel_axes", 12, "spin axes of the row's wheels, wheel-major (copied for the SIMD loop)"),
+        Field("dist_cf", 18, "the row's disturbance coefficients (copied for the SIMD loop)"),
+        Field("inertia", 9, "the row's inertia, row-major (per-episode inertia only)"),
+        Field("inertia_inv", 9, "its inverse"),
     )
 )
 

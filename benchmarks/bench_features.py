@@ -1,0 +1,140 @@
+"""Cost of the realistic-spacecraft features: ReorientWheels-v0 with every disturbance and all the
+uncertainty on, against Reorient-v0, measured side by side in one run (same-run ratios).
+
+* vector: ``gym.make_vec(id, num_envs=N)`` (the native vector env, default next-step autoreset,
+  minimal info), env steps per second; goal: feature env >= 0.5x Reorient-v0 at N = 8192;
+* single: ``gym.make(id)`` ``env.step`` (with Gymnasium's wrappers), steps per second; goal >= 0.7x.
+
+Rounds are interleaved and each ratio is the median over rounds of the two rates measured in the
+same round, so that the load of a shared machine affects both sides alike. Also reported: the
+wheels alone (no disturbance, no uncertainty) and, for the vector env, the full-info mode.
+
+    python benchmarks/bench_features.py            # ~1 min (after compilation)
+    python benchmarks/bench_features.py --quick
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _common as C  # noqa: E402
+
+import sc_attitude_env  # noqa: E402,F401  (registers the ids)
+
+FEATURES = dict(
+    disturbance_body=(0.01, 0.05),
+    disturbance_reference=(0.0, 0.02),
+    disturbance_periodic_1=(0.005, 0.01),
+    disturbance_periodic_2=(0.0, 0.005),
+    inertia_uncertainty=0.2,
+    inertia_product_uncertainty=0.05,
+    torque_authority_min=0.8,
+    wheel_capacity_min=0.7,
+    misalignment_max=0.01,
+)
+"""Every disturbance term and every uncertainty draw on (no friction: it is optional in the issue's goal)."""
+
+CASES = (
+    ("Reorient-v0", "ScAttitude/Reorient-v0", {}),
+    ("ReorientWheels-v0", "ScAttitude/ReorientWheels-v0", {}),
+    ("ReorientWheels-v0 + disturbances + uncertainty", "ScAttitude/ReorientWheels-v0", FEATURES),
+    ("  ... + wheel friction", "ScAttitude/ReorientWheels-v0", dict(FEATURES, wheel_friction_viscous=2e-5,
+                                                                     wheel_friction_coulomb=1e-3)),
+)  # fmt: skip
+REF, GOAL = CASES[0][0], CASES[2][0]
+BANK = 16
+
+
+def vector_stepper(env_id: str, kwargs: dict, n: int, rng: np.random.Generator, info_mode: str = "minimal"):
+    env = gym.make_vec(env_id, num_envs=n, info_mode=info_mode, **kwargs)
+    env.reset(seed=0)
+    half = rng.uniform(-1.0, 1.0, (BANK // 2, n, 3))
+    actions = np.concatenate([half, -half]).astype(np.float32)
+    prev_done = np.zeros(n, dtype=bool)
+    k = 0
+
+    def step() -> int:
+        nonlocal k, prev_done
+        _, _, term, trunc, _ = env.step(actions[k % BANK])
+        k += 1
+        made = n - int(np.count_nonzero(prev_done))  # next-step autoreset: a reset step is not an env step
+        prev_done = term | trunc
+        return made
+
+    for _ in range(5):
+        step()
+    return step
+
+
+def single_stepper(env_id: str, kwargs: dict, rng: np.random.Generator):
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    actions = list(rng.uniform(-1, 1, (1024, 3)).astype(np.float32))
+    k = 0
+
+    def step() -> int:
+        nonlocal k
+        s, r = env.step, env.reset
+        for _ in range(200):
+            _, _, term, trunc, _ = s(actions[k & 1023])
+            k += 1
+            if term or trunc:
+                r()
+        return 200
+
+    for _ in range(10):
+        step()
+    return step
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--quick", action="store_true", help="fewer, shorter rounds")
+    p.add_argument("--num-envs", type=int, default=8192)
+    p.add_argument("--rounds", type=int, default=None)
+    args = p.parse_args(argv)
+    rounds = args.rounds or (3 if args.quick else 7)
+    min_time = 0.5 if args.quick else 1.5
+    print(f"# features benchmark: {rounds} interleaved rounds, >= {min_time} s per measurement")
+    print(f"# machine: {C.machine()}")
+    print(
+        f"# load average at start: {open('/proc/loadavg').read().split()[:3] if os.path.exists('/proc/loadavg') else '?'}"
+    )
+    rng = np.random.default_rng(0)
+    t0 = time.perf_counter()
+    vec = {name: vector_stepper(i, kw, args.num_envs, rng) for name, i, kw in CASES}
+    vec_full = {name: vector_stepper(i, kw, args.num_envs, rng, "full") for name, i, kw in CASES[:1] + CASES[2:3]}
+    single = {name: single_stepper(i, kw, rng) for name, i, kw in CASES}
+    print(f"# set-up (compilation on a cold cache) {time.perf_counter() - t0:.1f} s")
+    rates: dict[str, dict[str, list[float]]] = {"vector": {}, "vector full info": {}, "single": {}}
+    for _ in range(rounds):
+        for group, steppers in (("vector", vec), ("vector full info", vec_full), ("single", single)):
+            for name, st in steppers.items():
+                rates[group].setdefault(name, []).append(C.rate(st, min_time))
+    for group, per in rates.items():
+        ref = per[REF]
+        rows = []
+        for name, rs in per.items():
+            ratio = C.median([r / b for r, b in zip(rs, ref)])
+            rows.append((name, C.fmt_rate(C.median(rs)), f"{ratio:.2f}x"))
+        label = f"N = {args.num_envs}" if group.startswith("vector") else "gym.make, one env"
+        print(f"\n## {group} ({label}): env steps/s, ratio to {REF} in the same round (median)")
+        print(C.table(("env", "steps/s", f"vs {REF}"), rows))
+    vr = C.median([r / b for r, b in zip(rates["vector"][GOAL], rates["vector"][REF])])
+    sr = C.median([r / b for r, b in zip(rates["single"][GOAL], rates["single"][REF])])
+    print(f"\ngoal vector >= 0.5x: {vr:.2f}x -> {'met' if vr >= 0.5 else 'NOT met'}")
+    print(f"goal single >= 0.7x: {sr:.2f}x -> {'met' if sr >= 0.7 else 'NOT met'}")
+    print(
+        f"# load average at end: {open('/proc/loadavg').read().split()[:3] if os.path.exists('/proc/loadavg') else '?'}"
+    )
+
+
+if __name__ == "__main__":
+    main()
