@@ -543,9 +543,13 @@ def _lane_state_impl(slot, four, x, b):
     )
 
 
-@_jit_inline
 def _store_lane_state(y, x, b):
     """Write RK4's tuple state ``y`` back to lane ``b`` of the scratch (entries 7.. are wheel momenta)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@_jit_inline
+def _store_core(y, x, b):
     L = LANES
     x[b], x[L + b], x[2 * L + b], x[3 * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b] = (
         y[0],
@@ -556,8 +560,30 @@ def _store_lane_state(y, x, b):
         y[5],
         y[6],
     )
-    for k in range(len(y) - 7):
-        x[(_XWH + k) * L + b] = y[7 + k]
+
+
+@_jit_inline
+def _store_three(y, x, b):
+    _store_core(y, x, b)
+    x[_XWH * LANES + b] = y[7]
+    x[(_XWH + 1) * LANES + b] = y[8]
+    x[(_XWH + 2) * LANES + b] = y[9]
+
+
+@_jit_inline
+def _store_four(y, x, b):
+    _store_three(y, x, b)
+    x[(_XWH + 3) * LANES + b] = y[10]
+
+
+@overload(_store_lane_state, inline="always", jit_options={"cache": True})
+def _store_lane_state_impl(y, x, b):
+    n = y.count - 7  # unrolled: a loop here keeps LLVM from vectorising the lane loop
+    if n == 0:
+        return lambda y, x, b: _store_core(y, x, b)
+    if n == 3:
+        return lambda y, x, b: _store_three(y, x, b)
+    return lambda y, x, b: _store_four(y, x, b)
 
 
 def _control(slot, m):
@@ -651,6 +677,7 @@ def _command_wheels_impl(slot, s, ep, i, p, x, b):
         iw, umax = p[slot[WL_P_IW]], p[slot[WL_P_UMAX]]
         omax = e[slot[WL_E_OMAX]]
         g = iw / p[P_DT]
+        inv_iw = 1.0 / iw
         m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
         w0, w1, w2 = s[_W], s[_W + 1], s[_W + 2]
         r0 = r1 = r2 = 0.0
@@ -662,7 +689,7 @@ def _command_wheels_impl(slot, s, ep, i, p, x, b):
             x[(_XWA + 3 * k + 1) * L + b] = a1
             x[(_XWA + 3 * k + 2) * L + b] = a2
             hk = s[oh + k]
-            om = hk / iw - (a0 * w0 + a1 * w1 + a2 * w2)
+            om = hk * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
             if u > 0.0:  # the speed limit cuts only what would drive the wheel past it
                 u = min(u, max(0.0, (omax - om) * g))
             elif u < 0.0:
@@ -692,13 +719,14 @@ def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
         L = LANES
         n = slot[WL_N]
         iw, omax = p[slot[WL_P_IW]], ep[i, slot[WL_E_OMAX]]
+        inv_iw = 1.0 / iw
         for _ in range(3):  # as core.wheels.clamp_speeds
             changed = False
             for k in range(n):
                 c = (_XWA + 3 * k) * L + b
                 a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
                 w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
-                om = x[(_XWH + k) * L + b] / iw - (a0 * w0 + a1 * w1 + a2 * w2)
+                om = x[(_XWH + k) * L + b] * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
                 if om > omax:
                     target = omax
                 elif om < -omax:
@@ -1141,7 +1169,7 @@ def _observe_wheels_impl(slot, s, e, p, obs):
     def observe(slot, s, e, p, obs):
         """Wheel speeds, ``Omega_k / Omega_max`` (nominal) in the observation, and the total
         angular momentum ``S(L)^T (J w + A h)`` in reference components (SPEC 8.1)."""
-        iw, inv_omax = p[slot[WL_P_IW]], 1.0 / p[slot[WL_P_OMAX]]
+        inv_iw, inv_omax = 1.0 / p[slot[WL_P_IW]], 1.0 / p[slot[WL_P_OMAX]]
         ea, oh, osp, oo = slot[WL_E_AXES], slot[WL_S_H], slot[WL_S_SPEED], slot[WL_O_OBS]
         w0, w1, w2 = s[_W], s[_W + 1], s[_W + 2]
         H0 = e[E_J] * w0 + e[E_J + 1] * w1 + e[E_J + 2] * w2
@@ -1150,7 +1178,7 @@ def _observe_wheels_impl(slot, s, e, p, obs):
         for k in range(slot[WL_N]):
             a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
             hk = s[oh + k]
-            om = hk / iw - (a0 * w0 + a1 * w1 + a2 * w2)
+            om = hk * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
             s[osp + k] = om
             obs[oo + k] = min(1.0, max(-1.0, om * inv_omax))
             H0 += a0 * hk
