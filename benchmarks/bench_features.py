@@ -52,6 +52,14 @@ REF, GOAL = CASES[0][0], CASES[2][0]
 BANK = 16
 
 
+def loadavg() -> str:
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "?"
+
+
 def vector_stepper(env_id: str, kwargs: dict, n: int, rng: np.random.Generator, info_mode: str = "minimal"):
     env = gym.make_vec(env_id, num_envs=n, info_mode=info_mode, **kwargs)
     env.reset(seed=0)
@@ -104,9 +112,7 @@ def main(argv: list[str] | None = None) -> None:
     min_time = 0.5 if args.quick else 1.5
     print(f"# features benchmark: {rounds} interleaved rounds, >= {min_time} s per measurement")
     print(f"# machine: {C.machine()}")
-    print(
-        f"# load average at start: {open('/proc/loadavg').read().split()[:3] if os.path.exists('/proc/loadavg') else '?'}"
-    )
+    print(f"# load average at start: {loadavg()}")
     rng = np.random.default_rng(0)
     t0 = time.perf_counter()
     vec = {name: vector_stepper(i, kw, args.num_envs, rng) for name, i, kw in CASES}
@@ -131,9 +137,7 @@ def main(argv: list[str] | None = None) -> None:
     sr = C.median([r / b for r, b in zip(rates["single"][GOAL], rates["single"][REF])])
     print(f"\ngoal vector >= 0.5x: {vr:.2f}x -> {'met' if vr >= 0.5 else 'NOT met'}")
     print(f"goal single >= 0.7x: {sr:.2f}x -> {'met' if sr >= 0.7 else 'NOT met'}")
-    print(
-        f"# load average at end: {open('/proc/loadavg').read().split()[:3] if os.path.exists('/proc/loadavg') else '?'}"
-    )
+    print(f"# load average at end: {loadavg()}")
 
 
 if __name__ == "__main__":
