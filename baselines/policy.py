@@ -67,7 +67,11 @@ class PlantModel:
     ``inertia`` (3, 3) [kg m^2]; ``max_torque`` (3,) [N m]; ``max_rate`` [rad/s] (observation
     scale of the rates); ``control_dt`` [s]; ``frame``; ``wstar3`` [rad/s] orbital rate (0 in the
     inertial frame); ``gg_coefficient`` ``3 mu/R^3`` [1/s^2] (0 if the gravity gradient is off);
-    ``obs_mode``; ``n_substeps`` RK4 steps per control step.
+    ``obs_mode``; ``n_substeps`` RK4 steps per control step. With reaction wheels
+    (``ScAttitude/ReorientWheels-v0``): ``wheel_axes`` (3, N) nominal spin axes, ``wheel_capacity``
+    ``I_w Omega_max`` [N m s] per wheel, ``wheel_initial_momentum`` (N,) ``I_w Omega`` at reset
+    [N m s]; ``obs_extra`` the observation entries after the core ones (the wheels' momenta),
+    which the laws receive and do not read.
     """
 
     inertia: NDArray[np.float64]
@@ -79,10 +83,14 @@ class PlantModel:
     gg_coefficient: float
     obs_mode: ObsMode
     n_substeps: int = 1
+    obs_extra: int = 0
+    wheel_axes: NDArray[np.float64] | None = None
+    wheel_capacity: float = 0.0
+    wheel_initial_momentum: NDArray[np.float64] | None = None
 
     @property
     def obs_dim(self) -> int:
-        return core_observation_layout(self.frame is Frame.ORBITAL).dim
+        return core_observation_layout(self.frame is Frame.ORBITAL).dim + self.obs_extra
 
     @classmethod
     def from_config(cls, cfg: AttitudeConfig) -> PlantModel:
@@ -96,6 +104,10 @@ class PlantModel:
             gg_coefficient=float(cfg.gg_coefficient),
             obs_mode=cfg.obs_mode,
             n_substeps=int(cfg.n_substeps),
+            obs_extra=cfg.obs_dim - core_observation_layout(cfg.orbital).dim,
+            wheel_axes=cfg.wheel_axes_matrix if cfg.n_wheels else None,
+            wheel_capacity=float(cfg.wheel_capacity),
+            wheel_initial_momentum=np.array(cfg.wheel_initial_momentum, dtype=np.float64) if cfg.n_wheels else None,
         )
 
 
@@ -245,7 +257,10 @@ class AttitudePolicy:
     def from_plant(cls, plant: PlantModel, **kwargs: Any) -> Any:
         """Build from a :class:`PlantModel`: the plant arguments of :meth:`plant_arguments`, then ``kwargs``."""
         args, plant_kwargs = cls.plant_arguments(plant)
-        return cls(*args, **plant_kwargs, **kwargs)
+        policy = cls(*args, **plant_kwargs, **kwargs)
+        # the env's observation may carry entries after the core ones (wheel momenta): accepted, unread
+        policy.obs_dim = plant.obs_dim
+        return policy
 
     @classmethod
     def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:

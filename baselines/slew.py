@@ -51,6 +51,7 @@ from baselines.eigenaxis import EigenaxisSchedule, eigenaxis_closed_form, eigena
 from baselines.policy import AttitudePolicy, PlantModel, Saturation, per_env_state
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import dcm, quat_canonical, quat_conj, quat_mul
+from sc_attitude_env.core.wheels import validate_axes
 from sc_attitude_env.envs.config import Frame
 
 __all__ = ["EigenaxisSlewController", "SlewMode", "SlewPlan"]
@@ -121,6 +122,16 @@ class EigenaxisSlewController(AttitudePolicy):
         ``wn`` of the trim and capture law (default 0.5; ``wn * control_dt`` should stay below ~0.3).
     trim_damping : float > 0
         ``zeta`` of the trim and capture law (default 0.9).
+    wheel_axes, wheel_capacity, wheel_initial_momentum : reaction wheels (``from_env`` fills them
+        from the config of an env with wheels, e.g. ``ScAttitude/ReorientWheels-v0``)
+        Spin axes (3, N), capacity ``I_w Omega_max`` [N m s] and momentum at reset (N,) [N m s].
+        The schedule then respects the capacity: with the wheels' momenta
+        ``h = h_0 - A+ J e phidot`` (a rest-to-rest slew from zero total momentum, allocation by
+        the pseudo-inverse) its rate is capped so that ``|h_k| <= capacity_margin * capacity``
+        on every wheel. A non-zero total momentum moves between the wheels as the body turns;
+        the cap does not model that (it uses the momenta at reset).
+    capacity_margin : float in (0, 1]
+        Fraction of the capacity the schedule may use (default 0.9).
 
     The per-env memory is ``state``: an object array ``(n_envs,)`` of :class:`SlewPlan`, created
     at ``episode_start`` (or at the first call, ``state=None``) and advanced one ``control_dt``
@@ -143,8 +154,28 @@ class EigenaxisSlewController(AttitudePolicy):
         trim_bandwidth: float = 0.5,
         trim_damping: float = 0.9,
         saturation: Saturation | str = Saturation.CLIP,
+        wheel_axes: ArrayLike | None = None,
+        wheel_capacity: float | None = None,
+        wheel_initial_momentum: ArrayLike | None = None,
+        capacity_margin: float = 0.9,
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, frame=Frame.INERTIAL, saturation=saturation)
+        self.capacity_margin = V.in_range(capacity_margin, "capacity_margin", 0.0, 1.0, lo_open=True)
+        if wheel_capacity is None:
+            self.wheel_allocation = None
+        else:
+            if wheel_axes is None:
+                raise ValueError("wheel_axes (3, N) must be given with wheel_capacity")
+            A = validate_axes(np.asarray(wheel_axes, dtype=np.float64).T, "wheel_axes")
+            self.wheel_capacity = V.positive(wheel_capacity, "wheel_capacity")
+            self.wheel_allocation = np.linalg.pinv(A)
+            h0 = np.zeros(A.shape[1]) if wheel_initial_momentum is None else np.asarray(wheel_initial_momentum, float)
+            self.wheel_headroom = self.capacity_margin * self.wheel_capacity - np.abs(h0)
+            if np.any(self.wheel_headroom <= 0.0):
+                raise ValueError(
+                    f"wheel_initial_momentum {h0.tolist()} leaves no capacity to slew "
+                    f"(capacity_margin * wheel_capacity = {self.capacity_margin * self.wheel_capacity:g} N m s)"
+                )
 
         def number(name: str, value: Any, lo: float, hi: float = math.inf) -> float:
             return V.in_range(value, name, lo, hi, lo_open=True)
@@ -161,7 +192,23 @@ class EigenaxisSlewController(AttitudePolicy):
     def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """Also the control step (the schedule is played on the env's grid)."""
         args, kwargs = super().plant_arguments(plant)
+        if plant.wheel_axes is not None:  # the schedule respects the wheels' capacity
+            kwargs = dict(
+                kwargs,
+                wheel_axes=plant.wheel_axes,
+                wheel_capacity=plant.wheel_capacity,
+                wheel_initial_momentum=plant.wheel_initial_momentum,
+            )
         return (*args, plant.control_dt), kwargs
+
+    def wheel_rate_cap(self, axis: NDArray[np.float64]) -> float:
+        """Largest rate [rad/s] about ``axis`` whose body momentum ``J e phidot`` the wheels can
+        hold (``inf`` without wheels): ``min_k headroom_k / |(A+ J e)_k|``."""
+        if self.wheel_allocation is None:
+            return math.inf
+        need = np.abs(self.wheel_allocation @ (self.inertia @ axis))
+        with np.errstate(divide="ignore"):
+            return float(np.min(np.where(need > 0.0, self.wheel_headroom / need, math.inf)))
 
     # ---------------------------------------------------------------- planning
     @property
@@ -187,7 +234,7 @@ class EigenaxisSlewController(AttitudePolicy):
             return SlewPlan(d, np.array([1.0, 0.0, 0.0]), 0.0, None, self.mode)
         axis = vec / s
         mt = self.planning_torque
-        rate_cap = self.rate_margin * self.max_rate
+        rate_cap = min(self.rate_margin * self.max_rate, self.wheel_rate_cap(axis))
         mode = self.mode
         sched = eigenaxis_min_time(self.inertia, axis, angle, mt, max_rate=rate_cap).schedule
         if mode is SlewMode.FIXED_TIME:

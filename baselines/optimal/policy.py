@@ -56,6 +56,12 @@ class OptimalSlewController(AttitudePolicy):
     law ``M = w x Jw - J (wn^2 2 sign(d0) vec(d) + 2 zeta wn w)`` (law (12) form). Torques are
     saturated by the base class.
 
+    **Reaction wheels are ignored**: on an env with wheels (``ScAttitude/ReorientWheels-v0``) the
+    plan uses the torque bounds only, not the wheels' momentum capacity, so on the largest slews
+    it can drive a wheel into its speed limit, where the env cuts that wheel's torque and the plan
+    is no longer flown. :class:`~baselines.slew.EigenaxisSlewController` caps its rate to respect
+    the capacity.
+
     Parameters
     ----------
     inertia, max_torque, max_rate : as :class:`~baselines.policy.AttitudePolicy`.
