@@ -21,7 +21,7 @@ from sc_attitude_env.envs.attitude import OrbitalEnv, ReorientEnv
 from sc_attitude_env.envs.config import R_EARTH, AttitudeConfig, make_config
 from sc_attitude_env.envs.vector import OrbitalVectorEnv, ReorientVectorEnv
 
-REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
 NAN, INF = float("nan"), float("inf")
 
 

@@ -27,7 +27,9 @@ from sc_attitude_env.core.quaternion import (
 )
 
 REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
-IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
+IDS = pytest.mark.parametrize(
+    "env_id", sc_attitude_env.ENV_IDS[:2]
+)  # the v0 ids; ReorientWheels-v0: test_reorient_wheels.py
 
 
 def rollout(env, actions, **reset_kwargs):

@@ -37,7 +37,7 @@ def _assert_infos_equal(a: list[dict], b: list[dict]) -> None:
             np.testing.assert_array_equal(ia[k], ib[k], err_msg=k)
 
 
-@pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
+@pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS[:2])  # the v0 ids
 def test_adapter_equals_dummy_vec_env_of_single_envs(env_id):
     n, steps, seed = 5, 150, 3
     ours = Sb3VecEnv(env_id, n_envs=n, max_episode_steps=10, **ENDS)

@@ -16,7 +16,9 @@ from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.vector import AttitudeVectorEnv, InfoMode, OrbitalVectorEnv, ReorientVectorEnv
 
 REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
-IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
+IDS = pytest.mark.parametrize(
+    "env_id", sc_attitude_env.ENV_IDS[:2]
+)  # the v0 ids; ReorientWheels-v0: test_reorient_wheels.py
 INFO_KEYS = (
     "attitude",
     "rate",
