@@ -27,7 +27,9 @@ not the ignored steps of its next-step autoreset) and ``SyncVectorEnv`` of the s
 another job would be) for the duration of the measurement and compares, at N = 1024 and 8192
 (``--sizes``), the default vector env (``parallel=None``: the serial/parallel chooser) with the
 same env forced to the serial kernel path (``parallel=False``) and to the parallel one
-(``parallel=True``); each ratio is the median over interleaved rounds of same-round rates. The
+(``parallel=True``); each ratio is the median over interleaved rounds of same-round rates (the
+parallel-only rounds run after the others: OpenMP's workers spin for a while after a parallel
+step and would slow the next measurement). The
 target is default >= 0.95x serial-only with one core busy. Without ``--contention`` the same
 columns appear in the table as ``native``, ``serial only`` and ``parallel only`` (quiet machine:
 the chooser should pick parallel where it is faster).
@@ -196,12 +198,16 @@ def contention(sizes: list[int], rounds: int, min_time: float) -> None:
                 "serial only": native_stepper(n, rng, parallel=False)[0],
                 "parallel only": native_stepper(n, rng, parallel=True)[0],
             }
-            for step in steppers.values():  # warm-up: the chooser settles, caches are hot
-                C.rate(step, min_time)
+            for k in ("parallel only", "default", "serial only"):  # warm-up: chooser settled, caches hot
+                C.rate(steppers[k], min_time)
             rates: dict[str, list[float]] = {k: [] for k in steppers}
+            # default and serial only interleaved; parallel only after them: OpenMP's workers spin
+            # for a while after a parallel step, which would slow whatever is measured next
             for _ in range(rounds):
-                for k, step in steppers.items():
-                    rates[k].append(C.rate(step, min_time))
+                for k in ("default", "serial only"):
+                    rates[k].append(C.rate(steppers[k], min_time))
+            for _ in range(rounds):
+                rates["parallel only"].append(C.rate(steppers["parallel only"], min_time))
             ratio = functools.partial(_ratio, rates)
             rows.append(
                 [n]

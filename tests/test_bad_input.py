@@ -754,3 +754,23 @@ BASELINES = [
 @pytest.mark.parametrize(("call", "name"), BASELINES, ids=[f"baseline-{n}" for _, n in BASELINES])
 def test_bad_baseline_gains_rejected(call, name):
     _raises(ValueError, name, call)
+
+
+def test_chooser_recovers_from_a_bad_first_measurement():
+    """The first serial timings are slow (the process was descheduled while they ran): the
+    chooser starts on the parallel path but must come back to serial within a few probes, not
+    stay on a 400x slower path for seconds."""
+    from sc_attitude_env.envs.vector import _PathChooser
+
+    ch = _PathChooser()
+    calls = {"serial": 0}
+
+    def cost(p, k, first):
+        if p == 0:
+            calls["serial"] += 1
+            return 30e-3 if calls["serial"] <= 3 else 0.05e-3
+        return 20e-3
+
+    spent, total = _drive(ch, cost, 2_000)
+    assert ch.cost[0] < ch.cost[1] and ch.choose() == 0 or ch.left > 0
+    assert spent[1] < 0.5, spent  # seconds on the parallel path: a few probes, not the whole run

@@ -139,10 +139,12 @@ class _PathChooser:
     for by the time the best path runs until the next one: the next probe comes after
     ``probe time / (budget * best cost)`` steps (at least ``probe_every``), so probing costs at
     most ``budget`` of the time however slow the other path is, and probes stay frequent when
-    the two paths are close (then a probe costs little and the best one may change).
+    the two paths are close or the best one is the slow one (then a probe costs little and the
+    best one may change). A probe replaces the probed path's earlier timings (they are seconds
+    old), so one probe suffices to follow a change of load; the path in use keeps its window.
     """
 
-    def __init__(self, probe_every: int = 128, window: int = 9, burst: int = 3, budget: float = 0.01):
+    def __init__(self, probe_every: int = 16, window: int = 9, burst: int = 3, budget: float = 0.01):
         self.samples: tuple[collections.deque, collections.deque] = (
             collections.deque(maxlen=window),
             collections.deque(maxlen=window),
@@ -170,6 +172,7 @@ class _PathChooser:
         best = 0 if serial <= parallel else 1
         if self.calls >= self.next_probe:
             self._burst(1 - best, probe=True)
+            self.samples[self.path].clear()  # this probe's timings replace the stale ones
             return self.path
         self.path = best
         return best
