@@ -33,9 +33,16 @@ class OptimalTrack:
 
 def _failed_plan(J, mmax, d, w, nsub, reason: str) -> OptimalSlew:
     """A zero-length plan (the controller then only holds), used when the solver fails."""
-    return OptimalSlew.zero_length(
-        SlewKind.GRID, J, mmax, d, IDENTITY.copy(), w, np.zeros(3), nsub, None, math.nan, reason
-    )
+    problem = {
+        "inertia": J,
+        "max_torque": mmax,
+        "q0": d,
+        "qf": IDENTITY.copy(),
+        "w0": w,
+        "wf": np.zeros(3),
+        "n_substeps": nsub,
+    }
+    return OptimalSlew.zero_length(SlewKind.GRID, problem, eigenaxis_time=None, reference_time=math.nan, status=reason)
 
 
 class OptimalSlewController(AttitudePolicy):

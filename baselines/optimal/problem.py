@@ -139,6 +139,10 @@ class SlewCheck(NamedTuple):
     """RK4 steps per interval used for the check."""
 
 
+PROBLEM_FIELDS = ("inertia", "max_torque", "q0", "qf", "w0", "wf", "n_substeps")
+"""The fields of :class:`OptimalSlew` that state the problem it solves (inputs, not results)."""
+
+
 @dataclass(frozen=True, eq=False)
 class OptimalSlew:
     """A manoeuvre from ``(q0, w0)`` to ``(qf, wf)`` with piecewise-constant torques.
@@ -177,42 +181,39 @@ class OptimalSlew:
     meta: dict = field(default_factory=dict)
     """Extra settings (max_rate, dt, torque_margin, ...)."""
 
+    @property
+    def problem(self) -> dict[str, Any]:
+        """The problem solved: ``inertia``, ``max_torque``, ``q0``, ``qf``, ``w0``, ``wf``, ``n_substeps``."""
+        return {k: getattr(self, k) for k in PROBLEM_FIELDS}
+
     @classmethod
     def zero_length(
         cls,
         kind: SlewKind,
-        inertia,
-        max_torque,
-        q0,
-        qf,
-        w0,
-        wf,
-        n_substeps: int,
-        eigenaxis_time,
-        reference_time,
-        status,
-        meta=None,
+        problem: dict[str, Any],
+        *,
+        eigenaxis_time: float | None,
+        reference_time: float,
+        status: str,
+        meta: dict | None = None,
     ) -> OptimalSlew:
-        """A manoeuvre of no intervals (nothing to do, or a failed solve): the state stays ``(q0, w0)``."""
+        """A manoeuvre of no intervals (nothing to do, or a failed solve): the state stays ``(q0, w0)``.
+
+        ``problem``: the fields of :data:`PROBLEM_FIELDS`.
+        """
         return cls(
-            kind,
-            0.0,
-            np.zeros(1),
-            np.zeros((0, 3)),
-            np.concatenate([q0, w0])[None],
-            inertia,
-            max_torque,
-            q0,
-            qf,
-            w0,
-            wf,
-            n_substeps,
-            eigenaxis_time,
-            reference_time,
-            0.0,
-            0,
-            status,
+            kind=kind,
+            time=0.0,
+            times=np.zeros(1),
+            torques=np.zeros((0, 3)),
+            states=np.concatenate([problem["q0"], problem["w0"]])[None],
+            eigenaxis_time=eigenaxis_time,
+            reference_time=reference_time,
+            solve_seconds=0.0,
+            iterations=0,
+            status=status,
             meta=dict(meta or {}),
+            **problem,
         )
 
     @property

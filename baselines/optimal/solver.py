@@ -101,11 +101,17 @@ def optimal_min_time(
     hit = _lookup(path)
     if hit is not None:
         return hit
+    problem = {"inertia": J, "max_torque": mmax, "q0": q0, "qf": qf, "w0": w0, "wf": wf, "n_substeps": nsub}
 
     rest = not (np.any(w0) or np.any(wf))
     if rest and float(error_angle(q0, qf)) == 0.0:  # nothing to do
         result = OptimalSlew.zero_length(
-            SlewKind.MIN_TIME, J, mmax, q0, qf, w0, wf, nsub, 0.0, 0.0, "Trivial", meta={"max_rate": max_rate}
+            SlewKind.MIN_TIME,
+            problem,
+            eigenaxis_time=0.0,
+            reference_time=0.0,
+            status="Trivial",
+            meta={"max_rate": max_rate},
         )
         return _store(result, path)
 
@@ -137,24 +143,18 @@ def optimal_min_time(
                 f"qf={qf.tolist()}, w0={w0.tolist()}, wf={wf.tolist()}"
             )
     result = OptimalSlew(
-        SlewKind.MIN_TIME,
-        raw.T,
-        np.linspace(0.0, raw.T, n + 1),
-        (raw.U * mmax[:, None]).T.copy(),
-        raw.X.T.copy(),
-        J,
-        mmax,
-        q0,
-        qf,
-        w0,
-        wf,
-        nsub,
-        t_eig,
-        raw.T,
-        seconds,
-        iters,
-        raw.status,
+        kind=SlewKind.MIN_TIME,
+        time=raw.T,
+        times=np.linspace(0.0, raw.T, n + 1),
+        torques=(raw.U * mmax[:, None]).T.copy(),
+        states=raw.X.T.copy(),
+        eigenaxis_time=t_eig,
+        reference_time=raw.T,
+        solve_seconds=seconds,
+        iterations=iters,
+        status=raw.status,
         meta={"max_rate": max_rate, "smoothing": float(smoothing), "stages": stages},
+        **problem,
     )
     return _store(result, path)
 
@@ -286,24 +286,18 @@ def optimal_grid_slew(
             raise OptimalSolveError(f"the fixed-time problem on the {dt} s grid failed (status {fixed.status})")
         X, U, status = fixed.X, fixed.U, fixed.status
     result = OptimalSlew(
-        SlewKind.GRID,
-        T,
-        dt * np.arange(K + 1),
-        (U * mmax[:, None]).T.copy(),
-        X.T.copy(),
-        J,
-        mmax,
-        q0,
-        qf,
-        w0,
-        wf,
-        nsub,
-        ref.eigenaxis_time,
-        ref.time,
-        ref.solve_seconds + seconds,
-        ref.iterations + iters,
-        status,
+        kind=SlewKind.GRID,
+        time=T,
+        times=dt * np.arange(K + 1),
+        torques=(U * mmax[:, None]).T.copy(),
+        states=X.T.copy(),
+        eigenaxis_time=ref.eigenaxis_time,
+        reference_time=ref.time,
+        solve_seconds=ref.solve_seconds + seconds,
+        iterations=ref.iterations + iters,
+        status=status,
         meta=meta,
+        **ref.problem,
     )
     return _store(result, path)
 
