@@ -194,3 +194,17 @@ def test_vector_env_equals_single_envs_with_body_bias(mode):
 def test_body_bias_bad_input_names_the_field(value, match):
     with pytest.raises(ValueError, match=f"disturbance_body_bias must be {match}"):
         make_config(None, disturbance_body_bias=value)
+
+
+def test_parallel_path_with_an_effect_slot_equals_the_serial_path():
+    """An effect's slot (an int64 offsets array in the flat spec) through numba's parallel loop."""
+    n = K.PARALLEL_MIN_ROWS + 5
+    kw = dict(num_envs=n, initial_rate=0.02, max_episode_steps=None, disturbance_body_bias=(0.1, -0.2, 0.3))
+    envs = [gym.make_vec(ORBITAL, parallel=p, **kw) for p in (True, False)]
+    for env in envs:
+        env.reset(seed=9)
+    for a in np.random.default_rng(2).uniform(-1.0, 1.0, (4, n, 3)):
+        outs = [env.step(a) for env in envs]
+        np.testing.assert_array_equal(outs[0][0], outs[1][0])
+        np.testing.assert_array_equal(outs[0][1], outs[1][1])
+    np.testing.assert_array_equal(envs[0].unwrapped._state, envs[1].unwrapped._state)
