@@ -19,6 +19,8 @@ Sources of policies (:func:`resolve_policy`):
   ``algo``, ``env_id``, ``env_kwargs``, and an optional ``vecnormalize.pkl``), by folder name;
 * a path to an SB3 model zip (algorithm from ``--algo``, a ``config.yml`` next to it, or the
   zip's own data); a ``vecnormalize.pkl`` next to the zip is applied to the observations;
+* a path to an RLlib checkpoint folder (or a run folder of ``agents.train --engine rllib`` holding
+  ``checkpoint/``): :func:`load_rllib`, through :class:`agents.rllib_policy.RLlibPolicy`;
 * any object with ``predict`` (used as is on every scenario; honours an optional
   ``required_env_kwargs`` attribute and an optional ``applies_to(scenario) -> bool`` method).
 """
@@ -51,6 +53,7 @@ __all__ = [
     "casadi_missing",
     "trained_agents",
     "load_sb3",
+    "load_rllib",
     "detect_algo",
     "resolve_policy",
     "PolicyLoader",
@@ -355,6 +358,38 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     )
 
 
+def load_rllib(path: str | Path, name: str | None = None, kind: str = "rllib") -> PolicySpec:
+    """A :class:`PolicySpec` for an RLlib checkpoint (see :mod:`agents.rllib_policy`; needs the
+    ``[distributed]`` extra). Applies to scenarios of the checkpoint's env id and observation size;
+    the training ``env_kwargs.obs_mode`` becomes ``required_env_kwargs``."""
+    from agents.rllib_policy import RLlibMissing, RLlibPolicy
+
+    try:
+        policy = RLlibPolicy.from_checkpoint(path, name=name)
+    except RLlibMissing as exc:
+        raise ValueError(f"cannot score the RLlib checkpoint {path}: {exc}") from None
+    except Exception as exc:  # noqa: BLE001  (anything torch/ray/pickle raises)
+        raise ValueError(f"cannot load {path} as an RLlib checkpoint: {type(exc).__name__}: {exc}") from exc
+    obs_shape = policy.observation_shape
+    env_kwargs = policy.meta.get("env_kwargs") or {}
+    required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
+    env_id = policy.meta.get("env_id")
+
+    def applies(scenario: Scenario) -> bool:
+        return obs_shape == (_obs_dim(scenario),) and (env_id is None or env_id == scenario.env_id)
+
+    algo = str(policy.meta.get("algo", "rllib")).upper()
+    return PolicySpec(
+        policy.name,
+        lambda env, scenario: policy,
+        f"RLlib {algo} checkpoint {policy.checkpoint}",
+        required,
+        applies,
+        kind,
+        str(policy.checkpoint),
+    )
+
+
 def trained_agents(root: str | Path | None = None) -> dict[str, Path]:
     """Shipped trained agents: folder name -> ``model.zip`` under ``root`` (default
     :data:`TRAINED_DIR`; empty if none)."""
@@ -369,7 +404,7 @@ def available_names() -> str:
     trained = ", ".join(trained_agents()) or "none shipped"
     return (
         f"known policies: baselines {', '.join(BASELINES)}; trained agents (agents/trained/): {trained}; "
-        "or a path to an SB3 model .zip"
+        "or a path to an SB3 model .zip or an RLlib checkpoint folder"
     )
 
 
@@ -413,6 +448,15 @@ POLICY_LOADERS["sb3"] = PolicyLoader(
     lambda path: str(path).endswith(".zip") or path.is_file(),
     lambda path, algo, name: load_sb3(path, algo, name=name),
 )
+
+
+def _is_rllib_checkpoint(path: Path) -> bool:
+    from agents.rllib_policy import is_rllib_checkpoint  # no Ray import: only looks for the files
+
+    return path.is_dir() and is_rllib_checkpoint(path)
+
+
+register_loader("rllib", _is_rllib_checkpoint, lambda path, algo, name: load_rllib(path, name=name))
 
 
 def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None) -> PolicySpec:

@@ -68,6 +68,7 @@ ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
 """Named feature extractors: ``multiscale`` = :class:`agents.features.MultiScaleExtractor`."""
 VEC_ENVS = ("auto", "native", "dummy", "subproc")
+ENGINES = ("sb3", "rllib")
 
 
 class ConfigError(ValueError):
@@ -393,6 +394,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="python -m agents.train",
         description=__doc__.split("\n\n")[0],
         formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--engine",
+        default="sb3",
+        choices=ENGINES,
+        help="sb3 (default: stable-baselines3, this module) or rllib (Ray RLlib, agents.rllib_train; "
+        "its options: python -m agents.train --engine rllib --help)",
     )
     p.add_argument("--algo", required=True, help=f"one of {', '.join(ALGOS)}")
     p.add_argument("--env", required=True, help="env id, e.g. ScAttitude/Reorient-v0")
@@ -740,8 +748,20 @@ def _resume_vecnormalize(ckpt: Path) -> Path:
     raise ConfigError(f"--resume {ckpt}: no VecNormalize statistics found (looked for {[str(c) for c in candidates]})")
 
 
+def _engine(argv: list[str]) -> str:
+    """The ``--engine`` of a command line (``sb3`` if absent or unparsable)."""
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--engine", default="sb3")
+    known, _ = pre.parse_known_args(argv)
+    return known.engine
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if _engine(argv) == "rllib":  # Ray RLlib: its own options and outputs (agents/rllib_train.py)
+        from agents.rllib_train import main as rllib_main
+
+        return rllib_main(argv)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
