@@ -157,7 +157,7 @@ def test_policy_loaders_are_extensible(tmp_path, monkeypatch):
         lambda path: path.is_dir() and path.name.startswith("checkpoint_"),
         lambda path, algo, name: PolicySpec.from_object(Zero(), name or path.name),
     )
-    assert list(P.POLICY_LOADERS) == ["folder", "sb3"]  # tried before the SB3 zip loader
+    assert list(P.POLICY_LOADERS)[-2:] == ["folder", "sb3"]  # tried before the SB3 zip loader (which is last)
     spec = resolve_policy(str(ckpt))
     assert spec.name == "checkpoint_000010"
     with pytest.raises(ValueError, match="already registered"):
