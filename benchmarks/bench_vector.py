@@ -299,6 +299,7 @@ def main(argv: list[str] | None = None) -> None:
                 ratio("full info", "CartPoleVectorEnv"),
                 ratio("no resets", "CartPoleVectorEnv"),
                 ratio("native", "SyncVectorEnv"),
+                ratio("native", "same-step"),
             ]
         )
         goal[n] = ratio("native", "CartPoleVectorEnv"), ratio("full info", "CartPoleVectorEnv")
@@ -324,6 +325,7 @@ def main(argv: list[str] | None = None) -> None:
                 "full info / CartPole",
                 "no resets / CartPole",
                 "native / Sync",
+                "native / same-step",
             ),
             rows,
         )

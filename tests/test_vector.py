@@ -263,7 +263,7 @@ def test_default_autoreset_is_gymnasiums_and_its_observation_wrappers_accept_it(
         assert lengths == [4] * 9, lengths
 
 
-def test_gymnasium_vector_wrappers_and_benchmark_helper_run():
+def test_gymnasium_record_episode_statistics_runs():
     venv = gym.wrappers.vector.RecordEpisodeStatistics(gym.make_vec(REORIENT, num_envs=4, max_episode_steps=5))
     venv.reset(seed=0)
     total = np.zeros(4)
@@ -273,9 +273,14 @@ def test_gymnasium_vector_wrappers_and_benchmark_helper_run():
     assert trunc.all()
     np.testing.assert_allclose(info["episode"]["r"], total)
     np.testing.assert_array_equal(info["episode"]["l"], 5)
-    from gymnasium.utils.performance import benchmark_vector_step
 
-    assert benchmark_vector_step(gym.make_vec(REORIENT, num_envs=8), target_duration=0.05, seed=0) > 0
+
+def test_gymnasium_benchmark_vector_step_runs():
+    from gymnasium.utils import performance
+
+    if not hasattr(performance, "benchmark_vector_step"):
+        pytest.skip(f"gymnasium {gym.__version__} has no utils.performance.benchmark_vector_step (newer releases do)")
+    assert performance.benchmark_vector_step(gym.make_vec(REORIENT, num_envs=8), target_duration=0.05, seed=0) > 0
 
 
 # --- seeding and reset options -----------------------------------------------------------------
