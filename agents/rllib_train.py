@@ -42,7 +42,6 @@ import inspect
 import math
 import os
 import platform
-import shlex
 import sys
 import time
 from pathlib import Path
@@ -50,7 +49,9 @@ from typing import Any
 
 import yaml
 
+from agents.provenance import command_line, git_revision
 from agents.rllib_policy import INSTALL_HINT, POLICY_FILE, RLlibMissing, RLlibPolicy, require_ray
+from sc_attitude_env.plain import to_plain
 
 ALGOS = ("ppo", "sac")
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams" / "rllib"
@@ -318,12 +319,6 @@ def init_ray(address: str | None, num_cpus: int | None, needed: float, verbose: 
 
 
 # -- training -------------------------------------------------------------------------------------------
-def _git_revision() -> str:
-    from agents.train import git_revision
-
-    return git_revision()
-
-
 def _metric(result: dict[str, Any], key: str) -> float:
     v = (result.get("env_runners") or {}).get(key)
     try:
@@ -352,9 +347,7 @@ def save_checkpoint(algo: Any, path: Path, cfg: dict[str, Any]) -> Path:
         "features": hp.get("features"),
         "features_kwargs": hp.get("features_kwargs") or {},
     }
-    from agents.train import _plain
-
-    (path / POLICY_FILE).write_text(yaml.safe_dump(_plain(meta), sort_keys=False))
+    (path / POLICY_FILE).write_text(yaml.safe_dump(to_plain(meta), sort_keys=False))
     return path
 
 
@@ -394,16 +387,15 @@ def train(args: argparse.Namespace, argv: list[str]) -> Path:
     where = init_ray(args.address, args.num_cpus, needed, args.verbose)
     run_dir = args.output_dir / cfg["run_name"]
     run_dir.mkdir(parents=True, exist_ok=True)
-    revision = _git_revision()
-    command = "python -m agents.train " + " ".join(shlex.quote(a) for a in argv)
-    from agents.train import _plain
+    revision = git_revision()
+    command = command_line("agents.train", argv)
 
     config_out = {
         "algo": cfg["algo"],
         "engine": "rllib",
         "env_id": cfg["env_id"],
-        "env_kwargs": _plain(cfg["env_kwargs"]),
-        "hyperparams": _plain({k: v for k, v in hp.items()}),
+        "env_kwargs": to_plain(cfg["env_kwargs"]),
+        "hyperparams": to_plain(hp),
         "seed": cfg["seed"],
         "n_timesteps": cfg["n_timesteps"],
         "vectorize": args.vectorize,

@@ -6,6 +6,7 @@ everywhere SB3 is."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -95,7 +96,10 @@ def test_reward_curriculum_rebuilds_the_envs_at_the_stage(capsys):
 
 
 def test_rl_zoo_trains_the_agent_and_the_harness_scores_it(tmp_path):
-    pytest.importorskip("rl_zoo3")
+    # never import rl_zoo3 here: importing it replaces Gymnasium's TimeLimit process-wide
+    # (rl_zoo3.gym_patches adds info["TimeLimit.truncated"]); zoo runs in its own process
+    if importlib.util.find_spec("rl_zoo3") is None:
+        pytest.skip("rl_zoo3 is not installed (the [frameworks] extra)")
     conf = _zoo("ppo")
     entry = conf["ScAttitude/Reorient-v0"]
     entry.update(n_envs=2, n_steps=64, batch_size=64, n_epochs=1)  # a short run of the shipped entry
@@ -122,3 +126,4 @@ def test_rl_zoo_trains_the_agent_and_the_harness_scores_it(tmp_path):
     loaded = PPO.load(model, device="cpu")
     assert isinstance(loaded.policy.features_extractor, MultiScaleExtractor)
     assert loaded.n_steps == 64 and loaded.gamma == 0.995
+    assert "rl_zoo3" not in sys.modules  # Gymnasium's TimeLimit in this process is still Gymnasium's
