@@ -21,6 +21,7 @@ import sc_attitude_env
 REPO = Path(__file__).resolve().parent.parent
 ZOO_DIR = REPO / "agents" / "hyperparams" / "zoo"
 IDS = pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
+V0_IDS = pytest.mark.parametrize("env_id", ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"))  # the zoo files' ids
 
 
 # --- TorchRL -------------------------------------------------------------------------------------
@@ -36,7 +37,9 @@ def test_torchrl_gymenv_passes_check_env_specs(env_id):
     check_env_specs(env)
     td = env.rollout(7, break_when_any_done=False)  # crosses two episode ends: TorchRL resets
     assert td.batch_size == (7,)
-    obs_dim = 7 if env_id.endswith("Reorient-v0") else 13
+    import gymnasium as gym
+
+    obs_dim = gym.make(env_id).observation_space.shape[0]
     assert td["observation"].shape == (7, obs_dim) and td["next", "observation"].shape == (7, obs_dim)
     np.testing.assert_array_equal(td["next", "truncated"].squeeze(-1).numpy(), [0, 0, 1, 0, 0, 1, 0])
 
@@ -49,7 +52,7 @@ def _zoo(algo: str) -> dict:
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
-@IDS
+@V0_IDS
 def test_zoo_files_hold_the_agents_train_hyperparameters(algo, env_id):
     """The zoo entry and agents.train's resolved hyperparameters name the same values."""
     pytest.importorskip("stable_baselines3")
