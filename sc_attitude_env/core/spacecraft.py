@@ -7,8 +7,9 @@ State ``(L, w, h)``: attitude quaternion (4,), inertial body rate (3,) [rad/s], 
 
 with ``M_c`` a torque applied directly (torquers; zero when wheels actuate), ``M_g`` the gravity
 gradient, ``M_d`` the disturbance (:mod:`.disturbance`) and ``-A u - w x (A h)`` the wheels
-(:mod:`.wheels`, ``u`` motor minus friction torques). The rigid-body part, ``w x (J w)``, ``M_g``
-and the kinematics, is :func:`sc_attitude_env.core.dynamics._deriv`, unchanged.
+(:mod:`.wheels`, ``u`` motor minus friction torques). This module is the array interface to the
+env's own right-hand side and integrator, :func:`sc_attitude_env.core.dynamics.rhs` and ``rk4``
+with the wheel and disturbance terms (0, 3 or 4 wheels), for tests and for pure use.
 
 Wheel parameters travel as ``wp = (I_w, c_v, c_c, Omega_c, Omega_max)`` (:data:`WP_DIM`).
 """
@@ -21,9 +22,8 @@ import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sc_attitude_env.core.disturbance import disturbance_torque, periodic_basis
-from sc_attitude_env.core.dynamics import _deriv
-from sc_attitude_env.core.wheels import clamp_speeds, wheel_torque
+from sc_attitude_env.core.dynamics import rhs, rk4
+from sc_attitude_env.core.wheels import clamp_speeds
 
 __all__ = ["WP_DIM", "wheel_params", "derivatives", "propagate"]
 
@@ -42,130 +42,94 @@ def wheel_params(
 
 
 @_jit_inline
-def _stage(q0, q1, q2, q3, w0, w1, w2, h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, dh):
-    """``(dL/dt, dw/dt)`` (7 scalars) and ``dh/dt`` into ``dh`` at one state and time ``t`` [s]."""
-    m0, m1, m2 = m[0], m[1], m[2]
-    if A.shape[1] > 0:
-        a0, a1, a2 = wheel_torque(A, h, u, w0, w1, w2, wp[WP_IW], wp[WP_CV], wp[WP_CC], wp[WP_OMC], dh)
-        m0, m1, m2 = m0 + a0, m1 + a1, m2 + a2
-    if cf.shape[0] > 0:
-        s1, c1, s2, c2 = periodic_basis(n, t)
-        d0, d1, d2 = disturbance_torque(cf, q0, q1, q2, q3, s1, c1, s2, c2)
-        m0, m1, m2 = m0 + d0, m1 + d1, m2 + d2
-    return _deriv(q0, q1, q2, q3, w0, w1, w2, m0, m1, m2, J, Jinv, wstar3, ggc)
+def _wheels3(A, u, wp, fric):
+    return (A[0, 0], A[1, 0], A[2, 0], A[0, 1], A[1, 1], A[2, 1], A[0, 2], A[1, 2], A[2, 2]), (u[0], u[1], u[2])
 
 
-@_jit
-def _derivatives(q, w, h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, dq, dw, dh):
-    r = _stage(q[0], q[1], q[2], q[3], w[0], w[1], w[2], h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, dh)
-    for j in range(4):
-        dq[j] = r[j]
-    for j in range(3):
-        dw[j] = r[4 + j]
+@_jit_inline
+def _wheels4(A, u, wp, fric):
+    return (
+        (A[0, 0], A[1, 0], A[2, 0], A[0, 1], A[1, 1], A[2, 1], A[0, 2], A[1, 2], A[2, 2], A[0, 3], A[1, 3], A[2, 3]),
+        (u[0], u[1], u[2], u[3]),
+    )
+
+
+@_jit_inline
+def _cf(cf):
+    return (
+        cf[0], cf[1], cf[2], cf[3], cf[4], cf[5], cf[6], cf[7], cf[8],
+        cf[9], cf[10], cf[11], cf[12], cf[13], cf[14], cf[15], cf[16], cf[17],
+    )  # fmt: skip
+
+
+@_jit_inline
+def _step(x, t, m, J, Jinv, ws, gg, dist, wheels, step):
+    """One :func:`~sc_attitude_env.core.dynamics.rk4` step of the tuple state ``x`` from ``t``."""
+    return rk4(x, t, m, J, Jinv, (ws, gg, None, dist, wheels), step)
 
 
 @_jit
 def _propagate(q, w, h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, step, n_substeps):
-    """RK4 over ``n_substeps`` steps of ``step`` [s] in place on ``q``, ``w``, ``h``; speed clamp after each."""
+    """RK4 (``core.dynamics.rk4``, the env's integrator) over ``n_substeps`` steps of ``step`` [s]
+    in place on ``q``, ``w``, ``h``; the wheels' speed clamp after each step. Returns the end time."""
     nw = h.shape[0]
-    hs = np.empty(nw)
-    k1, k2, k3, k4 = np.empty(nw), np.empty(nw), np.empty(nw), np.empty(nw)
-    q0, q1, q2, q3, w0, w1, w2 = q[0], q[1], q[2], q[3], w[0], w[1], w[2]
-    half = 0.5 * step
+    mt = (m[0], m[1], m[2])
+    fric = (wp[WP_CV], wp[WP_CC], wp[WP_OMC])  # zero coefficients add exactly zero
+    cfz = cf if cf.shape[0] > 0 else np.zeros(18)  # zero coefficients add exactly zero
     for _ in range(n_substeps):
-        a = _stage(q0, q1, q2, q3, w0, w1, w2, h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, k1)
-        for k in range(nw):
-            hs[k] = h[k] + half * k1[k]
-        b = _stage(
-            q0 + half * a[0],
-            q1 + half * a[1],
-            q2 + half * a[2],
-            q3 + half * a[3],
-            w0 + half * a[4],
-            w1 + half * a[5],
-            w2 + half * a[6],
-            hs,
-            t + half,
-            m,
-            u,
-            A,
-            wp,
-            J,
-            Jinv,
-            wstar3,
-            ggc,
-            cf,
-            n,
-            k2,
-        )
-        for k in range(nw):
-            hs[k] = h[k] + half * k2[k]
-        c = _stage(
-            q0 + half * b[0],
-            q1 + half * b[1],
-            q2 + half * b[2],
-            q3 + half * b[3],
-            w0 + half * b[4],
-            w1 + half * b[5],
-            w2 + half * b[6],
-            hs,
-            t + half,
-            m,
-            u,
-            A,
-            wp,
-            J,
-            Jinv,
-            wstar3,
-            ggc,
-            cf,
-            n,
-            k3,
-        )
-        for k in range(nw):
-            hs[k] = h[k] + step * k3[k]
-        d = _stage(
-            q0 + step * c[0],
-            q1 + step * c[1],
-            q2 + step * c[2],
-            q3 + step * c[3],
-            w0 + step * c[4],
-            w1 + step * c[5],
-            w2 + step * c[6],
-            hs,
-            t + step,
-            m,
-            u,
-            A,
-            wp,
-            J,
-            Jinv,
-            wstar3,
-            ggc,
-            cf,
-            n,
-            k4,
-        )
-        s = step / 6.0
-        q0 += s * (a[0] + 2.0 * (b[0] + c[0]) + d[0])
-        q1 += s * (a[1] + 2.0 * (b[1] + c[1]) + d[1])
-        q2 += s * (a[2] + 2.0 * (b[2] + c[2]) + d[2])
-        q3 += s * (a[3] + 2.0 * (b[3] + c[3]) + d[3])
-        w0 += s * (a[4] + 2.0 * (b[4] + c[4]) + d[4])
-        w1 += s * (a[5] + 2.0 * (b[5] + c[5]) + d[5])
-        w2 += s * (a[6] + 2.0 * (b[6] + c[6]) + d[6])
-        for k in range(nw):
-            h[k] += s * (k1[k] + 2.0 * (k2[k] + k3[k]) + k4[k])
-        inv = 1.0 / math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-        q0, q1, q2, q3 = q0 * inv, q1 * inv, q2 * inv, q3 * inv
+        core = (q[0], q[1], q[2], q[3], w[0], w[1], w[2])
+        dist = (_cf(cfz), n, math.sin(n * t), math.cos(n * t), t)
+        if nw == 0:
+            y = _step(core, t, mt, J, Jinv, wstar3, ggc, dist, None, step)
+        elif nw == 3:
+            a, uu = _wheels3(A, u, wp, fric)
+            y3 = _step(
+                core + (h[0], h[1], h[2]), t, mt, J, Jinv, wstar3, ggc, dist, (a, uu, 1.0 / wp[WP_IW], fric), step
+            )
+            h[0], h[1], h[2] = y3[7], y3[8], y3[9]
+            y = (y3[0], y3[1], y3[2], y3[3], y3[4], y3[5], y3[6])
+        else:
+            a4, u4 = _wheels4(A, u, wp, fric)
+            xs4 = core + (h[0], h[1], h[2], h[3])
+            y4 = _step(xs4, t, mt, J, Jinv, wstar3, ggc, dist, (a4, u4, 1.0 / wp[WP_IW], fric), step)
+            h[0], h[1], h[2], h[3] = y4[7], y4[8], y4[9], y4[10]
+            y = (y4[0], y4[1], y4[2], y4[3], y4[4], y4[5], y4[6])
+        q[0], q[1], q[2], q[3] = y[0], y[1], y[2], y[3]
+        w[0], w[1], w[2] = y[4], y[5], y[6]
         t += step
         if nw > 0:
-            w[0], w[1], w[2] = w0, w1, w2
             clamp_speeds(A, h, w, Jinv, wp[WP_IW], wp[WP_OMMAX])
-            w0, w1, w2 = w[0], w[1], w[2]
-    q[0], q[1], q[2], q[3] = q0, q1, q2, q3
-    w[0], w[1], w[2] = w0, w1, w2
     return t
+
+
+@_jit
+def _derivatives(q, w, h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, dq, dw, dh):
+    nw = h.shape[0]
+    mt = (m[0], m[1], m[2])
+    fric = (wp[WP_CV], wp[WP_CC], wp[WP_OMC])
+    core = (q[0], q[1], q[2], q[3], w[0], w[1], w[2])
+    cfz = cf if cf.shape[0] > 0 else np.zeros(18)
+    dist = (_cf(cfz), n, math.sin(n * t), math.cos(n * t), t)
+    if nw == 3:
+        a, uu = _wheels3(A, u, wp, fric)
+        r3 = rhs(core + (h[0], h[1], h[2]), t, mt, J, Jinv, (wstar3, ggc, None, dist, (a, uu, 1.0 / wp[WP_IW], fric)))
+        for k in range(3):
+            dh[k] = r3[7 + k]
+        r = (r3[0], r3[1], r3[2], r3[3], r3[4], r3[5], r3[6])
+    elif nw == 4:
+        a4, u4 = _wheels4(A, u, wp, fric)
+        r4 = rhs(
+            core + (h[0], h[1], h[2], h[3]), t, mt, J, Jinv, (wstar3, ggc, None, dist, (a4, u4, 1.0 / wp[WP_IW], fric))
+        )
+        for k in range(4):
+            dh[k] = r4[7 + k]
+        r = (r4[0], r4[1], r4[2], r4[3], r4[4], r4[5], r4[6])
+    else:
+        r = rhs(core, t, mt, J, Jinv, (wstar3, ggc, None, dist, None))
+    for j in range(4):
+        dq[j] = r[j]
+    for j in range(3):
+        dw[j] = r[4 + j]
 
 
 def _args(q, w, h, torque, motor, A, wp, J, cf):

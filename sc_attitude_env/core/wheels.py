@@ -26,7 +26,7 @@ Actuation over one control step (zero-order hold of the motor torques):
    that would carry ``Omega_k`` beyond the limit within the held step is reduced so that the wheel
    just reaches it (to zero at the limit); torque that slows the wheel, and the other wheels'
    torques, are untouched;
-4. during the integration :func:`wheel_torque` is the wheels' term of the body's torque sum, and
+4. during the integration :func:`add_wheels` is the wheels' term of the body's torque sum, and
    after each integration step :func:`clamp_speeds` removes what the body-rate coupling
    ``-a_k^T dw/dt`` alone can add beyond the limit (a brake impulse between wheel and body that
    conserves ``H`` exactly; zero unless a wheel sits at its limit).
@@ -55,7 +55,6 @@ __all__ = [
     "limit_speed",
     "friction",
     "wheel_speeds",
-    "wheel_torque",
     "clamp_speeds",
     "command_wheels",
     "add_wheels",
@@ -160,31 +159,6 @@ def wheel_speeds(A, h, w0, w1, w2, inertia_w, omega):
     """``Omega_k = h_k / I_w - a_k^T w`` [rad/s] into ``omega`` (N,)."""
     for k in range(A.shape[1]):
         omega[k] = h[k] / inertia_w - (A[0, k] * w0 + A[1, k] * w1 + A[2, k] * w2)
-
-
-@_jit_inline
-def wheel_torque(A, h, u_motor, w0, w1, w2, inertia_w, c_v, c_c, omega_c, dh):
-    """The wheels' term of the body's torque, ``-A u - w x (A h)`` [N m] (3 scalars), with ``u`` the
-    net wheel torques (motor minus friction, friction evaluated at this state); writes
-    ``dh/dt = u`` into ``dh`` (N,). ``c_c = 0`` and ``c_v = 0`` switch friction off."""
-    t0 = t1 = t2 = 0.0
-    g0 = g1 = g2 = 0.0
-    fric = c_v != 0.0 or c_c != 0.0
-    for k in range(A.shape[1]):
-        a0, a1, a2 = A[0, k], A[1, k], A[2, k]
-        u = u_motor[k]
-        if fric:
-            om = h[k] / inertia_w - (a0 * w0 + a1 * w1 + a2 * w2)
-            u = u - friction(om, c_v, c_c, omega_c)
-        dh[k] = u
-        t0 -= a0 * u
-        t1 -= a1 * u
-        t2 -= a2 * u
-        g0 += a0 * h[k]
-        g1 += a1 * h[k]
-        g2 += a2 * h[k]
-    # - w x (A h)
-    return t0 - (w1 * g2 - w2 * g1), t1 - (w2 * g0 - w0 * g2), t2 - (w0 * g1 - w1 * g0)
 
 
 @_jit_inline
