@@ -139,6 +139,10 @@ BASELINES: dict[str, tuple[str, str]] = {
         "baselines.optimal:OptimalSlewController",
         "minimum-time slew with per-axis torque bounds (CasADi/IPOPT), rest-to-rest only",
     ),
+    "pid": (
+        "baselines.pid:QuaternionPIDController",
+        "law (12) of Volosov & Shevchenko 2017 + integral action with anti-windup (rejects constant disturbances)",
+    ),
 }
 """Baseline name -> (``module:Class``, description)."""
 

@@ -13,6 +13,7 @@ controller                        law                                           
 :class:`UnwindingController`      law (14) of [VS17] for any target (unwinding)           Reorient, signed obs
 :class:`OrbitalController`        laws (18), (22), (26) of [VS17]                         Orbital, Reorient
 :class:`EigenaxisSlewController`  eigenaxis slew of [PBA70], min time or fixed time       Reorient (rest to rest)
+:class:`QuaternionPIDController`  law (12) + integral action, anti-windup (not a paper's)  Reorient
 ================================  ======================================================  ==========================
 
 [VS17] Volosov & Shevchenko (2017); [PBA70] Petrov, Bodner & Alekseev (1970); full references
@@ -26,6 +27,7 @@ papers' experiments.
 from baselines.eigenaxis import eigenaxis_min_time
 from baselines.lyapunov import LyapunovController, UnwindingController
 from baselines.orbital import OrbitalController
+from baselines.pid import QuaternionPIDController
 from baselines.policy import AttitudePolicy, PlantModel, Saturation, env_config
 from baselines.slew import EigenaxisSlewController, SlewMode, SlewPlan
 
@@ -35,6 +37,7 @@ __all__ = [
     "LyapunovController",
     "OrbitalController",
     "PlantModel",
+    "QuaternionPIDController",
     "Saturation",
     "SlewMode",
     "SlewPlan",
