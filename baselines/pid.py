@@ -22,12 +22,15 @@ The same torque bounds (per-axis saturation) and the same P and D gains as
 :class:`~baselines.lyapunov.LyapunovController`. Stability of the linearised loop per axis
 ``J theta''' + K theta'' + (alpha/2) theta' + (K_i/2) theta = 0`` (Routh) needs
 ``K_i < K alpha / J``: 2.7 N m/s for ``J = 60 kg m^2`` (the largest moment of the ``inertia``
-robustness suite); the default ``K_i = 1 N m/s`` keeps a factor 2.7 of margin and rejects a
-constant disturbance with a time constant of about ``alpha / K_i = 8 s``. Tuned on the first 10
-``slew`` scenarios (zone 3 or 5 deg, ``K_i`` 0.5, 1 or 2): with these defaults the nominal settle
-time is 0.97 of law (12)'s and a bias of 5 % or 10 % of the bound on every axis is held 30 s
-inside 1 deg (law (12) settles 1.24 deg off at 5 %); zone 5 deg with ``K_i = 2`` overshoots
-(1.42 of law (12)'s settle time), as does a 10 deg zone (1.49).
+robustness suite). An actuator that delivers a fraction ``a`` of the command scales ``alpha``
+and ``K`` by ``a`` and ``K_i`` by ``a``: the bound becomes ``K_i < a K alpha / J``, 1.2 N m/s at
+``a = 0.3`` and ``J = 40 kg m^2``. The default ``K_i = 0.5 N m/s`` keeps a margin of 2.4 there
+(with ``K_i = 1`` two of the ten ``authority`` slews at 0.3 never settle) and rejects a constant
+disturbance with a time constant of about ``alpha / K_i = 16 s``. Tuned on the first 10 ``slew``
+scenarios (zone 3 or 5 deg, ``K_i`` 0.5, 1 or 2): with these defaults the nominal settle time is
+0.98 of law (12)'s and a bias of 5 % or 10 % of the bound on every axis is held 30 s inside
+1 deg (law (12) settles 1.24 deg off at 5 %); zone 5 deg with ``K_i = 2`` overshoots (1.42 of
+law (12)'s settle time), as does a 10 deg zone with ``K_i = 1`` (1.49).
 
 The integral is the policy ``state`` (``(n_envs, 3)``, ``z`` [s]), reset by ``episode_start``.
 """
@@ -45,7 +48,7 @@ from baselines.policy import PlantModel, Saturation, plant_from_env
 
 __all__ = ["QuaternionPIDController", "DEFAULT_KI", "DEFAULT_INTEGRAL_ZONE", "DEFAULT_INTEGRAL_LIMIT"]
 
-DEFAULT_KI = 1.0
+DEFAULT_KI = 0.5
 """Integral gain ``K_i`` [N m / s] (see the module docstring for the stability bound)."""
 DEFAULT_INTEGRAL_ZONE = math.radians(3.0)
 """Error angle [rad] below which the integral runs (conditional integration). It must exceed the
@@ -76,7 +79,7 @@ class QuaternionPIDController(_QuaternionFeedback):
     control_dt : float > 0 [s]
         The env's control step (the integration step of ``z``).
     ki : float >= 0 [N m / s]
-        Integral gain (0: law (12) exactly).
+        Integral gain (0: law (12) exactly; see the stability bound above).
     integral_zone : float in (0, pi] [rad]
         Error angle below which the integral runs.
     integral_limit : float in [0, 1]

@@ -52,6 +52,16 @@ def test_pid_rejects_a_constant_disturbance_that_defeats_law_12(scenario):
     assert ok_pid and math.degrees(err_pid) < 0.2  # held 30 s inside 1 deg, ends within 0.2 deg
 
 
+def test_pid_keeps_the_hold_on_a_weak_actuator():
+    """At 0.3 of the torque the loop gains drop by 0.3 and the integral must not destabilise it
+    (the Routh bound K_i < a K alpha / J, module docstring): every slew of the ``authority``
+    suite's worst severity is acquired and held 30 s."""
+    suite = [sc for sc in get_suite("authority") if sc.meta["level"] == 2]
+    res = evaluate("pid", get_suite("authority"), keep_history=False)
+    worst = [ep for ep in res.episodes if ep.scenario in {sc.name for sc in suite}]
+    assert len(worst) == 10 and all(ep.status.value == "success" for ep in worst)
+
+
 def test_pid_state_and_bad_gains():
     pol = QuaternionPIDController((40, 20, 30), 1.0, 1.0, 0.2)
     obs = np.array([[math.cos(0.02), math.sin(0.02), 0, 0, 0, 0, 0]] * 2, dtype=np.float32)  # 2.3 deg
