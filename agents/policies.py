@@ -139,6 +139,10 @@ BASELINES: dict[str, tuple[str, str]] = {
         "baselines.optimal:OptimalSlewController",
         "minimum-time slew with per-axis torque bounds (CasADi/IPOPT), rest-to-rest only",
     ),
+    "mpc": (
+        "baselines.mpc:MPCController",
+        "nonlinear MPC on the nominal model (CasADi/IPOPT, receding horizon, warm start; stated subset)",
+    ),
     "pid": (
         "baselines.pid:QuaternionPIDController",
         "law (12) of Volosov & Shevchenko 2017 + integral action with anti-windup (rejects constant disturbances)",
@@ -146,7 +150,20 @@ BASELINES: dict[str, tuple[str, str]] = {
 }
 """Baseline name -> (``module:Class``, description)."""
 
-NEEDS_CASADI = frozenset({"optimal"})
+ON_REQUEST = frozenset({"mpc"})
+"""Baselines too slow for the bare command: scored with ``--policy all`` (or by name)."""
+
+
+def _mpc_subset(scenario: Scenario) -> bool:
+    from baselines.mpc import MPC_SUBSET
+
+    tail = scenario.name.rsplit("-", 1)[-1]
+    return tail.isdigit() and int(tail) < MPC_SUBSET
+
+
+SUBSETS: dict[str, Callable[[Scenario], bool]] = {"mpc": _mpc_subset}
+"""Baselines scored on a stated subset of each suite (the rest is "n/a")."""
+NEEDS_CASADI = frozenset({"optimal", "mpc"})
 """Baselines that need the optional CasADi solver (skipped by :func:`default_policies` without it)."""
 
 
@@ -198,8 +215,10 @@ def baseline_spec(name: str) -> PolicySpec:
     frames = _frame_values(cls)
     rest_only = bool(getattr(cls, "rest_to_rest_only", False))
 
+    subset = SUBSETS.get(name, lambda scenario: True)
+
     def applies(scenario: Scenario) -> bool:
-        return scenario.frame in frames and (scenario.rest_to_rest or not rest_only)
+        return scenario.frame in frames and (scenario.rest_to_rest or not rest_only) and subset(scenario)
 
     def build(env: Any, scenario: Scenario) -> Any:
         gains = dict(scenario.policy_kwargs.get(name, {}))
@@ -482,8 +501,9 @@ def resolve_policy(policy: Any, algo: str | None = None, name: str | None = None
     return PolicySpec.from_object(policy, name)
 
 
-def default_policies(optimal: bool = True) -> list[PolicySpec]:
-    """Every importable baseline and every shipped trained agent (what the bare command scores).
+def default_policies(optimal: bool = True, on_request: bool = False) -> list[PolicySpec]:
+    """Every importable baseline and every shipped trained agent (what the bare command scores;
+    with ``on_request`` also the slow baselines of :data:`ON_REQUEST`, as ``--policy all``).
 
     A baseline that cannot be imported is skipped with a warning; those of
     :data:`NEEDS_CASADI` are skipped silently when CasADi is missing (the leaderboard says so) or
@@ -494,7 +514,7 @@ def default_policies(optimal: bool = True) -> list[PolicySpec]:
     specs = []
     skip_optional = not optimal or casadi_missing() is not None
     for name in BASELINES:
-        if name in NEEDS_CASADI and skip_optional:
+        if (name in NEEDS_CASADI and skip_optional) or (name in ON_REQUEST and not on_request):
             continue
         try:
             specs.append(baseline_spec(name))

@@ -100,7 +100,26 @@ class Leaderboard:
             ]
             for suite in robust:
                 parts += [R.robustness_table(suite, self.results.get(suite.name, {}), self.policies), ""]
+        parts += [self.compute_line(), ""]
         return "\n".join(parts)
+
+    def compute_per_step(self) -> dict[str, float]:
+        """Mean wall time of each policy per control step [ms] over every suite it ran."""
+        out = {}
+        for spec in self.policies:
+            eps = [ep for res in self.results.values() for ep in (res[spec.name].episodes if spec.name in res else [])]
+            steps = sum(ep.steps for ep in eps)
+            if steps:
+                out[spec.name] = 1e3 * sum(ep.compute_s for ep in eps) / steps
+        return out
+
+    def compute_line(self) -> str:
+        """One sentence: the policies' compute time per control step (this run, this machine)."""
+        cps = self.compute_per_step()
+        load = self.meta.get("load_average")
+        cells = ", ".join(f"{k} {v:.2g}" for k, v in cps.items())
+        where = f" (this run; load average {load})" if load else " (this run)"
+        return f"Policy compute time per control step [ms]{where}: {cells}."
 
     def rows(self) -> list[dict[str, Any]]:
         """One flat row per (suite, policy) for the CSV (``severity`` ``all``), and on robustness

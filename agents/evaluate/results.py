@@ -38,6 +38,11 @@ class EpisodeResult:
     metrics: dict[str, float | None]
     reason: str | None = None
     history: History | None = None
+    compute_s: float = 0.0
+    """Wall time of the policy's ``predict`` calls for this episode [s] (a batched call's time
+    shared equally by the episodes it served); not part of :meth:`to_dict` (not reproducible)."""
+    steps: int = 0
+    """Control steps the policy was asked for."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -95,6 +100,12 @@ class SuiteResult:
 
     def episode(self, scenario: str) -> EpisodeResult | None:
         return next((ep for ep in self.episodes if ep.scenario == scenario), None)
+
+    @property
+    def compute_per_step(self) -> float | None:
+        """Mean wall time of the policy per control step and episode [s] (None: no step)."""
+        steps = sum(ep.steps for ep in self.episodes)
+        return sum(ep.compute_s for ep in self.episodes) / steps if steps else None
 
     def summary(self) -> dict[str, float]:
         """:func:`summarize` of the episodes."""

@@ -18,6 +18,7 @@ definitions (:func:`agents.metrics.episode_metrics`).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -105,6 +106,8 @@ def run_batch(
     status: list[EpisodeStatus | None] = [None] * n
     reasons: list[str | None] = [None] * n
     results: list[EpisodeResult | None] = [None] * n
+    compute = np.zeros(n)
+    asked = np.zeros(n, dtype=int)
 
     def finish(i: int) -> None:
         cfg = cfgs[i]
@@ -125,6 +128,7 @@ def run_batch(
                 hold_time=cfg.hold_time,
             )
             res = EpisodeResult(names[i], status[i], metrics, None, hist if keep_history else None)
+        res.compute_s, res.steps = float(compute[i]), int(asked[i])
         results[i] = res
         if on_done is not None:
             on_done(res)
@@ -137,7 +141,11 @@ def run_batch(
         try:
             try:
                 x = obs[0] if single else obs
+                t0 = time.perf_counter()
                 action, state = policy.predict(x, state=state, episode_start=start.copy(), deterministic=True)
+                rows = np.flatnonzero(active)
+                compute[rows] += (time.perf_counter() - t0) / rows.size
+                asked[rows] += 1
             except Exception as exc:  # noqa: BLE001  (the policy's fault: a failed episode, not a crash)
                 raise PolicyError(f"predict raised at step {step}: {type(exc).__name__}: {exc}") from None
             actions = _actions(action, n, single, step)

@@ -217,6 +217,13 @@ def evaluate(
     return SuiteResult(suite, spec.name, eps, na, spec, refs)
 
 
+def _load_average() -> str | None:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return None
+
+
 def _git_revision() -> str:
     try:
         rev = subprocess.run(
@@ -252,9 +259,15 @@ def evaluate_all(
     cache = DEFAULT_CACHE if cache is None else cache
     missing = casadi_missing() if optimal else None
     use_optimal = optimal and missing is None
-    specs = (
-        default_policies(optimal=use_optimal) if policies is None else [resolve_policy(p, algo=algo) for p in policies]
-    )
+    if policies is None:
+        specs = default_policies(optimal=use_optimal)
+    else:
+        specs = []
+        for p in policies:
+            if isinstance(p, str) and p == "all":  # every baseline (also the slow ones) and agent
+                specs += default_policies(optimal=use_optimal, on_request=True)
+            else:
+                specs.append(resolve_policy(p, algo=algo))
     names = [s.name for s in specs]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
@@ -276,8 +289,8 @@ def evaluate_all(
         skipped = []
         if has_reference:
             skipped.append("the optimal reference (`Settle/opt` column)")
-        if policies is None:
-            skipped.append("the `optimal` policy")
+        if policies is None or "all" in policies:
+            skipped.append("the `optimal` and `mpc` policies" if policies else "the `optimal` policy")
         if skipped:
             notes.append(f"Skipped {' and '.join(skipped)}: {missing}.")
     total = sum(len(s) for s in suite_objs) * len(specs)
@@ -304,6 +317,7 @@ def evaluate_all(
         "python": sys.version.split()[0],
         "numpy": np.__version__,
         "wall_time_s": round(time.perf_counter() - t0, 2),
+        "load_average": _load_average(),
     }
     if references:
         meta["optimal_reference"] = {n: r.cost() for n, r in references.items()}
@@ -313,4 +327,6 @@ def evaluate_all(
             meta["casadi"] = casadi.__version__
         except ImportError:  # pragma: no cover  (references only exist with CasADi)
             pass
-    return Leaderboard({s.name: s for s in suite_objs}, specs, results, meta, references, notes)
+    board = Leaderboard({s.name: s for s in suite_objs}, specs, results, meta, references, notes)
+    meta["compute_ms_per_step"] = {k: round(v, 4) for k, v in board.compute_per_step().items()}
+    return board
