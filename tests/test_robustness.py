@@ -194,3 +194,30 @@ def test_headline_worst_and_mean_class():
     csv_rows = [r for r in board.rows() if r["suite"] == "authority" and r["policy"] == "lyapunov"]
     assert [r["severity"] for r in csv_rows] == ["all", "×1.0", "×0.5", "×0.3"]
     assert board.to_dict()["robustness"]["headline"]["Zero"]["worst_success"] == 0.0
+
+
+def test_wheel_momentum_from_info_reaches_the_metrics():
+    """A wheel env's ``info["wheel_momentum"]`` and its config's ``I_w Omega_max`` give the wheel
+    metrics (hand-made infos; the wheel envs supply the same keys)."""
+    from types import SimpleNamespace
+
+    from agents.evaluate.runner import history_from_infos, wheel_capacity
+
+    cfg = SimpleNamespace(wstar3=0.0, control_dt=1.0, wheel_inertia=0.1, wheel_max_speed=10.0)
+    assert wheel_capacity(cfg) == pytest.approx(1.0)
+    infos = [
+        {
+            "attitude": [1, 0, 0, 0],
+            "rate": [0, 0, 0],
+            "torque": [0, 0, 0],
+            "time": float(k),
+            "error_angle": 0.0,
+            "fuel": 0.0,
+            "wheel_momentum": h,
+        }
+        for k, h in enumerate([[0.0, 0.0, 0.0], [0.5, -1.0, 0.2], [0.3, 0.6, 0.1]])
+    ]
+    h = history_from_infos(infos, [0.0, 0.0], cfg)
+    m = episode_metrics(h, success=False, success_angle=0.1, success_rate=0.1, max_torque=(1, 1, 1))
+    assert m["peak_momentum"] == pytest.approx(1.0) and m["momentum_saturation"] == pytest.approx(1 / 3)
+    assert wheel_capacity(SimpleNamespace()) is None

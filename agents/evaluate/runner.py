@@ -27,7 +27,7 @@ import numpy as np
 from agents.evaluate.results import EpisodeResult, EpisodeStatus
 from agents.metrics import History, episode_metrics
 
-__all__ = ["PolicyError", "history_from_infos", "run_batch"]
+__all__ = ["PolicyError", "history_from_infos", "run_batch", "wheel_capacity"]
 
 
 class PolicyError(Exception):
@@ -43,6 +43,9 @@ def history_from_infos(infos: Sequence[Mapping[str, Any]], rewards: Sequence[flo
     w = np.array([i["rate"] for i in infos])
     w_rel = w - cfg.wstar3 * dcm(att)[..., :, 2]  # w_rel = w - S(L) w*  (SPEC section 2)
     torque = np.array([i["torque"] for i in infos[1:]]).reshape(-1, 3)
+    wheels = None
+    if "wheel_momentum" in infos[0]:
+        wheels = np.array([np.atleast_1d(i["wheel_momentum"]) for i in infos], dtype=np.float64)
     return History(
         time=np.array([i["time"] for i in infos]),
         attitude=att,
@@ -52,7 +55,18 @@ def history_from_infos(infos: Sequence[Mapping[str, Any]], rewards: Sequence[flo
         reward=np.asarray(rewards, dtype=np.float64),
         dt=float(cfg.control_dt),
         fuel=np.array([i["fuel"] for i in infos]),
+        wheel_momentum=wheels,
+        wheel_capacity=wheel_capacity(cfg) if wheels is not None else None,
     )
+
+
+def wheel_capacity(cfg: Any) -> np.ndarray | None:
+    """Momentum capacity ``h_max = I_w Omega_max`` per wheel [N m s] of a wheel env's config
+    (SPEC 8.1), or None when the config has no wheels."""
+    inertia, speed = getattr(cfg, "wheel_inertia", None), getattr(cfg, "wheel_max_speed", None)
+    if inertia is None or speed is None:
+        return None
+    return np.asarray(inertia, dtype=np.float64) * np.asarray(speed, dtype=np.float64)
 
 
 def _actions(action: Any, n: int, single: bool, step: int) -> np.ndarray:
