@@ -40,7 +40,6 @@ import numpy as np
 
 from agents.suites import Scenario
 from sc_attitude_env.envs.config import Frame
-from sc_attitude_env.envs.layout import core_observation_layout
 
 __all__ = [
     "BASELINES",
@@ -319,7 +318,8 @@ def _algo_class(algo: str) -> type:
 
 
 def _obs_dim(scenario: Scenario) -> int:
-    return core_observation_layout(scenario.frame is Frame.ORBITAL).dim
+    """The observation size of the scenario's env (its config's exported observation layout)."""
+    return int(scenario.true_config().obs_dim)
 
 
 def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None, kind: str = "sb3") -> PolicySpec:
