@@ -28,13 +28,15 @@ Suites (``python -m agents.evaluate --describe`` prints this as markdown):
 * ``orbital`` v1: 24 acquisitions of an LVLH-relative attitude (``Orbital-v0``, R = 7070 km,
   gravity gradient): targets cycle through 4 attitudes given by Krylov angles, random initial
   attitude, ``w_rel = 0`` or up to 0.005 rad/s per axis; the hold must last 10 s. 750 steps.
-* ``inertia`` v1 and ``authority`` v1 (robustness, ``group = "robustness"``): acquire and hold,
+* ``inertia`` v1, ``authority`` v1 and ``disturbance`` v1 (robustness, ``group = "robustness"``): acquire and hold,
   10 rest-to-rest slews (the same in every class and severity, every fifth one of 170-179.5 deg)
   at 3 severities each; success = inside the tolerance for the whole 30 s hold window, 1000
   steps (200 s). The env runs the perturbed plant (``config``), the policy is built from the
   nominal one (``nominal_config``): ``inertia`` moments x U(1 -+ e) with products of inertia
   U(-e/4, e/4) x mean moment, e = 20/35/50 % (SPEC 8.5, redrawn until physical); ``authority``
-  torque 1.0/0.5/0.3 of the commanded. The env seed of a slew is the same in every severity and
+  torque 1.0/0.5/0.3 of the commanded; ``disturbance`` v1 a constant body-fixed torque of
+  2/5/10 % of the bound on every axis (random signs; the env's ``disturbance_body_bias``). The
+  env seed of a slew is the same in every severity and
   class, so every policy meets the same conditions (paired).
 
 Suites are registered (:func:`register_suite`) with their size and whether the bare
@@ -567,6 +569,9 @@ ROBUST_CLASSES = ("inertia", "authority", "disturbance", "lag", "delay", "noise"
 INERTIA_SEVERITIES = (0.20, 0.35, 0.50)
 """Inertia class: principal moments scaled by U(1-e, 1+e) per axis, products of inertia U(-e/4, e/4)
 times the mean moment (SPEC 8.5), redrawn until physical."""
+DISTURBANCE_SEVERITIES = (0.02, 0.05, 0.10)
+"""Disturbance class: a constant body-fixed torque of this fraction of the bound on every axis
+(random signs per slew, ``|M_d| = s sqrt(3) M_max``), the env's ``disturbance_body_bias``."""
 AUTHORITY_SEVERITIES = (1.0, 0.5, 0.3)
 """Authority class: every axis delivers this fraction of the commanded torque (``max_torque``)."""
 
@@ -668,6 +673,11 @@ def _perturb_authority(config: dict, a: float, rng: np.random.Generator) -> dict
     return {**config, "max_torque": tuple(a * np.asarray(config["max_torque"], dtype=np.float64))}
 
 
+def _perturb_disturbance(config: dict, s: float, rng: np.random.Generator) -> dict:
+    signs = np.where(rng.random(3) < 0.5, -1.0, 1.0)
+    return {**config, "disturbance_body_bias": tuple(s * signs * np.asarray(config["max_torque"], dtype=np.float64))}
+
+
 def inertia_suite(n: int | None = None, seed: int | None = None) -> Suite:
     """Acquire and hold (30 s) with the inertia off by +-20/35/50 % and products of inertia; the
     policy is built from the nominal inertia."""
@@ -695,6 +705,23 @@ def authority_suite(n: int | None = None, seed: int | None = None) -> Suite:
         ("1.0", "0.5", "0.3"),
         ("×1.0", "×0.5", "×0.3"),
         _perturb_authority,
+        n,
+        seed,
+    )
+
+
+def disturbance_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) under a constant body-fixed disturbance torque of 2/5/10 % of the
+    bound on every axis (the policy's model has none)."""
+    return _robustness_suite(
+        "disturbance",
+        1,
+        "acquire and hold 30 s; constant body-fixed disturbance of 2/5/10 % of the bound on every axis, "
+        "policy built without it",
+        DISTURBANCE_SEVERITIES,
+        ("2", "5", "10"),
+        ("2%", "5%", "10%"),
+        _perturb_disturbance,
         n,
         seed,
     )
@@ -740,6 +767,7 @@ register_suite("tumble", tumble_suite, TUMBLE_SIZE)
 register_suite("orbital", orbital_suite, ORBITAL_SIZE)
 register_suite("inertia", inertia_suite, None, group="robustness")
 register_suite("authority", authority_suite, None, group="robustness")
+register_suite("disturbance", disturbance_suite, None, group="robustness")
 
 
 def default_suites() -> tuple[str, ...]:

@@ -221,3 +221,19 @@ def test_wheel_momentum_from_info_reaches_the_metrics():
     m = episode_metrics(h, success=False, success_angle=0.1, success_rate=0.1, max_torque=(1, 1, 1))
     assert m["peak_momentum"] == pytest.approx(1.0) and m["momentum_saturation"] == pytest.approx(1 / 3)
     assert wheel_capacity(SimpleNamespace()) is None
+
+
+def test_disturbance_suite_defeats_law_12_and_not_the_pid():
+    """The measured effect of the class: a constant 5 % (per axis) body torque leaves law (12)
+    2 asin(|M_d| / alpha) = 1.24 deg off, outside the 1 deg tolerance; the PID's integral removes it."""
+    suite = get_suite("disturbance", episodes=6)  # slews 000, 001 at 2, 5, 10 %
+    for sc in suite:
+        s = (0.02, 0.05, 0.10)[sc.meta["level"]]
+        assert np.allclose(np.abs(sc.config["disturbance_body_bias"]), s) and sc.perturbed
+        assert "disturbance_body_bias" not in sc.nominal_config
+    lyap = evaluate("lyapunov", suite, keep_history=False)
+    pid = evaluate("pid", suite, keep_history=False)
+    status = {ep.scenario: ep.status.value for ep in lyap.episodes}
+    assert [status[sc.name] for sc in suite if sc.meta["level"] == 0] == ["success"] * 2  # 0.50 deg off
+    assert [status[sc.name] for sc in suite if sc.meta["level"] > 0] == ["timeout"] * 4
+    assert all(ep.status.value == "success" for ep in pid.episodes)
