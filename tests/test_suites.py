@@ -27,6 +27,7 @@ PINNED = {
     "orbital": (1, 24, "26a454bb1ab27a0d"),
     "inertia": (1, 30, "8e9d9ae0898fb328"),
     "authority": (1, 30, "93cfa87fe3437720"),
+    "disturbance": (1, 30, "b1bcf16b063ac90c"),
 }
 
 
