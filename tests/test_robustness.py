@@ -203,8 +203,8 @@ def test_wheel_momentum_from_info_reaches_the_metrics():
 
     from agents.evaluate.runner import history_from_infos, wheel_capacity
 
-    cfg = SimpleNamespace(wstar3=0.0, control_dt=1.0, wheel_inertia=0.1, wheel_max_speed=10.0)
-    assert wheel_capacity(cfg) == pytest.approx(1.0)
+    cfg = SimpleNamespace(wstar3=0.0, control_dt=1.0, n_wheels=3, wheel_capacity=1.0)
+    assert wheel_capacity(cfg) == pytest.approx([1.0, 1.0, 1.0])
     infos = [
         {
             "attitude": [1, 0, 0, 0],
@@ -220,7 +220,20 @@ def test_wheel_momentum_from_info_reaches_the_metrics():
     h = history_from_infos(infos, [0.0, 0.0], cfg)
     m = episode_metrics(h, success=False, success_angle=0.1, success_rate=0.1, max_torque=(1, 1, 1))
     assert m["peak_momentum"] == pytest.approx(1.0) and m["momentum_saturation"] == pytest.approx(1 / 3)
-    assert wheel_capacity(SimpleNamespace()) is None
+    assert wheel_capacity(SimpleNamespace()) is None and wheel_capacity(SimpleNamespace(n_wheels=0)) is None
+
+
+def test_wheel_env_reports_its_momentum_metrics():
+    """On ReorientWheels-v0 the harness reads the wheels from ``info`` and the capacity from the config."""
+    import dataclasses
+
+    sc = get_suite("slew", episodes=1).scenarios[0]
+    wheel_sc = dataclasses.replace(sc, env_id="ScAttitude/ReorientWheels-v0")
+    res = evaluate("lyapunov", get_suite(dataclasses.replace(get_suite("slew", episodes=1), scenarios=(wheel_sc,))))
+    m = res.episodes[0].metrics
+    h = res.episodes[0].history
+    assert h.wheel_momentum.shape[1] == 3 and 0.0 < m["peak_momentum"] <= 1.0 + 1e-9
+    assert m["peak_momentum"] == pytest.approx(np.max(np.abs(h.wheel_momentum)) / h.wheel_capacity[0])
 
 
 def test_disturbance_suite_defeats_law_12_and_not_the_pid():

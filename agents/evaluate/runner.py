@@ -44,7 +44,7 @@ def history_from_infos(infos: Sequence[Mapping[str, Any]], rewards: Sequence[flo
     w_rel = w - cfg.wstar3 * dcm(att)[..., :, 2]  # w_rel = w - S(L) w*  (SPEC section 2)
     torque = np.array([i["torque"] for i in infos[1:]]).reshape(-1, 3)
     wheels = None
-    if "wheel_momentum" in infos[0]:
+    if "wheel_momentum" in infos[0] and getattr(cfg, "n_wheels", 0):
         wheels = np.array([np.atleast_1d(i["wheel_momentum"]) for i in infos], dtype=np.float64)
     return History(
         time=np.array([i["time"] for i in infos]),
@@ -62,11 +62,10 @@ def history_from_infos(infos: Sequence[Mapping[str, Any]], rewards: Sequence[flo
 
 def wheel_capacity(cfg: Any) -> np.ndarray | None:
     """Momentum capacity ``h_max = I_w Omega_max`` per wheel [N m s] of a wheel env's config
-    (SPEC 8.1), or None when the config has no wheels."""
-    inertia, speed = getattr(cfg, "wheel_inertia", None), getattr(cfg, "wheel_max_speed", None)
-    if inertia is None or speed is None:
+    (SPEC 8.1, ``cfg.wheel_capacity``), or None when the config has no wheels."""
+    if not getattr(cfg, "n_wheels", 0):
         return None
-    return np.asarray(inertia, dtype=np.float64) * np.asarray(speed, dtype=np.float64)
+    return np.full(int(cfg.n_wheels), float(cfg.wheel_capacity))
 
 
 def _actions(action: Any, n: int, single: bool, step: int) -> np.ndarray:
