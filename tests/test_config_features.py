@@ -122,6 +122,7 @@ def test_bad_values_rejected_naming_the_field(field, value, named):
         ({"wheels": "custom", "wheel_axes": [[1, 0, 0], [0, 1, 0], [1, 1, 0]]}, "span 3-D"),
         ({"wheels": "custom", "wheel_axes": [[1, 0, 0], [0, 1, 0], [0, 0, NAN]]}, "wheel_axes"),
         ({"wheels": "custom", "wheel_axes": [[1, 0, 0], [0, 1, 0]]}, "wheel_axes"),
+        ({"wheels": "custom", "wheel_axes": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1], [1, -1, 0]]}, "3 or 4"),
         ({"wheels": "orthogonal", "wheel_axes": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}, "wheel_axes"),
         ({"wheels": "orthogonal", "wheel_initial_momentum": [1.0, 2.0]}, "wheel_initial_momentum"),
         ({"wheels": "orthogonal", "wheel_initial_momentum": [1.0, NAN, 0.0]}, "wheel_initial_momentum"),

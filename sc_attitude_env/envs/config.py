@@ -386,6 +386,8 @@ def _validate_wheels(cfg: AttitudeConfig, put) -> None:
         if cfg.wheel_axes is None:
             raise ValueError('wheels="custom" needs wheel_axes: the (N, 3) spin axes')
         A = validate_axes(cfg.wheel_axes, "wheel_axes")
+        if A.shape[1] not in (3, 4):  # the compiled wheel term is unrolled for 3 and 4 wheels
+            raise ValueError(f"wheel_axes must give 3 or 4 wheels in the envs, got {A.shape[1]}")
     elif cfg.wheel_axes is not None and not _same_axes(cfg, layout):
         raise ValueError(f'wheel_axes is only used with wheels="custom", got wheels={layout.value!r}')
     elif layout is WheelLayout.ORTHOGONAL:
