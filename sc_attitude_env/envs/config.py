@@ -27,6 +27,7 @@ __all__ = [
     "Frame",
     "ObsMode",
     "WheelLayout",
+    "FaultKind",
     "AttitudeConfig",
     "UnknownOptionError",
     "validate_inertia",
@@ -68,12 +69,27 @@ class WheelLayout(str, Enum):
     """Four wheels in a pyramid about body ``z`` (``wheel_pyramid_angle``), SPEC 8.1."""
     CUSTOM = "custom"
     """Wheels along the spin axes given in ``wheel_axes``."""
+class FaultKind(str, Enum):
+    """What a failed actuator delivers."""
+
+    OFF = "off"
+    """Exactly zero torque."""
+    STUCK = "stuck"
+    """Exactly ``fault_stuck_level`` times its torque bound."""
 
 
 def _positive(name: str, value: Any, *, integer: bool = False, allow_zero: bool = False) -> float:
     if integer:
         return V.integer(value, name, lo=0 if allow_zero else 1)
     return V.positive(value, name, allow_zero=allow_zero)
+
+
+def _fraction(name: str, value: Any, *, closed: bool) -> float:
+    """A probability in [0, 1] (``closed``) or [0, 1)."""
+    v = V.finite(value, name)
+    if not (0.0 <= v <= 1.0 if closed else 0.0 <= v < 1.0):
+        raise ValueError(f"{name} must be in [0, 1{']' if closed else ')'}, got {value!r}")
+    return v
 
 
 def _enum(cls: type[Enum], name: str, value: Any) -> Enum:
@@ -198,6 +214,42 @@ class AttitudeConfig:
     misalignment_max: float = 0.0
     """``delta_max`` [rad] in [0, pi/2]: actuator axes turned by a fixed rotation of angle
     ``U(0, delta_max)`` about a random axis."""
+    # -- sensors (SPEC 8.4; all zero: the observation is computed from the true state) ------------
+    star_tracker_sigma: tuple = (0.0, 0.0, 0.0)
+    """Star-tracker noise, per body axis [arcsec] (>= 0; one number: all axes): the measured
+    attitude is ``L (x) dq(eta)``, ``eta ~ N(0, diag(sigma^2))``. All 0: the true attitude."""
+    star_tracker_period: int = 1
+    """Control steps between star-tracker updates (>= 1); the last measurement is held between."""
+    star_tracker_dropout: float = 0.0
+    """Probability in [0, 1) that an update is lost (the last measurement is held)."""
+    gyro_arw: float = 0.0
+    """Gyro angle random walk ``sigma_v`` [rad/s^(1/2)] (>= 0)."""
+    gyro_rrw: float = 0.0
+    """Gyro rate random walk ``sigma_u`` of the bias [rad/s^(3/2)] (>= 0)."""
+    gyro_bias_sigma: float = 0.0
+    """Standard deviation of the initial gyro bias per axis, drawn per episode [rad/s] (>= 0)."""
+
+    # -- actuator dynamics and faults (SPEC 8.2; all off by default) ----------------------------------
+    actuator_lag: float = 0.0
+    """First-order lag time constant ``tau`` of each actuator [s] (>= 0; 0: none)."""
+    actuator_delay: int = 0
+    """Pure delay of the command [control steps] (integer >= 0)."""
+    fault_probability: float = 0.0
+    """Probability in [0, 1] that an episode has an actuator fault."""
+    fault_actuator: int | None = None
+    """Index of the failed actuator (torque axis 0-2, or wheel), or None: drawn uniformly."""
+    fault_time: tuple = (0.0, 50.0)
+    """Fault time ``t_f`` [s]: one number (fixed) or ``(min, max)`` (uniform per episode), >= 0;
+    rounded up to a control step boundary."""
+    fault_mode: FaultKind = FaultKind.OFF
+    """``"off"`` (the failed actuator delivers zero) or ``"stuck"`` (a fixed torque)."""
+    fault_stuck_level: float = 0.5
+    """Torque of a stuck actuator as a fraction of its bound, in [-1, 1] (``fault_mode="stuck"``)."""
+
+    # -- observation --------------------------------------------------------------------------------
+    history_length: int = 0
+    """Past steps appended to the observation (integer >= 0): the ``k`` previous observations and
+    the ``k`` previous actions (newest first), after the current observation. 0: none."""
 
     _inertia: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -275,11 +327,47 @@ class AttitudeConfig:
                 f"({self.max_rate}{orbit}) * {self.control_dt} / {self.n_substeps} = {(self.max_rate + ws) * h:.3g}: "
                 "raise n_substeps or lower control_dt or max_rate" + (" (or raise orbit_radius)" if ws else "")
             )
+        self._validate_sensors_actuators(put)
         if self.initial_rate * math.sqrt(3.0) >= self.max_rate:
             raise ValueError(
                 f"initial_rate must be < max_rate/sqrt(3) = {self.max_rate / math.sqrt(3.0):.4g} rad/s "
                 f"so that no episode starts failed, got {self.initial_rate!r}"
             )
+
+    def _validate_sensors_actuators(self, put) -> None:
+        st = _float_array(self.star_tracker_sigma, "star_tracker_sigma", "3 finite values >= 0 [arcsec]")
+        if st.shape == ():
+            st = np.full(3, float(st))
+        if st.shape != (3,) or not np.all(np.isfinite(st)) or np.any(st < 0.0):
+            raise ValueError(
+                f"star_tracker_sigma must be 3 finite values >= 0 [arcsec], got {self.star_tracker_sigma!r}"
+            )
+        put("star_tracker_sigma", _tuple(st))
+        put("star_tracker_period", _positive("star_tracker_period", self.star_tracker_period, integer=True))
+        put("star_tracker_dropout", _fraction("star_tracker_dropout", self.star_tracker_dropout, closed=False))
+        for name in ("gyro_arw", "gyro_rrw", "gyro_bias_sigma", "actuator_lag"):
+            put(name, _positive(name, getattr(self, name), allow_zero=True))
+        put("actuator_delay", _positive("actuator_delay", self.actuator_delay, integer=True, allow_zero=True))
+        put("fault_probability", _fraction("fault_probability", self.fault_probability, closed=True))
+        if self.fault_actuator is not None:
+            a = _positive("fault_actuator", self.fault_actuator, integer=True, allow_zero=True)
+            if a >= self.n_actuators:
+                raise ValueError(
+                    f"fault_actuator must be an actuator index in [0, {self.n_actuators - 1}], "
+                    f"got {self.fault_actuator!r}"
+                )
+            put("fault_actuator", a)
+        ft = _float_array(self.fault_time, "fault_time", "a time >= 0 or (min, max) with 0 <= min <= max [s]")
+        if ft.shape == ():
+            ft = np.full(2, float(ft))
+        if ft.shape != (2,) or not np.all(np.isfinite(ft)) or not (0.0 <= ft[0] <= ft[1]):
+            raise ValueError(
+                f"fault_time must be a time >= 0 or (min, max) with 0 <= min <= max [s], got {self.fault_time!r}"
+            )
+        put("fault_time", _tuple(ft))
+        put("fault_mode", _enum(FaultKind, "fault_mode", self.fault_mode))
+        put("fault_stuck_level", V.in_range(self.fault_stuck_level, "fault_stuck_level", -1.0, 1.0))
+        put("history_length", _positive("history_length", self.history_length, integer=True, allow_zero=True))
 
     # -- derived quantities (not fields) -------------------------------------------------------
     @property
@@ -352,6 +440,31 @@ class AttitudeConfig:
             or (self.n_wheels > 0 and self.wheel_capacity_min < 1.0)
             or self.misalignment_max > 0.0
         )
+
+    @property
+    def n_actuators(self) -> int:
+        """Number of actuators a fault can hit: the wheels, or the 3 torque axes without wheels."""
+        return self.n_wheels or 3
+
+    @property
+    def star_tracker_sigma_rad(self) -> np.ndarray:
+        """(3,) star-tracker noise per body axis [rad]."""
+        return np.array(self.star_tracker_sigma) * (math.pi / 648_000.0)
+
+    @property
+    def has_star_tracker(self) -> bool:
+        """Star-tracker noise, held updates or dropouts modelled (else the observation uses the true
+        attitude)."""
+        return (
+            any(s > 0.0 for s in self.star_tracker_sigma)
+            or self.star_tracker_period > 1
+            or self.star_tracker_dropout > 0.0
+        )
+
+    @property
+    def has_gyro(self) -> bool:
+        """Gyro noise or bias modelled (else the observation uses the true rate)."""
+        return self.gyro_arw > 0.0 or self.gyro_rrw > 0.0 or self.gyro_bias_sigma > 0.0
 
     def replace(self, **changes: Any) -> AttitudeConfig:
         """A validated copy with some fields changed (unknown names raise :class:`UnknownOptionError`)."""
