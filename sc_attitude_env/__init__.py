@@ -4,7 +4,9 @@ Importing the package registers the environment ids (Gymnasium 1.x has no entry-
 
 * ``ScAttitude/Reorient-v0``: inertial frame, reorientation to a target attitude;
 * ``ScAttitude/Orbital-v0``: orbital (LVLH) frame of a circular orbit with gravity gradient;
-* ``ScAttitude/ReorientWheels-v0``: Reorient-v0 actuated by three reaction wheels of limited capacity.
+* ``ScAttitude/ReorientWheels-v0``: Reorient-v0 actuated by three reaction wheels of limited capacity;
+* ``ScAttitude/Robust-v0``: ReorientWheels-v0 on a 4-wheel pyramid with sensors, motor lag,
+  disturbances, model uncertainty and wheel failures.
 
 Other code can use ``gym.make("sc_attitude_env:ScAttitude/Reorient-v0")`` without importing first.
 """
@@ -19,12 +21,13 @@ __version__ = "0.1.0"
 
 DEFAULT_MAX_EPISODE_STEPS = 500
 
-ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0", "ScAttitude/ReorientWheels-v0")
+ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0", "ScAttitude/ReorientWheels-v0", "ScAttitude/Robust-v0")
 
 _ENTRY = {
     "ScAttitude/Reorient-v0": ("ReorientEnv", "ReorientVectorEnv"),
     "ScAttitude/Orbital-v0": ("OrbitalEnv", "OrbitalVectorEnv"),
     "ScAttitude/ReorientWheels-v0": ("ReorientWheelsEnv", "ReorientWheelsVectorEnv"),
+    "ScAttitude/Robust-v0": ("RobustEnv", "RobustVectorEnv"),
 }
 
 for _id, (_single, _vector) in _ENTRY.items():

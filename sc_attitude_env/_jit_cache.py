@@ -43,6 +43,7 @@ SOURCES = (
     "envs/episode.py",
     "envs/layout.py",
     "envs/kernel.py",
+    "envs/gnc.py",
 )
 """The modules with cached compiled functions (they call into each other), and the layout whose
 offsets the kernels freeze as constants."""

@@ -60,23 +60,30 @@ def mixed_actions(rng: np.random.Generator, steps: int, n: int, block: int = 6) 
     return a[:steps].astype(np.float32)
 
 
-def assert_info_row(vinfo: dict, i: int, info: dict) -> None:
-    assert set(info) == set(INFO_KEYS)
-    for k in INFO_KEYS:
+def assert_info_row(vinfo: dict, i: int, info: dict, extra: tuple[str, ...] = ()) -> None:
+    """Row ``i`` of the vector env's full info equals the single env's ``info`` (the core keys and
+    the config's effects' ``extra`` keys)."""
+    assert set(info) - {"episode"} == set(INFO_KEYS + extra)
+    for k in INFO_KEYS + extra:
         assert vinfo["_" + k][i], k
         np.testing.assert_array_equal(vinfo[k][i], info[k], err_msg=k)
+    for k, v in (info.get("episode", {}) if "episode" in vinfo else {}).items():  # drawn at reset
+        np.testing.assert_array_equal(vinfo["episode"][k][i], v, err_msg=k)
 
 
-def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps: int = 240, seed: int = 11, **kw):
+def run_against_single_envs(
+    env_id: str, mode: AutoresetMode, n: int = 6, steps: int = 240, seed: int = 11, extra: tuple[str, ...] = (), **kw
+):
     """Step the vector env and n single envs (``gym.make`` + ``TimeLimit``) with the same seeds
-    and actions, asserting exact equality of everything; return the counts of episode ends."""
+    and actions, asserting exact equality of everything (``extra``: the effects' info keys);
+    return the counts of episode ends."""
     venv = gym.make_vec(env_id, num_envs=n, max_episode_steps=T_MAX, autoreset_mode=mode, info_mode="full", **kw)
     envs = [gym.make(env_id, max_episode_steps=T_MAX, **kw) for _ in range(n)]
     vobs, vinfo = venv.reset(seed=seed)
     for i, env in enumerate(envs):
         obs, info = env.reset(seed=seed + i)
         np.testing.assert_array_equal(vobs[i], obs)
-        assert_info_row(vinfo, i, info)
+        assert_info_row(vinfo, i, info, extra)
     actions = mixed_actions(np.random.default_rng(seed), steps, n)
     pending = np.zeros(n, dtype=bool)  # NEXT_STEP: sub-envs to reset on this step
     ends = {"success": 0, "failure": 0, "truncation": 0}
@@ -98,12 +105,12 @@ def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps:
                 if term or trunc:
                     assert vinfo["_final_obs"][i] and vinfo["_final_info"][i]
                     np.testing.assert_array_equal(vinfo["final_obs"][i], obs)
-                    assert_info_row(vinfo["final_info"], i, info)
+                    assert_info_row(vinfo["final_info"], i, info, extra)
                     obs, info = env.reset()
                 elif "final_obs" in vinfo:
                     assert not vinfo["_final_obs"][i] and not vinfo["_final_info"][i]
             np.testing.assert_array_equal(vobs[i], obs, err_msg=f"step {t} sub-env {i}")
-            assert_info_row(vinfo, i, info)
+            assert_info_row(vinfo, i, info, extra)
             pending[i] = term or trunc
         if mode is AutoresetMode.DISABLED and pending.any():  # the caller resets the ended sub-envs
             assert "final_obs" not in vinfo
@@ -111,7 +118,7 @@ def run_against_single_envs(env_id: str, mode: AutoresetMode, n: int = 6, steps:
             for i in np.flatnonzero(pending):
                 obs, info = envs[i].reset()
                 np.testing.assert_array_equal(vobs[i], obs, err_msg=f"reset after step {t} sub-env {i}")
-                assert_info_row(vinfo, i, info)
+                assert_info_row(vinfo, i, info, extra)
             pending[:] = False
     return ends
 

@@ -7,6 +7,7 @@ documentation page.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -17,7 +18,10 @@ from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
 from sc_attitude_env.envs.layout import episode_layout, observation_layout, state_layout
 from sc_attitude_env.envs.render import render_axes
-from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector, reset_from_generator
+from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector
+from sc_attitude_env.envs.rng import PCG_DIM, pcg_state, set_pcg_state
+
+_ROW0 = np.zeros(1, dtype=np.intp)
 
 
 def observation_space(cfg: AttitudeConfig) -> gym.spaces.Box:
@@ -87,9 +91,15 @@ EFFECT_INFO_KEYS = ("wheel_momentum", "wheel_speed", "angular_momentum", "distur
 
 
 def effect_info_fields(cfg: AttitudeConfig) -> tuple[tuple[str, slice], ...]:
-    """The effects' ``info`` keys of ``cfg`` and their slices of the state row (empty for the v0 envs)."""
+    """The effects' ``info`` keys of ``cfg`` and their slices of the state row (empty for the v0 envs);
+    with sensors also ``measured_attitude``, ``measured_rate`` [rad/s] and ``gyro_bias`` [rad/s],
+    with faults ``fault`` = (failed actuator or -1, fault time [s] or inf)."""
     lay = state_layout(cfg)
-    return tuple((k, lay.slice(k)) for k in EFFECT_INFO_KEYS if k in lay)
+    keys = EFFECT_INFO_KEYS + ("measured_attitude", "measured_rate", "gyro_bias")
+    out = [(k, lay.slice(k)) for k in keys if k in lay]
+    if "fault" in lay:
+        out.append(("fault", slice(lay.offset("fault"), lay.offset("fault") + 2)))
+    return tuple(out)
 
 
 def info_fields(cfg: AttitudeConfig) -> tuple[tuple[str, slice | int], ...]:
@@ -189,7 +199,34 @@ class AttitudeEnv(gym.Env):
     | 7-9 | ``s2``: local vertical (orbital ``y0``) in body axes (Orbital only) | for gravity-gradient compensation |
     | 10-12 | ``s3``: orbit normal (orbital ``z0``) in body axes (Orbital only) | ``S(L) w* = w*3 s3`` |
 
-    With ``obs_mode="signed"`` entries 0-3 keep the sign of the propagated quaternion.
+    With ``obs_mode="signed"`` entries 0-3 keep the sign of the propagated quaternion. With sensors
+    (below) every entry is computed from the measured attitude and rate instead of the true ones.
+    The named slices are ``env.unwrapped.obs_layout`` (``obs_layout.rate`` etc.).
+
+    **Observation history** (``history_length=k``, the recommended memory for a feedforward policy
+    under noise, lag or delay): the ``n`` entries above are followed by the ``k`` previous
+    observations (``k n`` entries, newest first) and the ``k`` previous actions (``3 k``, clipped,
+    newest first): ``n + k (n + 3)`` in all, ``obs[:n]`` the current observation. At reset the
+    past observations are copies of the first one and the past actions zero. Computed in the
+    compiled step, so the vector env is as fast and bit-identical (Gymnasium's
+    ``FrameStackObservation`` stacks observations only, in Python).
+
+    ## Sensors, actuator dynamics and faults (``docs/SPEC.md`` 8.2, 8.4; all off by default)
+    * Star tracker ``star_tracker_sigma`` [arcsec per body axis]: ``L_m = L (x) dq(eta)``,
+      ``eta ~ N(0, sigma^2)``; updated every ``star_tracker_period`` steps, an update lost with
+      probability ``star_tracker_dropout`` (the last measurement is held).
+    * Gyro (Farrenkopf): ``w_m = w + b + noise``, angle random walk ``gyro_arw`` [rad/s^1/2], bias
+      rate random walk ``gyro_rrw`` [rad/s^3/2], initial bias ``N(0, gyro_bias_sigma^2)`` per
+      axis and episode [rad/s]; exact discrete form over each control step.
+    * Actuators: command delayed ``actuator_delay`` control steps, then a first-order lag
+      ``actuator_lag`` [s] (the torque held over a step is the lag's exact mean over it).
+    * Faults: with probability ``fault_probability`` per episode, from ``t_f`` (``fault_time``,
+      fixed or uniform in a range, rounded up to a step) the torque axis ``fault_actuator``
+      (drawn if None) delivers exactly 0 (``fault_mode="off"``) or ``fault_stuck_level`` times
+      its bound (``"stuck"``).
+    The noise is drawn in the compiled step from the env's own generator (``np_random``), so
+    sub-env ``i`` of the vector env draws the same numbers as a single env seeded ``seed + i``.
+    Success, failure and the reward are computed from the true state.
 
     ## Reward
     Per step ``r = -(a theta/pi + b min(|w_rel|/max_rate, 1) + c sum|u_i|/3)``, ``theta`` the error
@@ -227,6 +264,8 @@ class AttitudeEnv(gym.Env):
     ``attitude``, ``rate`` (inertial ``w``), ``target``, ``error_angle`` [rad],
     ``relative_rate_norm`` [rad/s], ``torque`` (applied ``M_c`` [N m]), ``time`` [s], ``fuel``
     ``Q = int sum|M_i| dt`` [N m s] (Petrov, Bodner & Alekseev 1970, eq. 13), ``is_success``, ``is_failure``.
+    With sensors also ``measured_attitude``, ``measured_rate`` [rad/s] and ``gyro_bias`` [rad/s];
+    with faults ``fault`` = (failed torque axis, or -1; ``t_f`` [s], or inf).
 
     ## Arguments
     ``gym.make(id, render_mode=None, config=None, **overrides)``: any field of
@@ -258,11 +297,29 @@ class AttitudeEnv(gym.Env):
         self._trunc = np.zeros(1, dtype=np.bool_)
         self._status = np.zeros(1, dtype=np.int8)
         self._action = np.zeros((1, 3))
+        # The generator's state as the compiled kernels' row: reset draws from it, and so does the
+        # step when the config has sensor noise. ``np_random`` is brought up to date on access.
+        self._pcg = np.zeros((1, PCG_DIM), dtype=np.uint64)
+        self._pcg_ahead = False  # the row has advanced past self._np_random (draws in steps)
+        self._step_draws = K.needs_generators(self._spec)
         self._info_extra = effect_info_fields(self.config)
         self._reports_episode = reports_episode(self.config)
         self._bind_step()
         self._needs_reset = True
         self._ever_reset = False
+
+    @property
+    def np_random(self) -> np.random.Generator:
+        """The env's generator (Gymnasium's ``np_random``), including the draws of the steps so far."""
+        if self._pcg_ahead:
+            set_pcg_state(self._np_random, self._pcg[0])
+            self._pcg_ahead = False
+        return gym.Env.np_random.fget(self)
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        gym.Env.np_random.fset(self, value)
+        self._pcg_ahead = False
 
     def _bind_step(self) -> None:
         self._step_args = (
@@ -277,6 +334,7 @@ class AttitudeEnv(gym.Env):
             self._trunc,
             self._status,
             self._spec,
+            self._pcg,
         )
         self._step_fn = K.step_serial_for(*self._step_args)  # this env's own buffers: fixed types
 
@@ -293,9 +351,13 @@ class AttitudeEnv(gym.Env):
         seed = seed_value(seed)
         ov = options_vector(options) if options else NO_OPTIONS
         super().reset(seed=seed)
-        reset_from_generator(
-            self.np_random, self._state, self._episode, self._params, ov, self._obs, self._status, self._spec
+        if seed is not None or not self._pcg_ahead:
+            self._pcg[0] = pcg_state(gym.Env.np_random.fget(self))
+        K.reset_rows(
+            self._state, self._episode, _ROW0, self._pcg, self._params, ov, self._obs, self._status, self._spec
         )
+        set_pcg_state(self._np_random, self._pcg[0])
+        self._pcg_ahead = False
         self._needs_reset = False
         self._ever_reset = True
         info = make_info(self._state[0], K.RUNNING, self._info_extra)
@@ -316,6 +378,7 @@ class AttitudeEnv(gym.Env):
         bad = self._step_fn(*self._step_args)
         if bad >= 0:
             raise ValueError(f"action must be finite, got {a[0].tolist()}")
+        self._pcg_ahead = self._step_draws
         status = int(self._status[0])
         terminated = bool(self._term[0])
         self._needs_reset = terminated
@@ -403,3 +466,82 @@ class ReorientWheelsEnv(AttitudeEnv):
     """
 
     default_config = REORIENT_WHEELS_CONFIG
+
+
+ROBUST_CONFIG = AttitudeConfig(
+    frame=Frame.INERTIAL,
+    wheels="pyramid",
+    wheel_inertia=0.02,
+    wheel_max_speed=400.0,
+    wheel_max_torque=1.0,
+    star_tracker_sigma=(10.0, 10.0, 50.0),
+    gyro_arw=1e-4,
+    gyro_rrw=1e-6,
+    gyro_bias_sigma=1e-4,
+    actuator_lag=0.2,
+    disturbance_body=(0.0, 0.02),
+    disturbance_reference=(0.0, 0.02),
+    disturbance_periodic_1=(0.0, 0.005),
+    disturbance_periodic_2=(0.0, 0.005),
+    inertia_uncertainty=0.2,
+    inertia_product_uncertainty=0.05,
+    torque_authority_min=0.7,
+    misalignment_max=math.radians(0.5),
+    fault_probability=0.1,
+    fault_mode="off",
+    fault_time=(0.0, 50.0),
+)
+"""The default config of ``ScAttitude/Robust-v0`` (see :class:`RobustEnv`)."""
+
+
+class RobustEnv(AttitudeEnv):
+    """Reorientation on a realistic spacecraft: wheels, sensors, actuator lag, disturbances,
+    model uncertainty and wheel failures, all at once.
+
+    ``ScAttitude/Robust-v0`` is ``ScAttitude/ReorientWheels-v0`` (same task, reward, success and
+    failure, 500 steps of 0.2 s) with every effect below switched on. Each number is a field of
+    :class:`~sc_attitude_env.envs.config.AttitudeConfig` and a ``gym.make`` keyword (e.g.
+    ``gym.make("ScAttitude/Robust-v0", fault_probability=0.0)``); the controller sees only the
+    nominal config (``env.unwrapped.config``), the drawn values are in ``info["episode"]`` at reset.
+
+    Effects (default; fields; source of the numbers):
+
+    * 4 reaction wheels in a pyramid, elevation 35.26 deg (isotropic), ``I_w = 0.02`` kg m^2,
+      ``u_max = 1`` N m, 400 rad/s (8 N m s each); ``wheels``, ``wheel_*``; ReorientWheels-v0's
+      wheels, pyramid as in SPEC 8.1 (Wie 2008; Markley & Crassidis 2014).
+    * Star tracker: 10 arcsec per cross-boresight axis (x, y), 50 arcsec about the boresight (z),
+      every step; ``star_tracker_sigma``, ``_period``, ``_dropout``; SPEC 8.4 (1-10 arcsec
+      cross-boresight, boresight ~5x worse).
+    * MEMS gyro: angle random walk ``1e-4`` rad/s^1/2, rate random walk ``1e-6`` rad/s^3/2,
+      initial bias ``N(0, (1e-4 rad/s)^2)`` per axis (~20 deg/h); ``gyro_arw``, ``gyro_rrw``,
+      ``gyro_bias_sigma``; SPEC 8.4 (MEMS ``sigma_v ~ 1e-4``).
+    * Wheel-motor lag ``tau = 0.2`` s (first order); ``actuator_lag``; issue #14.
+    * Disturbances: body-fixed and reference-fixed biases each ``U(0, 0.02)`` N m, orbit-periodic
+      terms at ``n`` and ``2n`` each ``U(0, 0.005)`` N m, random directions: at most 5 % of the
+      1 N m torque bound in all; ``disturbance_*``; SPEC 8.3.
+    * Inertia: principal moments times ``U(0.8, 1.2)``, products ``U(-0.05, 0.05)`` times the
+      mean moment (redrawn until physical); ``inertia_uncertainty``,
+      ``inertia_product_uncertainty``; SPEC 8.5.
+    * Torque authority ``U(0.7, 1)`` per wheel motor; ``torque_authority_min``; SPEC 8.5.
+    * Misalignment of the wheel axes up to 0.5 deg; ``misalignment_max``; SPEC 8.5.
+    * Wheel failure in 10 % of episodes: one wheel (uniform) off from ``t_f ~ U(0, 50)`` s;
+      ``fault_probability``, ``fault_mode``, ``fault_time``, ``fault_actuator``; SPEC 8.2.
+
+    With one of the four wheels off the other three still span 3-D (each triple of pyramid axes
+    is independent), so the task stays solvable; with ``wheels="orthogonal"`` one wheel off leaves
+    the body underactuated about that axis (the hardest fault severity).
+
+    ## Observation
+    As ReorientWheels-v0 (error quaternion, ``w_rel / max_rate``, wheel momenta over capacity),
+    computed from the star tracker and the gyro instead of the true state; ``history_length=k``
+    appends the past ``k`` observations and actions (see :class:`AttitudeEnv`).
+
+    ## Info
+    ReorientWheels-v0's keys (the truth), plus ``measured_attitude``, ``measured_rate``,
+    ``gyro_bias`` and ``fault`` (failed wheel or -1, ``t_f`` [s] or inf).
+
+    ## Version history
+    * v0: initial version.
+    """
+
+    default_config = ROBUST_CONFIG

@@ -69,6 +69,8 @@ class WheelLayout(str, Enum):
     """Four wheels in a pyramid about body ``z`` (``wheel_pyramid_angle``), SPEC 8.1."""
     CUSTOM = "custom"
     """Wheels along the spin axes given in ``wheel_axes``."""
+
+
 class FaultKind(str, Enum):
     """What a failed actuator delivers."""
 

@@ -39,6 +39,7 @@ from sc_attitude_env.core.disturbance import advance_phase, disturbance_torque
 from sc_attitude_env.core.dynamics import _mat3, rk4
 from sc_attitude_env.core.wheels import allocation_matrix
 from sc_attitude_env.envs import episode as EP
+from sc_attitude_env.envs import gnc as G
 from sc_attitude_env.envs import layout as LY
 from sc_attitude_env.envs import rng as R
 from sc_attitude_env.envs.config import DISTURBANCE_FIELDS, AttitudeConfig, ObsMode
@@ -80,6 +81,7 @@ _XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = (
 _XWH, _XWU, _XPH, _XWA, _XCF, _XJ, _XJINV = (
     SCRATCH.offset(k) for k in ("wheel_h", "wheel_u", "phase", "wheel_axes", "dist_cf", "inertia", "inertia_inv")
 )
+_XTD0 = SCRATCH.index("truth_d0")
 _NX = SCRATCH.dim
 
 # --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
@@ -172,6 +174,9 @@ def _unmanaged_spec(spec):
         _unmanaged_any(spec[9]),
         _unmanaged_any(spec[10]),
         _unmanaged_any(spec[11]),
+        _unmanaged_any(spec[12]),
+        _unmanaged_any(spec[13]),
+        _unmanaged_any(spec[14]),
     )
 
 
@@ -238,6 +243,7 @@ def pack_params(cfg: AttitudeConfig, max_episode_steps: int | None = None) -> np
         p[lay.torque_authority_min] = cfg.torque_authority_min
         p[lay.wheel_capacity_min] = cfg.wheel_capacity_min if cfg.n_wheels else 1.0
         p[lay.misalignment_max] = cfg.misalignment_max
+    G.pack(cfg, p, lay)  # actuator dynamics, faults, sensors
     return p
 
 
@@ -325,6 +331,7 @@ def physics_spec(cfg: AttitudeConfig, per_row: bool | None = None) -> tuple:
         friction,
         uncertain,
         misalign,
+        *G.slots(cfg, slan, plan, olan),  # actuation, sensors, history
     )
 
 
@@ -354,6 +361,7 @@ _UNCERTAIN_PARAMS = (
     "misalignment_max",
 )
 UL_P_V, UL_P_LAM, UL_P_EPS, UL_P_P, UL_P_AUTH, UL_P_CAP, UL_P_MIS, UL_E_MIS = range(8)
+S_ACTUATION, S_SENSORS, S_HISTORY = 12, 13, 14  # sc_attitude_env.envs.gnc
 
 
 # --- effect hooks: each compiles to nothing when the effect's slot is None --------------------------
@@ -598,21 +606,21 @@ def _control_impl(slot, m):
     return lambda slot, m: (0.0, 0.0, 0.0)
 
 
-def _load_effects(spec, s, ep, i, p, x, b):
+def _load_effects(spec, s, so, ep, i, p, x, b):
     """Step phase 1 for the effects of row ``i`` (lane ``b``): after the torque command ``x[_XM]``."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_load_effects, inline="always", jit_options={"cache": True})
-def _load_effects_impl(spec, s, ep, i, p, x, b):
+def _load_effects_impl(spec, s, so, ep, i, p, x, b):
     dist, wheels, misalign = spec[S_DIST], spec[S_WHEELS], spec[S_MISALIGN]
     if all(isinstance(t, types.NoneType) for t in (dist, wheels, misalign)):
-        return lambda spec, s, ep, i, p, x, b: None
+        return lambda spec, s, so, ep, i, p, x, b: None
 
-    def load(spec, s, ep, i, p, x, b):
+    def load(spec, s, so, ep, i, p, x, b):
         _load_phase(spec[S_DIST], s, ep, i, x, b)
         _misalign_torque(spec[S_MISALIGN], ep, i, x, b)
-        _command_wheels(spec[S_WHEELS], s, ep, i, p, x, b)
+        _command_wheels(spec[S_WHEELS], spec[S_ACTUATION], s, so, ep, i, p, x, b)
 
     return load
 
@@ -658,16 +666,16 @@ def _misalign_torque_impl(slot, ep, i, x, b):
     return rotate
 
 
-def _command_wheels(slot, s, ep, i, p, x, b):
+def _command_wheels(slot, act, s, so, ep, i, p, x, b):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_command_wheels, inline="always", jit_options={"cache": True})
-def _command_wheels_impl(slot, s, ep, i, p, x, b):
+def _command_wheels_impl(slot, act, s, so, ep, i, p, x, b):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, ep, i, p, x, b: None
+        return lambda slot, act, s, so, ep, i, p, x, b: None
 
-    def command(slot, s, ep, i, p, x, b):
+    def command(slot, act, s, so, ep, i, p, x, b):
         """The held motor torques (SPEC 8.1): ``u = -A+ M_c`` clipped per wheel, scaled by the
         episode's authority, cut by the speed limit over the control step; the body-torque record
         ``x[_XM]`` becomes their reaction ``-A u`` (true axes)."""
@@ -684,6 +692,7 @@ def _command_wheels_impl(slot, s, ep, i, p, x, b):
         for k in range(n):
             u = -(p[pa + 3 * k] * m0 + p[pa + 3 * k + 1] * m1 + p[pa + 3 * k + 2] * m2)
             u = min(umax, max(-umax, u)) * e[slot[WL_E_AUTH] + k]
+            u = G.wheel_actuate(act, s, so, p, k, u, umax * e[slot[WL_E_AUTH] + k])  # fault, motor lag
             a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
             x[(_XWA + 3 * k) * L + b] = a0
             x[(_XWA + 3 * k + 1) * L + b] = a1
@@ -1018,6 +1027,8 @@ def _reset_effects(s, e, pcg, j, p, spec):
     _draw_uncertainty(spec[S_UNCERTAIN], spec[S_WHEELS], e, pcg, j, p)  # SPEC 8.5
     _draw_disturbance(spec[S_DIST], s, e, pcg, j, p)  # SPEC 8.3
     _initial_wheels(spec[S_WHEELS], s, e, pcg, j, p)  # SPEC 8.1
+    G.reset_actuation(spec[S_ACTUATION], s, pcg, j, p, p[P_DT])  # the fault (3 uniforms)
+    G.reset_sensors(spec[S_SENSORS], s, pcg, j, p)  # gyro bias (3 normals), first measurement
 
 
 @_jit
@@ -1222,15 +1233,17 @@ def _observe_disturbance_impl(slot, s, e, p):
 @_jit
 def _observe(s, e, p, obs, spec):
     """Fill ``obs`` for one state row ``s`` (episode row ``e``); store error angle and |w_rel| in
-    the row; return them."""
+    the row; return them. With sensors the observation is computed from the row's measurements,
+    the error angle and rate (reward, success) from the true state."""
+    q0, q1, q2, q3, w0, w1, w2 = G.row_obs_input(spec[S_SENSORS], s)
     d0, d1, d2, d3, o4, o5, o6, s2x, s2y, s2z, s3x, s3y, s3z, vn, rate = _obs_values(
-        s[0],
-        s[1],
-        s[2],
-        s[3],
-        s[4],
-        s[5],
-        s[6],
+        q0,
+        q1,
+        q2,
+        q3,
+        w0,
+        w1,
+        w2,
         s[_TGT],
         s[_TGT + 1],
         s[_TGT + 2],
@@ -1243,6 +1256,24 @@ def _observe(s, e, p, obs, spec):
     if p[P_ORBITAL] != 0.0:
         obs[7], obs[8], obs[9], obs[10], obs[11], obs[12] = s2x, s2y, s2z, s3x, s3y, s3z
     _observe_effects(spec, s, e, p, obs)
+    G.history_reset(spec[S_HISTORY], s, obs)
+    if G.has_sensors(spec[S_SENSORS]):  # the truth, for the error angle and the rate
+        d0, _, _, _, _, _, _, _, _, _, _, _, _, vn, rate = _obs_values(
+            s[0],
+            s[1],
+            s[2],
+            s[3],
+            s[4],
+            s[5],
+            s[6],
+            s[_TGT],
+            s[_TGT + 1],
+            s[_TGT + 2],
+            s[_TGT + 3],
+            p[P_WSTAR],
+            1.0 / p[P_MAXRATE],
+            p[P_SIGNED] != 0.0,
+        )
     angle = _error_angle(vn, d0)
     s[ANGLE] = angle
     s[RATE] = rate
@@ -1382,7 +1413,7 @@ _NOBS, _NOBS_ORBITAL = LY.CORE_OBSERVATION.dim, LY.CORE_OBSERVATION.dim + LY.ORB
 
 
 @_jit
-def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, spec):
+def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, spec, pcg):
     """The per-env step of rows ``i0 .. i0 + nrows - 1`` (``nrows <= LANES``): read ``src``, write ``dst``.
 
     The one implementation used for every batch size, serial or parallel; ``dst`` may be ``src``
@@ -1405,20 +1436,35 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     spec = _unmanaged_spec(spec)
     J, Jinv, authority = spec[S_J], spec[S_JINV], spec[S_AUTHORITY]
     L = LANES
-    # 1. load the rows, scale the action: M_c = clip(u, -1, 1) * max_torque
+    # 1. load the rows, scale the action: M_c = clip(u, -1, 1) * max_torque (then the actuators'
+    #    delay, fault and lag when the config has them: gnc.actuate)
+    act, sens, hist = spec[S_ACTUATION], spec[S_SENSORS], spec[S_HISTORY]
+    pcg = _unmanaged(pcg)
+    dt = params[P_DT]
     for b in range(nrows):
         i = i0 + b
-        usum = 0.0
-        msum = 0.0
-        for j in range(3):
-            u = min(1.0, max(-1.0, float(action[i, j])))
-            m = u * _torque_bound(authority, params, ep, i, j)
-            x[(_XM + j) * L + b] = m
-            usum += abs(u)
-            msum += abs(m)
-        x[_XU * L + b] = usum
-        x[_XMS * L + b] = msum
         s = src[i]
+        u0 = min(1.0, max(-1.0, float(action[i, 0])))
+        u1 = min(1.0, max(-1.0, float(action[i, 1])))
+        u2 = min(1.0, max(-1.0, float(action[i, 2])))
+        m0, m1, m2 = G.actuate(
+            act,
+            s,
+            dst[i],
+            params,
+            dt,
+            u0,
+            u1,
+            u2,
+            _torque_bound(authority, params, ep, i, 0),
+            _torque_bound(authority, params, ep, i, 1),
+            _torque_bound(authority, params, ep, i, 2),
+        )
+        x[_XM * L + b] = m0
+        x[(_XM + 1) * L + b] = m1
+        x[(_XM + 2) * L + b] = m2
+        x[_XU * L + b] = ((0.0 + abs(u0)) + abs(u1)) + abs(u2)
+        x[_XMS * L + b] = ((0.0 + abs(m0)) + abs(m1)) + abs(m2)
         for k in range(7):
             x[(_XQ + k) * L + b] = s[_Q + k]
         for k in range(4):
@@ -1428,7 +1474,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
         _load_inertia(J, ep, i, x, b)  # per-episode inertia: into the scratch
-        _load_effects(spec, s, ep, i, params, x, b)  # misalignment, wheel commands, disturbance phase
+        _load_effects(spec, s, dst[i], ep, i, params, x, b)  # misalignment, wheel commands, disturbance phase
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
     wheels, wheels4 = spec[S_WHEELS], spec[S_WHEELS4]
@@ -1449,11 +1495,15 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         for b in range(nrows):
             i = i0 + b
             _after_substep(wheels, ep, i, params, x, b, _lane_matrix(Jinv, x, b, _XJINV))
-    # 3. observe (= _observe, lane by lane), error angle, reward and status
+    # 2b. sensors: measure the new true state (per row: draws from the row's generator)
+    G.measure_block(sens, src, dst, pcg, params, x, L, i0, nrows)
+    # 3. observe (= _observe, lane by lane; from the measurements with sensors), error angle,
+    #    reward and status
     inv = 1.0 / params[P_MAXRATE]
     signed = params[P_SIGNED] != 0.0
     dt = params[P_DT]
     nonfinite = 0
+    xi = G.obs_input_offset(sens)  # _XQ (the true state) or the measured one
     for b in range(nrows):
         o = _XO * L + b
         (
@@ -1473,13 +1523,13 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
             x[_XVN * L + b],
             x[_XRATE * L + b],
         ) = _obs_values(
-            x[b],
-            x[L + b],
-            x[2 * L + b],
-            x[3 * L + b],
-            x[4 * L + b],
-            x[5 * L + b],
-            x[6 * L + b],
+            x[xi * L + b],
+            x[(xi + 1) * L + b],
+            x[(xi + 2) * L + b],
+            x[(xi + 3) * L + b],
+            x[(xi + 4) * L + b],
+            x[(xi + 5) * L + b],
+            x[(xi + 6) * L + b],
             x[_XT * L + b],
             x[(_XT + 1) * L + b],
             x[(_XT + 2) * L + b],
@@ -1488,8 +1538,30 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
             inv,
             signed,
         )
+    if G.has_sensors(sens):  # error angle and rate of the true state
+        for b in range(nrows):
+            d0, _, _, _, _, _, _, _, _, _, _, _, _, vn, rate = _obs_values(
+                x[b],
+                x[L + b],
+                x[2 * L + b],
+                x[3 * L + b],
+                x[4 * L + b],
+                x[5 * L + b],
+                x[6 * L + b],
+                x[_XT * L + b],
+                x[(_XT + 1) * L + b],
+                x[(_XT + 2) * L + b],
+                x[(_XT + 3) * L + b],
+                ws,
+                inv,
+                signed,
+            )
+            x[_XTD0 * L + b] = d0
+            x[_XVN * L + b] = vn
+            x[_XRATE * L + b] = rate
+    xd0 = G.truth_d0_offset(sens)
     for b in range(nrows):
-        angle = _error_angle(x[_XVN * L + b], x[_XO * L + b])
+        angle = _error_angle(x[_XVN * L + b], x[xd0 * L + b])
         x[_XANG * L + b] = angle
         rate = x[_XRATE * L + b]
         # finite state <=> finite |w_rel| and angle: a non-finite entry of L or w makes |w_rel| inf
@@ -1531,6 +1603,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
             obs[i, k] = x[(_XO + k) * L + b]
         _store_effects(spec, s, params, x, b)
         _observe_effects(spec, s, ep[i], params, obs[i])
+        G.history_step(hist, src[i], s, obs[i], action, i)
         reward[i] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
         status[i] = st
@@ -1559,17 +1632,17 @@ def _first_nonfinite(action):
 
 
 @_jit
-def _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, x, spec):
+def _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, x, spec, pcg):
     """:func:`_step_block` over the blocks ``b0 .. b1 - 1`` (of ``LANES`` rows), with scratch ``x``."""
     n = src.shape[0]
     for blk in range(b0, b1):
         i0 = blk * LANES
         nrows = min(LANES, n - i0)
-        _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, spec)
+        _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated, status, i0, nrows, x, spec, pcg)
 
 
 @_jit
-def step_serial(src, dst, ep, action, params, obs, reward, terminated, truncated, status, spec):
+def step_serial(src, dst, ep, action, params, obs, reward, terminated, truncated, status, spec, pcg):
     """:func:`step` on the calling thread, compiled: ``-1``, or the first row with a non-finite action.
 
     All arguments positional, ``dst`` the output state rows (may be ``src``). What :func:`step`
@@ -1581,13 +1654,13 @@ def step_serial(src, dst, ep, action, params, obs, reward, terminated, truncated
     owner = np.empty(_NX * LANES)  # the block scratch
     x = _unmanaged(owner)
     nblocks = (src.shape[0] + LANES - 1) // LANES
-    _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, spec)
+    _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, spec, pcg)
     owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
     return -1
 
 
 @_jit_parallel
-def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, truncated, status, spec):
+def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, truncated, status, spec, pcg):
     """:func:`step_serial` with the blocks shared among numba's threads (same numbers).
 
     Called from Python only: a cached compiled function calling a ``parallel=True`` one can crash
@@ -1602,7 +1675,9 @@ def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, trunca
     scratch = _unmanaged(owner)
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
         b0, b1 = c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)
-        _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, scratch[c], spec)
+        _step_blocks(
+            src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, scratch[c], spec, pcg
+        )
     owner[0, 0] = 0.0  # keeps the owner alive until here
     return -1
 
@@ -1610,7 +1685,20 @@ def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, trunca
 # The entry point is plain Python: it picks the compiled path (a compiled caller of the parallel
 # kernel is what numba#8578 crashes on), and costs ~0.2 us.
 def step(
-    state, episode, action, params, obs, reward, terminated, truncated, status, spec, *, out=None, parallel=None
+    state,
+    episode,
+    action,
+    params,
+    obs,
+    reward,
+    terminated,
+    truncated,
+    status,
+    spec,
+    *,
+    out=None,
+    parallel=None,
+    pcg=None,
 ) -> int:
     """Advance every env one control step: the one step entry point of the kernel.
 
@@ -1621,24 +1709,52 @@ def step(
     written. ``out``: write the new state rows there (same shape; the vector env's fresh arrays)
     instead of in place. ``parallel``: True on numba's thread pool, False on the calling thread,
     None (default) parallel from :data:`PARALLEL_MIN_ROWS` rows on; the numbers never depend on it.
+    ``pcg``: the rows' generators (N, 4) uint64 (:mod:`~sc_attitude_env.envs.rng`), needed when
+    the config draws noise during the step (sensors: :func:`needs_generators`).
 
     Returns ``-1`` on success, or the index of the first env whose action is not finite (nothing
     is stepped then).
     """
     if parallel is None:
         parallel = state.shape[0] >= PARALLEL_MIN_ROWS
+    if pcg is None:
+        if needs_generators(spec):
+            raise ValueError("this config draws sensor noise during the step: pass pcg, the rows' generators")
+        pcg = NO_GENERATORS
+    elif pcg.shape[0] < state.shape[0] and needs_generators(spec):
+        raise ValueError(f"pcg must have a generator per row ({state.shape[0]}), got {pcg.shape[0]}")
     fn = _step_parallel if parallel else step_serial
     return fn(
-        state, state if out is None else out, episode, action, params, obs, reward, terminated, truncated, status, spec
+        state,
+        state if out is None else out,
+        episode,
+        action,
+        params,
+        obs,
+        reward,
+        terminated,
+        truncated,
+        status,
+        spec,
+        pcg,
     )
 
 
 def step_serial_for(*args):
-    """:func:`step_serial` compiled for exactly the types of ``args`` (its 11 positional
+    """:func:`step_serial` compiled for exactly the types of ``args`` (its 12 positional
     arguments), as a callable without numba's per-call type dispatch (~0.5 us of a ~4 us single
     env step). Only for callers whose argument types never change (the single env's own buffers):
     it does not check them."""
     return step_serial.compile(tuple(nb.typeof(a) for a in args))
+
+
+NO_GENERATORS = np.zeros((0, R.PCG_DIM), dtype=np.uint64)
+"""The ``pcg`` of a step that draws nothing (writeable: the kernels see one array type)."""
+
+
+def needs_generators(spec: tuple) -> bool:
+    """Whether the step of this spec draws random numbers (sensor noise, dropouts)."""
+    return spec[S_SENSORS] is not None
 
 
 # --- rows of a config ---------------------------------------------------------------------------

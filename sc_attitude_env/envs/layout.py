@@ -236,6 +236,9 @@ SCRATCH = Layout(
         Field("dist_cf", 18, "the row's disturbance coefficients (copied for the SIMD loop)"),
         Field("inertia", 9, "the row's inertia, row-major (per-episode inertia only)"),
         Field("inertia_inv", 9, "its inverse"),
+        Field("measured", 7, "sensors: measured attitude (4) and rate (3), the observation's input"),
+        Field("truth_d0", 1, "sensors: scalar part of the true error quaternion"),
+        Field("draws", 1, "sensors: the normal draws of one row (LANES >= 9 consecutive floats)"),
     )
 )
 
@@ -254,6 +257,20 @@ def state_layout(cfg: AttitudeConfig) -> Layout:
     if cfg.has_disturbance:  # drawn disturbance torques (SPEC 8.3)
         extra.append(Field("orbit_phase", 2, "sin(n t), cos(n t) of the periodic disturbances"))
         extra.append(Field("disturbance_torque", 3, "M_d of the current state, body axes [N m]"))
+    if cfg.actuator_delay > 0:
+        extra.append(Field("delay_buffer", 3 * cfg.actuator_delay, "the last k clipped commands, oldest first"))
+    if cfg.actuator_lag > 0.0:
+        n = getattr(cfg, "n_wheels", 0) or 3
+        extra.append(Field("actuator_state", n, "lag state of each torque axis or wheel motor [N m]"))
+    if cfg.fault_probability > 0.0:
+        extra.append(Field("fault", 3, "failed actuator (-1: none), t_f [s] (inf: none), first failed step"))
+    if cfg.has_star_tracker or cfg.has_gyro:
+        extra.append(Field("measured_attitude", 4, "star-tracker attitude (held between updates)"))
+        extra.append(Field("measured_rate", 3, "gyro rate, body axes [rad/s]"))
+        extra.append(Field("gyro_bias", 3, "gyro bias at the end of the last sample [rad/s]"))
+    if cfg.history_length > 0:
+        n = observation_layout(cfg, history=False).dim
+        extra.append(Field("history", cfg.history_length * (n + 3), "last k observations, then k actions"))
     return CORE_STATE.extended(extra) if extra else CORE_STATE
 
 
@@ -277,6 +294,13 @@ def episode_layout(cfg: AttitudeConfig) -> Layout:
 def params_layout(cfg: AttitudeConfig) -> Layout:
     """The config-constants vector of ``cfg``: :data:`PARAMS`, then the enabled effects' constants."""
     extra: list[Field] = []
+    if cfg.actuator_lag > 0.0:
+        extra.append(Field("lag", 2, "e^(-dt/tau), tau/dt (1 - e^(-dt/tau)): end and mean factors over a step"))
+    if cfg.fault_probability > 0.0:
+        extra.append(Field("fault", 6, "probability, fixed actuator (-1: drawn), t_lo, t_hi [s], mode, stuck level"))
+    if cfg.has_star_tracker or cfg.has_gyro:
+        extra.append(Field("star_tracker", 5, "sigma per body axis [rad] (3), update period [steps], dropout"))
+        extra.append(Field("gyro", 3, "c_u = s_u sqrt(dt), c_v = sqrt(s_v^2/dt + s_u^2 dt/12) [rad/s], bias sigma"))
     if any(b != 0.0 for b in cfg.disturbance_body_bias):
         extra.append(Field("body_bias", 3, "config.disturbance_body_bias, body axes [N m]"))
     n = cfg.n_wheels
@@ -316,11 +340,21 @@ def core_observation_layout(orbital: bool) -> Layout:
     return CORE_OBSERVATION.extended(ORBITAL_OBSERVATION.fields) if orbital else CORE_OBSERVATION
 
 
-def observation_layout(cfg: AttitudeConfig) -> Layout:
+def observation_layout(cfg: AttitudeConfig, history: bool = True) -> Layout:
     """The observation of ``cfg``: :func:`core_observation_layout`, then the enabled effects'
-    entries. ``observation_layout(cfg).dim`` is the observation size."""
+    entries, then (``history``) the observation history. ``observation_layout(cfg).dim`` is the
+    observation size."""
     extra: list[Field] = []
     if cfg.n_wheels:
         extra.append(Field("wheel_momentum", cfg.n_wheels, "I_w Omega_k / capacity = Omega_k / Omega_max (nominal)"))
     base = core_observation_layout(cfg.orbital)
-    return base.extended(extra) if extra else base
+    lay = base.extended(extra) if extra else base
+    k = cfg.history_length
+    if history and k > 0:
+        lay = lay.extended(
+            (
+                Field("past_observations", k * lay.dim, "the k previous observations (entries above), newest first"),
+                Field("past_actions", 3 * k, "the k previous actions (clipped to [-1, 1]), newest first"),
+            )
+        )
+    return lay

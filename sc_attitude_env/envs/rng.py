@@ -165,3 +165,59 @@ def _draw(pcg, row, kind, n, low, high):
         else:
             out[k] = uniform(pcg, row, low, high)
     return out, raw
+
+
+@_jit
+def _normal_slow(pcg, i, idx, rabs, x):
+    """The rare branches of :func:`standard_normal` for a first draw ``(idx, rabs, x)`` that
+    missed the ziggurat's rectangle: ``(accepted, value)`` (not accepted: draw again)."""
+    if idx == 0:
+        while True:
+            xx = -_NOR_INV_R * math.log1p(-next_double(pcg, i))
+            yy = -math.log1p(-next_double(pcg, i))
+            if yy + yy > xx * xx:
+                return True, (-(_NOR_R + xx) if (rabs >> np.uint64(8)) & np.uint64(1) else _NOR_R + xx)
+    if (_FI[idx - 1] - _FI[idx]) * next_double(pcg, i) + _FI[idx] < math.exp(-0.5 * x * x):
+        return True, x
+    return False, 0.0
+
+
+@_jit_inline
+def standard_normals(pcg, i, out, n):
+    """``n`` successive :func:`standard_normal` draws of row ``i`` into ``out[:n]`` (the same
+    numbers), with the generator's state held in registers between draws: for the few draws per
+    row and step of the sensor models, where loading and storing the state per draw dominates."""
+    hi, lo, ihi, ilo = pcg[i, 0], pcg[i, 1], pcg[i, 2], pcg[i, 3]
+    k = 0
+    while k < n:
+        hi, lo, r = _pcg_advance(hi, lo, ihi, ilo)
+        idx = np.intp(r & np.uint64(0xFF))
+        r >>= np.uint64(8)
+        sign = r & np.uint64(1)
+        rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+        x = float(rabs) * _WI[idx]
+        if sign:
+            x = -x
+        if rabs < _KI[idx]:
+            out[k] = x
+            k += 1
+        else:  # 0.7 % of the draws: the state goes through memory
+            pcg[i, 0], pcg[i, 1] = hi, lo
+            ok, v = _normal_slow(pcg, i, idx, rabs, x)
+            hi, lo = pcg[i, 0], pcg[i, 1]
+            if ok:
+                out[k] = v
+                k += 1
+    pcg[i, 0], pcg[i, 1] = hi, lo
+
+
+@_jit
+def _normals(pcg, row, n, chunk):
+    """Test hook: ``n`` draws of row ``row`` by :func:`standard_normals` in chunks of ``chunk``."""
+    out = np.empty(n)
+    buf = np.empty(chunk)
+    for k0 in range(0, n, chunk):
+        m = min(chunk, n - k0)
+        standard_normals(pcg, row, buf, m)
+        out[k0 : k0 + m] = buf[:m]
+    return out

@@ -30,6 +30,7 @@ from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.attitude import (
     ACTION_SPACE,
     REORIENT_WHEELS_CONFIG,
+    ROBUST_CONFIG,
     build_config,
     episode_info,
     info_fields,
@@ -324,6 +325,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._params = K.pack_params(self.config, self.max_episode_steps)
         self._info_fields = info_fields(self.config)
         self._spec = K.physics_spec(self.config)
+        self._step_draws = K.needs_generators(self._spec)
         self._state, self._episode = K.new_rows(self.config, n)
         self._no_rows = np.zeros((0, self._state.shape[1]))
         self._obs = np.zeros((n, self.config.obs_dim), dtype=np.float32)
@@ -489,6 +491,8 @@ class AttitudeVectorEnv(VectorEnv):
                 np.copyto(self._action, act)
                 act = self._action
             act[pending] = 0.0  # ignored: these sub-envs are reset instead of stepped
+            if self._step_draws:  # nor do their generators advance (sensor noise) before the reset
+                pending_pcg = self._pcg[pending]
 
         n = self.num_envs
         if self.copy:  # fresh outputs: the kernel writes them directly, nothing is copied afterwards
@@ -500,11 +504,11 @@ class AttitudeVectorEnv(VectorEnv):
         out = self._pool_state.take() if self._fresh_state else state
         buffers = (state, self._episode, act, self._params, obs, reward, term, trunc, self._status, self._spec)
         if self._chooser is None:
-            bad = K.step(*buffers, out=out, parallel=self._parallel)
+            bad = K.step(*buffers, out=out, parallel=self._parallel, pcg=self._pcg)
         else:
             path = self._chooser.choose()
             t0 = time.perf_counter()
-            bad = K.step(*buffers, out=out, parallel=bool(path))
+            bad = K.step(*buffers, out=out, parallel=bool(path), pcg=self._pcg)
             self._chooser.record(path, time.perf_counter() - t0)
         if bad >= 0:
             raise ValueError(f"actions[{bad}] (sub-env {bad}) must be finite, got {np.asarray(act[bad]).tolist()}")
@@ -519,6 +523,8 @@ class AttitudeVectorEnv(VectorEnv):
         final_obs = final_info = done = None
         if self.autoreset_mode is AutoresetMode.NEXT_STEP:
             if pending is not None:
+                if self._step_draws:
+                    self._pcg[pending] = pending_pcg
                 K.reset_rows(
                     state, self._episode, pending, self._pcg, self._params, NO_OPTIONS, obs, status, self._spec
                 )
@@ -609,3 +615,10 @@ class OrbitalVectorEnv(AttitudeVectorEnv):
 
     __doc__ = AttitudeVectorEnv.__doc__
     default_config = AttitudeConfig(frame=Frame.ORBITAL)
+
+
+class RobustVectorEnv(AttitudeVectorEnv):
+    """Vector env of ``ScAttitude/Robust-v0`` (see :class:`~sc_attitude_env.envs.attitude.RobustEnv`)."""
+
+    __doc__ = AttitudeVectorEnv.__doc__
+    default_config = ROBUST_CONFIG

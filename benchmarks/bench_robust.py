@@ -1,0 +1,130 @@
+"""Cost of the sensors, actuator dynamics, faults and history: a config with everything on against
+``ScAttitude/Reorient-v0``, single step and vector env, measured in one run.
+
+Rows: ``Reorient-v0`` (the reference), each effect alone, and everything on (``--everything``:
+``Robust-v0`` when it is registered, else Reorient-v0 with the sensors, lag, delay, faults and a
+history). Ratios are medians over interleaved rounds of ``throughput(row) / throughput(Reorient-v0)``
+in the same round (goals of issue #14: >= 0.6x single step, >= 0.4x vector at N = 8192).
+
+    python benchmarks/bench_robust.py            # ~60 s
+    python benchmarks/bench_robust.py --quick    # ~15 s
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _common as C  # noqa: E402
+
+import sc_attitude_env  # noqa: E402,F401  (registers the ids)
+
+REORIENT = "ScAttitude/Reorient-v0"
+ROBUST = "ScAttitude/Robust-v0"
+SENSORS = dict(star_tracker_sigma=(10.0, 10.0, 50.0), gyro_arw=1e-4, gyro_rrw=1e-6, gyro_bias_sigma=1e-4)
+ACTUATORS = dict(actuator_lag=0.2, actuator_delay=1, fault_probability=0.1)
+HISTORY = dict(history_length=2)
+ROWS = (
+    ("Reorient-v0", REORIENT, {}),
+    ("+ sensors", REORIENT, SENSORS),
+    ("+ lag, delay, faults", REORIENT, ACTUATORS),
+    ("+ history k=2", REORIENT, HISTORY),
+    ("+ all of these", REORIENT, {**SENSORS, **ACTUATORS, **HISTORY}),
+)
+
+
+def rows() -> list[tuple[str, str, dict]]:
+    out = list(ROWS)
+    if ROBUST in gym.registry:
+        out.append(("Robust-v0", ROBUST, {}))
+    return out
+
+
+def single_stepper(env_id: str, kwargs: dict):
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    actions = list(np.random.default_rng(0).uniform(-1, 1, (1024, 3)).astype(np.float32))
+    k = 0
+
+    def run(n: int) -> float:
+        """Steps per second over n steps (reset on episode end)."""
+        nonlocal k
+        step, reset = env.step, env.reset
+        t0 = time.perf_counter()
+        for _ in range(n):
+            _, _, term, trunc, _ = step(actions[k & 1023])
+            k += 1
+            if term or trunc:
+                reset()
+        return n / (time.perf_counter() - t0)
+
+    run(2000)  # warm up (compiles on first use)
+    return run
+
+
+def vector_stepper(env_id: str, kwargs: dict, n: int):
+    env = gym.make_vec(env_id, num_envs=n, **kwargs)
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1, 1, (8, n, 3)).astype(np.float32)
+    k = 0
+
+    def run(min_time: float) -> float:
+        nonlocal k
+
+        def one() -> int:
+            nonlocal k
+            env.step(actions[k & 7])
+            k += 1
+            return n
+
+        return C.rate(one, min_time)
+
+    run(0.2)
+    return run
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer rounds, shorter timings")
+    ap.add_argument("--num-envs", type=int, default=8192, help="vector env size (default 8192)")
+    args = ap.parse_args()
+    if args.num_envs < 1:
+        ap.error("--num-envs must be >= 1")
+    rounds, steps, min_time = (3, 5000, 0.1) if args.quick else (7, 20000, 0.3)
+    print(C.machine())
+    table_rows = rows()
+    singles = [single_stepper(eid, kw) for _, eid, kw in table_rows]
+    vectors = [vector_stepper(eid, kw, args.num_envs) for _, eid, kw in table_rows]
+    s_rates = [[] for _ in table_rows]
+    v_rates = [[] for _ in table_rows]
+    for _ in range(rounds):
+        for j, fn in enumerate(singles):
+            s_rates[j].append(fn(steps))
+        for j, fn in enumerate(vectors):
+            v_rates[j].append(fn(min_time))
+    out = []
+    for j, (name, _, _) in enumerate(table_rows):
+        s_ratio = C.median([a / b for a, b in zip(s_rates[j], s_rates[0])])
+        v_ratio = C.median([a / b for a, b in zip(v_rates[j], v_rates[0])])
+        out.append(
+            (
+                name,
+                C.fmt_rate(C.median(s_rates[j])),
+                f"{s_ratio:.2f}x",
+                C.fmt_rate(C.median(v_rates[j])),
+                f"{v_ratio:.2f}x",
+            )
+        )
+    header = ("env", "single steps/s", "vs Reorient-v0", f"vector steps/s (N={args.num_envs})", "vs Reorient-v0")
+    print(C.table(header, out))
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+if __name__ == "__main__":
+    main()
