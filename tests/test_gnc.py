@@ -18,7 +18,7 @@ from sc_attitude_env.core.quaternion import quat_conj, quat_mul
 from sc_attitude_env.envs.config import AttitudeConfig
 from tests.test_vector import ENDS, run_against_single_envs
 
-REORIENT, ORBITAL = sc_attitude_env.ENV_IDS
+REORIENT, ORBITAL = "ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"
 SENSOR_KEYS = ("measured_attitude", "measured_rate", "gyro_bias")
 EVERYTHING = dict(
     star_tracker_sigma=(20.0, 20.0, 100.0),
