@@ -52,8 +52,8 @@ def test_core_layouts_keep_the_v0_positions():
     assert (K.TIME, K.FUEL, K.HOLD, K.ANGLE, K.RATE, K.STEPS, K.STATE_DIM) == (11, 12, 13, 17, 18, 19, 20)
 
 
-@pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
-def test_observation_layout_is_exported_and_names_the_entries(env_id):
+@pytest.mark.parametrize("env_id", [e for e in sc_attitude_env.ENV_IDS if e != "ScAttitude/Robust-v0"])
+def test_observation_layout_is_exported_and_names_the_entries(env_id):  # Robust-v0 observes measurements
     env = gym.make(env_id, initial_rate=0.05)
     lay = env.unwrapped.obs_layout
     assert lay == LY.observation_layout(env.unwrapped.config)

@@ -50,6 +50,10 @@ def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float3
     view[..., K.Q] = a
     view[..., K.W] = rate
     view[..., K.TGT] = target
+    lay = state_layout(cfg)
+    if "measured_attitude" in lay:  # sensors: the noiseless observation (measurements = truth)
+        view[..., lay.measured_attitude] = a
+        view[..., lay.measured_rate] = rate
     params, spec = K.pack_params(cfg), K.physics_spec(cfg)
     K.nominal_episode_rows(episode, params, spec)
     obs = np.zeros((n, cfg.obs_dim), dtype=dtype)
