@@ -1,4 +1,4 @@
-"""Actuator dynamics and faults (``../shared/SPEC.md`` section 8.2): lag, pure delay, off/stuck.
+"""Actuator dynamics and faults (``docs/SPEC.md`` section 8.2): lag, pure delay, off/stuck.
 
 Pure compiled functions of scalars and small buffers; random draws (the fault's time and actuator)
 are arguments, drawn by the env kernel from the sub-env's own generator (see

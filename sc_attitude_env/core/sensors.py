@@ -1,4 +1,4 @@
-"""Sensor models: star tracker and rate-integrating gyro (``../shared/SPEC.md`` section 8.4).
+"""Sensor models: star tracker and rate-integrating gyro (``docs/SPEC.md`` section 8.4).
 
 Pure compiled functions of scalars. They take the standard normal draws as arguments rather than
 drawing them: this module knows nothing about generators (``core`` imports no env code), the env
