@@ -9,6 +9,11 @@ success. :class:`ShapedRewardVecEnv` adds, on top of the env's reward,
     r' = r - time_cost + gamma * Phi(s') - Phi(s),
     Phi(s) = -(angle_potential * theta / pi + rate_potential * |w_rel| / max_rate),
 
+plus, with ``time_to_go_potential = k > 0``, the term ``-k T_go(s) / control_dt`` in ``Phi``:
+``T_go`` is the minimum time of a rest-to-rest bang-bang slew of a double integrator from the
+state (:func:`time_to_go`), so that ``-k T_go / dt`` estimates the remaining time cost in steps
+(``k = time_cost`` makes the shaped per-step reward about 0 along a bang-bang slew),
+
 with ``Phi = 0`` on terminal states (success or failure; Ng, Harada & Russell 1999: the shaping
 term then changes no policy's ranking, so the optimum of ``r - time_cost`` is kept). With the env's
 ``reward_angle = reward_rate = 0`` (config fields, set through ``env_kwargs``) the training
@@ -30,9 +35,9 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from sc_attitude_env.envs.layout import CORE_OBSERVATION
 
-__all__ = ["SHAPING_KEYS", "ShapedRewardVecEnv", "check_shaping", "potential"]
+__all__ = ["SHAPING_KEYS", "ShapedRewardVecEnv", "TimeToGo", "check_shaping", "potential", "time_to_go"]
 
-SHAPING_KEYS = ("time_cost", "angle_potential", "rate_potential")
+SHAPING_KEYS = ("time_cost", "angle_potential", "rate_potential", "time_to_go_potential")
 """Keys of the ``reward_shaping`` hyperparameter (all >= 0, default 0)."""
 
 
@@ -70,11 +75,58 @@ def potential(obs: np.ndarray, angle_potential: float, rate_potential: float) ->
     return -(angle_potential * theta / math.pi + rate_potential * rate)
 
 
+class TimeToGo:
+    """The env constants :func:`time_to_go` needs, from an env config (``inertia`` 3 principal
+    moments or a 3x3 matrix, of which the diagonal is used; ``max_torque``; ``max_rate``;
+    ``success_angle``)."""
+
+    def __init__(self, cfg: Any):
+        j = np.asarray(cfg.inertia, dtype=np.float64)
+        self.inertia = np.diag(j).copy() if j.shape == (3, 3) else j.reshape(3)
+        self.max_torque = np.asarray(cfg.max_torque, dtype=np.float64).reshape(3)
+        self.max_rate = float(cfg.max_rate)
+        self.success_angle = float(cfg.success_angle)
+
+
+def time_to_go(obs: np.ndarray, c: TimeToGo) -> np.ndarray:
+    """Estimated time to the target [s] from the observation: (n, obs_dim) -> (n,).
+
+    About the error axis ``e`` (from the error quaternion) the attainable angular acceleration,
+    gyroscopic terms neglected, is ``a = min_i M_i / (J_i |e_i|)``; with the angle to go
+    ``x = max(theta - success_angle / 2, 0)`` and the closing rate ``v = -e . w_rel``, the
+    double integrator's minimum time to ``x = v = 0`` is ``(2 sqrt(a x + v^2/2) - v) / a`` when it
+    can stop in time (``v^2 <= 2 a x`` or ``v < 0``), else ``(v + 2 sqrt(v^2/2 - a x)) / a`` (brake,
+    overshoot, come back); the rate across the axis adds ``|w_perp| / min_i(M_i / J_i)``. A
+    heuristic, not the true minimum time (which nutates): any potential keeps the optimum.
+    """
+    obs = np.asarray(obs, dtype=np.float64)
+    d = obs[:, _D]
+    sgn = np.where(d[:, 0] < 0.0, -1.0, 1.0)
+    vec = d[:, 1:] * sgn[:, None]
+    vn = np.linalg.norm(vec, axis=1)
+    theta = 2.0 * np.arctan2(vn, np.abs(d[:, 0]))
+    e = vec / np.maximum(vn, 1e-12)[:, None]
+    w = obs[:, _RATE] * c.max_rate
+    a_min = float(np.min(c.max_torque / c.inertia))
+    a = np.min(c.max_torque / (c.inertia * np.maximum(np.abs(e), 1e-9)), axis=1)
+    a = np.where(vn > 1e-12, a, a_min)
+    x = np.maximum(theta - 0.5 * c.success_angle, 0.0)
+    along = np.sum(e * w, axis=1)
+    v = -along  # closing rate
+    perp = np.linalg.norm(w - along[:, None] * e, axis=1)
+    stop = (v <= 0.0) | (v * v <= 2.0 * a * x)
+    t_stop = (2.0 * np.sqrt(np.maximum(a * x + 0.5 * v * v, 0.0)) - v) / a
+    t_over = (v + 2.0 * np.sqrt(np.maximum(0.5 * v * v - a * x, 0.0))) / a
+    return np.where(stop, t_stop, t_over) + perp / a_min
+
+
 class ShapedRewardVecEnv(VecEnvWrapper):
     """``r - time_cost + gamma Phi(s') - Phi(s)`` (module docstring); observations unchanged.
 
     Goes under ``VecNormalize`` and over ``VecMonitor`` (the logged episode returns stay the env's
     own). ``gamma``: the learner's discount (the shaping term must use the same one).
+    ``time_to_go_potential`` needs the env's config (``venv.get_attr("config")``) and its
+    ``control_dt``.
     """
 
     def __init__(
@@ -84,21 +136,38 @@ class ShapedRewardVecEnv(VecEnvWrapper):
         time_cost: float = 0.0,
         angle_potential: float = 0.0,
         rate_potential: float = 0.0,
+        time_to_go_potential: float = 0.0,
     ):
         super().__init__(venv)
-        check_shaping({"time_cost": time_cost, "angle_potential": angle_potential, "rate_potential": rate_potential})
+        check_shaping(
+            {
+                "time_cost": time_cost,
+                "angle_potential": angle_potential,
+                "rate_potential": rate_potential,
+                "time_to_go_potential": time_to_go_potential,
+            }
+        )
         if not 0.0 < gamma <= 1.0:
             raise ValueError(f"gamma must be in (0, 1], got {gamma!r}")
         self.gamma = float(gamma)
         self.time_cost = float(time_cost)
         self.angle_potential = float(angle_potential)
         self.rate_potential = float(rate_potential)
+        self.time_to_go_potential = float(time_to_go_potential)
+        self._tgo: TimeToGo | None = None
+        self._dt = 1.0
+        if self.time_to_go_potential > 0.0:
+            cfg = venv.get_attr("config")[0]
+            self._tgo, self._dt = TimeToGo(cfg), float(cfg.control_dt)
         self._phi = np.zeros(self.num_envs)
 
     def _potential(self, obs: np.ndarray) -> np.ndarray:
-        if self.angle_potential == 0.0 and self.rate_potential == 0.0:
-            return np.zeros(len(obs))
-        return potential(obs, self.angle_potential, self.rate_potential)
+        phi = np.zeros(len(obs))
+        if self.angle_potential != 0.0 or self.rate_potential != 0.0:
+            phi += potential(obs, self.angle_potential, self.rate_potential)
+        if self._tgo is not None:
+            phi -= self.time_to_go_potential * time_to_go(obs, self._tgo) / self._dt
+        return phi
 
     def reset(self):
         obs = self.venv.reset()

@@ -15,7 +15,7 @@ over both. Override values are parsed as YAML (``net_arch=[64,64]``, ``gamma=0.9
 feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwargs.activation_fn`` is a
 name (``tanh``, ``relu``, ``elu``).
 
-``reward_shaping`` (``{time_cost, angle_potential, rate_potential}``) wraps the training envs in
+``reward_shaping`` (``{time_cost, angle_potential, rate_potential, time_to_go_potential}``) wraps the training envs in
 :class:`agents.shaping.ShapedRewardVecEnv`: a per-step time cost and potential-based shaping on top
 of the env's own reward (training only; the evaluation scores the env's suites).
 

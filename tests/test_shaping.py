@@ -117,3 +117,76 @@ def test_train_cli_validates_and_records_reward_shaping(tmp_path, capsys):
     venv = train.shape_rewards(make_sb3_vec_env(ENV, 1, 0), cfg["hyperparams"])
     assert isinstance(venv, ShapedRewardVecEnv) and venv.gamma == cfg["hyperparams"]["gamma"]
     assert venv.time_cost == 0.05 and venv.angle_potential == 2.0
+
+
+def test_time_to_go_at_rest_is_the_double_integrator_minimum_time():
+    import gymnasium as gym
+
+    from agents.shaping import TimeToGo, time_to_go
+
+    cfg = gym.make(ENV).unwrapped.config
+    c = TimeToGo(cfg)
+    theta = np.radians([0.2, 10.0, 90.0, 179.0])
+    obs = np.zeros((4, 7))
+    obs[:, 0] = np.cos(theta / 2)
+    obs[:, 1] = np.sin(theta / 2)  # about body x: a = M_1 / J_1
+    x = np.maximum(theta - cfg.success_angle / 2, 0.0)
+    a = cfg.max_torque[0] / cfg.inertia[0]
+    np.testing.assert_allclose(time_to_go(obs, c), 2.0 * np.sqrt(x / a), rtol=1e-12)
+    obs[:, 4] = -0.01  # closing at 0.01 rad/s: sooner; opening: later
+    closing = time_to_go(obs, c)
+    obs[:, 4] = 0.01
+    opening = time_to_go(obs, c)
+    assert np.all(closing[1:] < 2.0 * np.sqrt(x[1:] / a)) and np.all(opening > 2.0 * np.sqrt(x / a))
+    obs[:, 4], obs[:, 5] = 0.0, 0.01  # a rate across the axis adds |w_perp| / min(M_i / J_i)
+    np.testing.assert_allclose(time_to_go(obs, c), 2.0 * np.sqrt(x / a) + 0.01 / a, rtol=1e-12)
+
+
+def test_time_to_go_falls_by_about_one_step_per_step_along_the_eigenaxis_slew():
+    import gymnasium as gym
+
+    from agents.shaping import TimeToGo, time_to_go
+    from baselines.slew import EigenaxisSlewController
+
+    env = gym.make(ENV)
+    c = TimeToGo(env.unwrapped.config)
+    obs, _ = env.reset(seed=1)
+    ctl = EigenaxisSlewController.from_env(env)
+    tgo, state, start = [], None, np.array([True])
+    for _ in range(60):  # the slew phase of a 100-step episode (before the capture)
+        tgo.append(time_to_go(obs[None], c)[0])
+        a, state = ctl.predict(obs[None], state, start, deterministic=True)
+        start = np.array([False])
+        obs, *_ = env.step(a[0])
+    drop = -np.diff(tgo[5:]) / env.unwrapped.config.control_dt
+    assert 0.8 < drop.mean() < 1.1 and drop.min() > 0.5
+
+
+def test_time_to_go_potential_in_the_wrapper():
+    from agents.shaping import TimeToGo, time_to_go
+
+    kw = {"max_episode_steps": 7}
+    plain = make_sb3_vec_env(ENV, 3, 5, **kw)
+    shaped = ShapedRewardVecEnv(make_sb3_vec_env(ENV, 3, 5, **kw), gamma=0.99, time_cost=0.5, time_to_go_potential=0.5)
+    c = TimeToGo(plain.get_attr("config")[0])
+
+    def phi(o):
+        return -0.5 * time_to_go(o, c) / 0.2
+
+    for (obs, obs2, r, d, infos), (_, _, rs, _, _) in zip(_rollout(plain, 20), _rollout(shaped, 20)):
+        nxt = obs2.copy()
+        for i in np.flatnonzero(d):
+            nxt[i] = infos[i]["terminal_observation"]
+        np.testing.assert_allclose(rs, r - 0.5 + 0.99 * phi(nxt) - phi(obs), rtol=1e-5, atol=1e-4)
+    with pytest.raises(ValueError, match="reward_shaping.time_to_go_potential must be a finite number >= 0"):
+        check_shaping({"time_to_go_potential": -1})
+
+
+@pytest.mark.parametrize("env_id", [ENV, "ScAttitude/Orbital-v0"])
+def test_ppo_fast_hyperparams_resolve_with_the_time_to_go_potential(env_id):
+    from agents import train
+
+    path = train.HYPERPARAMS_DIR / "ppo_fast.yml"
+    args = train.build_parser().parse_args(["--algo", "ppo", "--env", env_id, "--hyperparams-file", str(path)])
+    cfg = train.resolve(args)
+    assert cfg["hyperparams"]["reward_shaping"]["time_to_go_potential"] > 0.0
