@@ -6,8 +6,15 @@ Rows: ``Reorient-v0`` (the reference), each effect alone, and everything on (``-
 history). Ratios are medians over interleaved rounds of ``throughput(row) / throughput(Reorient-v0)``
 in the same round (goals of issue #14: >= 0.6x single step, >= 0.4x vector at N = 8192).
 
-    python benchmarks/bench_robust.py            # ~60 s
-    python benchmarks/bench_robust.py --quick    # ~15 s
+    python benchmarks/bench_robust.py            # ~60 s once compiled
+    python benchmarks/bench_robust.py --quick    # ~15 s once compiled: Reorient-v0 and Robust-v0 only
+
+The times are those of a warm numba cache. Each row is its own compiled kernel (three of them: the
+single env's, the vector env's serial and parallel paths), and the cache is keyed by the sources
+(``sc_attitude_env/_jit_cache.py``), so the first run after any change of the compiled sources
+compiles every row first: about 5 min per row on a 2-core machine at load 6-8 (Robust-v0: 150 s
+for the single env, 150 s for the vector env), i.e. up to half an hour for the default rows. The
+script prints each row as soon as it is compiled, and the compilation time.
 """
 
 from __future__ import annotations
@@ -39,8 +46,8 @@ ROWS = (
 )
 
 
-def rows() -> list[tuple[str, str, dict]]:
-    out = list(ROWS)
+def rows(quick: bool = False) -> list[tuple[str, str, dict]]:
+    out = list(ROWS[:1] if quick else ROWS)
     if ROBUST in gym.registry:
         out.append(("Robust-v0", ROBUST, {}))
     return out
@@ -85,22 +92,35 @@ def vector_stepper(env_id: str, kwargs: dict, n: int):
 
         return C.rate(one, min_time)
 
+    for _ in range(8):  # compiles both kernel paths (the path chooser tries serial, then parallel)
+        env.step(actions[k & 7])
+        k += 1
     run(0.2)
     return run
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer rounds, shorter timings")
+    ap.add_argument(
+        "--quick", action="store_true", help="fewer rounds, shorter timings, only Reorient-v0 and Robust-v0"
+    )
     ap.add_argument("--num-envs", type=int, default=8192, help="vector env size (default 8192)")
     args = ap.parse_args()
     if args.num_envs < 1:
         ap.error("--num-envs must be >= 1")
     rounds, steps, min_time = (3, 5000, 0.1) if args.quick else (7, 20000, 0.3)
-    print(C.machine())
-    table_rows = rows()
-    singles = [single_stepper(eid, kw) for _, eid, kw in table_rows]
-    vectors = [vector_stepper(eid, kw, args.num_envs) for _, eid, kw in table_rows]
+    print(C.machine(), flush=True)
+    table_rows = rows(args.quick)
+    singles, vectors = [], []
+    for name, eid, kw in table_rows:  # compiles on a cold cache: say so as it goes
+        t0 = time.perf_counter()
+        singles.append(single_stepper(eid, kw))
+        t1 = time.perf_counter()
+        vectors.append(vector_stepper(eid, kw, args.num_envs))
+        t2 = time.perf_counter()
+        print(
+            f"# set-up {name}: single {t1 - t0:.1f} s, vector {t2 - t1:.1f} s (compiling on a cold cache)", flush=True
+        )
     s_rates = [[] for _ in table_rows]
     v_rates = [[] for _ in table_rows]
     for _ in range(rounds):
@@ -123,6 +143,11 @@ def main() -> None:
         )
     header = ("env", "single steps/s", "vs Reorient-v0", f"vector steps/s (N={args.num_envs})", "vs Reorient-v0")
     print(C.table(header, out))
+    if table_rows[-1][1] == ROBUST:
+        s_goal = C.median([a / b for a, b in zip(s_rates[-1], s_rates[0])])
+        v_goal = C.median([a / b for a, b in zip(v_rates[-1], v_rates[0])])
+        print(f"goal vector >= 0.4x: {v_goal:.2f}x -> {'met' if v_goal >= 0.4 else 'NOT met'}")
+        print(f"goal single >= 0.6x: {s_goal:.2f}x -> {'met' if s_goal >= 0.6 else 'NOT met'}")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
