@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 from pathlib import Path
 
 from agents.evaluate.report import README_END, README_START
 from agents.suites import SUITE_REGISTRY
+from sc_attitude_env.core.validation import writable_dir
 
 __all__ = ["ArgumentError", "validate_args", "check_writable_dir", "check_readme", "check_suites"]
 
@@ -33,22 +33,12 @@ def check_suites(names: list[str] | None, flag: str = "--suite") -> list[str] | 
 def check_writable_dir(path: Path, flag: str = "--out") -> None:
     """``path`` is a folder that exists and can be written, or can be created; ArgumentError otherwise.
 
-    Nothing is left behind: a probe file is created and removed, a missing folder is not created.
+    Nothing is left behind (:func:`sc_attitude_env.core.validation.writable_dir` probes it).
     """
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise ArgumentError(f"{flag}: {str(p)!r} exists and is not a folder")
-    probe = p
-    while not probe.exists():  # the nearest existing parent must be a writable folder
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ArgumentError(f"{flag}: cannot create {str(p)!r}: {str(probe)!r} is not a folder")
     try:
-        fd, name = tempfile.mkstemp(dir=probe, prefix=".write-test-")
-        os.close(fd)
-        os.unlink(name)
-    except OSError as exc:
-        raise ArgumentError(f"{flag}: {str(p)!r} is not writable ({exc.strerror or exc})") from None
+        writable_dir(path, flag)
+    except ValueError as exc:
+        raise ArgumentError(str(exc)) from None
 
 
 def check_readme(path: Path, flag: str = "--readme") -> None:
