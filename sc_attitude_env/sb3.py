@@ -38,14 +38,25 @@ def _info_rows(info: dict[str, Any], n: int) -> list[dict[str, Any]]:
     Scalars become Python ``float``/``bool`` (as the single env's info), vectors row views.
     """
     keys = [k for k in info if not k.startswith("_") and k not in _SPECIAL_INFO]
-    cols = [info[k].tolist() if info[k].ndim == 1 else list(info[k]) for k in keys]
     if not keys:
         return [{} for _ in range(n)]
+    cols = [_column(info[k], n) for k in keys]
     rows = [dict(zip(keys, values)) for values in zip(*cols)]
+    for k in keys:  # a nested dict (Robust-v0's reset ``episode``): only the rows it was given for
+        if isinstance(info[k], dict) and f"_{k}" in info:
+            for i in np.flatnonzero(~np.asarray(info[f"_{k}"], dtype=bool)):
+                del rows[i][k]
     if "non_finite_state" in info:  # as the single env: the key only where it happened
         for i in np.flatnonzero(~info["_non_finite_state"]):
             del rows[i]["non_finite_state"]
     return rows
+
+
+def _column(value: Any, n: int) -> list[Any]:
+    """One batched info entry -> its ``n`` per-sub-env values (nested dicts row by row)."""
+    if isinstance(value, dict):
+        return _info_rows(value, n)
+    return value.tolist() if value.ndim == 1 else list(value)
 
 
 class Sb3VecEnv(VecEnv):

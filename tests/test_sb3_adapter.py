@@ -148,3 +148,24 @@ def test_core_library_does_not_import_sb3():
         "v.reset(seed=0); assert 'stable_baselines3' not in sys.modules, 'sb3 imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+def test_robust_env_nested_reset_info_and_history():
+    """Robust-v0's reset info holds a nested dict (``episode``: the drawn plant): one per sub-env,
+    equal to the single env's; observations (with history) equal DummyVecEnv's."""
+    n, kw = 3, dict(history_length=2, max_episode_steps=5)
+    ours = Sb3VecEnv(sc_attitude_env.ENV_IDS[3], n_envs=n, **kw)
+    ref = DummyVecEnv([lambda: gym.make(sc_attitude_env.ENV_IDS[3], **kw) for _ in range(n)])
+    ours.seed(11), ref.seed(11)
+    np.testing.assert_array_equal(ours.reset(), ref.reset())
+    for a, b in zip(ours.reset_infos, ref.reset_infos):
+        assert a["episode"].keys() == b["episode"].keys()
+        for k in b["episode"]:
+            np.testing.assert_array_equal(a["episode"][k], b["episode"][k], err_msg=k)
+    for _ in range(7):  # through an autoreset
+        act = np.full((n, 3), 0.5, np.float32)
+        o1, r1, d1, _ = ours.step(act)
+        o2, r2, d2, _ = ref.step(act)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+        np.testing.assert_array_equal(d1, d2)
