@@ -16,7 +16,13 @@ Sources of policies (:func:`resolve_policy`):
   :func:`casadi_missing`), built per scenario with ``Cls.from_env(env,
   **scenario.policy_kwargs[name])``; each applies to the frames its class lists in ``frames``;
 * shipped trained agents: every ``agents/trained/<name>/model.zip`` (with ``config.yml`` giving
-  ``algo``, ``env_id``, ``env_kwargs``, and an optional ``vecnormalize.pkl``), by folder name;
+  ``algo``, ``env_id``, ``env_kwargs``, and an optional ``vecnormalize.pkl``), by folder name.
+  A network is scored on the env ids of its training task (:data:`TASKS`: a Reorient-v0 agent
+  also on ReorientWheels-v0, Robust-v0 and Reorient-v0 configs with wheels, sensors, lag or an
+  observation history), in its training frame, and is fed the entries of its training
+  observation by name (:meth:`SB3Policy.for_env`): the 7 of Reorient-v0 out of a wheel env's 10
+  or a history observation. A different frame, or an observation without a training field, is
+  "n/a" (and :meth:`SB3Policy.for_env` refuses it with the reason);
 * a path to an SB3 model zip (algorithm from ``--algo``, a ``config.yml`` next to it, or the
   zip's own data); a ``vecnormalize.pkl`` next to the zip is applied to the observations;
 * a path to an RLlib checkpoint folder (or a run folder of ``agents.train --engine rllib`` holding
@@ -39,7 +45,8 @@ from typing import Any
 import numpy as np
 
 from agents.suites import Scenario
-from sc_attitude_env.envs.config import Frame
+from sc_attitude_env.envs.config import AttitudeConfig, Frame
+from sc_attitude_env.envs.layout import Layout, core_observation_layout, observation_layout
 
 __all__ = [
     "BASELINES",
@@ -47,6 +54,10 @@ __all__ = [
     "SB3_ALGOS",
     "PolicySpec",
     "SB3Policy",
+    "SlicedPolicy",
+    "TASKS",
+    "observation_indices",
+    "training_layout",
     "NEEDS_CASADI",
     "baseline_spec",
     "casadi_missing",
@@ -238,6 +249,78 @@ def baseline_spec(name: str) -> PolicySpec:
 # --- SB3 models ----------------------------------------------------------------------------------
 
 
+TASKS: dict[str, str] = {
+    "ScAttitude/Reorient-v0": "reorient",
+    "ScAttitude/ReorientWheels-v0": "reorient",
+    "ScAttitude/Robust-v0": "reorient",
+    "ScAttitude/Orbital-v0": "orbital",
+}
+"""Env id -> task. A network trained on one id is scored on every id of the same task (the
+realistic ids are Reorient-v0's task on another spacecraft), fed the slice of the observation it
+was trained on (:func:`observation_indices`); other ids are "n/a"."""
+
+
+def observation_indices(trained: Layout, env: Layout) -> np.ndarray:
+    """Indices into an observation of layout ``env`` that give the observation of layout
+    ``trained`` (field by field, by name: e.g. the 7 entries of Reorient-v0 out of a wheel env's
+    10 or a history observation). ``ValueError`` naming the field if ``env`` lacks one of
+    ``trained``'s fields or has it with another size."""
+    idx = []
+    for f in trained.fields:
+        if f.name not in env or env.size(f.name) != f.size:
+            have = f"{env.size(f.name)} entries" if f.name in env else "no such field"
+            raise ValueError(
+                f"the policy was trained on an observation with {f.name!r} ({f.size} entries); the env's "
+                f"observation layout has {have} ({env!r})"
+            )
+        sl = env.slice(f.name)
+        idx.extend(range(sl.start, sl.stop))
+    return np.asarray(idx, dtype=np.intp)
+
+
+def training_layout(env_id: str | None, env_kwargs: dict[str, Any] | None, obs_shape: tuple[int, ...]):
+    """``(frame, layout)`` of the observation a network was trained on: from its env id and
+    kwargs (``config.yml``), else from its observation size (7: Reorient-v0's, 13: Orbital-v0's);
+    ``(None, None)`` if neither tells."""
+    if env_id is not None:
+        try:
+            import gymnasium as gym
+
+            import sc_attitude_env  # noqa: F401  (registers the ids)
+
+            env = gym.make(env_id, **(env_kwargs or {}))
+            try:
+                cfg = env.unwrapped.config
+            finally:
+                env.close()
+            if isinstance(cfg, AttitudeConfig) and (observation_layout(cfg).dim,) == tuple(obs_shape):
+                return cfg.frame, observation_layout(cfg)
+        except Exception:  # noqa: BLE001 -- an id or kwargs this version does not know: fall back
+            pass
+    for frame in (Frame.INERTIAL, Frame.ORBITAL):
+        lay = core_observation_layout(frame is Frame.ORBITAL)
+        if (lay.dim,) == tuple(obs_shape):
+            return frame, lay
+    return None, None
+
+
+class SlicedPolicy:
+    """A trained policy fed the entries of its training observation out of a larger one (see
+    :func:`observation_indices`); ``predict`` as the wrapped policy's."""
+
+    def __init__(self, policy: Any, indices: np.ndarray, obs_dim: int):
+        self.policy = policy
+        self.indices = np.asarray(indices, dtype=np.intp)
+        self.obs_dim = int(obs_dim)
+        self.name = getattr(policy, "name", type(policy).__name__)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(observation)
+        if obs.shape[-1:] != (self.obs_dim,):
+            raise ValueError(f"observation must have {self.obs_dim} entries per env, got shape {obs.shape}")
+        return self.policy.predict(obs[..., self.indices], state, episode_start, deterministic)
+
+
 class SB3Policy:
     """An SB3 model behind the ``predict`` protocol, observations normalised by frozen
     ``VecNormalize`` statistics when given (``(obs - mean)/sqrt(var + eps)`` clipped to ``clip_obs``)."""
@@ -258,6 +341,34 @@ class SB3Policy:
     @property
     def observation_shape(self) -> tuple[int, ...]:
         return tuple(self.model.observation_space.shape)
+
+    def for_env(self, env: Any, frame: Frame | None = None, layout: Layout | None = None) -> Any:
+        """This policy on ``env`` (any env exposing ``unwrapped.config``): itself if the env's
+        observation is the training one, else a :class:`SlicedPolicy` fed the training entries.
+        ``frame``/``layout``: the training observation's (:func:`training_layout`; default: the
+        core layout of the model's size). ``ValueError`` if the env's frame differs (the same
+        entries would mean other things) or its observation lacks a training field."""
+        from baselines.policy import env_config
+
+        cfg = env_config(env)
+        if layout is None:
+            frame, layout = training_layout(None, None, self.observation_shape)
+        env_layout = observation_layout(cfg)
+        if layout is None:  # unknown training layout: only the exact size is accepted
+            if (env_layout.dim,) != self.observation_shape:
+                raise ValueError(
+                    f"{self.name} takes {self.observation_shape} observations of an unknown layout; the env's have "
+                    f"{env_layout.dim} entries"
+                )
+            return self
+        if frame is not None and cfg.frame is not frame:
+            raise ValueError(
+                f"{self.name} was trained in the {frame.value} frame; the env's frame is {cfg.frame.value!r} "
+                "(its observation entries mean other things there)"
+            )
+        if env_layout == layout:
+            return self
+        return SlicedPolicy(self, observation_indices(layout, env_layout), env_layout.dim)
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
@@ -365,13 +476,23 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     env_kwargs = cfg.get("env_kwargs") or {}
     required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
     env_id = cfg.get("env_id")
+    frame, layout = training_layout(env_id, env_kwargs, obs_shape)
 
     def applies(scenario: Scenario) -> bool:
-        return obs_shape == (_obs_dim(scenario),) and (env_id is None or env_id == scenario.env_id)
+        if env_id is not None and TASKS.get(env_id, env_id) != TASKS.get(scenario.env_id, scenario.env_id):
+            return False
+        if layout is None:
+            return obs_shape == (_obs_dim(scenario),)
+        true = scenario.true_config()
+        try:
+            observation_indices(layout, observation_layout(true))
+        except ValueError:
+            return False
+        return frame is None or true.frame is frame
 
     return PolicySpec(
         label,
-        lambda env, scenario: policy,
+        lambda env, scenario: policy.for_env(env, frame, layout),
         f"{str(algo).upper()} model {path}" + (" + VecNormalize" if vn is not None else ""),
         required,
         applies,

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import AttitudePolicy, Saturation, as_gain_matrix
+from baselines.policy import DEFAULT_CAPACITY_MARGIN, AttitudePolicy, Saturation, WheelArray, as_gain_matrix
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.envs.config import Frame, ObsMode
 
@@ -39,7 +39,15 @@ DEFAULT_RHO = 1.0
 
 
 class _QuaternionFeedback(AttitudePolicy):
-    """``M_c = -alpha h vec(d) + rho w x Jw - K w`` with the branch sign ``h`` chosen by a subclass."""
+    """``M_c = -alpha h vec(d) + rho w x Jw - K w`` with the branch sign ``h`` chosen by a subclass.
+
+    Momentum-aware on an env with wheels (``wheels``, docs/SPEC.md 8.6): the law is written as a
+    rate loop ``M_c = -K (w - s w_c) + rho w x Jw``, ``w_c = -alpha K^-1 h vec(d)`` (the same law
+    for ``s = 1``), and ``s`` in ``[0, 1]`` scales the commanded rate down so that the wheels'
+    momenta stay within ``capacity_margin`` of their capacity (:class:`~baselines.policy.MomentumBudget`).
+    """
+
+    momentum_aware = True
 
     def __init__(
         self,
@@ -51,15 +59,24 @@ class _QuaternionFeedback(AttitudePolicy):
         K: ArrayLike = DEFAULT_K,
         rho: float = DEFAULT_RHO,
         saturation: Saturation | str = Saturation.CLIP,
+        wheels: WheelArray | None = None,
+        capacity_margin: float = DEFAULT_CAPACITY_MARGIN,
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, frame=Frame.INERTIAL, saturation=saturation)
         self.alpha = V.positive(alpha, "alpha", unit="[N m]")
         self.K = as_gain_matrix(K, "K")
         self.rho = V.in_range(rho, "rho", 0.0, 1.0)
+        self.limit_momentum(wheels, capacity_margin)
 
-    def law(self, vec_d: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``-alpha vec_d + rho w x Jw - K w`` (n, 3) [N m]; ``vec_d`` already carries the branch sign."""
-        return -self.alpha * vec_d + self.rho * self.gyroscopic(w) - w @ self.K.T
+    def law(self, vec_d: NDArray[np.float64], w: NDArray[np.float64], parts: dict | None = None) -> NDArray[np.float64]:
+        """``-alpha vec_d + rho w x Jw - K w`` (n, 3) [N m]; ``vec_d`` already carries the branch sign.
+        With a momentum limit, ``-K (w - s w_c) + rho w x Jw`` (class docstring; ``parts`` from
+        :meth:`split` gives the wheels' momenta)."""
+        if self.momentum is None:
+            return -self.alpha * vec_d + self.rho * self.gyroscopic(w) - w @ self.K.T
+        w_c = np.linalg.solve(self.K, -self.alpha * vec_d.T).T  # the rate the PD law drives to
+        s = self.momentum_scale(parts or {}, w, None, w_c)
+        return self.rho * self.gyroscopic(w) - (w - s[:, None] * w_c) @ self.K.T
 
 
 class LyapunovController(_QuaternionFeedback):
@@ -88,6 +105,15 @@ class LyapunovController(_QuaternionFeedback):
         beyond 180 deg).
     saturation : :class:`~baselines.policy.Saturation`
         Per-axis clipping (default) or direction-preserving scaling of an excessive demand.
+    wheels : :class:`~baselines.policy.WheelArray` or None
+        On an env with reaction wheels (``from_env`` fills it from the config): the law becomes
+        momentum-aware (docs/SPEC.md 8.6): ``M_c = -K (w - s w_c) + rho w x Jw`` with the PD law's
+        rate command ``w_c = -alpha K^-1 sign(d0) vec(d)`` scaled by ``s`` in ``[0, 1]`` so that no
+        wheel is asked for more than ``capacity_margin`` of its capacity (``s = 1``: law (12)
+        exactly). Near 180 deg the unlimited law commands ``alpha/K = 0.4`` rad/s, 16 N m s about
+        the 40 kg m^2 axis, twice what a ReorientWheels-v0 wheel holds.
+    capacity_margin : float in (0, 1]
+        Fraction of the wheels' capacity the commanded rate may use (default 0.9).
 
     Hysteresis and the invariant observation: the env's default observation is canonical
     (``d0 >= 0``), so the branch is tracked by lifting: each step the sign of the observed ``d``
@@ -118,8 +144,20 @@ class LyapunovController(_QuaternionFeedback):
         rho: float = DEFAULT_RHO,
         hysteresis: float = 0.0,
         saturation: Saturation | str = Saturation.CLIP,
+        wheels: WheelArray | None = None,
+        capacity_margin: float = DEFAULT_CAPACITY_MARGIN,
     ) -> None:
-        super().__init__(inertia, max_torque, max_rate, alpha=alpha, K=K, rho=rho, saturation=saturation)
+        super().__init__(
+            inertia,
+            max_torque,
+            max_rate,
+            alpha=alpha,
+            K=K,
+            rho=rho,
+            saturation=saturation,
+            wheels=wheels,
+            capacity_margin=capacity_margin,
+        )
         try:
             self.hysteresis = float(hysteresis)
         except (TypeError, ValueError):
@@ -132,7 +170,7 @@ class LyapunovController(_QuaternionFeedback):
         d, w = parts["d"], parts["w_rel"]
         if self.hysteresis == 0.0:
             h = np.where(d[:, 0] >= 0.0, 1.0, -1.0)  # sign(L_S^T L), sign(0) = +1 (Volosov & Shevchenko 2017, eq. 10)
-            return self.law(h[:, None] * d[:, 1:], w), None
+            return self.law(h[:, None] * d[:, 1:], w, parts), None
         n = d.shape[0]
         mem = np.zeros((n, 5)) if state is None else np.array(state, dtype=np.float64)
         if mem.shape != (n, 5) or not np.all(np.isfinite(mem)):
@@ -145,7 +183,7 @@ class LyapunovController(_QuaternionFeedback):
         h = np.where(h * d[:, 0] < -self.hysteresis, -h, h)  # hysteretic sign (SPEC section 7)
         mem[:, 0] = h
         mem[:, 1:5] = d
-        return self.law(h[:, None] * d[:, 1:], w), mem
+        return self.law(h[:, None] * d[:, 1:], w, parts), mem
 
 
 class UnwindingController(_QuaternionFeedback):
@@ -168,4 +206,4 @@ class UnwindingController(_QuaternionFeedback):
 
     def torque(self, obs, state, episode_start):
         parts = self.split(obs)
-        return self.law(parts["d"][:, 1:], parts["w_rel"]), None
+        return self.law(parts["d"][:, 1:], parts["w_rel"], parts), None

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, plant_from_env
+from baselines.policy import DEFAULT_CAPACITY_MARGIN, AttitudePolicy, PlantModel, Saturation, WheelArray
 
 __all__ = ["MPCController", "MPCPlan", "MPC_SUBSET"]
 
@@ -77,9 +77,15 @@ class MPCController(AttitudePolicy):
     q_att, q_rate, r, q_final : cost weights (see the module docstring).
     rate_limit : float in (0, 1], fraction of ``max_rate`` allowed per axis.
     max_iter : IPOPT iterations per solve (a warm-started solve takes a few).
+    wheels, capacity_margin : on an env with reaction wheels (``from_env`` fills ``wheels``), the
+        wheels' momenta at every node of the horizon are constrained to ``capacity_margin``
+        (default 0.9) of their capacity: ``|h_rest - G w_k| <= B`` with ``h_rest`` from the
+        observed wheel momenta and rate (docs/SPEC.md 8.6, :class:`~baselines.policy.MomentumBudget`).
+        The prediction model stays the rigid body of the nominal inertia.
     """
 
     rest_to_rest_only = True
+    momentum_aware = True
 
     def __init__(
         self,
@@ -97,8 +103,11 @@ class MPCController(AttitudePolicy):
         rate_limit: float = 0.5,
         max_iter: int = 20,
         saturation: Saturation | str = Saturation.CLIP,
+        wheels: WheelArray | None = None,
+        capacity_margin: float = DEFAULT_CAPACITY_MARGIN,
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, saturation=saturation)
+        self.limit_momentum(wheels, capacity_margin)
         self.control_dt = float(control_dt)
         self.n_intervals = int(n_intervals)
         self.interval = float(interval)
@@ -116,14 +125,10 @@ class MPCController(AttitudePolicy):
         self._build()
 
     @classmethod
-    def from_env(cls, env: Any, **kwargs: Any) -> MPCController:
-        plant = plant_from_env(env)
-        cls._check_plant(plant)
-        return cls.from_plant(plant, **kwargs)
-
-    @classmethod
-    def from_plant(cls, plant: PlantModel, **kwargs: Any) -> MPCController:
-        return cls(plant.inertia, plant.max_torque, plant.max_rate, plant.control_dt, **kwargs)
+    def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Also the control step (the first interval of the horizon)."""
+        args, kwargs = super().plant_arguments(plant)
+        return (*args, plant.control_dt), kwargs
 
     # ---------------------------------------------------------------- the NLP
     def _build(self) -> None:
@@ -147,11 +152,12 @@ class MPCController(AttitudePolicy):
         dts = [self.control_dt] + [self.interval] * (N - 1)
         X = ca.SX.sym("X", 7, N + 1)
         U = ca.SX.sym("U", 3, N)
-        p = ca.SX.sym("p", 7)
+        nw = 0 if self.momentum is None else self.momentum.n_wheels
+        p = ca.SX.sym("p", 7 + nw)  # the state, then (wheels) the momenta at rest h_rest
         wq, wr, r, qf = (self.weights[k] for k in ("q_att", "q_rate", "r", "q_final"))
         mt = ca.DM(self.max_torque)
         cost = 0
-        g = [X[:, 0] - p]
+        g = [X[:, 0] - p[:7]]
         for k in range(N):
             xs = X[:, k]
             n_k = U[:, k] / mt
@@ -162,6 +168,10 @@ class MPCController(AttitudePolicy):
                 xn = step(xn, U[:, k], dts[k] / sub)
             g.append(X[:, k + 1] - xn)
         cost += qf * (ca.sumsqr(X[1:4, N]) + ca.sumsqr(X[4:, N]))
+        if nw:  # wheel momenta at every node: |h_rest - G w_k| <= B (bounds set per solve, SPEC 8.6)
+            G = ca.DM(self.momentum.gain)
+            for k in range(1, N + 1):
+                g.append(p[7:] - G @ X[4:, k])
         z = ca.vertcat(ca.reshape(X, -1, 1), ca.reshape(U, -1, 1))
         nlp = {"x": z, "p": p, "f": cost, "g": ca.vertcat(*g)}
         opts = {
@@ -183,8 +193,9 @@ class MPCController(AttitudePolicy):
         lbx[nx:] = -np.tile(self.max_torque, N)
         ubx[nx:] = np.tile(self.max_torque, N)
         self._lbx, self._ubx = lbx, ubx
-        self._ng = 7 * (N + 1)
+        self._ng = 7 * (N + 1) + nw * N
         self._nx = nx
+        self._nw = nw
 
     def _initial_guess(self, x0: NDArray[np.float64]) -> MPCPlan:
         N = self.n_intervals
@@ -197,17 +208,32 @@ class MPCController(AttitudePolicy):
         non-uniform spacing; reusing it unshifted is the better guess (states and controls)."""
         return plan
 
-    def solve(self, x0: NDArray[np.float64], plan: MPCPlan | None) -> tuple[NDArray[np.float64], MPCPlan]:
-        """First torque (3,) [N m] and the new warm start, from the state ``x0 = (d, w)`` (7,)."""
+    def solve(
+        self, x0: NDArray[np.float64], plan: MPCPlan | None, h_rest: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.float64], MPCPlan]:
+        """First torque (3,) [N m] and the new warm start, from the state ``x0 = (d, w)`` (7,) and,
+        with a momentum limit, the wheels' momenta at rest ``h_rest`` (N,) [N m s]
+        (:meth:`~baselines.policy.MomentumBudget.at_rest`)."""
+        if (h_rest is None) != (self.momentum is None):
+            raise ValueError("h_rest must be given exactly when the controller limits the wheel momentum")
         guess = self._initial_guess(x0) if plan is None else self._shift(plan)
+        if h_rest is None:
+            p, lbg, ubg = x0, 0.0, 0.0
+        else:
+            p = np.concatenate([x0, h_rest])
+            bound = np.maximum(
+                self.momentum.margin * self.momentum.capacity, np.abs(h_rest - self.momentum.gain @ x0[4:])
+            )
+            lbg = np.concatenate([np.zeros(7 * (self.n_intervals + 1)), -np.tile(bound, self.n_intervals)])
+            ubg = -lbg
         t0 = time.perf_counter()
         sol = self._solver(
             x0=guess.x,
-            p=x0,
+            p=p,
             lbx=self._lbx,
             ubx=self._ubx,
-            lbg=0.0,
-            ubg=0.0,
+            lbg=lbg,
+            ubg=ubg,
             lam_g0=guess.lam_g,
             lam_x0=guess.lam_x,
         )
@@ -227,7 +253,11 @@ class MPCController(AttitudePolicy):
         if plans.shape != (n,):
             raise ValueError(f"state must be None or the (n_envs,) array returned by predict, got {state!r}")
         out = np.zeros((n, 3))
+        h_rest = None
+        if self.momentum is not None:
+            self.momentum_scale(parts, w, None, w)  # checks that the observation has the wheels' momenta
+            h_rest = self.momentum.at_rest(parts["wheel_momentum"], w)
         for i in range(n):
             plan = None if episode_start[i] else plans[i]
-            out[i], plans[i] = self.solve(np.concatenate([d[i], w[i]]), plan)
+            out[i], plans[i] = self.solve(np.concatenate([d[i], w[i]]), plan, None if h_rest is None else h_rest[i])
         return out, plans

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.policy import AttitudePolicy, PlantModel, Saturation, cross, qmul
+from baselines.policy import DEFAULT_CAPACITY_MARGIN, AttitudePolicy, PlantModel, Saturation, WheelArray, cross, qmul
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.envs.config import Frame
 
@@ -46,7 +46,7 @@ def commanded_rate(d: NDArray, s3: NDArray, wstar3: float, gain: float = 1.0) ->
     """``w_C = w*3 s3 - k d0 vec(d)`` (n, 3) [rad/s] in observation terms: Volosov & Shevchenko 2017, eq. (18)/(25).
 
     ``d`` (n, 4) error quaternion (either sign), ``s3`` (n, 3), ``wstar3`` [rad/s], ``gain`` ``k`` [1/s]
-    (the paper has ``k = 1``).
+    (the paper has ``k = 1``; a scalar, or (n, 1) per env).
     """
     return wstar3 * s3 - gain * d[:, :1] * d[:, 1:]
 
@@ -88,6 +88,13 @@ class OrbitalController(AttitudePolicy):
         attitude error decays as ``exp(-k t / 2)``; the commanded rate peaks at ``k/2`` rad/s (90 deg).
     frame : ``Frame.ORBITAL`` (13-dim observation with ``s2``, ``s3``) or ``Frame.INERTIAL``
         (7-dim observation; then ``wstar3`` and ``gg_coefficient`` must be 0).
+    wheels, capacity_margin : on an env with reaction wheels (``from_env`` fills ``wheels``), the
+        law is momentum-aware (docs/SPEC.md 8.6): the kinematic gain ``k`` is scaled per step by
+        ``s`` in ``[0, 1]`` so that the commanded rate ``w_C = S(L) w* + s k B^T(L) L_S (L_S^T L)``
+        keeps every wheel within ``capacity_margin`` (default 0.9) of its capacity. While the budget
+        binds (``s < 1``) the commanded momentum is held at the bound, so ``dw_C/dt`` keeps only
+        its frame-rate term (the kinematic term of (26) with ``k`` would accelerate the body past
+        the bound); with ``s = 1`` it is (26) exactly.
 
     Defaults (``tau = 2 s``, ``k = 0.6 1/s``) were tuned on ``ScAttitude/Orbital-v0``
     (``J = diag(40, 20, 30)``, 1 N m per axis, 0.2 s steps, 100 s episodes): all of 100 random
@@ -98,6 +105,7 @@ class OrbitalController(AttitudePolicy):
     """
 
     frames = (Frame.ORBITAL, Frame.INERTIAL)
+    momentum_aware = True
 
     def __init__(
         self,
@@ -111,8 +119,11 @@ class OrbitalController(AttitudePolicy):
         gain: float = DEFAULT_GAIN,
         frame: Frame | str = Frame.ORBITAL,
         saturation: Saturation | str = Saturation.CLIP,
+        wheels: WheelArray | None = None,
+        capacity_margin: float = DEFAULT_CAPACITY_MARGIN,
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, frame=frame, saturation=saturation)
+        self.limit_momentum(wheels, capacity_margin)
         self.tau = V.positive(tau, "tau", unit="[s]")
         self.gain = V.positive(gain, "gain")
         self.wstar3 = V.finite(wstar3, "wstar3", unit="[rad/s]")
@@ -125,8 +136,8 @@ class OrbitalController(AttitudePolicy):
     @classmethod
     def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """Also the orbit (``wstar3``, ``gg_coefficient``) and the frame."""
-        args, _ = super().plant_arguments(plant)
-        return args, {"wstar3": plant.wstar3, "gg_coefficient": plant.gg_coefficient, "frame": plant.frame}
+        args, kwargs = super().plant_arguments(plant)
+        return args, {**kwargs, "wstar3": plant.wstar3, "gg_coefficient": plant.gg_coefficient, "frame": plant.frame}
 
     def torque(self, obs, state, episode_start):
         parts = self.split(obs)
@@ -138,8 +149,15 @@ class OrbitalController(AttitudePolicy):
         else:
             s2 = s3 = np.zeros((n, 3))
         w = w_rel + self.wstar3 * s3
-        w_c = commanded_rate(d, s3, self.wstar3, self.gain)  # Volosov & Shevchenko 2017, eq. (18)/(25)
-        dw_c = commanded_rate_rate(d, w_rel, s3, self.wstar3, self.gain)  # eq. (26)
+        gain = gain_ff = self.gain
+        if self.momentum is not None:  # scale the kinematic gain: w_C within the wheels' budget (SPEC 8.6)
+            frame_rate = self.wstar3 * s3
+            scale = self.momentum_scale(parts, w, frame_rate, commanded_rate(d, s3, 0.0, self.gain))[:, None]
+            gain = self.gain * scale
+            # while the budget binds the commanded momentum is held constant: no relative feedforward
+            gain_ff = np.where(scale < 1.0, 0.0, self.gain)
+        w_c = commanded_rate(d, s3, self.wstar3, gain)  # Volosov & Shevchenko 2017, eq. (18)/(25)
+        dw_c = commanded_rate_rate(d, w_rel, s3, self.wstar3, gain_ff)  # eq. (26)
         m_g = self.gg_coefficient * cross(s2, s2 @ J.T)  # Volosov & Shevchenko 2017, eq. (5)
         # Volosov & Shevchenko 2017, eq. (22)
         m = -m_g + self.gyroscopic(w) + dw_c @ J.T - (w - w_c) @ J.T / self.tau

@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.lyapunov import DEFAULT_ALPHA, DEFAULT_K, DEFAULT_RHO, _QuaternionFeedback
-from baselines.policy import PlantModel, Saturation, plant_from_env
+from baselines.policy import DEFAULT_CAPACITY_MARGIN, PlantModel, Saturation, WheelArray
 
 __all__ = ["QuaternionPIDController", "DEFAULT_KI", "DEFAULT_INTEGRAL_ZONE", "DEFAULT_INTEGRAL_LIMIT"]
 
@@ -84,6 +84,8 @@ class QuaternionPIDController(_QuaternionFeedback):
         Error angle below which the integral runs.
     integral_limit : float in [0, 1]
         Clamp of ``|K_i z_i|`` as a fraction of ``M_max,i``.
+    wheels, capacity_margin : the momentum limit on an env with wheels (as
+        :class:`~baselines.lyapunov.LyapunovController`; ``from_env`` fills ``wheels``).
     """
 
     def __init__(
@@ -100,23 +102,30 @@ class QuaternionPIDController(_QuaternionFeedback):
         integral_zone: float = DEFAULT_INTEGRAL_ZONE,
         integral_limit: float = DEFAULT_INTEGRAL_LIMIT,
         saturation: Saturation | str = Saturation.CLIP,
+        wheels: WheelArray | None = None,
+        capacity_margin: float = DEFAULT_CAPACITY_MARGIN,
     ) -> None:
-        super().__init__(inertia, max_torque, max_rate, alpha=alpha, K=K, rho=rho, saturation=saturation)
+        super().__init__(
+            inertia,
+            max_torque,
+            max_rate,
+            alpha=alpha,
+            K=K,
+            rho=rho,
+            saturation=saturation,
+            wheels=wheels,
+            capacity_margin=capacity_margin,
+        )
         self.control_dt = _number("control_dt", control_dt, 0.0)
         self.ki = _number("ki", ki, 0.0, open_lo=False)
         self.integral_zone = _number("integral_zone", integral_zone, 0.0, math.pi)
         self.integral_limit = _number("integral_limit", integral_limit, 0.0, 1.0, open_lo=False)
 
     @classmethod
-    def from_env(cls, env: Any, **gains: Any) -> QuaternionPIDController:
-        """Build from the env's public config (inertia, torque bounds, rate scale, control step)."""
-        plant = plant_from_env(env)
-        cls._check_plant(plant)
-        return cls.from_plant(plant, **gains)
-
-    @classmethod
-    def from_plant(cls, plant: PlantModel, **gains: Any) -> QuaternionPIDController:
-        return cls(plant.inertia, plant.max_torque, plant.max_rate, plant.control_dt, **gains)
+    def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """Also the control step (the integration step of ``z``)."""
+        args, kwargs = super().plant_arguments(plant)
+        return (*args, plant.control_dt), kwargs
 
     def torque(self, obs: NDArray[np.float64], state: Any, episode_start: NDArray[np.bool_]):
         parts = self.split(obs)
@@ -128,7 +137,7 @@ class QuaternionPIDController(_QuaternionFeedback):
         z[episode_start] = 0.0
         h = np.where(d[:, 0] >= 0.0, 1.0, -1.0)  # sign(L_S^T L), sign(0) = +1 (law 12)
         e = h[:, None] * d[:, 1:]
-        m = self.law(e, w) - self.ki * z
+        m = self.law(e, w, parts) - self.ki * z
         # anti-windup: integrate near the target only, not into a saturated axis, and clamp
         angle = 2.0 * np.arctan2(np.linalg.norm(d[:, 1:], axis=1), np.abs(d[:, 0]))
         pushes_deeper = (np.abs(m) >= self.max_torque) & (np.sign(m) == -np.sign(e))

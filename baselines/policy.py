@@ -7,10 +7,14 @@ Every baseline answers stable-baselines3's
 on the env's own observation, so that ``stable_baselines3.common.evaluation.evaluate_policy`` (or
 any harness that drives a trained agent) runs it unchanged:
 
-* ``observation``: ``(obs_dim,)`` for one env or ``(n_envs, obs_dim)`` for a batch; the layout of
-  :class:`sc_attitude_env.envs.attitude.AttitudeEnv` (``[0:4]`` error quaternion
-  ``d = conj(L_S) (x) L``, ``[4:7]`` ``w_rel / max_rate``, orbital env only ``[7:10]`` ``s2`` and
-  ``[10:13]`` ``s3``). Non-finite entries raise ``ValueError`` naming ``observation``.
+* ``observation``: ``(obs_dim,)`` for one env or ``(n_envs, obs_dim)`` for a batch, read through
+  the env's exported observation layout (``env.unwrapped.obs_layout``,
+  :func:`sc_attitude_env.envs.layout.observation_layout`: named slices ``error_quaternion``
+  ``d = conj(L_S) (x) L``, ``rate`` ``w_rel / max_rate``, orbital frame ``local_vertical`` ``s2``
+  and ``orbit_normal`` ``s3``, with wheels ``wheel_momentum``, then any observation history),
+  never by literal sizes: a policy built by ``from_env`` accepts exactly that env's observation
+  (``obs_dim = obs_layout.dim``) and reads the current entries by name. Non-finite entries raise
+  ``ValueError`` naming ``observation``.
 * ``action``: float32 normalised torque ``u = M_c / max_torque`` saturated to ``[-1, 1]``, same
   leading shape as ``observation`` (``(3,)`` or ``(n_envs, 3)``).
 * ``state``: per-env memory (``None`` for memoryless laws). It is returned and must be passed
@@ -35,12 +39,16 @@ from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.quaternion import cross
 from sc_attitude_env.core.quaternion import quat_mul as qmul
 from sc_attitude_env.core.validation import validate_inertia
+from sc_attitude_env.core.wheels import validate_axes
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, ObsMode
-from sc_attitude_env.envs.layout import core_observation_layout
+from sc_attitude_env.envs.layout import Layout, core_observation_layout, observation_layout
 
 __all__ = [
     "AttitudePolicy",
+    "DEFAULT_CAPACITY_MARGIN",
+    "MomentumBudget",
     "PlantModel",
+    "WheelArray",
     "Saturation",
     "env_config",
     "plant_from_env",
@@ -87,10 +95,24 @@ class PlantModel:
     wheel_axes: NDArray[np.float64] | None = None
     wheel_capacity: float = 0.0
     wheel_initial_momentum: NDArray[np.float64] | None = None
+    wheel_inertia: float = 0.0
+    """Axial inertia ``I_w`` of each wheel [kg m^2] (0 without wheels)."""
+    obs_layout: Layout | None = None
+    """The env's observation layout (:func:`~sc_attitude_env.envs.layout.observation_layout`);
+    None: the core layout followed by ``obs_extra`` unread entries."""
 
     @property
     def obs_dim(self) -> int:
+        if self.obs_layout is not None:
+            return self.obs_layout.dim
         return core_observation_layout(self.frame is Frame.ORBITAL).dim + self.obs_extra
+
+    @property
+    def wheels(self) -> WheelArray | None:
+        """The reaction-wheel array (None: torquers)."""
+        if self.wheel_axes is None:
+            return None
+        return WheelArray(self.wheel_axes, self.wheel_capacity, self.wheel_inertia)
 
     @classmethod
     def from_config(cls, cfg: AttitudeConfig) -> PlantModel:
@@ -108,7 +130,80 @@ class PlantModel:
             wheel_axes=cfg.wheel_axes_matrix if cfg.n_wheels else None,
             wheel_capacity=float(cfg.wheel_capacity),
             wheel_initial_momentum=np.array(cfg.wheel_initial_momentum, dtype=np.float64) if cfg.n_wheels else None,
+            wheel_inertia=float(cfg.wheel_inertia) if cfg.n_wheels else 0.0,
+            obs_layout=observation_layout(cfg),
         )
+
+
+DEFAULT_CAPACITY_MARGIN = 0.9
+"""Fraction of each wheel's capacity a momentum-aware law may command (docs/SPEC.md 8.6)."""
+
+
+@dataclass(frozen=True)
+class WheelArray:
+    """The nominal reaction-wheel array a law may know: spin axes ``axes`` (3, N) (body axes,
+    columns), capacity ``I_w Omega_max`` [N m s] per wheel, axial inertia ``I_w`` [kg m^2]."""
+
+    axes: NDArray[np.float64]
+    capacity: float
+    inertia: float = 0.0
+
+
+class MomentumBudget:
+    """How much body rate the wheels can absorb (docs/SPEC.md 8.6): a commanded rate ``w_c``
+    moves the wheels' momenta relative to the body by ``-G (w_c - w)``,
+    ``G = A+ J + I_w A^T`` (N, 3): ``A+ J`` the reaction through the allocation (the wheels take
+    ``Delta h = -A+ J Delta w``, exact for the env's pseudo-inverse allocation) and ``I_w A^T``
+    the speed relative to the body (``I_w Omega = h - I_w A^T w``). From the observed relative
+    momenta ``I_w Omega_now`` (the observation's ``wheel_momentum`` times the capacity) and rate
+    ``w``, the momentum the wheels would hold at rest is ``h_rest = I_w Omega_now + G w``, and a
+    rate ``w_c`` leaves ``p = h_rest - G w_c`` on the wheels.
+
+    :meth:`scale` returns the largest ``s`` in ``[0, 1]`` with ``|p_k| <= B_k`` for every wheel at
+    ``w_c = w_fixed + s w_cmd``, where ``B_k = max(margin * capacity, |p_k(s = 0)|)``: a wheel
+    already beyond the margin may not gain momentum, only lose it (``s = 0`` is always allowed).
+
+    Parameters: ``inertia`` (3, 3) [kg m^2] of the body (nominal), ``wheels`` :class:`WheelArray`,
+    ``margin`` in (0, 1].
+    """
+
+    def __init__(self, inertia: ArrayLike, wheels: WheelArray, margin: float = DEFAULT_CAPACITY_MARGIN) -> None:
+        A = validate_axes(np.asarray(wheels.axes, dtype=np.float64).T, "wheel_axes")
+        self.capacity = V.positive(wheels.capacity, "wheel_capacity", unit="[N m s]")
+        self.wheel_inertia = V.positive(wheels.inertia, "wheel_inertia", allow_zero=True, unit="[kg m^2]")
+        self.margin = V.in_range(margin, "capacity_margin", 0.0, 1.0, lo_open=True)
+        J = np.asarray(inertia, dtype=np.float64)
+        self.n_wheels = A.shape[1]
+        self.gain = np.linalg.pinv(A) @ J + self.wheel_inertia * A.T
+        """``G`` (N, 3) [N m s per rad/s]."""
+
+    def at_rest(self, wheel_obs: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``h_rest = capacity * wheel_obs + G w`` (n, N) [N m s] from the observation's
+        ``wheel_momentum`` entries (n, N) and the body rate (n, 3) [rad/s]."""
+        return self.capacity * wheel_obs + w @ self.gain.T
+
+    def scale(
+        self, h_rest: NDArray[np.float64], w_fixed: NDArray[np.float64] | None, w_cmd: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Largest ``s`` in ``[0, 1]`` (n,) that keeps ``w_fixed + s w_cmd`` within the budget;
+        ``h_rest`` (n, N) from :meth:`at_rest`, ``w_fixed`` (n, 3) or None (zero), ``w_cmd`` (n, 3)."""
+        a = h_rest if w_fixed is None else h_rest - w_fixed @ self.gain.T
+        return np.clip(self._largest(a, w_cmd @ self.gain.T), 0.0, 1.0)
+
+    def rate_cap(self, axis: ArrayLike, h_rest: ArrayLike | None = None) -> float:
+        """Largest rate [rad/s] along the unit ``axis`` within the budget, from ``h_rest`` (N,)
+        (default: wheels at rest, zero total momentum)."""
+        a = np.zeros((1, self.n_wheels)) if h_rest is None else np.asarray(h_rest, dtype=np.float64).reshape(1, -1)
+        b = np.asarray(axis, dtype=np.float64).reshape(1, 3) @ self.gain.T
+        return float(self._largest(a, b)[0])
+
+    def _largest(self, a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+        """min over wheels of the largest ``s >= 0`` with ``|a_k - s b_k| <= B_k`` (inf: unbounded)."""
+        bound = np.maximum(self.margin * self.capacity, np.abs(a))
+        mag = np.abs(b)
+        safe = np.where(mag > 0.0, mag, 1.0)
+        s = np.where(mag > 0.0, (bound + np.sign(b) * a) / safe, np.inf)
+        return np.min(s, axis=1)
 
 
 def env_config(env: Any) -> AttitudeConfig:
@@ -215,6 +310,9 @@ class AttitudePolicy:
     frames: tuple[Frame, ...] = (Frame.INERTIAL,)
     #: True if the law only applies to episodes that start at rest (a planned slew).
     rest_to_rest_only: bool = False
+    #: True if the law limits its commanded momentum on an env with wheels (docs/SPEC.md 8.6):
+    #: :meth:`plant_arguments` then passes ``wheels`` (:class:`WheelArray`) to the constructor.
+    momentum_aware: bool = False
 
     def __init__(
         self,
@@ -243,6 +341,29 @@ class AttitudePolicy:
             raise ValueError(f"saturation must be one of {[s.value for s in Saturation]}, got {saturation!r}") from None
         self.obs_layout = core_observation_layout(self.frame is Frame.ORBITAL)
         self.obs_dim = self.obs_layout.dim
+        self.momentum: MomentumBudget | None = None
+
+    def limit_momentum(self, wheels: WheelArray | None, margin: float = DEFAULT_CAPACITY_MARGIN) -> None:
+        """Make a momentum-aware law (docs/SPEC.md 8.6) keep its commanded body momentum within
+        ``margin`` of the wheels' capacity (None: no limit). Needs the observation's
+        ``wheel_momentum`` entries (:meth:`use_observation_layout` of an env with wheels)."""
+        self.momentum = None if wheels is None else MomentumBudget(self.inertia, wheels, margin)
+
+    def use_observation_layout(self, layout: Layout) -> None:
+        """Read observations through ``layout`` (the env's ``obs_layout``): the law's entries by
+        name, everything else (wheel momenta a law does not use, the observation history)
+        accepted and unread. ``ValueError`` if a field the law needs is missing or has another size."""
+        if not isinstance(layout, Layout):
+            raise ValueError(f"layout must be an observation Layout (env.unwrapped.obs_layout), got {layout!r}")
+        need = core_observation_layout(self.frame is Frame.ORBITAL)
+        for f in need.fields:
+            if f.name not in layout or layout.size(f.name) != f.size:
+                raise ValueError(
+                    f"{type(self).__name__} ({self.frame.value} frame) reads the observation field {f.name!r} "
+                    f"({f.size} entries); the env's observation layout is {layout!r}"
+                )
+        self.obs_layout = layout
+        self.obs_dim = layout.dim
 
     # ---------------------------------------------------------------- construction from an env
     @classmethod
@@ -258,18 +379,22 @@ class AttitudePolicy:
         """Build from a :class:`PlantModel`: the plant arguments of :meth:`plant_arguments`, then ``kwargs``."""
         args, plant_kwargs = cls.plant_arguments(plant)
         policy = cls(*args, **plant_kwargs, **kwargs)
-        # the env's observation may carry entries after the core ones (wheel momenta): accepted, unread
-        policy.obs_dim = plant.obs_dim
+        if plant.obs_layout is not None:
+            policy.use_observation_layout(plant.obs_layout)
+        else:  # a hand-made plant: the core entries, then obs_extra unread ones
+            policy.obs_dim = plant.obs_dim
         return policy
 
     @classmethod
     def plant_arguments(cls, plant: PlantModel) -> tuple[tuple[Any, ...], dict[str, Any]]:
         """The constructor's positional and keyword arguments that come from the plant.
 
-        Every baseline takes ``(inertia, max_torque, max_rate)``; a subclass whose constructor needs
-        more of the plant (the control step, the orbit) extends this, and nothing else.
+        Every baseline takes ``(inertia, max_torque, max_rate)`` (and a momentum-aware one
+        ``wheels`` on an env with wheels); a subclass whose constructor needs more of the plant
+        (the control step, the orbit) extends this, and nothing else.
         """
-        return (plant.inertia, plant.max_torque, plant.max_rate), {}
+        kwargs = {"wheels": plant.wheels} if cls.momentum_aware and plant.wheels is not None else {}
+        return (plant.inertia, plant.max_torque, plant.max_rate), kwargs
 
     @classmethod
     def _check_plant(cls, plant: PlantModel) -> None:
@@ -345,10 +470,27 @@ class AttitudePolicy:
         """
         lay = self.obs_layout
         out = {"d": unit_quaternion(obs[:, lay.error_quaternion]), "w_rel": obs[:, lay.rate] * self.max_rate}
-        if "orbit_normal" in lay:
+        if self.frame is Frame.ORBITAL:
             out["s2"] = obs[:, lay.local_vertical]
             out["s3"] = obs[:, lay.orbit_normal]
+        if "wheel_momentum" in lay:
+            out["wheel_momentum"] = obs[:, lay.wheel_momentum]
         return out
+
+    def momentum_scale(
+        self, parts: dict[str, NDArray[np.float64]], w: NDArray[np.float64], w_fixed, w_cmd: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """(n,) factor in ``[0, 1]`` on the commanded rate ``w_cmd`` (on top of ``w_fixed``) that
+        keeps the wheels within the budget (:class:`MomentumBudget`); ones without a limit."""
+        if self.momentum is None:
+            return np.ones(w.shape[0])
+        if "wheel_momentum" not in parts:
+            raise ValueError(
+                f"{type(self).__name__} limits the wheel momentum but the observation has no 'wheel_momentum' "
+                f"field (layout {self.obs_layout!r}); build it with from_env on the wheel env"
+            )
+        h_rest = self.momentum.at_rest(parts["wheel_momentum"], w)
+        return self.momentum.scale(h_rest, w_fixed, w_cmd)
 
     def gyroscopic(self, w: NDArray[np.float64]) -> NDArray[np.float64]:
         """``w x (J w)`` (n, 3) [N m]."""

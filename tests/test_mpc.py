@@ -49,3 +49,41 @@ def test_mpc_is_scored_on_its_subset_and_only_on_request():
     board = evaluate_all(["all"], ["tumble"], episodes=1, keep_history=False, progress=False)
     assert "mpc" in board.results["tumble"] and not board.results["tumble"]["mpc"].applicable
     assert "Policy compute time per control step [ms]" in board.markdown()
+
+
+def test_mpc_on_the_wheel_env_keeps_the_momentum_budget_and_reports_compute_time():
+    """A 120 deg slew about body x on ReorientWheels-v0 needs ~9 N m s at the full bound, more than
+    a wheel's 8: the MPC built from the wheel env constrains the wheels' momenta over its horizon
+    (docs/SPEC.md 8.6), settles with every wheel below 0.9 of its capacity, and the harness reports
+    its compute time per step on the wheel env. The rigid-body MPC drives wheel x to its limit."""
+    import math
+
+    import gymnasium as gym
+
+    from agents.suites import Scenario, Suite
+    from baselines.mpc import MPCController
+    from sc_attitude_env.core.quaternion import axis_angle_to_quat
+
+    wheels = "ScAttitude/ReorientWheels-v0"
+    target = axis_angle_to_quat(np.array([1.0, 0.0, 0.0]), math.radians(120.0)).tolist()
+    start = {"attitude": [1.0, 0, 0, 0], "target": target, "rate": [0.0] * 3}
+    sc = Scenario("w-000", wheels, {}, start, 0, 300, rest_to_rest=True)
+    suite = Suite("wheels-mpc", 1, "120 deg about x", (sc,), "w-000", canonical=False)
+    res = evaluate("mpc", suite)
+    ep = res.episodes[0]
+    assert ep.status.value == "success", ep
+    assert ep.metrics["peak_momentum"] <= 0.9 + 0.01 and ep.metrics["momentum_saturation"] == 0.0
+    assert res.compute_per_step is not None and 0.0 < res.compute_per_step < 1.0  # s per step
+
+    class Rigid:
+        batched = True
+
+        def __init__(self):
+            self.ctrl = MPCController.from_env(gym.make("ScAttitude/Reorient-v0"))
+            self.ctrl.use_observation_layout(gym.make(wheels).unwrapped.obs_layout)
+
+        def predict(self, *args, **kw):
+            return self.ctrl.predict(*args, **kw)
+
+    rigid = evaluate(Rigid(), suite).episodes[0]
+    assert rigid.metrics["peak_momentum"] >= 0.99

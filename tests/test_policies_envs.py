@@ -1,0 +1,147 @@
+"""Every registered policy on the realistic envs: built with ``from_env`` (or the trained agents'
+adapters) from the nominal config, it reads the env's observation through its exported layout
+(``env.unwrapped.obs_layout``) and runs one episode on each env id and each effect's config;
+trained networks are fed the slice of the observation they were trained on and refuse what they
+cannot read."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sc_attitude_env  # noqa: F401
+from agents.policies import BASELINES, NEEDS_CASADI, SB3Policy, observation_indices, resolve_policy, trained_agents
+from agents.suites import Scenario
+from baselines.optimal import INSTALL_HINT, is_available
+from sc_attitude_env.envs.layout import core_observation_layout
+
+CASES = {
+    "reorient": ("ScAttitude/Reorient-v0", {}),
+    "orbital": ("ScAttitude/Orbital-v0", {}),
+    "wheels-id": ("ScAttitude/ReorientWheels-v0", {}),
+    "robust-id": ("ScAttitude/Robust-v0", {}),
+    "pyramid": ("ScAttitude/Reorient-v0", {"wheels": "pyramid"}),
+    "lag-delay": ("ScAttitude/Reorient-v0", {"actuator_lag": 0.5, "actuator_delay": 1}),
+    "sensors": ("ScAttitude/Reorient-v0", {"star_tracker_sigma": 10.0, "gyro_arw": 1e-4, "gyro_bias_sigma": 1e-4}),
+    "fault": ("ScAttitude/Reorient-v0", {"fault_probability": 1.0, "fault_time": 2.0}),
+    "history": ("ScAttitude/Reorient-v0", {"history_length": 3}),
+    "wheels-history": ("ScAttitude/ReorientWheels-v0", {"history_length": 2}),
+    "orbital-history": ("ScAttitude/Orbital-v0", {"history_length": 2}),
+}
+INERTIAL_ONLY = {"lyapunov", "unwinding", "eigenaxis", "optimal", "mpc", "pid"}
+TRAINED = {
+    name: ("ScAttitude/Orbital-v0" if "orbital" in name else "ScAttitude/Reorient-v0") for name in trained_agents()
+}
+POLICIES = list(BASELINES) + list(TRAINED)
+
+
+def _scenario(case: str, name: str) -> Scenario:
+    env_id, config = CASES[case]
+    steps = 15 if name == "mpc" else 120  # the MPC (15-25 ms a step) only shows that it runs
+    return Scenario(f"{case}-000", env_id, {**config, "initial_angle": (0.6, 0.6)}, {}, 0, steps, rest_to_rest=True)
+
+
+def _expected_applicable(case: str, name: str) -> bool:
+    orbital = CASES[case][0] == "ScAttitude/Orbital-v0"
+    if name in TRAINED:
+        return (TRAINED[name] == "ScAttitude/Orbital-v0") == orbital
+    return not (orbital and name in INERTIAL_ONLY)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("name", POLICIES)
+def test_every_policy_runs_one_episode_on_every_env(name, case):
+    if name in NEEDS_CASADI and not is_available():
+        pytest.skip(INSTALL_HINT)
+    spec = resolve_policy(name)
+    sc = _scenario(case, name)
+    assert spec.is_applicable(sc) == _expected_applicable(case, name)
+    if not spec.is_applicable(sc):
+        return
+    env = sc.make_env(spec.required_env_kwargs)
+    layout = env.unwrapped.obs_layout
+    policy = spec.build(env, sc)
+    if name in BASELINES:
+        assert policy.obs_layout == layout and policy.obs_dim == layout.dim
+    obs, _ = env.reset(seed=0)
+    state, start, steps = None, np.array([True]), 0
+    while True:
+        action, state = policy.predict(obs, state, start)
+        assert action.shape == (3,) and np.all(np.isfinite(action)) and np.all(np.abs(action) <= 1.0)
+        start = np.array([False])
+        obs, _, term, trunc, info = env.step(action)
+        steps += 1
+        if term or trunc:
+            break
+    assert steps >= 1
+    if case in ("reorient", "orbital", "wheels-id", "pyramid", "history", "wheels-history", "orbital-history"):
+        if name != "mpc":  # a noiseless 34 deg slew: every policy reaches the target
+            assert info["is_success"], (name, case, steps)
+
+
+def test_trained_networks_are_fed_their_training_slice():
+    """A Reorient-v0 network on a wheel env with history gets exactly the 7 entries it was trained on."""
+    import gymnasium as gym
+
+    env = gym.make("ScAttitude/ReorientWheels-v0", history_length=2)
+    lay = env.unwrapped.obs_layout
+    idx = observation_indices(core_observation_layout(False), lay)
+    np.testing.assert_array_equal(idx, np.arange(7))
+    assert lay.dim == 10 + 2 * (10 + 3)
+
+    class Recorder:
+        observation_space = gym.spaces.Box(-1, 1, (7,))
+
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            self.seen = np.asarray(observation)
+            return np.zeros(observation.shape[:-1] + (3,), np.float32), state
+
+    model = Recorder()
+    adapted = SB3Policy(model, name="rec").for_env(env)
+    obs, _ = env.reset(seed=1)
+    adapted.predict(obs)
+    np.testing.assert_array_equal(model.seen, obs[:7])
+    batch = np.stack([obs, obs])
+    adapted.predict(batch)
+    assert model.seen.shape == (2, 7)
+    # the same network on its own env is used unwrapped
+    assert SB3Policy(model, name="rec").for_env(gym.make("ScAttitude/Reorient-v0")).__class__ is SB3Policy
+
+
+def test_trained_networks_refuse_another_frame_or_a_missing_field():
+    import gymnasium as gym
+
+    from sc_attitude_env.envs.config import Frame
+
+    class Net:
+        def __init__(self, n):
+            self.observation_space = gym.spaces.Box(-1, 1, (n,))
+
+    with pytest.raises(ValueError, match="trained in the inertial frame; the env's frame is 'orbital'"):
+        SB3Policy(Net(7), name="r").for_env(gym.make("ScAttitude/Orbital-v0"))
+    with pytest.raises(ValueError, match="trained in the orbital frame; the env's frame is 'inertial'"):
+        SB3Policy(Net(13), name="o").for_env(gym.make("ScAttitude/ReorientWheels-v0"))
+    wheels = gym.make("ScAttitude/ReorientWheels-v0").unwrapped.obs_layout
+    with pytest.raises(ValueError, match="'wheel_momentum' \\(3 entries\\).*no such field"):
+        SB3Policy(Net(10), name="w").for_env(gym.make("ScAttitude/Reorient-v0"), Frame.INERTIAL, wheels)
+    pyramid = gym.make("ScAttitude/Reorient-v0", wheels="pyramid")
+    with pytest.raises(ValueError, match="'wheel_momentum' \\(3 entries\\).*has 4 entries"):
+        SB3Policy(Net(10), name="w").for_env(pyramid, Frame.INERTIAL, wheels)
+
+
+def test_baselines_refuse_an_observation_without_their_fields():
+    import gymnasium as gym
+
+    from baselines import LyapunovController, OrbitalController
+
+    ctrl = LyapunovController.from_env(gym.make("ScAttitude/Reorient-v0"))
+    bad = core_observation_layout(False).extended(())
+    from sc_attitude_env.envs.layout import Field, Layout
+
+    with pytest.raises(ValueError, match="reads the observation field 'rate'"):
+        ctrl.use_observation_layout(Layout((Field("error_quaternion", 4), Field("rate", 2))))
+    orbital = OrbitalController.from_env(gym.make("ScAttitude/Orbital-v0"))
+    with pytest.raises(ValueError, match="orbital frame\\) reads the observation field 'local_vertical'"):
+        orbital.use_observation_layout(bad)
+    with pytest.raises(ValueError, match="observation must have shape \\(7,\\)"):
+        ctrl.predict(np.zeros(10, np.float32))
