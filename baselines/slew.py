@@ -217,7 +217,7 @@ class EigenaxisSlewController(AttitudePolicy):
         return self.torque_margin * self.max_torque
 
     def plan(self, observation: ArrayLike) -> SlewPlan:
-        """The slew plan for one observation ``(7,)`` taken at rest at the start of a manoeuvre."""
+        """The slew plan for one observation ``(obs_dim,)`` taken at rest at the start of a manoeuvre."""
         obs = np.asarray(observation, dtype=np.float64).reshape(-1)
         if obs.shape != (self.obs_dim,) or not np.all(np.isfinite(obs)):
             raise ValueError(

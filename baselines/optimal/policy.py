@@ -140,7 +140,7 @@ class OptimalSlewController(AttitudePolicy):
 
     # ---------------------------------------------------------------- planning
     def plan(self, observation: ArrayLike) -> OptimalSlew:
-        """The grid slew for one observation ``(7,)`` taken at the start of a manoeuvre."""
+        """The grid slew for one observation ``(obs_dim,)`` taken at the start of a manoeuvre."""
         obs = np.asarray(observation, dtype=np.float64).reshape(-1)
         if obs.shape != (self.obs_dim,) or not np.all(np.isfinite(obs)):
             raise ValueError(
