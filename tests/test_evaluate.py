@@ -199,7 +199,7 @@ def test_sb3_zip_with_vecnormalize(tmp_path, monkeypatch):
 
     spec = resolve_policy(str(folder / "model.zip"))
     assert spec.kind == "sb3" and spec.name == "ppo-test" and "VecNormalize" in spec.description
-    pol = spec.build(None, None)
+    pol = spec.build(gym.make("ScAttitude/Reorient-v0"), None)  # its training env: the model itself
     obs = np.zeros(7, dtype=np.float32)
     with open(folder / "vecnormalize.pkl", "rb") as f:
         vn = pickle.load(f)
