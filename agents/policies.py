@@ -21,8 +21,11 @@ Sources of policies (:func:`resolve_policy`):
   also on ReorientWheels-v0, Robust-v0 and Reorient-v0 configs with wheels, sensors, lag or an
   observation history), in its training frame, and is fed the entries of its training
   observation by name (:meth:`SB3Policy.for_env`): the 7 of Reorient-v0 out of a wheel env's 10
-  or a history observation. A different frame, or an observation without a training field, is
-  "n/a" (and :meth:`SB3Policy.for_env` refuses it with the reason);
+  or a history observation. A network trained with an observation history (``history_length``
+  k) is scored on envs made with the same history (``required_env_kwargs``), each past
+  observation mapped like the current one; one trained with wheels gets zero wheel momenta on
+  ideal torquers (:data:`ZERO_FILLED`). A different frame, or an observation without a training
+  field, is "n/a" (and :meth:`SB3Policy.for_env` refuses it with the reason);
 * a path to an SB3 model zip (algorithm from ``--algo``, a ``config.yml`` next to it, or the
   zip's own data); a ``vecnormalize.pkl`` next to the zip is applied to the observations;
 * a path to an RLlib checkpoint folder (or a run folder of ``agents.train --engine rllib`` holding
@@ -33,6 +36,7 @@ Sources of policies (:func:`resolve_policy`):
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import json
 import pickle
@@ -56,6 +60,8 @@ __all__ = [
     "SB3Policy",
     "SlicedPolicy",
     "TASKS",
+    "ZERO_FILLED",
+    "history_length",
     "observation_indices",
     "training_layout",
     "NEEDS_CASADI",
@@ -260,13 +266,29 @@ realistic ids are Reorient-v0's task on another spacecraft), fed the slice of th
 was trained on (:func:`observation_indices`); other ids are "n/a"."""
 
 
-def observation_indices(trained: Layout, env: Layout) -> np.ndarray:
-    """Indices into an observation of layout ``env`` that give the observation of layout
-    ``trained`` (field by field, by name: e.g. the 7 entries of Reorient-v0 out of a wheel env's
-    10 or a history observation). ``ValueError`` naming the field if ``env`` lacks one of
-    ``trained``'s fields or has it with another size."""
-    idx = []
+ZERO_FILLED = frozenset({"wheel_momentum"})
+"""Training-observation fields that :func:`observation_indices` fills with zeros when the env's
+observation has no such field at all: a network trained with reaction wheels, flown on ideal
+torquers, sees wheels that store no momentum (its action is the body torque command in both). A
+field the env has with another size (3 wheels instead of 4) is still refused."""
+
+HISTORY_FIELDS = ("past_observations", "past_actions")
+"""The fields an observation history appends (:func:`sc_attitude_env.envs.layout.observation_layout`)."""
+
+
+def _split_history(lay: Layout) -> tuple[Layout, int]:
+    """``(one-frame layout, history length k)`` of an observation layout (``k = 0``: no history)."""
+    if "past_actions" not in lay:
+        return lay, 0
+    return Layout(f for f in lay.fields if f.name not in HISTORY_FIELDS), lay.size("past_actions") // 3
+
+
+def _frame_indices(trained: Layout, env: Layout) -> list[int]:
+    idx: list[int] = []
     for f in trained.fields:
+        if f.name not in env and f.name in ZERO_FILLED:
+            idx.extend([-1] * f.size)
+            continue
         if f.name not in env or env.size(f.name) != f.size:
             have = f"{env.size(f.name)} entries" if f.name in env else "no such field"
             raise ValueError(
@@ -275,7 +297,39 @@ def observation_indices(trained: Layout, env: Layout) -> np.ndarray:
             )
         sl = env.slice(f.name)
         idx.extend(range(sl.start, sl.stop))
-    return np.asarray(idx, dtype=np.intp)
+    return idx
+
+
+def observation_indices(trained: Layout, env: Layout) -> np.ndarray:
+    """Indices into an observation of layout ``env`` that give the observation of layout
+    ``trained`` (field by field, by name: e.g. the 7 entries of Reorient-v0 out of a wheel env's
+    10 or a history observation); ``-1`` marks an entry to fill with zero (a :data:`ZERO_FILLED`
+    field the env lacks). A training observation with a history of ``k`` steps needs the env's
+    history of ``k`` steps: each past observation is mapped like the current one, the past
+    actions are copied. ``ValueError`` naming the field if ``env`` lacks one of ``trained``'s
+    fields (not zero-fillable) or has it with another size, or has another history length."""
+    t_frame, k = _split_history(trained)
+    e_frame, ke = _split_history(env)
+    if k == 0:
+        return np.asarray(_frame_indices(t_frame, env), dtype=np.intp)
+    if ke != k:
+        raise ValueError(
+            f"the policy was trained with an observation history of {k} steps; the env's observation has "
+            f"{ke} (make it with history_length={k})"
+        )
+    frame = np.asarray(_frame_indices(t_frame, e_frame), dtype=np.intp)
+    parts = [frame]
+    past = env.offset("past_observations")
+    for j in range(k):
+        parts.append(np.where(frame >= 0, frame + past + j * e_frame.dim, -1))
+    acts = env.slice("past_actions")
+    parts.append(np.arange(acts.start, acts.stop, dtype=np.intp))
+    return np.concatenate(parts).astype(np.intp)
+
+
+def history_length(layout: Layout | None) -> int:
+    """The observation history length ``k`` of a layout (0: none, or no layout)."""
+    return 0 if layout is None else _split_history(layout)[1]
 
 
 def training_layout(env_id: str | None, env_kwargs: dict[str, Any] | None, obs_shape: tuple[int, ...]):
@@ -305,12 +359,13 @@ def training_layout(env_id: str | None, env_kwargs: dict[str, Any] | None, obs_s
 
 
 class SlicedPolicy:
-    """A trained policy fed the entries of its training observation out of a larger one (see
-    :func:`observation_indices`); ``predict`` as the wrapped policy's."""
+    """A trained policy fed the entries of its training observation out of another one (see
+    :func:`observation_indices`; index ``-1``: a zero); ``predict`` as the wrapped policy's."""
 
     def __init__(self, policy: Any, indices: np.ndarray, obs_dim: int):
         self.policy = policy
         self.indices = np.asarray(indices, dtype=np.intp)
+        self._zero = self.indices < 0
         self.obs_dim = int(obs_dim)
         self.name = getattr(policy, "name", type(policy).__name__)
 
@@ -318,7 +373,10 @@ class SlicedPolicy:
         obs = np.asarray(observation)
         if obs.shape[-1:] != (self.obs_dim,):
             raise ValueError(f"observation must have {self.obs_dim} entries per env, got shape {obs.shape}")
-        return self.policy.predict(obs[..., self.indices], state, episode_start, deterministic)
+        fed = obs[..., np.maximum(self.indices, 0)]
+        if self._zero.any():
+            fed[..., self._zero] = 0.0
+        return self.policy.predict(fed, state, episode_start, deterministic)
 
 
 class SB3Policy:
@@ -439,8 +497,9 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     ``algo``: explicit, else ``config.yml`` next to the zip (key ``algo``), else
     :func:`detect_algo`. ``vecnormalize.pkl`` (or ``<stem>_vecnormalize.pkl``,
     ``best_vecnormalize.pkl`` for ``best_model.zip``) next to the zip is applied. The policy
-    applies to scenarios whose observation size matches the model's; ``config.yml``'s
-    ``env_kwargs.obs_mode`` becomes ``required_env_kwargs``.
+    applies to scenarios of its training task whose observation gives its training one
+    (:func:`observation_indices`); ``config.yml``'s ``env_kwargs.obs_mode`` and
+    ``history_length`` become ``required_env_kwargs``.
     """
     path = Path(path)
     if not path.is_file():
@@ -477,6 +536,9 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
     env_id = cfg.get("env_id")
     frame, layout = training_layout(env_id, env_kwargs, obs_shape)
+    k = history_length(layout)
+    if k:  # a network with an observation history is scored on envs made with the same history
+        required["history_length"] = k
 
     def applies(scenario: Scenario) -> bool:
         if env_id is not None and TASKS.get(env_id, env_id) != TASKS.get(scenario.env_id, scenario.env_id):
@@ -484,6 +546,8 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
         if layout is None:
             return obs_shape == (_obs_dim(scenario),)
         true = scenario.true_config()
+        if k and true.history_length != k:
+            true = dataclasses.replace(true, history_length=k)
         try:
             observation_indices(layout, observation_layout(true))
         except ValueError:

@@ -10,7 +10,15 @@ import numpy as np
 import pytest
 
 import sc_attitude_env  # noqa: F401
-from agents.policies import BASELINES, NEEDS_CASADI, SB3Policy, observation_indices, resolve_policy, trained_agents
+from agents.policies import (
+    BASELINES,
+    NEEDS_CASADI,
+    SB3Policy,
+    history_length,
+    observation_indices,
+    resolve_policy,
+    trained_agents,
+)
 from agents.suites import Scenario
 from baselines.optimal import INSTALL_HINT, is_available
 from sc_attitude_env.envs.layout import core_observation_layout
@@ -122,8 +130,6 @@ def test_trained_networks_refuse_another_frame_or_a_missing_field():
     with pytest.raises(ValueError, match="trained in the orbital frame; the env's frame is 'inertial'"):
         SB3Policy(Net(13), name="o").for_env(gym.make("ScAttitude/ReorientWheels-v0"))
     wheels = gym.make("ScAttitude/ReorientWheels-v0").unwrapped.obs_layout
-    with pytest.raises(ValueError, match="'wheel_momentum' \\(3 entries\\).*no such field"):
-        SB3Policy(Net(10), name="w").for_env(gym.make("ScAttitude/Reorient-v0"), Frame.INERTIAL, wheels)
     pyramid = gym.make("ScAttitude/Reorient-v0", wheels="pyramid")
     with pytest.raises(ValueError, match="'wheel_momentum' \\(3 entries\\).*has 4 entries"):
         SB3Policy(Net(10), name="w").for_env(pyramid, Frame.INERTIAL, wheels)
@@ -145,3 +151,52 @@ def test_baselines_refuse_an_observation_without_their_fields():
         orbital.use_observation_layout(bad)
     with pytest.raises(ValueError, match="observation must have shape \\(7,\\)"):
         ctrl.predict(np.zeros(10, np.float32))
+
+
+def test_history_networks_get_each_past_frame_and_zero_wheel_momenta_on_torquers():
+    """A network trained on a 4-wheel pyramid with a 2-step history, on Reorient-v0 (no wheels) with
+    the same history: each of its 3 frames is the env's frame with zero wheel momenta, the past
+    actions copied; another history length or a wheel field of another size is refused."""
+    import gymnasium as gym
+
+    from sc_attitude_env.envs.config import Frame
+
+    trained = gym.make("ScAttitude/Reorient-v0", wheels="pyramid", history_length=2).unwrapped.obs_layout
+    assert trained.dim == 11 * 3 + 6 and history_length(trained) == 2
+    env = gym.make("ScAttitude/Reorient-v0", history_length=2)
+    lay = env.unwrapped.obs_layout
+    assert lay.dim == 7 * 3 + 6
+    idx = observation_indices(trained, lay)
+    frame = [0, 1, 2, 3, 4, 5, 6, -1, -1, -1, -1]
+    expect = frame + [i + 7 if i >= 0 else -1 for i in frame] + [i + 14 if i >= 0 else -1 for i in frame]
+    np.testing.assert_array_equal(idx, expect + [21, 22, 23, 24, 25, 26])
+
+    class Recorder:
+        observation_space = gym.spaces.Box(-1, 1, (trained.dim,))
+
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            self.seen = np.array(observation)
+            return np.zeros(observation.shape[:-1] + (3,), np.float32), state
+
+    model = Recorder()
+    adapted = SB3Policy(model, name="rec").for_env(env, Frame.INERTIAL, trained)
+    obs, _ = env.reset(seed=3)
+    for _ in range(3):  # a non-trivial history
+        obs, *_ = env.step(np.array([0.5, -0.25, 1.0], np.float32))
+    adapted.predict(np.stack([obs, obs]))
+    seen = model.seen
+    assert seen.shape == (2, trained.dim)
+    for j in range(3):
+        np.testing.assert_array_equal(seen[:, 11 * j : 11 * j + 7], np.stack([obs[7 * j : 7 * j + 7]] * 2))
+        assert np.all(seen[:, 11 * j + 7 : 11 * j + 11] == 0.0)
+    np.testing.assert_array_equal(seen[0, 33:], obs[21:])
+    assert np.all(obs[21:24] == np.array([0.5, -0.25, 1.0], np.float32))
+    with pytest.raises(ValueError, match="observation history of 2 steps; the env's observation has 0"):
+        observation_indices(trained, gym.make("ScAttitude/Reorient-v0").unwrapped.obs_layout)
+    with pytest.raises(
+        ValueError, match="history of 2 steps; the env's observation has 3 \\(make it with history_length=2"
+    ):
+        observation_indices(trained, gym.make("ScAttitude/Reorient-v0", history_length=3).unwrapped.obs_layout)
+    three = gym.make("ScAttitude/ReorientWheels-v0", history_length=2).unwrapped.obs_layout
+    with pytest.raises(ValueError, match="'wheel_momentum' \\(4 entries\\).*has 3 entries"):
+        observation_indices(trained, three)
