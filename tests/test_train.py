@@ -240,7 +240,9 @@ def test_bad_cli_input_lists_valid_env_kwargs(capsys):
 
 
 def test_hyperparams_files_resolve():
-    files = [(algo, None) for algo in train.ALGOS] + [("ppo", train.HYPERPARAMS_DIR / "ppo_time.yml")]
+    files = [(algo, None) for algo in train.ALGOS] + [
+        ("ppo", train.HYPERPARAMS_DIR / f) for f in ("ppo_time.yml", "ppo_fast.yml", "ppo_fast_v2.yml")
+    ]
     for algo, path in files:
         for env_id in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"):
             hp = train.load_hyperparams(algo, env_id, {}, path)
