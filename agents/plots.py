@@ -124,8 +124,9 @@ def plot_metrics(suite: Suite, results: Mapping[str, Any], path: str | Path) -> 
 def plot_robustness(suites: Any, results: Mapping[str, Any], policies: list[str], path: str | Path) -> Path | None:
     """Heatmap of the robustness suites: one row per policy, one column per (class, severity);
     colour and first line: success rate [%]; second line: mean ``Settle/opt`` (true plant; or
-    ``Settle/eig`` without the optimum) over the successes."""
-    from agents.evaluate.robustness import severity_aggregates
+    ``Settle/eig`` without the optimum) over the successes, or the mean settle time [s] on the
+    classes whose true plant has no known optimum (lag, delay, wheels, fault, robust)."""
+    from agents.evaluate.robustness import has_reference, severity_aggregates, underactuated_severities
 
     cols = [(s, sev) for s in suites for sev in s.severities()]
     if not cols or not policies:
@@ -138,18 +139,35 @@ def plot_robustness(suites: Any, results: Mapping[str, Any], policies: list[str]
             if r is None or not r.applicable:
                 continue
             agg = severity_aggregates(s, r)[sev]
+            if agg["success"].total == 0:  # scored on a subset that misses this severity
+                continue
             succ[i, j] = 100.0 * agg["success"].mean
             ratio = agg["settle_ratio_opt"] if agg["settle_ratio_opt"].mean is not None else agg["settle_ratio"]
-            text[i][j] = f"{succ[i, j]:.0f}" + ("" if ratio.mean is None else f"\n{ratio.mean:.2f}")
-    fig, ax = plt.subplots(figsize=(1.0 + 0.85 * len(cols), 1.2 + 0.55 * len(policies)))
+            if has_reference(s) and ratio.mean is not None:
+                settle = f"\n{ratio.mean:.2f}"
+            elif agg["settle_time"].mean is not None:
+                settle = f"\n{agg['settle_time'].mean:.0f} s"
+            else:
+                settle = ""
+            text[i][j] = f"{succ[i, j]:.0f}{settle}"
+    fig, ax = plt.subplots(figsize=(2.0 + 0.75 * len(cols), 2.6 + 0.5 * len(policies)))
     im = ax.imshow(np.ma.masked_invalid(succ), cmap="RdYlGn", vmin=0.0, vmax=100.0, aspect="auto")
     for i in range(len(policies)):
         for j in range(len(cols)):
             ax.text(j, i, text[i][j], ha="center", va="center", fontsize=7)
-    ax.set_xticks(range(len(cols)), [f"{s.name}\n{sev}" for s, sev in cols], fontsize=8)
+    under = {(s.name, sev) for s in suites for sev in underactuated_severities(s)}
+    ticks = [
+        f"{s.name}\n{sev}" + ("\n(underactuated)" if (s.name, sev) in under and "underactuated" not in sev else "")
+        for s, sev in cols
+    ]
+    ax.set_xticks(range(len(cols)), ticks, fontsize=7, rotation=60, ha="right")
     ax.set_yticks(range(len(policies)), policies, fontsize=8)
     fig.colorbar(im, ax=ax, label="success [%]", fraction=0.03)
-    ax.set_title("Robustness: success [%] and settle time / true-plant optimum, per class and severity", fontsize=9)
+    ax.set_title(
+        "Robustness: success [%] (colour, first line) and settle time over the true-plant optimum, "
+        "or in seconds where none is known (second line, successes)",
+        fontsize=9,
+    )
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=90)

@@ -104,6 +104,8 @@ class PolicySpec:
     batched: bool = False
     """True if the policy's ``predict`` takes a batch ``(n, obs_dim)`` (with per-env ``state`` and
     ``episode_start``): the harness then runs a suite's episodes in lockstep, one call per step."""
+    why_not: Callable[[Scenario], str | None] | None = None
+    """Why ``applies(scenario)`` is False, in words (for the report's "n/a"), or None."""
 
     def is_applicable(self, scenario: Scenario) -> bool:
         """False if the scenario names the policies it is for and this is not one of them, or if
@@ -111,6 +113,15 @@ class PolicySpec:
         if scenario.policies is not None and self.name not in scenario.policies:
             return False
         return bool(self.applies(scenario))
+
+    def na_reason(self, scenario: Scenario) -> str | None:
+        """Why the policy is not scored on ``scenario`` (None if it is)."""
+        if scenario.policies is not None and self.name not in scenario.policies:
+            return f"the scenario is for {', '.join(scenario.policies)} only"
+        if self.applies(scenario):
+            return None
+        reason = self.why_not(scenario) if self.why_not is not None else None
+        return reason or "the policy's applicability rule rejects the scenario"
 
     @classmethod
     def from_object(cls, policy: Any, name: str | None = None) -> PolicySpec:
@@ -236,6 +247,15 @@ def baseline_spec(name: str) -> PolicySpec:
     def applies(scenario: Scenario) -> bool:
         return scenario.frame in frames and (scenario.rest_to_rest or not rest_only) and subset(scenario)
 
+    def why_not(scenario: Scenario) -> str | None:
+        if scenario.frame not in frames:
+            return f"defined for the {'/'.join(f.value for f in frames)} frame only"
+        if rest_only and not scenario.rest_to_rest:
+            return "rest-to-rest slews only"
+        if not subset(scenario):
+            return "scored on a stated subset of each suite"
+        return None
+
     def build(env: Any, scenario: Scenario) -> Any:
         gains = dict(scenario.policy_kwargs.get(name, {}))
         return cls.from_env(env, **gains)
@@ -249,6 +269,7 @@ def baseline_spec(name: str) -> PolicySpec:
         "baseline",
         path,
         batched=True,  # AttitudePolicy.predict takes (n_envs, obs_dim) batches
+        why_not=why_not,
     )
 
 
@@ -540,19 +561,26 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     if k:  # a network with an observation history is scored on envs made with the same history
         required["history_length"] = k
 
-    def applies(scenario: Scenario) -> bool:
+    def why_not(scenario: Scenario) -> str | None:
+        """Why the model is not scored on ``scenario`` (another task, frame or observation), or None."""
         if env_id is not None and TASKS.get(env_id, env_id) != TASKS.get(scenario.env_id, scenario.env_id):
-            return False
+            return f"trained on {env_id}, another task than {scenario.env_id}'s"
         if layout is None:
-            return obs_shape == (_obs_dim(scenario),)
+            dim = _obs_dim(scenario)
+            return None if obs_shape == (dim,) else f"the model reads {obs_shape} observations, the env gives {dim}"
         true = scenario.true_config()
         if k and true.history_length != k:
             true = dataclasses.replace(true, history_length=k)
         try:
             observation_indices(layout, observation_layout(true))
-        except ValueError:
-            return False
-        return frame is None or true.frame is frame
+        except ValueError as exc:
+            return str(exc)
+        if frame is not None and true.frame is not frame:
+            return f"trained in the {frame.value} frame, the env's is {true.frame.value}"
+        return None
+
+    def applies(scenario: Scenario) -> bool:
+        return why_not(scenario) is None
 
     return PolicySpec(
         label,
@@ -563,6 +591,7 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
         kind,
         str(path),
         batched=True,  # SB3's predict takes (n_envs, obs_dim) batches
+        why_not=why_not,
     )
 
 
@@ -583,8 +612,16 @@ def load_rllib(path: str | Path, name: str | None = None, kind: str = "rllib") -
     required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
     env_id = policy.meta.get("env_id")
 
+    def why_not(scenario: Scenario) -> str | None:
+        dim = _obs_dim(scenario)
+        if obs_shape != (dim,):
+            return f"the checkpoint reads {obs_shape} observations, the env gives {dim}"
+        if env_id is not None and env_id != scenario.env_id:
+            return f"trained on {env_id}, the scenario runs {scenario.env_id}"
+        return None
+
     def applies(scenario: Scenario) -> bool:
-        return obs_shape == (_obs_dim(scenario),) and (env_id is None or env_id == scenario.env_id)
+        return why_not(scenario) is None
 
     algo = str(policy.meta.get("algo", "rllib")).upper()
     return PolicySpec(
@@ -595,6 +632,7 @@ def load_rllib(path: str | Path, name: str | None = None, kind: str = "rllib") -
         applies,
         kind,
         str(policy.checkpoint),
+        why_not=why_not,
     )
 
 

@@ -35,13 +35,34 @@ Suites (``python -m agents.evaluate --describe`` prints this as markdown):
   nominal one (``nominal_config``): ``inertia`` moments x U(1 -+ e) with products of inertia
   U(-e/4, e/4) x mean moment, e = 20/35/50 % (SPEC 8.5, redrawn until physical); ``authority``
   torque 1.0/0.5/0.3 of the commanded; ``disturbance`` v1 a constant body-fixed torque of
-  2/5/10 % of the bound on every axis (random signs; the env's ``disturbance_body_bias``). The
-  env seed of a slew is the same in every severity and
-  class, so every policy meets the same conditions (paired).
+  2/5/10 % of the bound on every axis (random signs; the env's ``disturbance_body_bias``); v2 adds
+  orbit-periodic terms at ``n`` and ``2 n`` of half that magnitude each (the env's
+  ``disturbance_periodic_1/2``, random directions and phases drawn from the scenario's seed). The
+  env seed of a slew is the same in every severity and class, so every policy meets the same
+  conditions (paired): the same plant draws and the same sensor-noise streams.
+* ``lag`` v1, ``delay`` v1, ``noise`` v1 (robustness, the same 10 slews and spacecraft):
+  first-order actuator lag ``tau`` = 0.5/1/2 s (``actuator_lag``); command delay 1/2/3 control
+  steps (``actuator_delay``); star tracker and MEMS gyro at the Robust-v0 numbers times 1/10/50
+  (``star_tracker_sigma``, ``gyro_*``; success judged on the true state).
+* ``wheels`` v1: ``ScAttitude/ReorientWheels-v0`` (3 orthogonal wheels of 8 N m s): 10 slews of
+  120-179.5 deg whose bang-bang eigenaxis slew needs at least 1.1 times a wheel's capacity, from
+  wheels at rest or with one wheel at 50 / 90 % of capacity.
+* ``fault`` v1: a wheel fails at 30-60 % of the slew (estimated eigenaxis time): on the 4-wheel
+  pyramid one wheel off or stuck at half its torque bound; the hardest severity is 3 orthogonal
+  wheels with one off (underactuated, ``meta["underactuated"]``).
+* ``robust`` v1: ``ScAttitude/Robust-v0`` with every range of its defaults times 0.5/1/1.5 (the
+  plant is drawn by the env from the scenario's seed); the policy's model is the pyramid
+  spacecraft without the effects.
+
+``inertia``, ``authority``, ``disturbance`` and ``noise`` compare the settle time with the true
+plant's minimum time (a rigid body with torque bounds; for ``disturbance`` without the disturbance);
+on the others the true plant (actuator dynamics, wheel capacity, faults, drawn parameters) has no
+known optimum, and the report gives the settle time in seconds.
 
 Suites are registered (:func:`register_suite`) with their size and whether the bare
-``python -m agents.evaluate`` runs them (today: all of them; ``--suite all`` runs every registered
-suite).
+``python -m agents.evaluate`` runs them (:data:`DEFAULT_SUITES`: the four nominal suites and
+:data:`DEFAULT_ROBUSTNESS`, chosen to keep the main job under 2 minutes; ``--suite all`` runs every
+registered suite).
 """
 
 from __future__ import annotations
@@ -75,6 +96,7 @@ __all__ = [
     "Suite",
     "SUITES",
     "DEFAULT_SUITES",
+    "DEFAULT_ROBUSTNESS",
     "SUITE_SEEDS",
     "get_suite",
     "suite_names",
@@ -616,39 +638,61 @@ def _robustness_suite(
     cls: str,
     version: int,
     description: str,
-    severities: tuple[float, ...],
+    severities: tuple[Any, ...],
     labels: tuple[str, ...],
     display: tuple[str, ...],
     perturb: Any,
     n: int | None,
     seed: int | None,
+    *,
+    env_id: str = REORIENT,
+    base_config: Mapping[str, Any] | None = None,
+    slew: Any = None,
+    reference: bool = True,
+    meta: Any = None,
 ) -> Suite:
     """Scenario ``j`` is slew ``j // S`` at severity ``j % S`` (``S`` severities, so the first
     ``n`` scenarios cover every severity); ``labels`` go into the scenario names, ``display`` into
-    ``meta["severity"]``. ``perturb(config, severity, rng) -> config`` gives the true plant; the
-    policy's model is the nominal config."""
+    ``meta["severity"]``. ``perturb(config, severity, rng, q, target)`` gives the true plant, or
+    ``(true, nominal)`` when the policy's model differs from ``base_config`` (default: the
+    ``SPACECRAFT`` with a 30 s hold); the policy's model is the nominal config. ``slew(base, i)``
+    gives slew ``i`` (default: :func:`_robust_slew`, the same in every class); ``reference``: the
+    settle time is compared with the true plant's minimum time (only where the true plant is a
+    rigid body with torque bounds); ``meta(k)``: more per-severity ``meta``."""
     base = ROBUST_SEED if seed is None else int(seed)
     size = ROBUST_SLEWS * len(severities)
     n = size if n is None else int(n)
-    nominal = {"frame": "inertial", **SPACECRAFT, "hold_time": ROBUST_HOLD}
+    nominal = (
+        dict(base_config) if base_config is not None else {"frame": "inertial", **SPACECRAFT, "hold_time": ROBUST_HOLD}
+    )
+    slew = _robust_slew if slew is None else slew
     scenarios = []
     for j in range(n):
         i, k = divmod(j, len(severities))
-        q, target, kind = _robust_slew(base, i)
+        q, target, kind = slew(base, i)
         rng = np.random.default_rng([base, ROBUST_CLASSES.index(cls) + 1, k, i])
-        true = perturb(dict(nominal), severities[k], rng)
+        out = perturb(dict(nominal), severities[k], rng, q, target)
+        true, model = out if isinstance(out, tuple) else (out, nominal)
         scenarios.append(
             Scenario(
                 name=f"{cls}-{labels[k]}-{i:03d}",
-                env_id=REORIENT,
+                env_id=env_id,
                 config=true,
                 options={"attitude": q, "target": target, "rate": (0.0, 0.0, 0.0)},
                 seed=base * 1000 + i,  # the same env seed at every severity and in every class
                 max_episode_steps=ROBUST_STEPS,
                 rest_to_rest=True,
-                eigenaxis_reference=True,
-                nominal_config=None if _freeze(true) == _freeze(nominal) else nominal,
-                meta=_meta(q, target, kind=kind, perturbation=cls, severity=display[k], level=k),
+                eigenaxis_reference=reference,
+                nominal_config=None if _freeze(true) == _freeze(model) else model,
+                meta=_meta(
+                    q,
+                    target,
+                    kind=kind,
+                    perturbation=cls,
+                    severity=display[k],
+                    level=k,
+                    **({} if meta is None else meta(k)),
+                ),
             )
         )
     return Suite(
@@ -663,19 +707,27 @@ def _robustness_suite(
     )
 
 
-def _perturb_inertia(config: dict, eps: float, rng: np.random.Generator) -> dict:
+def _perturb_inertia(config: dict, eps: float, rng: np.random.Generator, *slew: Any) -> dict:
     return {**config, "inertia": perturbed_inertia(config["inertia"], eps, rng)}
 
 
-def _perturb_authority(config: dict, a: float, rng: np.random.Generator) -> dict:
+def _perturb_authority(config: dict, a: float, rng: np.random.Generator, *slew: Any) -> dict:
     if a == 1.0:
         return config
     return {**config, "max_torque": tuple(a * np.asarray(config["max_torque"], dtype=np.float64))}
 
 
-def _perturb_disturbance(config: dict, s: float, rng: np.random.Generator) -> dict:
+def _perturb_disturbance(config: dict, s: float, rng: np.random.Generator, *slew: Any) -> dict:
     signs = np.where(rng.random(3) < 0.5, -1.0, 1.0)
-    return {**config, "disturbance_body_bias": tuple(s * signs * np.asarray(config["max_torque"], dtype=np.float64))}
+    bound = float(np.max(config["max_torque"]))
+    return {
+        **config,
+        "disturbance_body_bias": tuple(s * signs * np.asarray(config["max_torque"], dtype=np.float64)),
+        # orbit-periodic part (SPEC 8.3): c_1 sin(n t + phi_1) + c_2 sin(2 n t + phi_2), |c_k| = s/2
+        # of the bound each, random directions and phases drawn by the env from the scenario's seed
+        "disturbance_periodic_1": (0.5 * s * bound, 0.5 * s * bound),
+        "disturbance_periodic_2": (0.5 * s * bound, 0.5 * s * bound),
+    }
 
 
 def inertia_suite(n: int | None = None, seed: int | None = None) -> Suite:
@@ -711,19 +763,337 @@ def authority_suite(n: int | None = None, seed: int | None = None) -> Suite:
 
 
 def disturbance_suite(n: int | None = None, seed: int | None = None) -> Suite:
-    """Acquire and hold (30 s) under a constant body-fixed disturbance torque of 2/5/10 % of the
-    bound on every axis (the policy's model has none)."""
+    """Acquire and hold (30 s) under a constant body-fixed torque of 2/5/10 % of the bound on every
+    axis plus orbit-periodic terms at ``n`` and ``2 n`` of half that each (the policy's model has none)."""
     return _robustness_suite(
         "disturbance",
-        1,
-        "acquire and hold 30 s; constant body-fixed disturbance of 2/5/10 % of the bound on every axis, "
-        "policy built without it",
+        2,
+        "acquire and hold 30 s; constant body-fixed disturbance of 2/5/10 % of the bound on every axis "
+        "plus orbit-periodic terms (orbit rate n and 2n, each half that, random directions and phases), "
+        "policy built without them",
         DISTURBANCE_SEVERITIES,
         ("2", "5", "10"),
         ("2%", "5%", "10%"),
         _perturb_disturbance,
         n,
         seed,
+    )
+
+
+# --- actuator dynamics and sensors (the Reorient-v0 spacecraft, torquers) ---------------------------
+
+LAG_SEVERITIES = (0.5, 1.0, 2.0)
+"""Lag class: first-order actuator lag ``tau`` [s] (the env's ``actuator_lag``) on every axis."""
+DELAY_SEVERITIES = (1, 2, 3)
+"""Delay class: pure command delay [control steps of 0.2 s] (the env's ``actuator_delay``)."""
+NOISE_SEVERITIES = (1.0, 10.0, 50.0)
+"""Noise class: the Robust-v0 sensors (MEMS grade, :data:`MEMS_SENSORS`) times 1, 10 and 50."""
+MEMS_SENSORS = {
+    "star_tracker_sigma": (10.0, 10.0, 50.0),  # arcsec: cross-boresight x, y; boresight z
+    "gyro_arw": 1e-4,  # rad/s^(1/2)
+    "gyro_rrw": 1e-6,  # rad/s^(3/2)
+    "gyro_bias_sigma": 1e-4,  # rad/s (about 20 deg/h)
+}
+"""The sensor numbers of ``ScAttitude/Robust-v0`` (SPEC 8.4), stated here so that a change of the
+env's defaults cannot change the suite (``tests/test_suites.py`` checks they agree)."""
+
+
+def _perturb_lag(config: dict, tau: float, rng: np.random.Generator, *slew: Any) -> dict:
+    return {**config, "actuator_lag": float(tau)}
+
+
+def _perturb_delay(config: dict, k: int, rng: np.random.Generator, *slew: Any) -> dict:
+    return {**config, "actuator_delay": int(k)}
+
+
+def _perturb_noise(config: dict, m: float, rng: np.random.Generator, *slew: Any) -> dict:
+    return {
+        **config,
+        "star_tracker_sigma": tuple(m * np.asarray(MEMS_SENSORS["star_tracker_sigma"])),
+        **{k: m * MEMS_SENSORS[k] for k in ("gyro_arw", "gyro_rrw", "gyro_bias_sigma")},
+    }
+
+
+def lag_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) with a first-order actuator lag of 0.5/1/2 s the policy does not model."""
+    return _robustness_suite(
+        "lag",
+        1,
+        "acquire and hold 30 s; first-order actuator lag tau = 0.5/1/2 s on every axis, policy built without it",
+        LAG_SEVERITIES,
+        ("0.5", "1", "2"),
+        ("τ 0.5 s", "τ 1 s", "τ 2 s"),
+        _perturb_lag,
+        n,
+        seed,
+        reference=False,  # the actuator is no longer a torque source: no rigid-body optimum applies
+    )
+
+
+def delay_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) with the command delayed 1/2/3 control steps (0.2-0.6 s)."""
+    return _robustness_suite(
+        "delay",
+        1,
+        "acquire and hold 30 s; command delayed 1/2/3 control steps (0.2/0.4/0.6 s), policy built without it",
+        DELAY_SEVERITIES,
+        ("1", "2", "3"),
+        ("1 step", "2 steps", "3 steps"),
+        _perturb_delay,
+        n,
+        seed,
+        reference=False,
+    )
+
+
+def noise_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) from a star tracker and a MEMS gyro (the Robust-v0 numbers) times 1/10/50;
+    success is judged on the true attitude and rate."""
+    return _robustness_suite(
+        "noise",
+        1,
+        "acquire and hold 30 s measured by a star tracker (10, 10, 50 arcsec) and a MEMS gyro (ARW 1e-4 "
+        "rad/s^1/2, RRW 1e-6 rad/s^3/2, bias 1e-4 rad/s: the Robust-v0 sensors) times 1/10/50; success on "
+        "the true state",
+        NOISE_SEVERITIES,
+        ("1x", "10x", "50x"),
+        ("MEMS ×1", "MEMS ×10", "MEMS ×50"),
+        _perturb_noise,
+        n,
+        seed,
+    )
+
+
+# --- reaction wheels and their faults ----------------------------------------------------------------
+
+REORIENT_WHEELS = "ScAttitude/ReorientWheels-v0"
+ROBUST = "ScAttitude/Robust-v0"
+WHEELS = {"wheel_inertia": 0.02, "wheel_max_speed": 400.0, "wheel_max_torque": 1.0}
+"""The wheels of ReorientWheels-v0 and Robust-v0: ``I_w`` [kg m^2], ``Omega_max`` [rad/s], ``u_max``
+[N m]: a capacity of 8 N m s each."""
+WHEEL_CAPACITY = WHEELS["wheel_inertia"] * WHEELS["wheel_max_speed"]
+WHEELS_SEVERITIES = (0.0, 0.5, 0.9)
+"""Wheels class: slews that need more than a wheel's capacity, starting with one wheel (random
+wheel and sign) at this fraction of its capacity and the others at rest (so that the total momentum
+fits every attitude at rest)."""
+WHEELS_BINDING = 1.1
+"""A wheels-class slew needs at least this many times a wheel's capacity (the estimate below)."""
+WHEELS_ANGLE_DEG = (120.0, 179.5)
+FAULT_SEVERITIES = ("off", "stuck", "underactuated")
+"""Fault class: one wheel of the 4-wheel pyramid off (zero torque) or stuck (half its torque bound)
+mid-slew; the hardest: three orthogonal wheels with one off (underactuated about that axis)."""
+FAULT_STUCK_LEVEL = 0.5
+FAULT_WINDOW = (0.3, 0.6)
+"""The fault strikes at this fraction (uniform) of the slew's time estimate (mid-slew)."""
+ROBUST_SEVERITIES = (0.5, 1.0, 1.5)
+"""Robust class: every range of the Robust-v0 defaults (:data:`ROBUST_DEFAULTS`) times 0.5/1/1.5."""
+ROBUST_DEFAULTS = {
+    "star_tracker_sigma": (10.0, 10.0, 50.0),
+    "gyro_arw": 1e-4,
+    "gyro_rrw": 1e-6,
+    "gyro_bias_sigma": 1e-4,
+    "actuator_lag": 0.2,
+    "disturbance_body": (0.0, 0.02),
+    "disturbance_reference": (0.0, 0.02),
+    "disturbance_periodic_1": (0.0, 0.005),
+    "disturbance_periodic_2": (0.0, 0.005),
+    "inertia_uncertainty": 0.2,
+    "inertia_product_uncertainty": 0.05,
+    "torque_authority_min": 0.7,
+    "misalignment_max": math.radians(0.5),
+    "fault_probability": 0.1,
+    "fault_mode": "off",
+    "fault_time": (0.0, 50.0),
+}
+"""The effects of ``ScAttitude/Robust-v0`` (its default config, stated here so that a change of the
+env's defaults cannot change the suite; ``tests/test_suites.py`` checks they agree)."""
+EFFECTS_OFF = {
+    "star_tracker_sigma": (0.0, 0.0, 0.0),
+    "gyro_arw": 0.0,
+    "gyro_rrw": 0.0,
+    "gyro_bias_sigma": 0.0,
+    "actuator_lag": 0.0,
+    "disturbance_body": (0.0, 0.0),
+    "disturbance_reference": (0.0, 0.0),
+    "disturbance_periodic_1": (0.0, 0.0),
+    "disturbance_periodic_2": (0.0, 0.0),
+    "inertia_uncertainty": 0.0,
+    "inertia_product_uncertainty": 0.0,
+    "torque_authority_min": 1.0,
+    "misalignment_max": 0.0,
+    "fault_probability": 0.0,
+}
+"""Every effect of :data:`ROBUST_DEFAULTS` off: the nominal model on the Robust-v0 id."""
+
+
+def _accel_estimate(axis: np.ndarray) -> tuple[np.ndarray, float]:
+    """``(|J_i e_i|, phi''_max)`` of an eigenaxis slew about body ``axis`` at the SPACECRAFT torque
+    bound, without the gyroscopic term: the most constraining axis saturates."""
+    jn = np.asarray(SPACECRAFT["inertia"]) * np.abs(axis)
+    mt = np.asarray(SPACECRAFT["max_torque"])
+    return jn, float(np.min(mt[jn > 0] / jn[jn > 0]))
+
+
+def wheel_need(q: Any, target: Any) -> float:
+    """Peak momentum [N m s] one body-axis wheel must store on the bang-bang eigenaxis slew
+    ``q -> target`` at the torque bound, without the gyroscopic term (Petrov, Bodner & Alekseev
+    1970, its classical limit): ``max_i |J_i e_i| sqrt(phi phi''_max)``."""
+    d = quat_mul(np.array([q[0], -q[1], -q[2], -q[3]]), np.asarray(target, dtype=np.float64))
+    v = np.asarray(d[1:], dtype=np.float64)
+    s = float(np.linalg.norm(v))
+    if s == 0.0:
+        return 0.0
+    angle = float(error_angle(q, target))
+    jn, acc = _accel_estimate(v / s)
+    return float(np.max(jn) * math.sqrt(angle * acc))
+
+
+def slew_time_estimate(q: Any, target: Any) -> float:
+    """Rest-to-rest eigenaxis slew time [s] ``2 sqrt(phi / phi''_max)`` (no gyroscopic term)."""
+    d = quat_mul(np.array([q[0], -q[1], -q[2], -q[3]]), np.asarray(target, dtype=np.float64))
+    v = np.asarray(d[1:], dtype=np.float64)
+    s = float(np.linalg.norm(v))
+    if s == 0.0:
+        return 0.0
+    _, acc = _accel_estimate(v / s)
+    return 2.0 * math.sqrt(float(error_angle(q, target)) / acc)
+
+
+def _binding_slew(base: int, i: int) -> tuple[np.ndarray, np.ndarray, str]:
+    """Slew ``i`` of the wheels class: 120-179.5 deg about a random axis, redrawn until one
+    body-axis wheel must store at least 1.1 times its capacity (:func:`wheel_need`)."""
+    rng = np.random.default_rng([base, ROBUST_CLASSES.index("wheels") + 1, 99, i])
+    for _ in range(10_000):
+        target = random_quaternion(rng)
+        angle = math.radians(rng.uniform(*WHEELS_ANGLE_DEG))
+        q = quat_mul(target, axis_angle_to_quat(_unit_vector(rng), angle))
+        q = -q if rng.random() < 0.5 else q
+        if wheel_need(q, target) >= WHEELS_BINDING * WHEEL_CAPACITY:
+            return q, target, "capacity-binding"
+    raise RuntimeError("no capacity-binding slew drawn")  # pragma: no cover
+
+
+def _wheel_config(layout: str) -> dict[str, Any]:
+    """The SPACECRAFT with a 30 s hold on ``layout`` wheels (``wheel_axes`` None: the layout's own,
+    not the env default's)."""
+    return {
+        "frame": "inertial",
+        **SPACECRAFT,
+        "hold_time": ROBUST_HOLD,
+        "wheels": layout,
+        "wheel_axes": None,
+        "wheel_initial_momentum": 0.0,
+        **WHEELS,
+    }
+
+
+def _perturb_wheels(config: dict, f: float, rng: np.random.Generator, *slew: Any) -> dict:
+    h0 = np.zeros(3)
+    k = int(rng.integers(3))
+    h0[k] = (1.0 if rng.random() < 0.5 else -1.0) * f * WHEEL_CAPACITY
+    return config if f == 0.0 else {**config, "wheel_initial_momentum": tuple(h0)}
+
+
+def _perturb_fault(config: dict, mode: str, rng: np.random.Generator, q: Any, target: Any) -> Any:
+    t_f = rng.uniform(*FAULT_WINDOW) * slew_time_estimate(q, target)
+    t_f = math.ceil(t_f / SPACECRAFT["control_dt"] - 1e-9) * SPACECRAFT["control_dt"]
+    nominal = config
+    if mode == "underactuated":
+        nominal = {**config, "wheels": "orthogonal"}
+    n_wheels = 3 if mode == "underactuated" else 4
+    fault = {
+        "fault_probability": 1.0,
+        "fault_actuator": int(rng.integers(n_wheels)),
+        "fault_time": float(t_f),
+        "fault_mode": "stuck" if mode == "stuck" else "off",
+        **({"fault_stuck_level": FAULT_STUCK_LEVEL} if mode == "stuck" else {}),
+    }
+    return {**nominal, **fault}, nominal
+
+
+def _perturb_robust(config: dict, s: float, rng: np.random.Generator, *slew: Any) -> dict:
+    d = ROBUST_DEFAULTS
+    out = {**config, "fault_mode": d["fault_mode"], "fault_time": d["fault_time"]}
+    out["star_tracker_sigma"] = tuple(s * np.asarray(d["star_tracker_sigma"]))
+    for k in (
+        "gyro_arw",
+        "gyro_rrw",
+        "gyro_bias_sigma",
+        "actuator_lag",
+        "inertia_uncertainty",
+        "inertia_product_uncertainty",
+        "misalignment_max",
+    ):
+        out[k] = s * d[k]
+    for k in ("disturbance_body", "disturbance_reference", "disturbance_periodic_1", "disturbance_periodic_2"):
+        out[k] = tuple(s * np.asarray(d[k]))
+    out["torque_authority_min"] = 1.0 - s * (1.0 - d["torque_authority_min"])
+    out["fault_probability"] = min(1.0, s * d["fault_probability"])
+    return out
+
+
+def wheels_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) on ReorientWheels-v0 (3 orthogonal wheels of 8 N m s): slews that need
+    more momentum than a wheel holds, from wheels at rest, or one wheel at 50 / 90 % of capacity."""
+    return _robustness_suite(
+        "wheels",
+        1,
+        "acquire and hold 30 s on 3 orthogonal wheels of 8 N m s (ReorientWheels-v0): 120-179.5 deg slews "
+        "whose bang-bang eigenaxis slew needs >= 1.1x a wheel's capacity, wheels at rest or one wheel at "
+        "50/90 % of capacity at the start",
+        WHEELS_SEVERITIES,
+        ("rest", "50", "90"),
+        ("h0 0", "h0 50%", "h0 90%"),
+        _perturb_wheels,
+        n,
+        seed,
+        env_id=REORIENT_WHEELS,
+        base_config=_wheel_config("orthogonal"),
+        slew=_binding_slew,
+        reference=False,  # the wheel capacity is not in the rigid-body optimum
+    )
+
+
+def fault_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) through a wheel failure mid-slew on the 4-wheel pyramid (one wheel off,
+    or stuck at half its torque), and on 3 orthogonal wheels with one off (underactuated)."""
+    return _robustness_suite(
+        "fault",
+        1,
+        "acquire and hold 30 s through a wheel failure at 30-60 % of the slew on the 4-wheel pyramid "
+        "(ReorientWheels-v0 wheels): one wheel off, one stuck at half its torque bound; hardest severity "
+        "(underactuated): 3 orthogonal wheels, one off",
+        FAULT_SEVERITIES,
+        ("off", "stuck", "under"),
+        ("pyramid, 1 off", "pyramid, 1 stuck", "3 orth., 1 off (underactuated)"),
+        _perturb_fault,
+        n,
+        seed,
+        env_id=REORIENT_WHEELS,
+        base_config=_wheel_config("pyramid"),
+        reference=False,
+        meta=lambda k: {"underactuated": FAULT_SEVERITIES[k] == "underactuated"},
+    )
+
+
+def robust_suite(n: int | None = None, seed: int | None = None) -> Suite:
+    """Acquire and hold (30 s) on ScAttitude/Robust-v0 with every range of its defaults times 0.5/1/1.5
+    (per-episode draws from the scenario's seed: the same plant for every policy)."""
+    return _robustness_suite(
+        "robust",
+        1,
+        "acquire and hold 30 s on Robust-v0 (4-wheel pyramid, star tracker and MEMS gyro, 0.2 s motor lag, "
+        "disturbances, inertia, authority and misalignment draws, 10 % wheel failures) with every range "
+        "of its defaults times 0.5/1/1.5; policy built from the pyramid spacecraft without the effects",
+        ROBUST_SEVERITIES,
+        ("0.5x", "1x", "1.5x"),
+        ("×0.5", "×1 (Robust-v0)", "×1.5"),
+        _perturb_robust,
+        n,
+        seed,
+        env_id=ROBUST,
+        base_config={**_wheel_config("pyramid"), **EFFECTS_OFF},
+        reference=False,  # the plant is drawn inside the env: no known true-plant optimum
     )
 
 
@@ -765,9 +1135,23 @@ register_suite("paper", paper_suite, None)
 register_suite("slew", slew_suite, SLEW_SIZE)
 register_suite("tumble", tumble_suite, TUMBLE_SIZE)
 register_suite("orbital", orbital_suite, ORBITAL_SIZE)
-register_suite("inertia", inertia_suite, None, group="robustness")
-register_suite("authority", authority_suite, None, group="robustness")
-register_suite("disturbance", disturbance_suite, None, group="robustness")
+DEFAULT_ROBUSTNESS = ("disturbance", "delay", "fault")
+"""The robustness classes the bare ``python -m agents.evaluate`` runs (one per family: external
+torques, actuator dynamics, wheels and their faults), chosen to keep the main job under 2 minutes
+with a warm cache on 2 cores; ``--suite all`` runs all nine classes."""
+
+for _name, _build in (
+    ("inertia", inertia_suite),
+    ("authority", authority_suite),
+    ("disturbance", disturbance_suite),
+    ("lag", lag_suite),
+    ("delay", delay_suite),
+    ("noise", noise_suite),
+    ("wheels", wheels_suite),
+    ("fault", fault_suite),
+    ("robust", robust_suite),
+):
+    register_suite(_name, _build, None, default=_name in DEFAULT_ROBUSTNESS, group="robustness")
 
 
 def default_suites() -> tuple[str, ...]:

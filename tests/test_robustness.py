@@ -190,7 +190,7 @@ def test_headline_worst_and_mean_class():
     assert rows["Zero"].worst_success == 0.0 and rows["Zero"].classes == {"inertia": 0.0, "authority": 0.0}
     assert rows["lyapunov"].settle_reference == "eigenaxis" and rows["lyapunov"].settle_ratio > 1.0
     md = board.markdown()
-    assert "## Robustness" in md and "| lyapunov | inertia | 100 | 100 | 100 | 100 |" in md
+    assert "## Robustness" in md and "| lyapunov | inertia | 100 | 100 | 2/2 | 100 | 100 |" in md
     csv_rows = [r for r in board.rows() if r["suite"] == "authority" and r["policy"] == "lyapunov"]
     assert [r["severity"] for r in csv_rows] == ["all", "×1.0", "×0.5", "×0.3"]
     assert board.to_dict()["robustness"]["headline"]["Zero"]["worst_success"] == 0.0
@@ -237,16 +237,20 @@ def test_wheel_env_reports_its_momentum_metrics():
 
 
 def test_disturbance_suite_defeats_law_12_and_not_the_pid():
-    """The measured effect of the class: a constant 5 % (per axis) body torque leaves law (12)
-    2 asin(|M_d| / alpha) = 1.24 deg off, outside the 1 deg tolerance; the PID's integral removes it."""
+    """The measured effect of the class: a constant 5 % (per axis) body torque alone would leave
+    law (12) 2 asin(|M_d| / alpha) = 1.24 deg off, outside the 1 deg tolerance; the v2 periodic part
+    (random direction, up to half as large) can cancel some of it, so at 5 % law (12) fails on some
+    slews, at 10 % on all; the PID's integral removes the bias and tracks the slow periodic part."""
     suite = get_suite("disturbance", episodes=6)  # slews 000, 001 at 2, 5, 10 %
     for sc in suite:
         s = (0.02, 0.05, 0.10)[sc.meta["level"]]
         assert np.allclose(np.abs(sc.config["disturbance_body_bias"]), s) and sc.perturbed
-        assert "disturbance_body_bias" not in sc.nominal_config
+        assert sc.config["disturbance_periodic_1"] == pytest.approx((s / 2, s / 2))
+        assert "disturbance_body_bias" not in sc.nominal_config and "disturbance_periodic_1" not in sc.nominal_config
     lyap = evaluate("lyapunov", suite, keep_history=False)
     pid = evaluate("pid", suite, keep_history=False)
     status = {ep.scenario: ep.status.value for ep in lyap.episodes}
-    assert [status[sc.name] for sc in suite if sc.meta["level"] == 0] == ["success"] * 2  # 0.50 deg off
-    assert [status[sc.name] for sc in suite if sc.meta["level"] > 0] == ["timeout"] * 4
+    assert [status[sc.name] for sc in suite if sc.meta["level"] == 0] == ["success"] * 2
+    assert "timeout" in [status[sc.name] for sc in suite if sc.meta["level"] == 1]
+    assert [status[sc.name] for sc in suite if sc.meta["level"] == 2] == ["timeout"] * 2
     assert all(ep.status.value == "success" for ep in pid.episodes)

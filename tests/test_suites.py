@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from agents.suites import (
+    DEFAULT_ROBUSTNESS,
     DEFAULT_SUITES,
     NEAR_PI_DEG,
     ORBITAL,
@@ -27,7 +28,13 @@ PINNED = {
     "orbital": (1, 24, "26a454bb1ab27a0d"),
     "inertia": (1, 30, "8e9d9ae0898fb328"),
     "authority": (1, 30, "93cfa87fe3437720"),
-    "disturbance": (1, 30, "b1bcf16b063ac90c"),
+    "disturbance": (2, 30, "049572f1a183d36c"),
+    "lag": (1, 30, "25a4e6cb07e97d5e"),
+    "delay": (1, 30, "fd43afb9877fd09f"),
+    "noise": (1, 30, "db2cded54cbc786d"),
+    "wheels": (1, 30, "010e3323ee350bdd"),
+    "fault": (1, 30, "ba9bb397ebe1727d"),
+    "robust": (1, 30, "74b62d13d38cf544"),
 }
 
 
@@ -43,7 +50,10 @@ def test_suite_is_pinned(name):
 
 
 def test_default_suites_are_known():
-    assert set(DEFAULT_SUITES) == set(SUITES) == set(PINNED)
+    assert set(SUITES) == set(PINNED)
+    nominal = {n for n in SUITES if get_suite(n).group == "nominal"}
+    assert set(DEFAULT_SUITES) == nominal | set(DEFAULT_ROBUSTNESS)  # the README states this choice
+    assert set(DEFAULT_ROBUSTNESS) < {n for n in SUITES if get_suite(n).group == "robustness"}
 
 
 @pytest.mark.parametrize("name", sorted(PINNED))

@@ -27,7 +27,7 @@ import numpy as np
 from agents.evaluate.results import EpisodeResult, EpisodeStatus
 from agents.metrics import History, episode_metrics
 
-__all__ = ["PolicyError", "history_from_infos", "run_batch", "wheel_capacity"]
+__all__ = ["PolicyError", "fault_time", "history_from_infos", "run_batch", "wheel_capacity"]
 
 
 class PolicyError(Exception):
@@ -57,7 +57,18 @@ def history_from_infos(infos: Sequence[Mapping[str, Any]], rewards: Sequence[flo
         fuel=np.array([i["fuel"] for i in infos]),
         wheel_momentum=wheels,
         wheel_capacity=wheel_capacity(cfg) if wheels is not None else None,
+        fault_time=fault_time(infos[0]),
     )
+
+
+def fault_time(info: Mapping[str, Any]) -> float | None:
+    """Onset [s] of the episode's actuator fault from the env's ``info["fault"]`` (failed actuator
+    or -1, fault time or inf; drawn at reset, so the reset ``info`` has it), or None: no fault."""
+    fault = info.get("fault")
+    if fault is None:
+        return None
+    actuator, t = (float(x) for x in np.asarray(fault, dtype=np.float64).reshape(-1)[:2])
+    return t if actuator >= 0.0 and np.isfinite(t) else None
 
 
 def wheel_capacity(cfg: Any) -> np.ndarray | None:
