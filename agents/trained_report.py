@@ -43,6 +43,7 @@ TARGETS = {
     "seeds_success": 0.95,
     "seeds": 5,
     "wall_s": 1800.0,
+    "robust_middle_success": 0.95,
 }
 """The targets each agent is checked against (met/missed in ``RESULTS.md`` and the README):
 
@@ -51,8 +52,16 @@ TARGETS = {
 * Orbital-v0 agents, ``orbital`` suite: success >= 95 % and mean settle time <= the orbital law's;
 * every agent with ``seeds/`` (the ``evaluations.csv`` of each seed of its shipped config): all
   ``seeds`` (5) seeds' last validation evaluations reach >= 95 % success;
+* Robust-v0 agents (:data:`ROBUST_ENVS`), every robustness suite of the leaderboard: success >= 95 %
+  at the middle severity of each class, and a worst-class success (class success over all its
+  severities, :func:`agents.evaluate.robustness.headline`) higher than every classical baseline's;
+  a class the agent cannot be scored on counts as missed. Their ``slew`` numbers are reported, not
+  targets (the time-optimal target is the nominal agent's);
 * every agent: training wall time <= 30 min (``train_time_s.txt``; CPU time shown next to it).
 """
+
+ROBUST_ENVS = ("ScAttitude/Robust-v0",)
+"""Env ids whose agents are checked against the robustness targets (:func:`robust_rows`)."""
 
 
 def seed_runs(folder: Path) -> list[Path]:
@@ -257,6 +266,72 @@ def target_rows(
     return rows
 
 
+def robust_rows(board: Any, name: str, specs: list[Any]) -> list[tuple[str, str, bool | None]]:
+    """``(target, measured, met)`` rows of the robustness targets of agent ``name`` on ``board``'s
+    robustness suites: success at each class's middle severity, and the worst-class success against
+    the best worst-class success of the classical baselines (``specs`` of kind ``baseline``)."""
+    from agents.evaluate.robustness import headline, is_robustness, severity_aggregates
+
+    suites = [s for s in board.suites.values() if is_robustness(s)]
+    if not suites:
+        return [("robustness suites", "none in the leaderboard", False)]
+    rows: list[tuple[str, str, bool | None]] = []
+    goal = TARGETS["robust_middle_success"]
+    for suite in suites:
+        sev = suite.severities()
+        mid = sev[len(sev) // 2] if sev else "?"
+        target = f"`{suite.name}` success at the middle severity ({mid}) >= {goal:.0%}"
+        r = board.results.get(suite.name, {}).get(name)
+        if r is None or not r.applicable:
+            rows.append((target, "n/a (the agent cannot fly this class)", False))
+            continue
+        agg = severity_aggregates(suite, r).get(mid, {}).get("success")
+        ok = agg is not None and agg.mean is not None
+        per = ", ".join(
+            f"{k} {_fmt(100 * a['success'].mean, '.0f')} %"
+            for k, a in severity_aggregates(suite, r).items()
+            if a.get("success") is not None and a["success"].mean is not None
+        )
+        rows.append(
+            (
+                target,
+                f"{_fmt(100 * agg.mean, '.0f') if ok else 'nan'} % (per severity: {per})",
+                bool(ok and agg.mean >= goal),
+            )
+        )
+    base = [s for s in specs if s.kind == "baseline"]
+    heads = {h.policy: h for h in headline(suites, board.results, [*base, *[s for s in specs if s.name == name]])}
+    mine = heads.get(name)
+    best = max(
+        (h for h in heads.values() if h.policy != name and h.worst_success is not None),
+        key=lambda h: h.worst_success,
+        default=None,
+    )
+    n_classes = len(suites)
+    scored = mine is not None and sum(v is not None for v in mine.classes.values()) == n_classes
+    measured = (
+        "n/a"
+        if mine is None or mine.worst_success is None
+        else f"{100 * mine.worst_success:.0f} % (`{mine.worst_class}`)"
+        + ("" if scored else f"; scored on {sum(v is not None for v in mine.classes.values())} of {n_classes} classes")
+    )
+    ref = (
+        "no baseline scored"
+        if best is None
+        else f"best: {best.policy} {100 * best.worst_success:.0f} % (`{best.worst_class}`)"
+    )
+    rows.append(
+        (
+            f"worst-class success > every classical baseline's ({ref})",
+            measured,
+            bool(
+                scored and mine.worst_success is not None and (best is None or mine.worst_success > best.worst_success)
+            ),
+        )
+    )
+    return rows
+
+
 def readme_table(table_rows: list[tuple[dict[str, Any], dict[str, Any], list]]) -> str:
     """The README's agents table: one row per agent, its targets met/missed (from :func:`target_rows`)."""
     lines = [
@@ -448,7 +523,10 @@ def main(argv: list[str] | None = None) -> int:
         f"success >= {TARGETS['orbital_success']:.0%} and mean settle time <= the orbital law's "
         f"({orb_settle:.1f} s). Agents shipped with `seeds/`: {TARGETS['seeds']} of {TARGETS['seeds']} seeds of "
         f"the shipped config reach >= {TARGETS['seeds_success']:.0%} success at their last validation "
-        f"evaluation. Every agent: training wall time <= {TARGETS['wall_s'] / 60:.0f} min.",
+        f"evaluation. Robust-v0 agents on every robustness suite: success >= "
+        f"{TARGETS['robust_middle_success']:.0%} at each class's middle severity and a worst-class success "
+        "higher than every classical baseline's (their `slew` rows are reported, not targets). Every agent: "
+        f"training wall time <= {TARGETS['wall_s'] / 60:.0f} min.",
         "",
         "| agent | target | measured | met |",
         "|---|---|---|---|",
@@ -461,6 +539,9 @@ def main(argv: list[str] | None = None) -> int:
         if r is None:
             continue
         rows = target_rows(r, suite, b, folder, eig_opt, eig_fuel, opt_fuel, orb_settle)
+        if cfg["env_id"] in ROBUST_ENVS:  # the robustness targets; slew numbers reported only
+            rows = [(t, m, None) if t.startswith("`slew`") else (t, m, ok) for t, m, ok in rows]
+            rows = robust_rows(board, b["name"], specs) + rows
         for target, measured, met in rows:
             mark = "n/a" if met is None else ("met" if met else "**missed**")
             lines.append(f"| `{b['name']}` | {target} | {measured} | {mark} |")

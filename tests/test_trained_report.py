@@ -78,3 +78,49 @@ def test_readme_flag_checks_markers_before_evaluating(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         tr.main(["--readme", str(readme), "--out", str(tmp_path)])
     assert exc.value.code == 2 and "markers" in capsys.readouterr().err
+
+
+def test_robust_rows_middle_severity_and_worst_class_against_the_baselines():
+    from agents.evaluate.results import EpisodeResult, EpisodeStatus, SuiteResult
+    from agents.suites import authority_suite, inertia_suite
+
+    suites = {"inertia": inertia_suite(6), "authority": authority_suite(6)}
+
+    def result(suite, policy, success_by_level):
+        eps = [
+            EpisodeResult(
+                sc.name, EpisodeStatus.TIMEOUT, {"success": float(success_by_level[sc.meta["level"]][i // 3])}
+            )
+            for i, sc in enumerate(suite)
+        ]
+        return SuiteResult(suite, policy, eps)
+
+    # 6 scenarios: slews 0, 1 at levels 0, 1, 2 (scenario j: slew j // 3, level j % 3)
+    agent = {"inertia": [(1, 1), (1, 1), (1, 0)], "authority": [(1, 1), (1, 1), (0, 0)]}  # worst 4/6
+    pid = {"inertia": [(1, 1), (1, 0), (0, 0)], "authority": [(1, 1), (1, 1), (1, 0)]}  # worst 3/6
+    results = {
+        name: {"ppo-robust": result(s, "ppo-robust", agent[name]), "pid": result(s, "pid", pid[name])}
+        for name, s in suites.items()
+    }
+    board = SimpleNamespace(suites=suites, results=results)
+    specs = [SimpleNamespace(name="pid", kind="baseline"), SimpleNamespace(name="ppo-robust", kind="trained")]
+    rows = tr.robust_rows(board, "ppo-robust", specs)
+    assert [ok for _, _, ok in rows] == [True, True, True]
+    assert rows[0][0].startswith("`inertia` success at the middle severity (") and rows[0][1].startswith("100 %")
+    assert "67 % (`authority`)" in rows[2][1] and "best: pid 50 % (`inertia`)" in rows[2][0]
+    # a middle severity at 50 %, and a baseline as good as the agent: both missed
+    agent["inertia"][1] = (1, 0)
+    pid["inertia"] = [(1, 1), (1, 1), (1, 1)]
+    pid["authority"] = [(1, 1), (1, 1), (0, 0)]
+    results = {
+        name: {"ppo-robust": result(s, "ppo-robust", agent[name]), "pid": result(s, "pid", pid[name])}
+        for name, s in suites.items()
+    }
+    rows = tr.robust_rows(SimpleNamespace(suites=suites, results=results), "ppo-robust", specs)
+    assert [ok for _, _, ok in rows] == [False, True, False]
+    assert rows[0][1].startswith("50 %")
+    # a class the agent cannot fly counts as missed
+    results["authority"]["ppo-robust"] = SuiteResult(suites["authority"], "ppo-robust", [], ["x"])
+    rows = tr.robust_rows(SimpleNamespace(suites=suites, results=results), "ppo-robust", specs)
+    assert rows[1][1].startswith("n/a") and rows[1][2] is False
+    assert "scored on 1 of 2 classes" in rows[2][1] and rows[2][2] is False
