@@ -182,10 +182,11 @@ ON_REQUEST = frozenset({"mpc"})
 
 
 def _mpc_subset(scenario: Scenario) -> bool:
-    from baselines.mpc import MPC_SUBSET
+    from baselines.mpc import MPC_ROBUST_SUBSET, MPC_SUBSET
 
     tail = scenario.name.rsplit("-", 1)[-1]
-    return tail.isdigit() and int(tail) < MPC_SUBSET
+    limit = MPC_SUBSET if scenario.meta.get("perturbation") is None else MPC_ROBUST_SUBSET
+    return tail.isdigit() and int(tail) < limit
 
 
 SUBSETS: dict[str, Callable[[Scenario], bool]] = {"mpc": _mpc_subset}

@@ -48,7 +48,8 @@ Suites (``python -m agents.evaluate --describe`` prints this as markdown):
   120-179.5 deg whose bang-bang eigenaxis slew needs at least 1.1 times a wheel's capacity, from
   wheels at rest or with one wheel at 50 / 90 % of capacity.
 * ``fault`` v1: a wheel fails at 30-60 % of the slew (estimated eigenaxis time): on the 4-wheel
-  pyramid one wheel off or stuck at half its torque bound; the hardest severity is 3 orthogonal
+  pyramid one wheel off or (v2) stuck at 0.2 of its torque bound (v1: 0.5, which defeated every
+  policy: the stuck wheel saturates and locks the others at capacity); the hardest severity is 3 orthogonal
   wheels with one off (underactuated, ``meta["underactuated"]``).
 * ``robust`` v1: ``ScAttitude/Robust-v0`` with every range of its defaults times 0.5/1/1.5 (the
   plant is drawn by the env from the scenario's seed); the policy's model is the pyramid
@@ -880,9 +881,13 @@ WHEELS_BINDING = 1.1
 """A wheels-class slew needs at least this many times a wheel's capacity (the estimate below)."""
 WHEELS_ANGLE_DEG = (120.0, 179.5)
 FAULT_SEVERITIES = ("off", "stuck", "underactuated")
-"""Fault class: one wheel of the 4-wheel pyramid off (zero torque) or stuck (half its torque bound)
+"""Fault class: one wheel of the 4-wheel pyramid off (zero torque) or stuck (0.2 of its torque bound)
 mid-slew; the hardest: three orthogonal wheels with one off (underactuated about that axis)."""
-FAULT_STUCK_LEVEL = 0.5
+FAULT_STUCK_LEVEL = 0.2
+"""Torque of the stuck wheel over its bound. v1 had 0.5: the wheel saturates within the episode and
+with it the other three (the pyramid's null-space state at capacity), so no policy recovered (0 %
+for all, measured): a class whose middle severity nobody can pass grades nothing. At 0.2 the
+measured spread is wide (ppo-reorient-fast 70 %, the classical laws 0 %)."""
 FAULT_WINDOW = (0.3, 0.6)
 """The fault strikes at this fraction (uniform) of the slew's time estimate (mid-slew)."""
 ROBUST_SEVERITIES = (0.5, 1.0, 1.5)
@@ -1056,12 +1061,12 @@ def wheels_suite(n: int | None = None, seed: int | None = None) -> Suite:
 
 def fault_suite(n: int | None = None, seed: int | None = None) -> Suite:
     """Acquire and hold (30 s) through a wheel failure mid-slew on the 4-wheel pyramid (one wheel off,
-    or stuck at half its torque), and on 3 orthogonal wheels with one off (underactuated)."""
+    or stuck at 0.2 of its torque), and on 3 orthogonal wheels with one off (underactuated)."""
     return _robustness_suite(
         "fault",
-        1,
+        2,
         "acquire and hold 30 s through a wheel failure at 30-60 % of the slew on the 4-wheel pyramid "
-        "(ReorientWheels-v0 wheels): one wheel off, one stuck at half its torque bound; hardest severity "
+        "(ReorientWheels-v0 wheels): one wheel off, one stuck at 0.2 of its torque bound; hardest severity "
         "(underactuated): 3 orthogonal wheels, one off",
         FAULT_SEVERITIES,
         ("off", "stuck", "under"),

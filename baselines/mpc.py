@@ -23,7 +23,7 @@ The compute time of every solve is recorded (``solve_times``); the harness repor
 compute time per control step. Tuned on ``slew-000..002`` (``q_rate`` 20, 2 or 0.5; horizons
 20 x 1 s, 12 x 1.6 s, 10 x 2 s): settle 1.25-1.41 x the true minimum time with these defaults
 (1.67-2.04 with ``q_rate = 20``); a median 20-25 ms per solve on a loaded 2-core machine (load 6-7),
-hence scored on a stated subset of each suite (:data:`MPC_SUBSET`) and only when asked for
+hence scored on a stated subset of each suite (:data:`MPC_SUBSET`, :data:`MPC_ROBUST_SUBSET`) and only when asked for
 (``--policy all`` or ``--policy mpc``). CasADi's SQP with ``qrqp`` was tried: 12 ms median but
 500 ms at the 95th percentile and a diverged solve, so IPOPT it is.
 """
@@ -40,12 +40,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from baselines.policy import DEFAULT_CAPACITY_MARGIN, AttitudePolicy, PlantModel, Saturation, WheelArray
 
-__all__ = ["MPCController", "MPCPlan", "MPC_SUBSET"]
+__all__ = ["MPCController", "MPCPlan", "MPC_ROBUST_SUBSET", "MPC_SUBSET"]
 
 MPC_SUBSET = 5
-"""Slews per suite the harness scores the MPC on: scenarios whose index (the last three digits
-of the name) is below this: ``slew-000..004`` and, in each robustness suite, slews 000-004 at
-every severity (15 episodes)."""
+"""Slews per nominal suite the harness scores the MPC on: scenarios whose index (the last three
+digits of the name) is below this: ``slew-000..004``."""
+MPC_ROBUST_SUBSET = 2
+"""Slews per robustness suite the harness scores the MPC on: slews 000 and 001 at every severity
+(6 of 30 episodes per class; the nine classes at about 20-40 ms per step would otherwise take most
+of an hour on 2 shared cores)."""
 
 
 def _casadi():

@@ -42,7 +42,8 @@ def test_mpc_is_scored_on_its_subset_and_only_on_request():
     spec = resolve_policy("mpc")
     slew = get_suite("slew")
     assert [sc.name for sc in slew if spec.is_applicable(sc)] == [f"slew-{i:03d}" for i in range(5)]
-    assert sum(spec.is_applicable(sc) for sc in get_suite("inertia")) == 15
+    inertia = [sc.name for sc in get_suite("inertia") if spec.is_applicable(sc)]
+    assert len(inertia) == 6 and {n[-3:] for n in inertia} == {"000", "001"}  # 2 slews x 3 severities
     assert not any(spec.is_applicable(sc) for sc in get_suite("tumble"))  # rest-to-rest only
     assert "mpc" not in [p.name for p in default_policies()]
     assert "mpc" in [p.name for p in default_policies(on_request=True)]

@@ -33,7 +33,7 @@ PINNED = {
     "delay": (1, 30, "fd43afb9877fd09f"),
     "noise": (1, 30, "db2cded54cbc786d"),
     "wheels": (1, 30, "010e3323ee350bdd"),
-    "fault": (1, 30, "ba9bb397ebe1727d"),
+    "fault": (2, 30, "6ebb53aa56f51adb"),
     "robust": (1, 30, "74b62d13d38cf544"),
 }
 
