@@ -47,6 +47,36 @@ def rate(step: Callable[[], int], min_time: float) -> float:
             return steps / dt
 
 
+def single_runner(env_id: str, kwargs: dict, rng) -> Callable[[int], float]:
+    """``run(n)``: seconds taken by ``n`` steps of ``gym.make(env_id, **kwargs)`` with pre-drawn random
+    actions from ``rng``, resetting on episode end (as ``gymnasium.utils.performance.benchmark_step``);
+    made, reset and warmed up (numba kernels compile on first use) here."""
+    import gymnasium as gym
+
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=0)
+    space = env.action_space
+    if isinstance(space, gym.spaces.Discrete):
+        actions = [int(a) for a in rng.integers(0, space.n, 1024)]
+    else:
+        actions = list(rng.uniform(space.low, space.high, (1024,) + space.shape).astype(space.dtype))
+    k = 0
+
+    def run(n: int) -> float:
+        nonlocal k
+        step, reset = env.step, env.reset
+        t0 = time.perf_counter()
+        for _ in range(n):
+            _, _, term, trunc, _ = step(actions[k & 1023])
+            k += 1
+            if term or trunc:
+                reset()
+        return time.perf_counter() - t0
+
+    run(2000)
+    return run
+
+
 def median(values: Sequence[float]) -> float:
     return statistics.median(values)
 

@@ -54,25 +54,9 @@ def rows(quick: bool = False) -> list[tuple[str, str, dict]]:
 
 
 def single_stepper(env_id: str, kwargs: dict):
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=0)
-    actions = list(np.random.default_rng(0).uniform(-1, 1, (1024, 3)).astype(np.float32))
-    k = 0
-
-    def run(n: int) -> float:
-        """Steps per second over n steps (reset on episode end)."""
-        nonlocal k
-        step, reset = env.step, env.reset
-        t0 = time.perf_counter()
-        for _ in range(n):
-            _, _, term, trunc, _ = step(actions[k & 1023])
-            k += 1
-            if term or trunc:
-                reset()
-        return n / (time.perf_counter() - t0)
-
-    run(2000)  # warm up (compiles on first use)
-    return run
+    """``run(n)``: steps per second over ``n`` steps (reset on episode end)."""
+    run = C.single_runner(env_id, kwargs, np.random.default_rng(0))
+    return lambda n: n / run(n)
 
 
 def vector_stepper(env_id: str, kwargs: dict, n: int):

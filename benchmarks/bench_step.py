@@ -15,9 +15,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
-import gymnasium as gym
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -34,29 +32,9 @@ ENVS = (
 
 
 def make_stepper(env_id: str, kwargs: dict, rng: np.random.Generator):
-    env = gym.make(env_id, **kwargs)
-    env.reset(seed=0)
-    space = env.action_space
-    if isinstance(space, gym.spaces.Discrete):
-        actions = [int(a) for a in rng.integers(0, space.n, 1024)]
-    else:
-        actions = list(rng.uniform(space.low, space.high, (1024,) + space.shape).astype(space.dtype))
-    k = 0
-
-    def run(n: int) -> float:
-        """Seconds per step over n steps."""
-        nonlocal k
-        step, reset = env.step, env.reset
-        t0 = time.perf_counter()
-        for _ in range(n):
-            _, _, term, trunc, _ = step(actions[k & 1023])
-            k += 1
-            if term or trunc:
-                reset()
-        return (time.perf_counter() - t0) / n
-
-    run(2000)  # warm up (numba kernels are cached, compiled on first use otherwise)
-    return run
+    """``run(n)``: seconds per step over ``n`` steps."""
+    run = C.single_runner(env_id, kwargs, rng)
+    return lambda n: run(n) / n
 
 
 def main(argv: list[str] | None = None) -> None:
