@@ -164,7 +164,7 @@ def plot_robustness(suites: Any, results: Mapping[str, Any], policies: list[str]
     ax.set_yticks(range(len(policies)), policies, fontsize=8)
     fig.colorbar(im, ax=ax, label="success [%]", fraction=0.03)
     ax.set_title(
-        "Robustness: success [%] (colour, first line) and settle time over the true-plant optimum, "
+        "Robustness: success [%] (colour, first line) and settle time over the true-plant optimum,\n"
         "or in seconds where none is known (second line, successes)",
         fontsize=9,
     )
