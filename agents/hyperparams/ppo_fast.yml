@@ -10,6 +10,10 @@
 #   Phi = -0.5 T_go / control_dt, T_go the double integrator's bang-bang time to go about the
 #   error axis; the shaped reward is about 0 per step along a bang-bang slew and the optimum is
 #   unchanged (Ng, Harada & Russell 1999).
+# Runs (seed 0, --time-budget 25 on the shared 2-core machine, load 6-9): Orbital-v0 reached 100%
+# validation success at 600k steps (ppo_time.yml: 1.3M) and is agents/trained/ppo-orbital (2.9M
+# steps). Reorient-v0: 2.96M steps, validation settle/eigenaxis 1.15 at the end, not shipped (one
+# seed; ppo-reorient-fast has five); its canonical figures are in ppo_fast_v2.yml's comments.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6

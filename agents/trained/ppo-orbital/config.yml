@@ -1,7 +1,9 @@
 algo: ppo
 env_id: ScAttitude/Orbital-v0
 env_kwargs:
-  reward_torque: 0.02
+  reward_angle: 0.2
+  reward_rate: 0.0
+  reward_torque: 0.0
   reward_failure: 1000.0
   hold_time: 10.0
 hyperparams:
@@ -13,7 +15,7 @@ hyperparams:
   n_steps: 128
   batch_size: 512
   n_epochs: 10
-  gamma: 0.995
+  gamma: 0.998
   gae_lambda: 0.95
   learning_rate: 0.0003
   clip_range: 0.2
@@ -25,22 +27,24 @@ hyperparams:
     activation_fn: tanh
     log_std_init: -0.5
   reward_shaping:
-    time_cost: 0.2
+    time_cost: 0.5
+    time_to_go_potential: 0.5
 seed: 0
-n_timesteps: 2500000
+n_timesteps: 3000000
 n_envs: 32
 normalize: true
 vec_env: native
 torch_threads: 1
-git_revision: a3551f2e3954
-resumed_from: runs/final/ppo-orbital-s0/model.zip
+git_revision: dd83c8a7dbe0
+resumed_from: null
 python: 3.11.7
 torch: 2.13.0+cpu
 stable_baselines3: 2.9.2
-trained_timesteps: 2502656
-train_time_s: 635.6
-train_cpu_s: 252.4
-shipped_checkpoint_timesteps: 2500000
-selected_checkpoint: best_model.zip of the run (2,500,000 steps; best validation evaluation);
-  first 1M steps, then resumed to 2.5M (25 % validation success at 1M)
-source_run: runs/final/ppo-orbital-s0
+trained_timesteps: 2940960
+train_time_s: 1509.1
+train_cpu_s: 560.9
+shipped_checkpoint_timesteps: 2900000
+selected_checkpoint: best_model.zip of the run (2,900,000 steps; best validation evaluation);
+  the run's only seed; config agents/hyperparams/ppo_fast.yml (time cost and time-to-go
+  potential); replaces the earlier ppo_time.yml agent
+source_run: runs/fast/ppo-orbital-fast-s0
