@@ -14,6 +14,10 @@
 # - learning_rate lin_3e-4 (linear decay to 0 at n_timesteps 3M, about what 25 min reached under
 #   load): the validation settle ratio of ppo_fast.yml's run moved by +-0.02 between evaluations
 #   at a constant 3e-4.
+# Result (seed 0, --time-budget 25, load 8-11 with other jobs: 1.23M steps in 1501 s wall, 265 s
+# CPU): best_model.zip at 1.2M steps, canonical `slew` 100% success, Settle/eig 1.177, Settle/opt
+# 1.348, fuel 24.79 N m s; ppo_fast.yml's run at 1M steps: 1.177 and 1.348. No gain seen at equal
+# steps; the linear decay did not get past 40% of its schedule. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
