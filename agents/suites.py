@@ -1140,10 +1140,11 @@ register_suite("paper", paper_suite, None)
 register_suite("slew", slew_suite, SLEW_SIZE)
 register_suite("tumble", tumble_suite, TUMBLE_SIZE)
 register_suite("orbital", orbital_suite, ORBITAL_SIZE)
-DEFAULT_ROBUSTNESS = ("disturbance", "delay", "fault")
-"""The robustness classes the bare ``python -m agents.evaluate`` runs (one per family: external
-torques, actuator dynamics, wheels and their faults), chosen to keep the main job under 2 minutes
-with a warm cache on 2 cores; ``--suite all`` runs all nine classes."""
+DEFAULT_ROBUSTNESS = ("disturbance", "delay")
+"""The robustness classes the bare ``python -m agents.evaluate`` runs: the classical laws' weakness
+(constant and orbit-periodic torques) and the learned agents' (command delay). With ``fault`` too
+the default run took 131 s wall, 120 s CPU on 2 shared cores (load 2.4-4.4), over the 2-minute
+budget; ``--suite all`` runs all nine classes."""
 
 for _name, _build in (
     ("inertia", inertia_suite),
