@@ -48,6 +48,8 @@ _XMEAS = LY.SCRATCH.offset("measured")
 _XO = LY.SCRATCH.offset("obs")
 _XTD0 = LY.SCRATCH.index("truth_d0")
 _XDRAWS = LY.SCRATCH.index("draws")
+_XWF = LY.SCRATCH.index("wheel_fault")
+_XWLAG = LY.SCRATCH.offset("wheel_lag")
 _STUCK = int(A.FaultMode.STUCK)
 
 # slot entries (int64 arrays; -1: that part is off)
@@ -144,7 +146,7 @@ def _actuate_impl(slot, s_in, s_out, p, dt, u0, u1, u2, b0, b1, b2):
         of = slot[ACT_FAULT]
         if of >= 0:
             s_out[of], s_out[of + 1], s_out[of + 2] = s_in[of], s_in[of + 1], s_in[of + 2]
-        if slot[ACT_WHEELS] > 0:  # the fault and the lag act on the wheel motors (wheel_actuate)
+        if slot[ACT_WHEELS] > 0:  # the fault and the lag act on the wheel motors (wheel_actuate_lane)
             return m0, m1, m2
         failed = -1
         if of >= 0:
@@ -176,32 +178,77 @@ def _actuate_impl(slot, s_in, s_out, p, dt, u0, u1, u2, b0, b1, b2):
     return on
 
 
-def wheel_actuate(slot, s_in, s_out, p, k, u, bound):
-    """Motor torque [N m] of wheel ``k`` after its fault and lag, from the held motor command
-    ``u`` (allocated and limited) and the motor's bound (for a stuck motor); before the speed limit."""
+# The wheel motors' fault and lag, in the kernel's lane loop (the motor commands of a block of rows
+# computed together, SIMD): per row, wheel_load copies the row's fault and lag states into the
+# scratch; per lane, wheel_actuate_lane applies them (written as selects); per row, wheel_store
+# writes the new lag states back.
+def wheel_load(slot, s_in, x, lanes, b, n):
+    """Into lane ``b`` of the scratch ``x``: the wheel that has failed by this step (or -1) and the
+    ``n`` motors' lag states of state row ``s_in``."""
     raise NotImplementedError("compiled-only helper")
 
 
-@overload(wheel_actuate, inline="always", jit_options={"cache": True})
-def _wheel_actuate_impl(slot, s_in, s_out, p, k, u, bound):
+@overload(wheel_load, inline="always", jit_options={"cache": True})
+def _wheel_load_impl(slot, s_in, x, lanes, b, n):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s_in, s_out, p, k, u, bound: u
+        return lambda slot, s_in, x, lanes, b, n: None
 
-    def on(slot, s_in, s_out, p, k, u, bound):
-        of = slot[ACT_FAULT]
-        failed = False
-        if of >= 0 and s_in[of] == k and s_in[_STEPS] >= s_in[of + 2]:
-            failed = True
-            pf = slot[ACT_P_FAULT]
-            stuck = int(p[pf + 4]) == _STUCK
-            u = A.fault_value(u, True, int(p[pf + 4]), p[pf + 5] * bound if stuck else 0.0)
+    def on(slot, s_in, x, lanes, b, n):
+        of, ol = slot[ACT_FAULT], slot[ACT_LAG]
+        failed = -1.0
+        if of >= 0 and s_in[_STEPS] >= s_in[of + 2]:
+            failed = s_in[of]  # -1 when the episode has no fault
+        x[_XWF * lanes + b] = failed
+        if ol >= 0:
+            for k in range(n):
+                x[(_XWLAG + k) * lanes + b] = s_in[ol + k]
+
+    return on
+
+
+def wheel_actuate_lane(slot, p, x, lanes, b, k, u, bound):
+    """Motor torque [N m] of wheel ``k`` of lane ``b`` after its fault and lag, from the held motor
+    command ``u`` (allocated and limited) and the motor's bound (for a stuck motor); before the
+    speed limit. Reads :func:`wheel_load`'s scratch entries and leaves the new lag state there.
+    Branch-free, so that the lane loop vectorises."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(wheel_actuate_lane, inline="always", jit_options={"cache": True})
+def _wheel_actuate_lane_impl(slot, p, x, lanes, b, k, u, bound):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, p, x, lanes, b, k, u, bound: u
+
+    def on(slot, p, x, lanes, b, k, u, bound):
+        of, ol = slot[ACT_FAULT], slot[ACT_LAG]
+        failed = x[_XWF * lanes + b] == k  # never when the config has no faults (-1)
+        pf = slot[ACT_P_FAULT] if of >= 0 else 0  # (in range either way; unused without faults)
+        stuck = p[pf + 4] == float(_STUCK)
+        u = (p[pf + 5] * bound if stuck else 0.0) if failed else u  # = fault_value(u, True, ...)
+        pl = slot[ACT_P_LAG] if ol >= 0 else 0
+        c = (_XWLAG + k) * lanes + b
+        a = u if failed else x[c]  # a failed motor's output is its fault value, exactly
+        x[c] = A.lag_update(a, u, p[pl])  # (not stored without a lag: wheel_store)
+        return A.lag_mean(a, u, p[pl + 1]) if ol >= 0 else u
+
+    return on
+
+
+def wheel_store(slot, s_out, x, lanes, b, n):
+    """The ``n`` motors' new lag states of lane ``b`` into state row ``s_out``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(wheel_store, inline="always", jit_options={"cache": True})
+def _wheel_store_impl(slot, s_out, x, lanes, b, n):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s_out, x, lanes, b, n: None
+
+    def on(slot, s_out, x, lanes, b, n):
         ol = slot[ACT_LAG]
         if ol >= 0:
-            pl = slot[ACT_P_LAG]
-            a = u if failed else s_in[ol + k]
-            s_out[ol + k] = A.lag_update(a, u, p[pl])
-            u = A.lag_mean(a, u, p[pl + 1])
-        return u
+            for k in range(n):
+                s_out[ol + k] = x[(_XWLAG + k) * lanes + b]
 
     return on
 

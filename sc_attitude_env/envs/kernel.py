@@ -81,6 +81,8 @@ _XTIME, _XFUEL, _XHOLD, _XSTEPS, _XREW, _XST = (
 _XWH, _XWU, _XPH, _XWA, _XCF, _XJ, _XJINV = (
     SCRATCH.offset(k) for k in ("wheel_h", "wheel_u", "phase", "wheel_axes", "dist_cf", "inertia", "inertia_inv")
 )
+_XWAU, _XWOM = SCRATCH.offset("wheel_authority"), SCRATCH.index("wheel_speed_max")
+_XWSP, _XWOB, _XHT, _XDT = (SCRATCH.offset(k) for k in ("wheel_speed", "wheel_obs", "momentum", "dist_torque"))
 _XTD0 = SCRATCH.index("truth_d0")
 _NX = SCRATCH.dim
 
@@ -443,7 +445,10 @@ def _lane_vec3_impl(slot, ep, i):
 
 # --- the drawn disturbance torques (SPEC 8.3): lane term, phase, info ---------------------------------
 def _lane_dist(slot, n, x, b):
-    """``dist`` of :func:`~sc_attitude_env.core.disturbance.add_disturbance` for row ``i`` (lane ``b``)."""
+    """``dist`` of :func:`~sc_attitude_env.core.disturbance.add_disturbance` for lane ``b``, with the
+    reference time 0: the step passes RK4 the stage times relative to the control step's start
+    (the phase ``sin, cos(n t)`` at that start is the row's), so that the stage basis ``sin, cos``
+    of ``n (t - t_ref)`` is the same in every lane and computed once per block, not per row."""
     raise NotImplementedError("compiled-only helper")
 
 
@@ -459,7 +464,7 @@ def _lane_dist_impl(slot, n, x, b):
             x[c + 6 * L], x[c + 7 * L], x[c + 8 * L], x[c + 9 * L], x[c + 10 * L], x[c + 11 * L],
             x[c + 12 * L], x[c + 13 * L], x[c + 14 * L], x[c + 15 * L], x[c + 16 * L], x[c + 17 * L],
         )  # fmt: skip
-        return cf, n, x[_XPH * L + b], x[(_XPH + 1) * L + b], x[_XTIME * L + b]
+        return cf, n, x[_XPH * L + b], x[(_XPH + 1) * L + b], 0.0
 
     return lane
 
@@ -675,43 +680,156 @@ def _command_wheels_impl(slot, act, s, so, ep, i, p, x, b):
     if isinstance(slot, types.NoneType):
         return lambda slot, act, s, so, ep, i, p, x, b: None
 
-    def command(slot, act, s, so, ep, i, p, x, b):
-        """The held motor torques (SPEC 8.1): ``u = -A+ M_c`` clipped per wheel, scaled by the
-        episode's authority, cut by the speed limit over the control step; the body-torque record
-        ``x[_XM]`` becomes their reaction ``-A u`` (true axes)."""
+    def load(slot, act, s, so, ep, i, p, x, b):
+        """Row ``i``'s wheel parameters and states into lane ``b`` of the scratch, for
+        :func:`_command_lanes` and the integration: spin axes, motor authorities, speed limit,
+        momenta, and the motors' fault and lag states."""
         L, e = LANES, ep[i]
         n = slot[WL_N]
-        pa, ea, oh = slot[WL_P_ALLOC], slot[WL_E_AXES], slot[WL_S_H]
+        ea, au, oh = slot[WL_E_AXES], slot[WL_E_AUTH], slot[WL_S_H]
+        x[_XWOM * L + b] = e[slot[WL_E_OMAX]]
+        for k in range(n):
+            x[(_XWA + 3 * k) * L + b] = e[ea + 3 * k]
+            x[(_XWA + 3 * k + 1) * L + b] = e[ea + 3 * k + 1]
+            x[(_XWA + 3 * k + 2) * L + b] = e[ea + 3 * k + 2]
+            x[(_XWAU + k) * L + b] = e[au + k]
+            x[(_XWH + k) * L + b] = s[oh + k]
+        G.wheel_load(act, s, x, L, b, n)
+
+    return load
+
+
+@_jit_inline
+def _wheel_command(act, p, x, b, k, pa, umax, g, inv_iw, omax, m0, m1, m2, w0, w1, w2):
+    """Motor torque of wheel ``k`` of lane ``b`` held over the step (SPEC 8.1): ``u_k = -(A+ M_c)_k``
+    clipped to the motor limit, scaled by the episode's authority, through the motor's fault
+    and lag, then cut by the speed limit over the control step (only in the direction that would
+    drive the wheel past it). Selects only (vectorised across lanes)."""
+    L = LANES
+    u = -(p[pa + 3 * k] * m0 + p[pa + 3 * k + 1] * m1 + p[pa + 3 * k + 2] * m2)
+    auth = x[(_XWAU + k) * L + b]
+    u = min(umax, max(-umax, u)) * auth
+    u = G.wheel_actuate_lane(act, p, x, L, b, k, u, umax * auth)  # fault, motor lag
+    c = (_XWA + 3 * k) * L + b
+    om = x[(_XWH + k) * L + b] * inv_iw - (x[c] * w0 + x[c + L] * w1 + x[c + 2 * L] * w2)
+    up = min(u, max(0.0, (omax - om) * g))
+    down = max(u, min(0.0, (-omax - om) * g))
+    u = up if u > 0.0 else (down if u < 0.0 else u)
+    x[(_XWU + k) * L + b] = u
+    return u
+
+
+@_jit_inline
+def _wheel_reaction(act, p, x, b, k, pa, umax, g, inv_iw, omax, m, w, r):
+    """``r - a_k u_k``: the reaction ``r`` (3-tuple) after wheel ``k``'s held torque ``u_k``
+    (:func:`_wheel_command`; ``m`` the body-torque command, ``w`` the rate)."""
+    u = _wheel_command(act, p, x, b, k, pa, umax, g, inv_iw, omax, m[0], m[1], m[2], w[0], w[1], w[2])
+    c = (_XWA + 3 * k) * LANES + b
+    return r[0] - x[c] * u, r[1] - x[c + LANES] * u, r[2] - x[c + 2 * LANES] * u
+
+
+def _command_row(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+    """The reaction ``-A u`` of lane ``b``'s 3 or 4 wheels (:func:`_wheel_reaction` per wheel)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+# The per-wheel calls below are written out, with the wheel index a literal: a ``for k in range(n)``
+# loop leaves index arithmetic that LLVM cannot prove non-negative when it vectorises the lane loop
+# (numba's wraparound of negative indices then stays in), and the lane loop is not vectorised.
+@overload(_command_row, inline="always", jit_options={"cache": True})
+def _command_row_impl(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+    if isinstance(four, types.NoneType):
+
+        def three(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+            r = _wheel_reaction(act, p, x, b, 0, pa, umax, g, inv_iw, omax, m, w, (0.0, 0.0, 0.0))
+            r = _wheel_reaction(act, p, x, b, 1, pa, umax, g, inv_iw, omax, m, w, r)
+            return _wheel_reaction(act, p, x, b, 2, pa, umax, g, inv_iw, omax, m, w, r)
+
+        return three
+
+    def four_wheels(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+        r = _wheel_reaction(act, p, x, b, 0, pa, umax, g, inv_iw, omax, m, w, (0.0, 0.0, 0.0))
+        r = _wheel_reaction(act, p, x, b, 1, pa, umax, g, inv_iw, omax, m, w, r)
+        r = _wheel_reaction(act, p, x, b, 2, pa, umax, g, inv_iw, omax, m, w, r)
+        return _wheel_reaction(act, p, x, b, 3, pa, umax, g, inv_iw, omax, m, w, r)
+
+    return four_wheels
+
+
+def _command_lanes(slot, four, act, p, x, nrows):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_command_lanes, inline="always", jit_options={"cache": True})
+def _command_lanes_impl(slot, four, act, p, x, nrows):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, act, p, x, nrows: None
+
+    def command(slot, four, act, p, x, nrows):
+        """The held motor torques of the block's rows (:func:`_wheel_command`, one wheel after
+        the other); the body-torque record ``x[_XM]`` becomes their reaction ``-A u`` (true axes)."""
+        L = LANES
+        pa = slot[WL_P_ALLOC]
         iw, umax = p[slot[WL_P_IW]], p[slot[WL_P_UMAX]]
-        omax = e[slot[WL_E_OMAX]]
         g = iw / p[P_DT]
         inv_iw = 1.0 / iw
-        m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
-        w0, w1, w2 = s[_W], s[_W + 1], s[_W + 2]
-        r0 = r1 = r2 = 0.0
-        for k in range(n):
-            u = -(p[pa + 3 * k] * m0 + p[pa + 3 * k + 1] * m1 + p[pa + 3 * k + 2] * m2)
-            u = min(umax, max(-umax, u)) * e[slot[WL_E_AUTH] + k]
-            u = G.wheel_actuate(act, s, so, p, k, u, umax * e[slot[WL_E_AUTH] + k])  # fault, motor lag
-            a0, a1, a2 = e[ea + 3 * k], e[ea + 3 * k + 1], e[ea + 3 * k + 2]
-            x[(_XWA + 3 * k) * L + b] = a0
-            x[(_XWA + 3 * k + 1) * L + b] = a1
-            x[(_XWA + 3 * k + 2) * L + b] = a2
-            hk = s[oh + k]
-            om = hk * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
-            if u > 0.0:  # the speed limit cuts only what would drive the wheel past it
-                u = min(u, max(0.0, (omax - om) * g))
-            elif u < 0.0:
-                u = max(u, min(0.0, (-omax - om) * g))
-            x[(_XWU + k) * L + b] = u
-            x[(_XWH + k) * L + b] = hk
-            r0 -= a0 * u
-            r1 -= a1 * u
-            r2 -= a2 * u
-        x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
-        x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
+        for b in range(nrows):
+            m = (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b])
+            w = (x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b])
+            r0, r1, r2 = _command_row(four, act, p, x, b, pa, umax, g, inv_iw, x[_XWOM * L + b], m, w)
+            x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
+            x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
 
     return command
+
+
+@_jit_inline
+def _past_limit(x, b, k, inv_iw, omax, w0, w1, w2):
+    """Whether wheel ``k`` of lane ``b`` spins past its limit ``omax``."""
+    c = (_XWA + 3 * k) * LANES + b
+    om = x[(_XWH + k) * LANES + b] * inv_iw - (x[c] * w0 + x[c + LANES] * w1 + x[c + 2 * LANES] * w2)
+    return (om > omax) | (om < -omax)
+
+
+def _over_speed_row(four, x, b, inv_iw, omax, w0, w1, w2):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_over_speed_row, inline="always", jit_options={"cache": True})
+def _over_speed_row_impl(four, x, b, inv_iw, omax, w0, w1, w2):
+    if isinstance(four, types.NoneType):
+        return lambda four, x, b, inv_iw, omax, w0, w1, w2: (
+            _past_limit(x, b, 0, inv_iw, omax, w0, w1, w2)
+            | _past_limit(x, b, 1, inv_iw, omax, w0, w1, w2)
+            | _past_limit(x, b, 2, inv_iw, omax, w0, w1, w2)
+        )
+    return lambda four, x, b, inv_iw, omax, w0, w1, w2: (
+        _past_limit(x, b, 0, inv_iw, omax, w0, w1, w2)
+        | _past_limit(x, b, 1, inv_iw, omax, w0, w1, w2)
+        | _past_limit(x, b, 2, inv_iw, omax, w0, w1, w2)
+        | _past_limit(x, b, 3, inv_iw, omax, w0, w1, w2)
+    )
+
+
+def _over_speed(slot, four, p, x, nrows):
+    """Whether a wheel of the block is past its speed limit (then :func:`_after_substep` clamps)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_over_speed, inline="always", jit_options={"cache": True})
+def _over_speed_impl(slot, four, p, x, nrows):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, p, x, nrows: False
+
+    def check(slot, four, p, x, nrows):  # an or-reduction over the lanes (vectorised)
+        L = LANES
+        inv_iw = 1.0 / p[slot[WL_P_IW]]
+        out = False
+        for b in range(nrows):
+            out |= _over_speed_row(four, x, b, inv_iw, x[_XWOM * L + b], x[4 * L + b], x[5 * L + b], x[6 * L + b])
+        return out
+
+    return check
 
 
 def _after_substep(slot, ep, i, p, x, b, Jinv):
@@ -727,7 +845,7 @@ def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
     def clamp(slot, ep, i, p, x, b, Jinv):
         L = LANES
         n = slot[WL_N]
-        iw, omax = p[slot[WL_P_IW]], ep[i, slot[WL_E_OMAX]]
+        iw, omax = p[slot[WL_P_IW]], x[_XWOM * L + b]
         inv_iw = 1.0 / iw
         for _ in range(3):  # as core.wheels.clamp_speeds
             changed = False
@@ -769,6 +887,18 @@ def _store_effects_impl(spec, s, p, x, b):
     if isinstance(dist, types.NoneType) and isinstance(wheels, types.NoneType):
         return lambda spec, s, p, x, b: None
     return store
+
+
+def _store_wheel_lag(slot, act, s, x, b):
+    """The wheel motors' new lag states of lane ``b`` into state row ``s`` (with wheels and a lag)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_wheel_lag, inline="always", jit_options={"cache": True})
+def _store_wheel_lag_impl(slot, act, s, x, b):
+    if isinstance(slot, types.NoneType) or isinstance(act, types.NoneType):
+        return lambda slot, act, s, x, b: None
+    return lambda slot, act, s, x, b: G.wheel_store(act, s, x, LANES, b, slot[WL_N])
 
 
 def _store_wheels(slot, s, x, b):
@@ -1168,6 +1298,169 @@ def _observe_effects_impl(spec, s, e, p, obs):
     return observe
 
 
+def _observe_lanes(spec, p, x, nrows):
+    """The effects' observation entries and derived state fields of the block's new states, in
+    the scratch (vectorised across lanes; the same operations as :func:`_observe_effects`)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_lanes, inline="always", jit_options={"cache": True})
+def _observe_lanes_impl(spec, p, x, nrows):
+    if isinstance(spec[S_WHEELS], types.NoneType) and isinstance(spec[S_DIST], types.NoneType):
+        return lambda spec, p, x, nrows: None
+
+    def observe(spec, p, x, nrows):
+        _observe_wheel_lanes(spec[S_WHEELS], spec[S_WHEELS4], spec[S_J], p, x, nrows)
+        _observe_dist_lanes(spec[S_DIST], p, x, nrows)
+
+    return observe
+
+
+def _store_observed(spec, s, obs, x, b):
+    """:func:`_observe_lanes`' values of lane ``b`` into state row ``s`` and observation ``obs``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_observed, inline="always", jit_options={"cache": True})
+def _store_observed_impl(spec, s, obs, x, b):
+    if isinstance(spec[S_WHEELS], types.NoneType) and isinstance(spec[S_DIST], types.NoneType):
+        return lambda spec, s, obs, x, b: None
+
+    def store(spec, s, obs, x, b):
+        _store_observed_wheels(spec[S_WHEELS], s, obs, x, b)
+        _store_observed_dist(spec[S_DIST], s, x, b)
+
+    return store
+
+
+def _store_observed_wheels(slot, s, obs, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_observed_wheels, inline="always", jit_options={"cache": True})
+def _store_observed_wheels_impl(slot, s, obs, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, obs, x, b: None
+
+    def store(slot, s, obs, x, b):
+        L = LANES
+        osp, oo, ot = slot[WL_S_SPEED], slot[WL_O_OBS], slot[WL_S_HTOT]
+        for k in range(slot[WL_N]):
+            s[osp + k] = x[(_XWSP + k) * L + b]
+            obs[oo + k] = x[(_XWOB + k) * L + b]
+        for k in range(3):
+            s[ot + k] = x[(_XHT + k) * L + b]
+
+    return store
+
+
+def _store_observed_dist(slot, s, x, b):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_observed_dist, inline="always", jit_options={"cache": True})
+def _store_observed_dist_impl(slot, s, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, s, x, b: None
+
+    def store(slot, s, x, b):
+        t = slot[DL_S_TORQUE]
+        for k in range(3):
+            s[t + k] = x[(_XDT + k) * LANES + b]
+
+    return store
+
+
+@_jit_inline
+def _observe_wheel(x, b, k, inv_iw, inv_omax, w, H):
+    """Wheel ``k`` of lane ``b``: its speed and observation entry into the scratch; ``H + a_k h_k``."""
+    L = LANES
+    c = (_XWA + 3 * k) * L + b
+    a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
+    hk = x[(_XWH + k) * L + b]
+    om = hk * inv_iw - (a0 * w[0] + a1 * w[1] + a2 * w[2])
+    x[(_XWSP + k) * L + b] = om
+    x[(_XWOB + k) * L + b] = min(1.0, max(-1.0, om * inv_omax))
+    return H[0] + a0 * hk, H[1] + a1 * hk, H[2] + a2 * hk
+
+
+def _observe_wheel_row(four, x, b, inv_iw, inv_omax, w, H):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_wheel_row, inline="always", jit_options={"cache": True})
+def _observe_wheel_row_impl(four, x, b, inv_iw, inv_omax, w, H):  # written out: see _command_row
+    if isinstance(four, types.NoneType):
+
+        def three(four, x, b, inv_iw, inv_omax, w, H):
+            H = _observe_wheel(x, b, 0, inv_iw, inv_omax, w, H)
+            H = _observe_wheel(x, b, 1, inv_iw, inv_omax, w, H)
+            return _observe_wheel(x, b, 2, inv_iw, inv_omax, w, H)
+
+        return three
+
+    def four_wheels(four, x, b, inv_iw, inv_omax, w, H):
+        H = _observe_wheel(x, b, 0, inv_iw, inv_omax, w, H)
+        H = _observe_wheel(x, b, 1, inv_iw, inv_omax, w, H)
+        H = _observe_wheel(x, b, 2, inv_iw, inv_omax, w, H)
+        return _observe_wheel(x, b, 3, inv_iw, inv_omax, w, H)
+
+    return four_wheels
+
+
+def _observe_wheel_lanes(slot, four, J, p, x, nrows):
+    """Wheel speeds, their observation entries and the total angular momentum of the block's new
+    states (as :func:`_observe_wheels`; ``J`` the config's inertia, or None: the rows' own)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_wheel_lanes, inline="always", jit_options={"cache": True})
+def _observe_wheel_lanes_impl(slot, four, J, p, x, nrows):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, J, p, x, nrows: None
+
+    def observe(slot, four, J, p, x, nrows):  # as _observe_wheels, from the scratch
+        L = LANES
+        inv_iw, inv_omax = 1.0 / p[slot[WL_P_IW]], 1.0 / p[slot[WL_P_OMAX]]
+        for b in range(nrows):
+            w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
+            H0, H1, H2 = _mat3(_lane_matrix(J, x, b, _XJ), w0, w1, w2)
+            H0, H1, H2 = _observe_wheel_row(four, x, b, inv_iw, inv_omax, (w0, w1, w2), (H0, H1, H2))
+            l0, l1, l2, l3 = x[b], x[L + b], x[2 * L + b], x[3 * L + b]
+            t0 = 2.0 * (l2 * H2 - l3 * H1)
+            t1 = 2.0 * (l3 * H0 - l1 * H2)
+            t2 = 2.0 * (l1 * H1 - l2 * H0)
+            x[_XHT * L + b] = H0 + l0 * t0 + (l2 * t2 - l3 * t1)
+            x[(_XHT + 1) * L + b] = H1 + l0 * t1 + (l3 * t0 - l1 * t2)
+            x[(_XHT + 2) * L + b] = H2 + l0 * t2 + (l1 * t1 - l2 * t0)
+
+    return observe
+
+
+def _observe_dist_lanes(slot, p, x, nrows):
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_observe_dist_lanes, inline="always", jit_options={"cache": True})
+def _observe_dist_lanes_impl(slot, p, x, nrows):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, p, x, nrows: None
+
+    def observe(slot, p, x, nrows):  # as _observe_disturbance, from the scratch
+        L = LANES
+        st = slot[DL_P_STEP]
+        ss, cs = p[st], p[st + 1]
+        for b in range(nrows):
+            sn, cn = advance_phase(x[_XPH * L + b], x[(_XPH + 1) * L + b], ss, cs)
+            cf, _, _, _, _ = _lane_dist(slot, 0.0, x, b)
+            d0, d1, d2 = disturbance_torque(
+                cf, x[b], x[L + b], x[2 * L + b], x[3 * L + b], sn, cn, 2.0 * sn * cn, (cn - sn) * (cn + sn)
+            )
+            x[_XDT * L + b], x[(_XDT + 1) * L + b], x[(_XDT + 2) * L + b] = d0, d1, d2
+
+    return observe
+
+
 def _observe_wheels(slot, s, e, p, obs):
     raise NotImplementedError("compiled-only helper")
 
@@ -1436,6 +1729,10 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     spec = _unmanaged_spec(spec)
     J, Jinv, authority = spec[S_J], spec[S_JINV], spec[S_AUTHORITY]
     L = LANES
+    # (a no-op: nrows <= LANES already) tells LLVM that every lane index b < nrows is small, so
+    # that the scratch indices k * LANES + b are provably non-negative: without it numba's
+    # wraparound of negative indices stays in the lane loops and keeps some from vectorising
+    nrows = min(nrows, LANES)
     # 1. load the rows, scale the action: M_c = clip(u, -1, 1) * max_torque (then the actuators'
     #    delay, fault and lag when the config has them: gnc.actuate)
     act, sens, hist = spec[S_ACTUATION], spec[S_SENSORS], spec[S_HISTORY]
@@ -1474,7 +1771,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
         _load_inertia(J, ep, i, x, b)  # per-episode inertia: into the scratch
-        _load_effects(spec, s, dst[i], ep, i, params, x, b)  # misalignment, wheel commands, disturbance phase
+        _load_effects(spec, s, dst[i], ep, i, params, x, b)  # misalignment, wheel states, disturbance phase
+    _command_lanes(spec[S_WHEELS], spec[S_WHEELS4], act, params, x, nrows)  # the wheel motors' torques
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
     wheels, wheels4 = spec[S_WHEELS], spec[S_WHEELS4]
@@ -1484,7 +1782,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
             i = i0 + b
             y = rk4(
                 _lane_state(wheels, wheels4, x, b),
-                x[_XTIME * L + b] + sub * h,
+                sub * h,  # the time since the step's start: only the disturbance reads it (_lane_dist)
                 _control(wheels, (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b])),
                 _lane_matrix(J, x, b, _XJ),
                 _lane_matrix(Jinv, x, b, _XJINV),
@@ -1492,9 +1790,9 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
                 h,
             )
             _store_lane_state(y, x, b)
-        for b in range(nrows):
-            i = i0 + b
-            _after_substep(wheels, ep, i, params, x, b, _lane_matrix(Jinv, x, b, _XJINV))
+        if _over_speed(wheels, wheels4, params, x, nrows):  # rare: one check for the block
+            for b in range(nrows):
+                _after_substep(wheels, ep, i0 + b, params, x, b, _lane_matrix(Jinv, x, b, _XJINV))
     # 2b. sensors: measure the new true state (per row: draws from the row's generator)
     G.measure_block(sens, src, dst, pcg, params, x, L, i0, nrows)
     # 3. observe (= _observe, lane by lane; from the measurements with sensors), error angle,
@@ -1580,6 +1878,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
             if x[_XST * L + b] == NONFINITE:
                 for k in range(7):
                     x[(_XQ + k) * L + b] = src[i0 + b, _Q + k]
+    _observe_lanes(spec, params, x, nrows)  # the effects' observation entries and info fields
     # 4. store: every column of the state row, observation, reward, episode end
     nobs = _NOBS_ORBITAL if params[P_ORBITAL] != 0.0 else _NOBS  # the core entries; the effects' follow
     maxsteps = params[P_MAXSTEPS]
@@ -1602,7 +1901,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         for k in range(nobs):
             obs[i, k] = x[(_XO + k) * L + b]
         _store_effects(spec, s, params, x, b)
-        _observe_effects(spec, s, ep[i], params, obs[i])
+        _store_wheel_lag(spec[S_WHEELS], act, s, x, b)
+        _store_observed(spec, s, obs[i], x, b)
         G.history_step(hist, src[i], s, obs[i], action, i)
         reward[i] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
