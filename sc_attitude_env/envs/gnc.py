@@ -219,17 +219,22 @@ def _wheel_actuate_lane_impl(slot, p, x, lanes, b, k, u, bound):
     if isinstance(slot, types.NoneType):
         return lambda slot, p, x, lanes, b, k, u, bound: u
 
+    # No conditional expressions here: this body is inlined once per wheel with a literal ``k``, and
+    # numba's inliner loses the phi variables of inlined branches (``NumbaIRAssumptionWarning`` on
+    # the first compile). Each choice is a getitem of a 2-tuple by a 0/1 index instead: the same
+    # values, bit for bit, and LLVM turns it into a select.
     def on(slot, p, x, lanes, b, k, u, bound):
         of, ol = slot[ACT_FAULT], slot[ACT_LAG]
-        failed = x[_XWF * lanes + b] == k  # never when the config has no faults (-1)
-        pf = slot[ACT_P_FAULT] if of >= 0 else 0  # (in range either way; unused without faults)
-        stuck = p[pf + 4] == float(_STUCK)
-        u = (p[pf + 5] * bound if stuck else 0.0) if failed else u  # = fault_value(u, True, ...)
-        pl = slot[ACT_P_LAG] if ol >= 0 else 0
+        failed = int(x[_XWF * lanes + b] == k)  # never when the config has no faults (-1)
+        pf = slot[ACT_P_FAULT] * int(of >= 0)  # (in range either way; unused without faults)
+        stuck = int(p[pf + 4] == float(_STUCK))
+        u = (u, (0.0, p[pf + 5] * bound)[stuck])[failed]  # = fault_value(u, True, ...)
+        has_lag = int(ol >= 0)
+        pl = slot[ACT_P_LAG] * has_lag
         c = (_XWLAG + k) * lanes + b
-        a = u if failed else x[c]  # a failed motor's output is its fault value, exactly
+        a = (x[c], u)[failed]  # a failed motor's output is its fault value, exactly
         x[c] = A.lag_update(a, u, p[pl])  # (not stored without a lag: wheel_store)
-        return A.lag_mean(a, u, p[pl + 1]) if ol >= 0 else u
+        return (u, A.lag_mean(a, u, p[pl + 1]))[has_lag]
 
     return on
 
