@@ -58,6 +58,34 @@ def test_wheel_layouts():
     assert hash(p) == hash(p.replace())
 
 
+def test_wheel_layout_overrides_rederive_the_axes():
+    """A wheel env's id takes another layout or pyramid angle as a keyword: the axes (and the
+    per-wheel initial momenta) that validation derived from the default layout are re-derived."""
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401
+
+    env = gym.make("ScAttitude/ReorientWheels-v0", wheels="pyramid")
+    cfg = env.unwrapped.config
+    assert cfg == gym.make("ScAttitude/Reorient-v0", wheels="pyramid").unwrapped.config
+    assert cfg.n_wheels == 4 and cfg.wheel_initial_momentum == (0.0,) * 4
+    assert env.observation_space.shape == (11,)
+    robust = gym.make("ScAttitude/Robust-v0").unwrapped.config
+    tilted = robust.replace(wheel_pyramid_angle=0.5)
+    np.testing.assert_allclose(np.asarray(tilted.wheel_axes)[:, 2], math.sin(0.5))
+    ortho = robust.replace(wheels="orthogonal")
+    np.testing.assert_array_equal(ortho.wheel_axes_matrix, np.eye(3))
+    assert ortho.replace(wheels="pyramid") == robust.replace(fault_probability=robust.fault_probability)
+    assert robust.replace(wheels="none").wheel_axes is None
+    # custom axes carry over while the layout stays custom; distinct momenta are checked per wheel
+    u = AttitudeConfig(wheels="custom", wheel_axes=[[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]])
+    assert u.replace(wheel_inertia=0.03).wheel_axes == u.wheel_axes
+    with pytest.raises(ValueError, match='wheels="custom" needs wheel_axes'):
+        make_config(cfg, wheels="custom")
+    with pytest.raises(ValueError, match="wheel_initial_momentum must be one value or 3"):
+        make_config(cfg.replace(wheel_initial_momentum=[0.1, 0.2, 0.3, 0.4]), wheels="orthogonal")
+
+
 def test_ranges_and_flags():
     c = AttitudeConfig(disturbance_body=0.01, disturbance_periodic_2=(0.0, 0.02), torque_authority_min=0.8)
     assert c.disturbance_body == (0.01, 0.01) and c.disturbance_periodic_2 == (0.0, 0.02)

@@ -641,5 +641,30 @@ def make_config(base: AttitudeConfig | None = None, **overrides: Any) -> Attitud
     ``TypeError`` and a ``ValueError``) listing the valid ones."""
     _check_fields(overrides)
     values = {} if base is None else {k: getattr(base, k) for k in _FIELDS}
+    if base is not None:
+        _underive_wheels(base, values, overrides)
     values.update(overrides)
     return AttitudeConfig(**values)
+
+
+def _underive_wheels(base: AttitudeConfig, values: dict, overrides: dict) -> None:
+    """Undo, in ``values``, what validation derived from ``base``'s wheel layout, so that overrides
+    of the layout apply (``gym.make("ScAttitude/ReorientWheels-v0", wheels="pyramid")``,
+    ``gym.make("ScAttitude/Robust-v0", wheel_pyramid_angle=0.5)``).
+
+    * ``wheel_axes``: a named layout's axes are regenerated from ``wheels`` and
+      ``wheel_pyramid_angle``; only custom axes carry over (to a config that is still custom).
+    * ``wheel_initial_momentum``: validation expands one value to one per wheel; equal values go
+      back to one, so that the number of wheels may change. Distinct values carry over (and are
+      refused for another number of wheels).
+    """
+    layout = overrides.get("wheels", base.wheels)
+    try:
+        custom = WheelLayout(layout) is WheelLayout.CUSTOM
+    except ValueError:
+        custom = False  # validation names the bad value
+    if "wheel_axes" not in overrides and not (custom and base.wheels is WheelLayout.CUSTOM):
+        values["wheel_axes"] = None
+    h0 = base.wheel_initial_momentum
+    if "wheel_initial_momentum" not in overrides and isinstance(h0, tuple) and len(set(h0)) == 1:
+        values["wheel_initial_momentum"] = h0[0]
