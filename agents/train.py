@@ -13,7 +13,9 @@ over both. Override values are parsed as YAML (``net_arch=[64,64]``, ``gamma=0.9
 ``learning_rate=lin_3e-4``). Special keys (not SB3 arguments): ``n_timesteps``, ``n_envs``,
 ``normalize`` (bool or ``VecNormalize`` kwargs), ``env_kwargs``, ``policy``, ``features`` (name of a
 feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwargs.activation_fn`` is a
-name (``tanh``, ``relu``, ``elu``).
+name (``tanh``, ``relu``, ``elu``). ``action_gain`` (PPO, a number in [1, 100]) multiplies the
+policy's Gaussian mean before SB3 clips it to the action box
+(:class:`agents.action_gain.GainActorCriticPolicy`; saved in the model, so the harness scores it as is).
 
 ``reward_shaping`` (``{time_cost, angle_potential, rate_potential, time_to_go_potential}``) wraps the training envs in
 :class:`agents.shaping.ShapedRewardVecEnv`: a per-step time cost and potential-based shaping on top
@@ -63,6 +65,7 @@ SPECIAL_KEYS = (
     "features_kwargs",
     "curriculum",
     "reward_shaping",
+    "action_gain",
 )
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
@@ -215,7 +218,13 @@ def _hp_checks() -> dict[str, Any]:
             raise ValueError(f"{name} must be a policy name such as MlpPolicy, got {value!r}")
         return value
 
+    def action_gain(value, name):
+        from agents.action_gain import check_action_gain
+
+        return check_action_gain(num(value, name), name)
+
     return {
+        "action_gain": action_gain,
         "n_timesteps": pos,
         "n_envs": count(1),
         "learning_rate": schedule,
@@ -353,9 +362,27 @@ def sb3_kwargs(algo: str, hp: dict[str, Any]) -> dict[str, Any]:
 
         pk["features_extractor_class"] = MultiScaleExtractor
         pk["features_extractor_kwargs"] = dict(hp.get("features_kwargs") or {})
+    gain = hp.get("action_gain")
+    if gain is not None and float(gain) != 1.0:
+        if algo != "ppo":
+            raise ConfigError(f"action_gain is for PPO (SAC squashes its actions with tanh), got algo {algo!r}")
+        pk["action_gain"] = float(gain)
     if pk:
         kw["policy_kwargs"] = pk
     return kw
+
+
+def policy_class(hp: dict[str, Any]) -> Any:
+    """The policy argument of the SB3 constructor: ``hp["policy"]`` (default ``MlpPolicy``), or
+    :class:`agents.action_gain.GainActorCriticPolicy` when ``action_gain`` is set and not 1."""
+    gain = hp.get("action_gain")
+    if gain is not None and float(gain) != 1.0:
+        if hp.get("policy", "MlpPolicy") != "MlpPolicy":
+            raise ConfigError(f"action_gain needs policy MlpPolicy, got {hp.get('policy')!r}")
+        from agents.action_gain import GainActorCriticPolicy
+
+        return GainActorCriticPolicy
+    return hp.get("policy", "MlpPolicy")
 
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any], kind: str = "auto"):
@@ -510,6 +537,7 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     if algo == "ppo" and int(hp.get("n_steps", 2048)) * n_envs < 2:
         raise ConfigError(f"n_steps * n_envs must be > 1 for PPO, got {hp.get('n_steps')} * {n_envs}")
     sb3_kwargs(algo, hp)  # validates names early
+    policy_class(hp)
     if "reward_shaping" in hp:
         from agents.shaping import check_shaping
 
@@ -575,7 +603,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
             model.load_replay_buffer(replay)
     else:
         model = algo_cls(
-            hp.get("policy", "MlpPolicy"),
+            policy_class(hp),
             venv,
             seed=cfg["seed"],
             device="cpu",

@@ -110,6 +110,34 @@ def test_ppo_smoke_outputs_and_reload(tmp_path):
     np.testing.assert_allclose(ours.predict(obs)[0], theirs.predict(obs)[0], atol=1e-6)
 
 
+def test_action_gain_is_saved_and_scored_as_clip_of_gain_times_mean(tmp_path):
+    """``action_gain`` g: the saved model's deterministic action is clip(g * action_net(latent)),
+    through the harness's loader (no extra flag), and the config records g."""
+    import gymnasium as gym
+    import torch
+
+    from agents.action_gain import GainActorCriticPolicy
+    from agents.policies import resolve_policy
+
+    run = _run(tmp_path, *PPO_TINY, "action_gain=4")
+    assert yaml.safe_load((run / "config.yml").read_text())["hyperparams"]["action_gain"] == 4.0
+    env = gym.make(ENV)
+    policy = resolve_policy(str(run / "model.zip")).build(env, None)
+    net = policy.model.policy
+    assert isinstance(net, GainActorCriticPolicy) and net.action_gain == 4.0
+    with torch.no_grad():  # make the raw output large enough that the gain saturates some entries
+        net.action_net.weight.mul_(200.0)
+    obs = np.stack([env.reset(seed=s)[0] for s in range(16)])
+    with torch.no_grad():
+        x = torch.as_tensor(policy.normalize_obs(obs))
+        raw = net.action_net(net.mlp_extractor.forward_actor(net.extract_features(x, net.pi_features_extractor)))
+    expected = np.clip(4.0 * raw.numpy(), -1.0, 1.0)
+    got = policy.predict(obs)[0]
+    np.testing.assert_allclose(got, expected, atol=1e-6)
+    assert np.any(np.abs(got) == 1.0) and np.any(np.abs(got) < 1.0)  # both regimes exercised
+    assert not np.allclose(got, np.clip(raw.numpy(), -1.0, 1.0))  # the gain is applied
+
+
 def test_resume_from_checkpoint(tmp_path):
     run = _run(tmp_path, *PPO_TINY)
     ckpt = sorted((run / "checkpoints").glob("rl_model_*_steps.zip"))[0]
@@ -222,6 +250,8 @@ def test_sac_smoke(tmp_path):
         (["--algo", "ppo", "--env", ENV, "--env-kwargs", "control_dt=-1"], "control_dt must be"),
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "n_steps=[1"], "cannot parse value of 'n_steps'"),
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "features=magic"], "features must be one of"),
+        (["--algo", "ppo", "--env", ENV, "--hyperparams", "action_gain=0.5"], "action_gain must be a number in"),
+        (["--algo", "sac", "--env", ENV, "--hyperparams", "action_gain=3"], "action_gain is for PPO"),
     ],
 )
 def test_bad_cli_input(argv, message, capsys):
@@ -241,7 +271,7 @@ def test_bad_cli_input_lists_valid_env_kwargs(capsys):
 
 def test_hyperparams_files_resolve():
     files = [(algo, None) for algo in train.ALGOS] + [
-        ("ppo", train.HYPERPARAMS_DIR / f) for f in ("ppo_time.yml", "ppo_fast.yml", "ppo_fast_v2.yml")
+        ("ppo", train.HYPERPARAMS_DIR / f) for f in ("ppo_time.yml", "ppo_fast.yml", "ppo_fast_v2.yml", "ppo_gain.yml")
     ]
     for algo, path in files:
         for env_id in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"):
