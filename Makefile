@@ -8,7 +8,7 @@ install:
 	pip install -e ".[all]"
 
 test:
-	$(PY) -m pytest -m "not slow" -q
+	$(PY) -m pytest -m "not slow" -q -n auto --dist loadfile
 
 test-slow:
 	$(PY) -m pytest -m slow -q

@@ -495,3 +495,21 @@ def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled()
     for a in actions:
         ids.add(id(venv.step(a)[4]["time"].base))
     assert len(ids) <= 2
+
+
+def test_one_compiled_kernel_per_spec_whatever_the_action_dtype():
+    """float32 actions (the action space's dtype) and float64 ones step the same compiled kernel
+    (numba compiles one specialisation per argument type: a second one would double the compile
+    time of every config that is stepped both ways), with the same numbers."""
+    n = 4
+    a32 = np.random.default_rng(0).uniform(-1, 1, (n, 3)).astype(np.float32)
+    outs = []
+    for actions in (a32.astype(np.float64), a32):
+        env = gym.make_vec("ScAttitude/Reorient-v0", num_envs=n, vectorization_mode="vector_entry_point")
+        env.reset(seed=3)
+        outs.append(env.step(actions))
+        if len(outs) == 1:
+            compiled = len(K.step_serial.signatures)
+    assert len(K.step_serial.signatures) == compiled
+    for x, y in zip(outs[0][:4], outs[1][:4]):
+        np.testing.assert_array_equal(x, y)

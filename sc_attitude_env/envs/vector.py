@@ -459,16 +459,18 @@ class AttitudeVectorEnv(VectorEnv):
 
     # -- step ------------------------------------------------------------------------------------
     def _actions(self, actions: Any) -> np.ndarray:
-        """``actions`` as a C-contiguous (N, 3) float32/float64 array: as given if it is one, else a copy."""
+        """``actions`` as a C-contiguous (N, 3) float64 array: as given if it is one, else a copy.
+
+        The kernel always gets float64 actions, as from the single env (whose buffer is float64):
+        one compiled kernel per physics spec instead of one per action dtype. A float32 array (the
+        action space's dtype) is widened exactly, so its numbers are those it had before."""
         n = self.num_envs
-        if (
-            type(actions) is np.ndarray
-            and actions.shape == (n, 3)
-            and (actions.dtype == np.float32 or actions.dtype == np.float64)
-            and actions.flags.c_contiguous
-            and actions.flags.aligned
-        ):
-            return actions
+        if type(actions) is np.ndarray and actions.shape == (n, 3):
+            if actions.dtype == np.float64 and actions.flags.c_contiguous and actions.flags.aligned:
+                return actions
+            if actions.dtype == np.float32:
+                np.copyto(self._action, actions)  # exact; the kernel checks finiteness
+                return self._action
         np.copyto(self._action, real_rows(actions, (n, 3), "actions", f"(num_envs, 3) = ({n}, 3)"))
         return self._action
 
