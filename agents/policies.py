@@ -61,6 +61,10 @@ __all__ = [
     "SlicedPolicy",
     "TASKS",
     "ZERO_FILLED",
+    "WheelMix",
+    "needs_wheel_mix",
+    "training_wheels",
+    "wheel_mixes",
     "history_length",
     "observation_indices",
     "training_layout",
@@ -305,11 +309,14 @@ def _split_history(lay: Layout) -> tuple[Layout, int]:
     return Layout(f for f in lay.fields if f.name not in HISTORY_FIELDS), lay.size("past_actions") // 3
 
 
-def _frame_indices(trained: Layout, env: Layout) -> list[int]:
+def _frame_indices(trained: Layout, env: Layout, remap_wheels: bool = False) -> list[int]:
     idx: list[int] = []
     for f in trained.fields:
         if f.name not in env and f.name in ZERO_FILLED:
             idx.extend([-1] * f.size)
+            continue
+        if remap_wheels and f.name == "wheel_momentum" and f.name in env:
+            idx.extend([-1] * f.size)  # filled by a WheelMix (SlicedPolicy)
             continue
         if f.name not in env or env.size(f.name) != f.size:
             have = f"{env.size(f.name)} entries" if f.name in env else "no such field"
@@ -322,24 +329,26 @@ def _frame_indices(trained: Layout, env: Layout) -> list[int]:
     return idx
 
 
-def observation_indices(trained: Layout, env: Layout) -> np.ndarray:
+def observation_indices(trained: Layout, env: Layout, remap_wheels: bool = False) -> np.ndarray:
     """Indices into an observation of layout ``env`` that give the observation of layout
     ``trained`` (field by field, by name: e.g. the 7 entries of Reorient-v0 out of a wheel env's
     10 or a history observation); ``-1`` marks an entry to fill with zero (a :data:`ZERO_FILLED`
     field the env lacks). A training observation with a history of ``k`` steps needs the env's
     history of ``k`` steps: each past observation is mapped like the current one, the past
     actions are copied. ``ValueError`` naming the field if ``env`` lacks one of ``trained``'s
-    fields (not zero-fillable) or has it with another size, or has another history length."""
+    fields (not zero-fillable) or has it with another size, or has another history length.
+    ``remap_wheels``: the wheel momenta are given through the body momentum (:class:`WheelMix`),
+    whatever the two wheel counts: their entries are ``-1`` here."""
     t_frame, k = _split_history(trained)
     e_frame, ke = _split_history(env)
     if k == 0:
-        return np.asarray(_frame_indices(t_frame, env), dtype=np.intp)
+        return np.asarray(_frame_indices(t_frame, env, remap_wheels), dtype=np.intp)
     if ke != k:
         raise ValueError(
             f"the policy was trained with an observation history of {k} steps; the env's observation has "
             f"{ke} (make it with history_length={k})"
         )
-    frame = np.asarray(_frame_indices(t_frame, e_frame), dtype=np.intp)
+    frame = np.asarray(_frame_indices(t_frame, e_frame, remap_wheels), dtype=np.intp)
     parts = [frame]
     past = env.offset("past_observations")
     for j in range(k):
@@ -347,6 +356,76 @@ def observation_indices(trained: Layout, env: Layout) -> np.ndarray:
     acts = env.slice("past_actions")
     parts.append(np.arange(acts.start, acts.stop, dtype=np.intp))
     return np.concatenate(parts).astype(np.intp)
+
+
+@dataclasses.dataclass(frozen=True)
+class WheelMix:
+    """The wheel momenta of a network trained on one wheel layout, from an env with another.
+
+    Both observations hold ``Omega_k / Omega_max`` (= ``I_w Omega_k / capacity``) per wheel. The
+    env's wheels store the body-axes momentum ``m = cap_e A_e obs_e`` relative to the body [N m s];
+    the network is given the minimum-norm momenta of its own wheels that store the same ``m``:
+    ``obs_t = A_t+ m / cap_t``, i.e. ``obs_t = M obs_e`` with ``M = cap_e / cap_t A_t+ A_e``
+    (``A`` the nominal spin-axis matrices (3, N), ``+`` the pseudo-inverse). What it cannot carry:
+    the network's sense of headroom (a saturated orthogonal wheel shows as 0.43 of capacity on
+    each pyramid wheel); the env still cuts any torque past a wheel's speed limit.
+
+    ``dst`` (Nt,), ``src`` (Ne,): positions of the wheel entries in the fed and in the env's
+    observation (one mix per observed frame); ``matrix`` (Nt, Ne)."""
+
+    dst: np.ndarray
+    src: np.ndarray
+    matrix: np.ndarray
+
+    @staticmethod
+    def matrix_for(trained_axes: np.ndarray, trained_capacity: float, env_axes: np.ndarray, env_capacity: float):
+        """``M = cap_e / cap_t A_t+ A_e`` (Nt, Ne) from the spin axes (3, Nt), (3, Ne) and capacities [N m s]."""
+        At, Ae = np.asarray(trained_axes, np.float64), np.asarray(env_axes, np.float64)
+        return np.linalg.pinv(At) @ Ae * (float(env_capacity) / float(trained_capacity))
+
+
+def needs_wheel_mix(trained_wheels: tuple[np.ndarray, float] | None, cfg: AttitudeConfig) -> bool:
+    """Whether a network trained on the wheels ``(axes (3, N), capacity)`` needs a :class:`WheelMix`
+    on an env of nominal config ``cfg``: both have wheels, and other axes or another capacity."""
+    if trained_wheels is None or not cfg.n_wheels:
+        return False
+    axes, cap = trained_wheels
+    A = cfg.wheel_axes_matrix
+    return not (np.shape(axes) == A.shape and np.allclose(axes, A, atol=1e-12) and cap == cfg.wheel_capacity)
+
+
+def wheel_mixes(trained: Layout, env: Layout, trained_wheels: tuple[np.ndarray, float], cfg: AttitudeConfig):
+    """The :class:`WheelMix` of each observed frame (the current one, then the history's)."""
+    t_frame, k = _split_history(trained)
+    e_frame, _ = _split_history(env)
+    M = WheelMix.matrix_for(trained_wheels[0], trained_wheels[1], cfg.wheel_axes_matrix, cfg.wheel_capacity)
+    ts, es = t_frame.slice("wheel_momentum"), e_frame.slice("wheel_momentum")
+    out = []
+    for j in range(k + 1):
+        t0 = 0 if j == 0 else trained.offset("past_observations") + (j - 1) * t_frame.dim
+        e0 = 0 if j == 0 else env.offset("past_observations") + (j - 1) * e_frame.dim
+        out.append(WheelMix(np.arange(t0 + ts.start, t0 + ts.stop), np.arange(e0 + es.start, e0 + es.stop), M))
+    return tuple(out)
+
+
+def training_wheels(env_id: str | None, env_kwargs: dict[str, Any] | None) -> tuple[np.ndarray, float] | None:
+    """``(spin axes (3, N), capacity [N m s])`` of the nominal wheels a network was trained on
+    (``config.yml``'s env id and kwargs), or None (no wheels, or unknown)."""
+    if env_id is None:
+        return None
+    try:
+        import gymnasium as gym
+
+        import sc_attitude_env  # noqa: F401  (registers the ids)
+
+        env = gym.make(env_id, **(env_kwargs or {}))
+        try:
+            cfg = env.unwrapped.config
+        finally:
+            env.close()
+    except Exception:  # noqa: BLE001 -- an id or kwargs this version does not know
+        return None
+    return (cfg.wheel_axes_matrix, float(cfg.wheel_capacity)) if cfg.n_wheels else None
 
 
 def history_length(layout: Layout | None) -> int:
@@ -382,13 +461,15 @@ def training_layout(env_id: str | None, env_kwargs: dict[str, Any] | None, obs_s
 
 class SlicedPolicy:
     """A trained policy fed the entries of its training observation out of another one (see
-    :func:`observation_indices`; index ``-1``: a zero); ``predict`` as the wrapped policy's."""
+    :func:`observation_indices`; index ``-1``: a zero, or the wheel momenta of a :class:`WheelMix`
+    of ``mixes``); ``predict`` as the wrapped policy's."""
 
-    def __init__(self, policy: Any, indices: np.ndarray, obs_dim: int):
+    def __init__(self, policy: Any, indices: np.ndarray, obs_dim: int, mixes: tuple[WheelMix, ...] = ()):
         self.policy = policy
         self.indices = np.asarray(indices, dtype=np.intp)
         self._zero = self.indices < 0
         self.obs_dim = int(obs_dim)
+        self.mixes = tuple(mixes)
         self.name = getattr(policy, "name", type(policy).__name__)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
@@ -398,6 +479,8 @@ class SlicedPolicy:
         fed = obs[..., np.maximum(self.indices, 0)]
         if self._zero.any():
             fed[..., self._zero] = 0.0
+        for mix in self.mixes:  # wheel momenta through the body momentum (WheelMix)
+            fed[..., mix.dst] = (obs[..., mix.src].astype(np.float64) @ mix.matrix.T).astype(fed.dtype)
         return self.policy.predict(fed, state, episode_start, deterministic)
 
 
@@ -422,11 +505,19 @@ class SB3Policy:
     def observation_shape(self) -> tuple[int, ...]:
         return tuple(self.model.observation_space.shape)
 
-    def for_env(self, env: Any, frame: Frame | None = None, layout: Layout | None = None) -> Any:
+    def for_env(
+        self,
+        env: Any,
+        frame: Frame | None = None,
+        layout: Layout | None = None,
+        wheels: tuple[np.ndarray, float] | None = None,
+    ) -> Any:
         """This policy on ``env`` (any env exposing ``unwrapped.config``): itself if the env's
         observation is the training one, else a :class:`SlicedPolicy` fed the training entries.
         ``frame``/``layout``: the training observation's (:func:`training_layout`; default: the
-        core layout of the model's size). ``ValueError`` if the env's frame differs (the same
+        core layout of the model's size). ``wheels``: the training wheels ``(axes (3, N), capacity)``
+        (:func:`training_wheels`); on an env with other wheels their momenta are mapped through the
+        body momentum (:class:`WheelMix`). ``ValueError`` if the env's frame differs (the same
         entries would mean other things) or its observation lacks a training field."""
         from baselines.policy import env_config
 
@@ -446,9 +537,11 @@ class SB3Policy:
                 f"{self.name} was trained in the {frame.value} frame; the env's frame is {cfg.frame.value!r} "
                 "(its observation entries mean other things there)"
             )
-        if env_layout == layout:
+        remap = needs_wheel_mix(wheels, cfg)
+        if env_layout == layout and not remap:
             return self
-        return SlicedPolicy(self, observation_indices(layout, env_layout), env_layout.dim)
+        mixes = wheel_mixes(layout, env_layout, wheels, cfg) if remap else ()
+        return SlicedPolicy(self, observation_indices(layout, env_layout, remap), env_layout.dim, mixes)
 
     def normalize_obs(self, obs: np.ndarray) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float32)
@@ -558,6 +651,7 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
     env_id = cfg.get("env_id")
     frame, layout = training_layout(env_id, env_kwargs, obs_shape)
+    wheels = training_wheels(env_id, env_kwargs) if layout is not None else None
     k = history_length(layout)
     if k:  # a network with an observation history is scored on envs made with the same history
         required["history_length"] = k
@@ -573,7 +667,7 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
         if k and true.history_length != k:
             true = dataclasses.replace(true, history_length=k)
         try:
-            observation_indices(layout, observation_layout(true))
+            observation_indices(layout, observation_layout(true), needs_wheel_mix(wheels, true))
         except ValueError as exc:
             return str(exc)
         if frame is not None and true.frame is not frame:
@@ -585,7 +679,7 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
 
     return PolicySpec(
         label,
-        lambda env, scenario: policy.for_env(env, frame, layout),
+        lambda env, scenario: policy.for_env(env, frame, layout, wheels),
         f"{str(algo).upper()} model {path}" + (" + VecNormalize" if vn is not None else ""),
         required,
         applies,

@@ -15,7 +15,24 @@ state (:func:`time_to_go`), so that ``-k T_go / dt`` estimates the remaining tim
 (``k = time_cost`` makes the shaped per-step reward about 0 along a bang-bang slew),
 
 with ``Phi = 0`` on terminal states (success or failure; Ng, Harada & Russell 1999: the shaping
-term then changes no policy's ranking, so the optimum of ``r - time_cost`` is kept). With the env's
+term then changes no policy's ranking, so the optimum of ``r - time_cost`` is kept).
+
+On wheel envs ``wheel_momentum_cost = c > 0`` adds a per-step cost (not potential-based: it does
+change the optimum, towards slews that keep every wheel below ``wheel_momentum_margin`` ``m`` of its
+capacity, as the momentum-aware baselines do, docs/SPEC.md 8.6)::
+
+    r' -= c * max(0, (max_k |Omega_k| / Omega_max - m) / (1 - m)),
+
+read from the observation's ``wheel_momentum`` entries (the current frame). Why: with wheels the
+body rate cannot reach the env's failure bound (``max_rate`` 1 rad/s needs ~40 N m s about body x;
+the pyramid's wheels hold ~18.5), so an early policy that spins the wheels up to their speed limit
+is never stopped by the failure penalty that teaches PPO to bound the rate on Reorient-v0; it
+tumbles at ~25 deg/s with its wheels saturated for the whole episode. Measured (seed 0,
+ppo_time.yml, 32 native envs): ``wheels=pyramid`` 0 % success and 116 deg mean final error at 0.8M
+steps; the same with ten times the wheel capacity learnt (2.9 deg at 0.8M steps), as did
+Reorient-v0 (100 % at 0.5M); ``agents/hyperparams/ppo_robust.yml`` has the runs.
+
+With the env's
 ``reward_angle = reward_rate = 0`` (config fields, set through ``env_kwargs``) the training
 objective is the minimum time to success plus ``reward_torque`` times the fuel proxy.
 
@@ -35,10 +52,30 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from sc_attitude_env.envs.layout import CORE_OBSERVATION
 
-__all__ = ["SHAPING_KEYS", "ShapedRewardVecEnv", "TimeToGo", "check_shaping", "potential", "time_to_go"]
+__all__ = [
+    "SHAPING_KEYS",
+    "ShapedRewardVecEnv",
+    "TimeToGo",
+    "check_shaping",
+    "potential",
+    "time_to_go",
+    "wheel_momentum_excess",
+]
 
-SHAPING_KEYS = ("time_cost", "angle_potential", "rate_potential", "time_to_go_potential")
-"""Keys of the ``reward_shaping`` hyperparameter (all >= 0, default 0)."""
+SHAPING_KEYS = (
+    "time_cost",
+    "angle_potential",
+    "rate_potential",
+    "time_to_go_potential",
+    "wheel_momentum_cost",
+    "wheel_momentum_margin",
+)
+"""Keys of the ``reward_shaping`` hyperparameter (all >= 0, default 0; ``wheel_momentum_margin`` in
+[0, 1), default 0.8)."""
+
+WHEEL_MOMENTUM_MARGIN = 0.8
+"""Default ``wheel_momentum_margin``: the wheel cost starts at 0.8 of capacity (the momentum-aware
+baselines' ``capacity_margin`` is 0.9)."""
 
 
 def check_shaping(spec: Any) -> dict[str, float]:
@@ -58,11 +95,20 @@ def check_shaping(spec: Any) -> dict[str, float]:
             raise ValueError(f"reward_shaping.{k} must be a finite number >= 0, got {v!r}") from None
         if not math.isfinite(x) or x < 0.0:
             raise ValueError(f"reward_shaping.{k} must be a finite number >= 0, got {v!r}")
+        if k == "wheel_momentum_margin" and not x < 1.0:
+            raise ValueError(f"reward_shaping.wheel_momentum_margin must be in [0, 1), got {v!r}")
         out[k] = x
     return out
 
 
 _D, _RATE = CORE_OBSERVATION.error_quaternion, CORE_OBSERVATION.rate  # first in every env's observation
+
+
+def wheel_momentum_excess(obs: np.ndarray, wheels: slice, margin: float) -> np.ndarray:
+    """``max(0, (max_k |obs[wheels]_k| - margin) / (1 - margin))``: (n, obs_dim) -> (n,), 0 below
+    ``margin`` of the capacity, 1 at the capacity (entries ``Omega_k / Omega_max``)."""
+    s = np.max(np.abs(np.asarray(obs, dtype=np.float64)[:, wheels]), axis=1)
+    return np.maximum(s - margin, 0.0) / (1.0 - margin)
 
 
 def potential(obs: np.ndarray, angle_potential: float, rate_potential: float) -> np.ndarray:
@@ -137,6 +183,8 @@ class ShapedRewardVecEnv(VecEnvWrapper):
         angle_potential: float = 0.0,
         rate_potential: float = 0.0,
         time_to_go_potential: float = 0.0,
+        wheel_momentum_cost: float = 0.0,
+        wheel_momentum_margin: float = WHEEL_MOMENTUM_MARGIN,
     ):
         super().__init__(venv)
         check_shaping(
@@ -145,6 +193,8 @@ class ShapedRewardVecEnv(VecEnvWrapper):
                 "angle_potential": angle_potential,
                 "rate_potential": rate_potential,
                 "time_to_go_potential": time_to_go_potential,
+                "wheel_momentum_cost": wheel_momentum_cost,
+                "wheel_momentum_margin": wheel_momentum_margin,
             }
         )
         if not 0.0 < gamma <= 1.0:
@@ -159,6 +209,16 @@ class ShapedRewardVecEnv(VecEnvWrapper):
         if self.time_to_go_potential > 0.0:
             cfg = venv.get_attr("config")[0]
             self._tgo, self._dt = TimeToGo(cfg), float(cfg.control_dt)
+        self.wheel_momentum_cost = float(wheel_momentum_cost)
+        self.wheel_momentum_margin = float(wheel_momentum_margin)
+        self._wheels: slice | None = None
+        if self.wheel_momentum_cost > 0.0:
+            from sc_attitude_env.envs.layout import observation_layout
+
+            cfg = venv.get_attr("config")[0]
+            if not cfg.n_wheels:
+                raise ValueError("reward_shaping.wheel_momentum_cost needs an env with wheels (wheels != 'none')")
+            self._wheels = observation_layout(cfg).slice("wheel_momentum")
         self._phi = np.zeros(self.num_envs)
 
     def _potential(self, obs: np.ndarray) -> np.ndarray:
@@ -184,5 +244,14 @@ class ShapedRewardVecEnv(VecEnvWrapper):
             # terminal state (success or failure): Phi = 0; time limit: the last state's own potential
             phi_next[i] = self._potential(final[None])[0] if truncated and final is not None else 0.0
         shaped = rewards - self.time_cost + self.gamma * phi_next - self._phi
+        if self._wheels is not None:  # the state reached by this step (the last one where done)
+            reached = obs.copy()
+            for i in np.flatnonzero(dones):
+                final = infos[i].get("terminal_observation")
+                if final is not None:
+                    reached[i] = final
+            shaped = shaped - self.wheel_momentum_cost * wheel_momentum_excess(
+                reached, self._wheels, self.wheel_momentum_margin
+            )
         self._phi = phi_obs
         return obs, shaped.astype(np.float32), dones, infos

@@ -66,6 +66,7 @@ SPECIAL_KEYS = (
     "curriculum",
     "reward_shaping",
     "action_gain",
+    "env_groups",
 )
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
@@ -291,6 +292,24 @@ def check_env_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> None:
         raise ConfigError(f"env kwargs: {exc}") from None
 
 
+def check_env_groups(env_id: str, env_kwargs: dict[str, Any], groups: Any, n_envs: int) -> list[dict[str, Any]]:
+    """``env_groups``: a non-empty list of env kwargs mappings (each merged over ``env_kwargs`` for
+    its share of the ``n_envs`` training envs); each merged config must make the env and give the
+    same observation size (the same ``history_length``)."""
+    if not isinstance(groups, list) or not groups or not all(isinstance(g, dict) for g in groups):
+        raise ConfigError(f"env_groups must be a non-empty list of env kwargs mappings, got {groups!r}")
+    if len(groups) > n_envs:
+        raise ConfigError(f"env_groups: {len(groups)} groups need n_envs >= {len(groups)}, got {n_envs}")
+    for i, g in enumerate(groups):
+        try:
+            check_env_kwargs(env_id, {**env_kwargs, **g})
+        except ConfigError as exc:
+            raise ConfigError(f"env_groups[{i}]: {exc}") from None
+        if "history_length" in g and g["history_length"] != env_kwargs.get("history_length", g["history_length"]):
+            raise ConfigError(f"env_groups[{i}]: history_length must be the same in every group (set it in env_kwargs)")
+    return [dict(g) for g in groups]
+
+
 def check_curriculum(env_id: str, env_kwargs: dict[str, Any], stages: Any, n_timesteps: int) -> list[dict[str, Any]]:
     """``curriculum``: a list of ``{at: <env steps>, env_kwargs: {...}}`` stages, applied in order of
     ``at`` (the envs are rebuilt with ``env_kwargs`` updated, VecNormalize statistics kept). Only
@@ -385,9 +404,29 @@ def policy_class(hp: dict[str, Any]) -> Any:
     return hp.get("policy", "MlpPolicy")
 
 
-def make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any], kind: str = "auto"):
+def make_vec_env(
+    env_id: str,
+    n_envs: int,
+    seed: int,
+    env_kwargs: dict[str, Any],
+    kind: str = "auto",
+    groups: list[dict[str, Any]] | None = None,
+):
     """The training VecEnv: the native vector env adapter when available (``auto``/``native``),
-    else SB3's ``DummyVecEnv`` of Monitor-wrapped single envs. Returns ``(venv, kind_used)``."""
+    else SB3's ``DummyVecEnv`` of Monitor-wrapped single envs. Returns ``(venv, kind_used)``.
+
+    ``groups`` (the ``env_groups`` hyperparameter): a list of env kwargs overrides; ``n_envs`` is
+    split evenly among them (:func:`agents.mixture.split_envs`) and the groups run side by side
+    in one :class:`agents.mixture.ConcatVecEnv` (sub-env ``i`` seeded ``seed + i``)."""
+    if groups:
+        from agents.mixture import ConcatVecEnv, split_envs
+
+        parts, used, start = [], kind, 0
+        for count, over in zip(split_envs(n_envs, len(groups)), groups):
+            venv, used = make_vec_env(env_id, count, seed + start, {**env_kwargs, **over}, kind)
+            parts.append(venv)
+            start += count
+        return ConcatVecEnv(parts), used
     from stable_baselines3.common.env_util import make_vec_env as sb3_make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -548,6 +587,10 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     aliases = sorted(getattr(_algo_class(algo), "policy_aliases", {}))
     if aliases and hp.get("policy", "MlpPolicy") not in aliases:
         raise ConfigError(f"hyperparameter policy must be one of {', '.join(aliases)}, got {hp.get('policy')!r}")
+    if "env_groups" in hp:
+        hp["env_groups"] = check_env_groups(args.env, env_kwargs, hp["env_groups"], n_envs)
+        if hp.get("curriculum"):
+            raise ConfigError("hyperparameters env_groups and curriculum cannot be combined")
     hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps)
     if not hp["curriculum"]:
         hp.pop("curriculum")
@@ -579,7 +622,9 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
     hp = dict(cfg["hyperparams"])
     normalize = hp.get("normalize", False)
     algo_cls = _algo_class(cfg["algo"])
-    venv, vec_kind = make_vec_env(cfg["env_id"], cfg["n_envs"], cfg["seed"], cfg["env_kwargs"], args.vec_env)
+    venv, vec_kind = make_vec_env(
+        cfg["env_id"], cfg["n_envs"], cfg["seed"], cfg["env_kwargs"], args.vec_env, hp.get("env_groups")
+    )
     venv = shape_rewards(venv, hp)
     if normalize:
         nkw = dict(normalize) if isinstance(normalize, dict) else {}

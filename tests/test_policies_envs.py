@@ -200,3 +200,58 @@ def test_history_networks_get_each_past_frame_and_zero_wheel_momenta_on_torquers
     three = gym.make("ScAttitude/ReorientWheels-v0", history_length=2).unwrapped.obs_layout
     with pytest.raises(ValueError, match="'wheel_momentum' \\(4 entries\\).*has 3 entries"):
         observation_indices(trained, three)
+
+
+def test_pyramid_networks_get_the_wheel_momenta_of_other_wheels_through_the_body_momentum():
+    """A network trained on the 4-wheel pyramid (2-step history), flown on 3 orthogonal wheels with
+    the same history: each frame's 4 wheel entries are ``A_p+ A_o obs_3`` (the pyramid momenta
+    that store the same body momentum), the rest mapped by name; on its own pyramid it is used
+    unwrapped, and a pyramid of another angle is mapped too."""
+    import gymnasium as gym
+
+    from agents.policies import WheelMix, needs_wheel_mix, training_wheels
+    from sc_attitude_env.core.wheels import pyramid_axes
+    from sc_attitude_env.envs.config import Frame
+
+    kw = {"wheels": "pyramid", "history_length": 2}
+    trained_env = gym.make("ScAttitude/Reorient-v0", **kw)
+    trained = trained_env.unwrapped.obs_layout
+    wheels = training_wheels("ScAttitude/Reorient-v0", kw)
+    np.testing.assert_array_equal(wheels[0], pyramid_axes())
+    assert wheels[1] == pytest.approx(8.0) and training_wheels("ScAttitude/Reorient-v0", {}) is None
+
+    class Recorder:
+        observation_space = gym.spaces.Box(-1, 1, (trained.dim,))
+
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            self.seen = np.array(observation)
+            return np.zeros(observation.shape[:-1] + (3,), np.float32), state
+
+    model = Recorder()
+    assert SB3Policy(model, name="rec").for_env(trained_env, Frame.INERTIAL, trained, wheels).__class__ is SB3Policy
+    env = gym.make("ScAttitude/ReorientWheels-v0", history_length=2)
+    assert needs_wheel_mix(wheels, env.unwrapped.config)
+    adapted = SB3Policy(model, name="rec").for_env(env, Frame.INERTIAL, trained, wheels)
+    obs, _ = env.reset(seed=4)
+    for a in ([1.0, -0.5, 0.25], [0.5, 1.0, -1.0], [-0.2, 0.3, 1.0]):  # wheels spun up, a real history
+        obs, *_ = env.step(np.array(a, np.float32))
+    adapted.predict(obs[None])
+    seen = model.seen[0]
+    M = np.linalg.pinv(pyramid_axes())  # A_o = I, equal capacities
+    for j in range(3):
+        o3 = obs[10 * j : 10 * j + 10]
+        np.testing.assert_array_equal(seen[11 * j : 11 * j + 7], o3[:7])
+        np.testing.assert_allclose(seen[11 * j + 7 : 11 * j + 11], M @ o3[7:10], rtol=1e-6, atol=1e-7)
+        # the same body momentum: A_p obs_4 = A_o obs_3
+        np.testing.assert_allclose(pyramid_axes() @ seen[11 * j + 7 : 11 * j + 11], o3[7:10], atol=1e-6)
+    assert np.abs(obs[7:10]).max() > 0.05  # the check is not on zeros
+    np.testing.assert_array_equal(seen[33:], obs[30:])
+    tilted = gym.make("ScAttitude/Reorient-v0", wheel_pyramid_angle=0.5, **kw)
+    mixed = SB3Policy(model, name="rec").for_env(tilted, Frame.INERTIAL, trained, wheels)
+    assert len(mixed.mixes) == 3 and mixed.mixes[0].matrix.shape == (4, 4)
+    np.testing.assert_allclose(
+        mixed.mixes[0].matrix, WheelMix.matrix_for(pyramid_axes(), 8.0, pyramid_axes(0.5), 8.0), atol=1e-15
+    )
+    # without the training wheels the layouts alone still refuse another wheel count
+    with pytest.raises(ValueError, match="'wheel_momentum' \\(4 entries\\).*has 3 entries"):
+        SB3Policy(model, name="rec").for_env(env, Frame.INERTIAL, trained)

@@ -190,3 +190,37 @@ def test_ppo_fast_hyperparams_resolve_with_the_time_to_go_potential(env_id):
     args = train.build_parser().parse_args(["--algo", "ppo", "--env", env_id, "--hyperparams-file", str(path)])
     cfg = train.resolve(args)
     assert cfg["hyperparams"]["reward_shaping"]["time_to_go_potential"] > 0.0
+
+
+def test_wheel_momentum_cost_is_zero_below_the_margin_and_full_at_capacity():
+    """The per-step wheel cost on the 4-wheel pyramid (with an observation history: the current
+    frame's wheel entries are read): 0 while every wheel is below the margin, then
+    ``c (s - m) / (1 - m)``, ``c`` once a wheel is at its speed limit (a constant full command
+    saturates the pyramid's first wheel in ~40 steps)."""
+    from agents.shaping import wheel_momentum_excess
+
+    kw = {"wheels": "pyramid", "history_length": 2, "max_episode_steps": 300}
+    plain = make_sb3_vec_env(ENV, 2, 3, **kw)
+    shaped = ShapedRewardVecEnv(make_sb3_vec_env(ENV, 2, 3, **kw), gamma=0.99, wheel_momentum_cost=2.0)
+    assert shaped._wheels == slice(7, 11)
+    plain.reset(), shaped.reset()
+    act = np.ones((2, 3), dtype=np.float32)
+    saw = {"below": False, "between": False, "at": False}
+    for _ in range(120):
+        obs, r, d, _ = plain.step(act)
+        obs_s, rs, ds, _ = shaped.step(act)
+        np.testing.assert_array_equal(obs, obs_s)
+        assert not d.any() and not ds.any()
+        s = np.abs(obs[:, 7:11].astype(np.float64)).max(axis=1)
+        expect = 2.0 * np.clip((s - 0.8) / 0.2, 0.0, None)
+        np.testing.assert_allclose(rs, r - expect, rtol=1e-6, atol=1e-6)
+        np.testing.assert_allclose(wheel_momentum_excess(obs, slice(7, 11), 0.8), expect / 2.0, atol=1e-12)
+        saw["below"] |= bool((s < 0.8).any())
+        saw["between"] |= bool(((s > 0.8) & (s < 0.999)).any())
+        saw["at"] |= bool((s >= 1.0 - 1e-6).any())
+    assert all(saw.values()), saw
+    plain.close(), shaped.close()
+    with pytest.raises(ValueError, match="wheel_momentum_cost needs an env with wheels"):
+        ShapedRewardVecEnv(make_sb3_vec_env(ENV, 1, 0), gamma=0.99, wheel_momentum_cost=1.0)
+    with pytest.raises(ValueError, match=r"wheel_momentum_margin must be in \[0, 1\)"):
+        check_shaping({"wheel_momentum_margin": 1.0})
