@@ -24,7 +24,8 @@ Sources of policies (:func:`resolve_policy`):
   or a history observation. A network trained with an observation history (``history_length``
   k) is scored on envs made with the same history (``required_env_kwargs``), each past
   observation mapped like the current one; one trained with wheels gets zero wheel momenta on
-  ideal torquers (:data:`ZERO_FILLED`). A different frame, or an observation without a training
+  ideal torquers (:data:`ZERO_FILLED`), and on other wheels their momenta through the body
+  momentum (:class:`WheelMix`). A different frame, or an observation without a training
   field, is "n/a" (and :meth:`SB3Policy.for_env` refuses it with the reason);
 * a path to an SB3 model zip (algorithm from ``--algo``, a ``config.yml`` next to it, or the
   zip's own data); a ``vecnormalize.pkl`` next to the zip is applied to the observations;
@@ -296,7 +297,8 @@ ZERO_FILLED = frozenset({"wheel_momentum"})
 """Training-observation fields that :func:`observation_indices` fills with zeros when the env's
 observation has no such field at all: a network trained with reaction wheels, flown on ideal
 torquers, sees wheels that store no momentum (its action is the body torque command in both). A
-field the env has with another size (3 wheels instead of 4) is still refused."""
+field the env has with another size (3 wheels instead of 4) is refused by the layouts alone, and
+mapped through the body momentum when the training wheels are known (:class:`WheelMix`)."""
 
 HISTORY_FIELDS = ("past_observations", "past_actions")
 """The fields an observation history appends (:func:`sc_attitude_env.envs.layout.observation_layout`)."""

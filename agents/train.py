@@ -21,6 +21,11 @@ policy's Gaussian mean before SB3 clips it to the action box
 :class:`agents.shaping.ShapedRewardVecEnv`: a per-step time cost and potential-based shaping on top
 of the env's own reward (training only; the evaluation scores the env's suites).
 
+``env_groups`` is a list of env kwargs mappings: the ``n_envs`` training envs are split evenly
+among them, each group's config its mapping merged over ``env_kwargs`` (e.g. one actuator lag or
+delay per group, fields that are fixed per config), run side by side in one
+:class:`agents.mixture.ConcatVecEnv`; not combined with ``curriculum``.
+
 ``curriculum`` is a list of ``{at: <env steps>, env_kwargs: {...}}`` stages: at each ``at`` the
 training envs are rebuilt with those env kwargs (reward weights and curriculum fields only, see
 :data:`agents.callbacks.TRAINING_ONLY_FIELDS`; VecNormalize statistics kept).
@@ -305,7 +310,7 @@ def check_env_groups(env_id: str, env_kwargs: dict[str, Any], groups: Any, n_env
             check_env_kwargs(env_id, {**env_kwargs, **g})
         except ConfigError as exc:
             raise ConfigError(f"env_groups[{i}]: {exc}") from None
-        if "history_length" in g and g["history_length"] != env_kwargs.get("history_length", g["history_length"]):
+        if "history_length" in g:  # the observation size: the same for every group
             raise ConfigError(f"env_groups[{i}]: history_length must be the same in every group (set it in env_kwargs)")
     return [dict(g) for g in groups]
 

@@ -244,7 +244,7 @@ def test_pyramid_networks_get_the_wheel_momenta_of_other_wheels_through_the_body
         np.testing.assert_allclose(seen[11 * j + 7 : 11 * j + 11], M @ o3[7:10], rtol=1e-6, atol=1e-7)
         # the same body momentum: A_p obs_4 = A_o obs_3
         np.testing.assert_allclose(pyramid_axes() @ seen[11 * j + 7 : 11 * j + 11], o3[7:10], atol=1e-6)
-    assert np.abs(obs[7:10]).max() > 0.05  # the check is not on zeros
+    assert np.abs(obs[7:10]).min() > 0.005  # the check is not on zeros
     np.testing.assert_array_equal(seen[33:], obs[30:])
     tilted = gym.make("ScAttitude/Reorient-v0", wheel_pyramid_angle=0.5, **kw)
     mixed = SB3Policy(model, name="rec").for_env(tilted, Frame.INERTIAL, trained, wheels)

@@ -1,0 +1,82 @@
+"""Training on several configs at once (agents.mixture, the ``env_groups`` hyperparameter): the
+concatenated VecEnv is its groups side by side, bit for bit, and bad groups are refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+from agents import train  # noqa: E402
+from agents.mixture import ConcatVecEnv, split_envs  # noqa: E402
+
+ENV = "ScAttitude/Robust-v0"
+GROUPS = [{}, {"actuator_lag": 1.0}, {"actuator_delay": 2}]
+
+
+def test_split_envs():
+    assert split_envs(32, 4) == [8, 8, 8, 8]
+    assert split_envs(7, 3) == [3, 2, 2]
+    with pytest.raises(ValueError, match="1 <= number of env groups <= n_envs"):
+        split_envs(2, 3)
+
+
+def test_groups_run_side_by_side_bit_for_bit():
+    """Groups of 2, 2 and 1 sub-envs (seeds 0.., each group its own config) against the same
+    native vector envs made alone: observations, rewards, dones and terminal observations equal
+    over a truncation; ``get_attr`` answers per sub-env."""
+    kw = {"history_length": 2, "max_episode_steps": 40}
+    venv, kind = train.make_vec_env(ENV, 5, 0, kw, "native", GROUPS)
+    assert kind == "native" and isinstance(venv, ConcatVecEnv) and venv.num_envs == 5
+    cfgs = venv.get_attr("config")
+    assert [c.actuator_lag for c in cfgs] == [0.2, 0.2, 1.0, 1.0, 0.2]
+    assert [c.actuator_delay for c in cfgs] == [0, 0, 0, 0, 2]
+    assert [c.actuator_lag for c in venv.get_attr("config", [4, 2])] == [0.2, 1.0]
+    alone = [train.make_vec_env(ENV, n, s, {**kw, **g}, "native")[0] for n, s, g in zip((2, 2, 1), (0, 2, 4), GROUPS)]
+    np.testing.assert_array_equal(venv.reset(), np.concatenate([p.reset() for p in alone]))
+    rng = np.random.default_rng(0)
+    dones_seen = 0
+    for _ in range(45):
+        a = rng.uniform(-1, 1, (5, 3)).astype(np.float32)
+        obs, rew, done, infos = venv.step(a)
+        outs = [p.step(a[s]) for p, s in zip(alone, (slice(0, 2), slice(2, 4), slice(4, 5)))]
+        np.testing.assert_array_equal(obs, np.concatenate([o[0] for o in outs]))
+        np.testing.assert_array_equal(rew, np.concatenate([o[1] for o in outs]))
+        np.testing.assert_array_equal(done, np.concatenate([o[2] for o in outs]))
+        ref = [i for o in outs for i in o[3]]
+        for k in np.flatnonzero(done):
+            np.testing.assert_array_equal(infos[k]["terminal_observation"], ref[k]["terminal_observation"])
+            dones_seen += 1
+    assert dones_seen == 5  # every sub-env truncated once (40 steps)
+    venv.close()
+
+
+def test_env_groups_are_validated():
+    def resolve(*hp):
+        return train.resolve(train.build_parser().parse_args(["--algo", "ppo", "--env", ENV, "--hyperparams", *hp]))
+
+    cfg = resolve("env_groups=[{}, {actuator_lag: 1.0}]")
+    assert cfg["hyperparams"]["env_groups"] == [{}, {"actuator_lag": 1.0}]
+    for bad, msg in (
+        ("env_groups={actuator_lag: 1.0}", "env_groups must be a non-empty list"),
+        ("env_groups=[]", "env_groups must be a non-empty list"),
+        ("env_groups=[{actuator_lag: -1}]", "env_groups\\[0\\]: env kwargs: actuator_lag"),
+        ("env_groups=[{}, {history_length: 3}]", "history_length must be the same in every group"),
+    ):
+        with pytest.raises(train.ConfigError, match=msg):
+            resolve(bad)
+    with pytest.raises(train.ConfigError, match="4 groups need n_envs >= 4, got 2"):
+        resolve("env_groups=[{}, {}, {}, {}]", "n_envs=2")
+    with pytest.raises(train.ConfigError, match="env_groups and curriculum cannot be combined"):
+        resolve("env_groups=[{}]", "curriculum=[{at: 10, env_kwargs: {reward_torque: 0.1}}]")
+
+
+def test_ppo_robust_hyperparams_resolve():
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", ENV, "--hyperparams-file", str(train.HYPERPARAMS_DIR / "ppo_robust.yml")]
+    )
+    cfg = train.resolve(args)
+    hp = cfg["hyperparams"]
+    assert hp["reward_shaping"] == {"time_cost": 0.2, "wheel_momentum_cost": 1.0}
+    assert len(hp["env_groups"]) == 4 and cfg["n_envs"] % len(hp["env_groups"]) == 0
