@@ -31,7 +31,7 @@ import math
 import numba as nb
 import numpy as np
 from numba import types
-from numba.extending import overload
+from numba.extending import intrinsic, overload
 
 from sc_attitude_env.core import actuators as A
 from sc_attitude_env.core import sensors as S
@@ -39,6 +39,22 @@ from sc_attitude_env.envs import layout as LY
 from sc_attitude_env.envs import rng as R
 
 _jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+_u = np.uint64  # a non-negative run-time index as unsigned: no wraparound check (kernel._u)
+
+
+@intrinsic
+def select(typingctx, cond, a, b):
+    """``a if cond else b`` for floats, as one LLVM ``select``: no branch, so that a lane loop
+    using it vectorises, and nothing for numba's inliner to lose (a conditional expression in a
+    body inlined several times gives ``NumbaIRAssumptionWarning``). The same value, bit for bit."""
+    if not (isinstance(cond, types.Boolean) and isinstance(a, types.Float) and a == b):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.select(args[0], args[1], args[2])
+
+    return a(cond, a, b), codegen
+
 
 _STEPS = LY.CORE_STATE.index("steps")
 _Q = LY.CORE_STATE.offset("attitude")
@@ -47,7 +63,8 @@ _XQ = LY.SCRATCH.offset("x")
 _XMEAS = LY.SCRATCH.offset("measured")
 _XO = LY.SCRATCH.offset("obs")
 _XTD0 = LY.SCRATCH.index("truth_d0")
-_XDRAWS = LY.SCRATCH.index("draws")
+_XDRAWS = LY.SCRATCH.offset("draws")
+_NDRAWS = LY.SCRATCH.size("draws")  # per row: the update flag, then up to 9 normals
 _XWF = LY.SCRATCH.index("wheel_fault")
 _XWLAG = LY.SCRATCH.offset("wheel_lag")
 _STUCK = int(A.FaultMode.STUCK)
@@ -145,7 +162,8 @@ def _actuate_impl(slot, s_in, s_out, p, dt, u0, u1, u2, b0, b1, b2):
         m0, m1, m2 = u0 * b0, u1 * b1, u2 * b2
         of = slot[ACT_FAULT]
         if of >= 0:
-            s_out[of], s_out[of + 1], s_out[of + 2] = s_in[of], s_in[of + 1], s_in[of + 2]
+            f0, f1, f2 = _u(of), _u(of + 1), _u(of + 2)
+            s_out[f0], s_out[f1], s_out[f2] = s_in[f0], s_in[f1], s_in[f2]
         if slot[ACT_WHEELS] > 0:  # the fault and the lag act on the wheel motors (wheel_actuate_lane)
             return m0, m1, m2
         failed = -1
@@ -196,12 +214,12 @@ def _wheel_load_impl(slot, s_in, x, lanes, b, n):
     def on(slot, s_in, x, lanes, b, n):
         of, ol = slot[ACT_FAULT], slot[ACT_LAG]
         failed = -1.0
-        if of >= 0 and s_in[_STEPS] >= s_in[of + 2]:
-            failed = s_in[of]  # -1 when the episode has no fault
+        if of >= 0 and s_in[_STEPS] >= s_in[_u(of + 2)]:
+            failed = s_in[_u(of)]  # -1 when the episode has no fault
         x[_XWF * lanes + b] = failed
         if ol >= 0:
             for k in range(n):
-                x[(_XWLAG + k) * lanes + b] = s_in[ol + k]
+                x[(_XWLAG + k) * lanes + b] = s_in[_u(ol + k)]
 
     return on
 
@@ -221,20 +239,20 @@ def _wheel_actuate_lane_impl(slot, p, x, lanes, b, k, u, bound):
 
     # No conditional expressions here: this body is inlined once per wheel with a literal ``k``, and
     # numba's inliner loses the phi variables of inlined branches (``NumbaIRAssumptionWarning`` on
-    # the first compile). Each choice is a getitem of a 2-tuple by a 0/1 index instead: the same
-    # values, bit for bit, and LLVM turns it into a select.
+    # the first compile). Each choice is a :func:`select` instead (a getitem of a 2-tuple by a 0/1
+    # index, the previous form, compiles to a switch that kept the lane loop scalar).
     def on(slot, p, x, lanes, b, k, u, bound):
         of, ol = slot[ACT_FAULT], slot[ACT_LAG]
-        failed = int(x[_XWF * lanes + b] == k)  # never when the config has no faults (-1)
+        failed = x[_XWF * lanes + b] == k  # never when the config has no faults (-1)
         pf = slot[ACT_P_FAULT] * int(of >= 0)  # (in range either way; unused without faults)
-        stuck = int(p[pf + 4] == float(_STUCK))
-        u = (u, (0.0, p[pf + 5] * bound)[stuck])[failed]  # = fault_value(u, True, ...)
-        has_lag = int(ol >= 0)
-        pl = slot[ACT_P_LAG] * has_lag
+        stuck = p[pf + 4] == float(_STUCK)
+        u = select(failed, select(stuck, p[pf + 5] * bound, 0.0), u)  # = fault_value(u, True, ...)
+        has_lag = ol >= 0
+        pl = slot[ACT_P_LAG] * int(has_lag)
         c = (_XWLAG + k) * lanes + b
-        a = (x[c], u)[failed]  # a failed motor's output is its fault value, exactly
+        a = select(failed, u, x[c])  # a failed motor's output is its fault value, exactly
         x[c] = A.lag_update(a, u, p[pl])  # (not stored without a lag: wheel_store)
-        return (u, A.lag_mean(a, u, p[pl + 1]))[has_lag]
+        return select(has_lag, A.lag_mean(a, u, p[pl + 1]), u)
 
     return on
 
@@ -253,7 +271,7 @@ def _wheel_store_impl(slot, s_out, x, lanes, b, n):
         ol = slot[ACT_LAG]
         if ol >= 0:
             for k in range(n):
-                s_out[ol + k] = x[(_XWLAG + k) * lanes + b]
+                s_out[_u(ol + k)] = x[(_XWLAG + k) * lanes + b]
 
     return on
 
@@ -286,12 +304,12 @@ def _reset_actuation_impl(slot, s, pcg, j, p, dt):
 
 # --- sensors --------------------------------------------------------------------------------------
 @_jit_inline
-def _measure_row(slot, s_in, s_out, pcg, j, p, steps, q0, q1, q2, q3, w0, w1, w2, at_reset, buf):
-    """One measurement of the true state ``(q, w)`` after ``steps`` control steps: updates the
-    row's measured attitude, measured rate and gyro bias (read ``s_in``, write ``s_out``).
-    ``buf``: room for 9 normal draws (drawn together, the generator state in registers)."""
-    oq, ow, ob = slot[SEN_QM], slot[SEN_WM], slot[SEN_BIAS]
-    pst, pgy = slot[SEN_P_ST], slot[SEN_P_GY]
+def _measure_draws(slot, pcg, j, p, steps, at_reset, buf):
+    """The random draws of one measurement after ``steps`` control steps, from row ``j``'s
+    generator in their fixed order: the star tracker's update (a dropout uniform), then its 3
+    normals and the gyro's into ``buf[1:]`` (drawn together, the generator state in registers).
+    ``buf[0]`` becomes 1.0 when the star tracker updates, else 0.0."""
+    pst = slot[SEN_P_ST]
     # star tracker: update every `period` steps unless dropped (always at reset)
     update = True
     if slot[SEN_ST_HOLD] != 0 and not at_reset:
@@ -303,19 +321,31 @@ def _measure_row(slot, s_in, s_out, pcg, j, p, steps, q0, q1, q2, q3, w0, w1, w2
     n_st = 3 if (update and slot[SEN_ST_NOISE] != 0) else 0
     n_gy = (3 if walk else 0) + (3 if white else 0)
     # the normals in draw order: star tracker x, y, z; then per gyro axis the walk and white draws
-    R.standard_normals(pcg, j, buf, n_st + n_gy)
+    R.standard_normals(pcg, j, buf[1:], n_st + n_gy)
+    buf[0] = 1.0 if update else 0.0
+
+
+@_jit_inline
+def _measure_apply(slot, s_in, s_out, p, q0, q1, q2, q3, w0, w1, w2, buf):
+    """One measurement of the true state ``(q, w)`` from :func:`_measure_draws`' ``buf``: updates
+    the row's measured attitude, measured rate and gyro bias (read ``s_in``, write ``s_out``)."""
+    oq, ow, ob = slot[SEN_QM], slot[SEN_WM], slot[SEN_BIAS]
+    pst, pgy = slot[SEN_P_ST], slot[SEN_P_GY]
+    update = buf[0] != 0.0
+    n_st = 3 if (update and slot[SEN_ST_NOISE] != 0) else 0
     if update:
         e0 = e1 = e2 = 0.0
         if n_st:
-            e0, e1, e2 = p[pst] * buf[0], p[pst + 1] * buf[1], p[pst + 2] * buf[2]
+            e0, e1, e2 = p[pst] * buf[1], p[pst + 1] * buf[2], p[pst + 2] * buf[3]
         m0, m1, m2, m3 = S.star_tracker_quaternion(q0, q1, q2, q3, e0, e1, e2)
         s_out[oq], s_out[oq + 1], s_out[oq + 2], s_out[oq + 3] = m0, m1, m2, m3
     else:
         for k in range(4):
             s_out[oq + k] = s_in[oq + k]
     # gyro: one sample over the last control interval
+    walk, white = slot[SEN_WALK] != 0, slot[SEN_WHITE] != 0
     c_u, c_v = p[pgy], p[pgy + 1]
-    k = n_st
+    k = 1 + n_st
     for a in range(3):
         w = w0 if a == 0 else (w1 if a == 1 else w2)
         n1 = 0.0
@@ -331,6 +361,14 @@ def _measure_row(slot, s_in, s_out, pcg, j, p, steps, q0, q1, q2, q3, w0, w1, w2
         s_out[ob + a] = b1
 
 
+@_jit_inline
+def _measure_row(slot, s_in, s_out, pcg, j, p, steps, q0, q1, q2, q3, w0, w1, w2, at_reset, buf):
+    """One measurement of the true state ``(q, w)`` after ``steps`` control steps: its draws
+    (:func:`_measure_draws`), then :func:`_measure_apply`. ``buf``: room for 10 floats."""
+    _measure_draws(slot, pcg, j, p, steps, at_reset, buf)
+    _measure_apply(slot, s_in, s_out, p, q0, q1, q2, q3, w0, w1, w2, buf)
+
+
 def measure_block(slot, src, dst, pcg, p, x, lanes, i0, nrows):
     """The step's measurement of rows ``i0 ..``: from the integrated true state in the scratch
     ``x`` to the rows' sensor fields and the scratch's ``measured`` entries (the observation's input)."""
@@ -342,17 +380,26 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
     if isinstance(slot, types.NoneType):
         return lambda slot, src, dst, pcg, p, x, lanes, i0, nrows: None
 
+    # Two loops over the rows: first every row's draws, then the arithmetic and the stores. Each
+    # row's draws are one dependency chain through its generator state; without the arithmetic in
+    # between, the chains of consecutive rows overlap in the CPU (the same numbers, in the same order).
     def on(slot, src, dst, pcg, p, x, lanes, i0, nrows):
         L = lanes
         oq, ow = slot[SEN_QM], slot[SEN_WM]
-        buf = x[_XDRAWS * L : (_XDRAWS + 1) * L]  # the scratch's draw buffer (LANES >= 9 floats)
+        for b in range(nrows):
+            q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
+            w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
+            if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
+                buf = x[_XDRAWS * L + b * _NDRAWS : _XDRAWS * L + (b + 1) * _NDRAWS]
+                _measure_draws(slot, pcg, i0 + b, p, src[i0 + b, _STEPS] + 1.0, False, buf)
         for b in range(nrows):
             i = i0 + b
             s_in, s_out = src[i], dst[i]
             q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
             w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
             if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
-                _measure_row(slot, s_in, s_out, pcg, i, p, s_in[_STEPS] + 1.0, q0, q1, q2, q3, w0, w1, w2, False, buf)
+                buf = x[_XDRAWS * L + b * _NDRAWS : _XDRAWS * L + (b + 1) * _NDRAWS]
+                _measure_apply(slot, s_in, s_out, p, q0, q1, q2, q3, w0, w1, w2, buf)
             else:  # a non-finite state (the step keeps the last finite one): keep its measurements
                 for k in range(10):
                     s_out[oq + k] = s_in[oq + k]
@@ -380,7 +427,7 @@ def _reset_sensors_impl(slot, s, pcg, j, p):
             sb = p[slot[SEN_P_GY] + 2]
             for a in range(3):
                 s[ob + a] = sb * R.standard_normal(pcg, j)
-        buf = np.empty(9)
+        buf = np.empty(_NDRAWS)
         _measure_row(
             slot, s, s, pcg, j, p, 0.0, s[_Q], s[_Q + 1], s[_Q + 2], s[_Q + 3], s[_W], s[_W + 1], s[_W + 2], True, buf
         )

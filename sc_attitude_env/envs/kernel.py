@@ -112,6 +112,11 @@ _CHUNK_BLOCKS = 16  # blocks per parallel work item (256 rows)
 _jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 _jit_parallel = nb.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
 _jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+_u = np.uint64
+"""``_u(i)``: an index that is >= 0, as unsigned. Numba wraps negative (signed) indices around, a
+compare and a select per access unless LLVM can prove the index non-negative; the row numbers and
+the offsets of the effects' fields are run-time values, and in the step's per-row copies that
+check cost about half the time of the copy itself (measured)."""
 
 
 @intrinsic
@@ -406,7 +411,7 @@ def _load_inertia_impl(M, ep, i, x, b):
         return lambda M, ep, i, x, b: None
 
     def load(M, ep, i, x, b):
-        e, L = ep[i], LANES
+        e, L = ep[_u(i)], LANES
         for k in range(9):
             x[(_XJ + k) * L + b] = e[E_J + k]
             x[(_XJINV + k) * L + b] = e[E_JINV + k]
@@ -423,7 +428,7 @@ def _torque_bound(authority, params, ep, i, j):
 def _torque_bound_impl(authority, params, ep, i, j):
     if isinstance(authority, types.NoneType):
         return lambda authority, params, ep, i, j: params[P_MT + j]
-    return lambda authority, params, ep, i, j: params[P_MT + j] * ep[i, E_AUTH + j]
+    return lambda authority, params, ep, i, j: params[P_MT + j] * ep[_u(i), E_AUTH + j]
 
 
 def _lane_vec3(slot, ep, i):
@@ -437,8 +442,8 @@ def _lane_vec3_impl(slot, ep, i):
         return lambda slot, ep, i: None
 
     def values(slot, ep, i):
-        o = slot[1]
-        return ep[i, o], ep[i, o + 1], ep[i, o + 2]
+        e, o = ep[_u(i)], slot[1]
+        return e[_u(o)], e[_u(o + 1)], e[_u(o + 2)]
 
     return values
 
@@ -641,11 +646,11 @@ def _load_phase_impl(slot, s, ep, i, x, b):
 
     def load(slot, s, ep, i, x, b):
         o, L = slot[DL_S_PHASE], LANES
-        x[_XPH * L + b] = s[o]
-        x[(_XPH + 1) * L + b] = s[o + 1]
-        e, c = ep[i], slot[DL_E_CF]
+        x[_XPH * L + b] = s[_u(o)]
+        x[(_XPH + 1) * L + b] = s[_u(o + 1)]
+        e, c = ep[_u(i)], slot[DL_E_CF]
         for k in range(18):
-            x[(_XCF + k) * L + b] = e[c + k]
+            x[(_XCF + k) * L + b] = e[_u(c + k)]
 
     return load
 
@@ -660,11 +665,12 @@ def _misalign_torque_impl(slot, ep, i, x, b):
         return lambda slot, ep, i, x, b: None
 
     def rotate(slot, ep, i, x, b):  # torquers turned by dR: M = dR M_c (SPEC 8.5)
-        e, o, L = ep[i], slot[0], LANES
+        o, L = slot[0], LANES
+        e = ep[_u(i), _u(o) : _u(o + 9)]
         m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
-        r0 = e[o] * m0 + e[o + 1] * m1 + e[o + 2] * m2
-        r1 = e[o + 3] * m0 + e[o + 4] * m1 + e[o + 5] * m2
-        r2 = e[o + 6] * m0 + e[o + 7] * m1 + e[o + 8] * m2
+        r0 = e[0] * m0 + e[1] * m1 + e[2] * m2
+        r1 = e[3] * m0 + e[4] * m1 + e[5] * m2
+        r2 = e[6] * m0 + e[7] * m1 + e[8] * m2
         x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
         x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
 
@@ -684,16 +690,16 @@ def _command_wheels_impl(slot, act, s, so, ep, i, p, x, b):
         """Row ``i``'s wheel parameters and states into lane ``b`` of the scratch, for
         :func:`_command_lanes` and the integration: spin axes, motor authorities, speed limit,
         momenta, and the motors' fault and lag states."""
-        L, e = LANES, ep[i]
+        L, e = LANES, ep[_u(i)]
         n = slot[WL_N]
         ea, au, oh = slot[WL_E_AXES], slot[WL_E_AUTH], slot[WL_S_H]
-        x[_XWOM * L + b] = e[slot[WL_E_OMAX]]
+        x[_XWOM * L + b] = e[_u(slot[WL_E_OMAX])]
         for k in range(n):
-            x[(_XWA + 3 * k) * L + b] = e[ea + 3 * k]
-            x[(_XWA + 3 * k + 1) * L + b] = e[ea + 3 * k + 1]
-            x[(_XWA + 3 * k + 2) * L + b] = e[ea + 3 * k + 2]
-            x[(_XWAU + k) * L + b] = e[au + k]
-            x[(_XWH + k) * L + b] = s[oh + k]
+            x[(_XWA + 3 * k) * L + b] = e[_u(ea + 3 * k)]
+            x[(_XWA + 3 * k + 1) * L + b] = e[_u(ea + 3 * k + 1)]
+            x[(_XWA + 3 * k + 2) * L + b] = e[_u(ea + 3 * k + 2)]
+            x[(_XWAU + k) * L + b] = e[_u(au + k)]
+            x[(_XWH + k) * L + b] = s[_u(oh + k)]
         G.wheel_load(act, s, x, L, b, n)
 
     return load
@@ -714,7 +720,7 @@ def _wheel_command(act, p, x, b, k, pa, umax, g, inv_iw, omax, m0, m1, m2, w0, w
     om = x[(_XWH + k) * L + b] * inv_iw - (x[c] * w0 + x[c + L] * w1 + x[c + 2 * L] * w2)
     up = min(u, max(0.0, (omax - om) * g))
     down = max(u, min(0.0, (-omax - om) * g))
-    u = up if u > 0.0 else (down if u < 0.0 else u)
+    u = G.select(u > 0.0, up, G.select(u < 0.0, down, u))
     x[(_XWU + k) * L + b] = u
     return u
 
@@ -912,7 +918,7 @@ def _store_wheels_impl(slot, s, x, b):
 
     def store(slot, s, x, b):
         for k in range(slot[WL_N]):
-            s[slot[WL_S_H] + k] = x[(_XWH + k) * LANES + b]
+            s[_u(slot[WL_S_H] + k)] = x[(_XWH + k) * LANES + b]
 
     return store
 
@@ -929,7 +935,7 @@ def _store_phase_impl(slot, s, p, x, b):
     def store(slot, s, p, x, b):
         st = slot[DL_P_STEP]
         sn, cn = advance_phase(x[_XPH * LANES + b], x[(_XPH + 1) * LANES + b], p[st], p[st + 1])
-        s[slot[DL_S_PHASE]], s[slot[DL_S_PHASE] + 1] = sn, cn
+        s[_u(slot[DL_S_PHASE])], s[_u(slot[DL_S_PHASE] + 1)] = sn, cn
 
     return store
 
@@ -1346,10 +1352,10 @@ def _store_observed_wheels_impl(slot, s, obs, x, b):
         L = LANES
         osp, oo, ot = slot[WL_S_SPEED], slot[WL_O_OBS], slot[WL_S_HTOT]
         for k in range(slot[WL_N]):
-            s[osp + k] = x[(_XWSP + k) * L + b]
-            obs[oo + k] = x[(_XWOB + k) * L + b]
+            s[_u(osp + k)] = x[(_XWSP + k) * L + b]
+            obs[_u(oo + k)] = x[(_XWOB + k) * L + b]
         for k in range(3):
-            s[ot + k] = x[(_XHT + k) * L + b]
+            s[_u(ot + k)] = x[(_XHT + k) * L + b]
 
     return store
 
@@ -1366,7 +1372,7 @@ def _store_observed_dist_impl(slot, s, x, b):
     def store(slot, s, x, b):
         t = slot[DL_S_TORQUE]
         for k in range(3):
-            s[t + k] = x[(_XDT + k) * LANES + b]
+            s[_u(t + k)] = x[(_XDT + k) * LANES + b]
 
     return store
 
@@ -1739,23 +1745,23 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     pcg = _unmanaged(pcg)
     dt = params[P_DT]
     for b in range(nrows):
-        i = i0 + b
-        s = src[i]
-        u0 = min(1.0, max(-1.0, float(action[i, 0])))
-        u1 = min(1.0, max(-1.0, float(action[i, 1])))
-        u2 = min(1.0, max(-1.0, float(action[i, 2])))
+        iu = _u(i0 + b)
+        s = src[iu]
+        u0 = min(1.0, max(-1.0, float(action[iu, 0])))
+        u1 = min(1.0, max(-1.0, float(action[iu, 1])))
+        u2 = min(1.0, max(-1.0, float(action[iu, 2])))
         m0, m1, m2 = G.actuate(
             act,
             s,
-            dst[i],
+            dst[iu],
             params,
             dt,
             u0,
             u1,
             u2,
-            _torque_bound(authority, params, ep, i, 0),
-            _torque_bound(authority, params, ep, i, 1),
-            _torque_bound(authority, params, ep, i, 2),
+            _torque_bound(authority, params, ep, iu, 0),
+            _torque_bound(authority, params, ep, iu, 1),
+            _torque_bound(authority, params, ep, iu, 2),
         )
         x[_XM * L + b] = m0
         x[(_XM + 1) * L + b] = m1
@@ -1770,8 +1776,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         x[_XFUEL * L + b] = s[FUEL]
         x[_XHOLD * L + b] = s[HOLD]
         x[_XSTEPS * L + b] = s[STEPS]
-        _load_inertia(J, ep, i, x, b)  # per-episode inertia: into the scratch
-        _load_effects(spec, s, dst[i], ep, i, params, x, b)  # misalignment, wheel states, disturbance phase
+        _load_inertia(J, ep, iu, x, b)  # per-episode inertia: into the scratch
+        _load_effects(spec, s, dst[iu], ep, iu, params, x, b)  # misalignment, wheel states, disturbance phase
     _command_lanes(spec[S_WHEELS], spec[S_WHEELS4], act, params, x, nrows)  # the wheel motors' torques
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
@@ -1884,7 +1890,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     maxsteps = params[P_MAXSTEPS]
     for b in range(nrows):
         i = i0 + b
-        s = dst[i]
+        iu = _u(i)
+        s = dst[iu]
         for k in range(7):
             s[_Q + k] = x[(_XQ + k) * L + b]
         for k in range(4):
@@ -1898,17 +1905,18 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         s[RATE] = x[_XRATE * L + b]
         steps = x[_XSTEPS * L + b]
         s[STEPS] = steps
+        ob = obs[iu]
         for k in range(nobs):
-            obs[i, k] = x[(_XO + k) * L + b]
+            ob[k] = x[(_XO + k) * L + b]
         _store_effects(spec, s, params, x, b)
         _store_wheel_lag(spec[S_WHEELS], act, s, x, b)
-        _store_observed(spec, s, obs[i], x, b)
-        G.history_step(hist, src[i], s, obs[i], action, i)
-        reward[i] = x[_XREW * L + b]
+        _store_observed(spec, s, ob, x, b)
+        G.history_step(hist, src[iu], s, ob, action, i)
+        reward[iu] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
-        status[i] = st
-        terminated[i] = st != RUNNING
-        truncated[i] = steps >= maxsteps  # as gymnasium's TimeLimit: also on a terminal step
+        status[iu] = st
+        terminated[iu] = st != RUNNING
+        truncated[iu] = steps >= maxsteps  # as gymnasium's TimeLimit: also on a terminal step
     if nonfinite:  # the observation, error angle and |w_rel| of the kept (finite) state
         for b in range(nrows):
             if status[i0 + b] == NONFINITE:

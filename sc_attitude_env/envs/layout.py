@@ -246,7 +246,7 @@ SCRATCH = Layout(
         Field("inertia_inv", 9, "its inverse"),
         Field("measured", 7, "sensors: measured attitude (4) and rate (3), the observation's input"),
         Field("truth_d0", 1, "sensors: scalar part of the true error quaternion"),
-        Field("draws", 1, "sensors: the normal draws of one row (LANES >= 9 consecutive floats)"),
+        Field("draws", 10, "sensors: per row (10 floats each, row-major) the update flag, then the normals"),
     )
 )
 

@@ -137,9 +137,7 @@ def standard_normal(pcg, i):
         r >>= np.uint64(8)
         sign = r & np.uint64(1)
         rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
-        x = float(rabs) * _WI[idx]
-        if sign:
-            x = -x
+        x = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(sign))  # -x when sign: exact, and no branch
         if rabs < _KI[idx]:
             return x  # 99.3% of the draws
         if idx == 0:
@@ -195,9 +193,7 @@ def standard_normals(pcg, i, out, n):
         r >>= np.uint64(8)
         sign = r & np.uint64(1)
         rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
-        x = float(rabs) * _WI[idx]
-        if sign:
-            x = -x
+        x = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(sign))  # -x when sign: exact, and no branch
         if rabs < _KI[idx]:
             out[k] = x
             k += 1
