@@ -224,35 +224,52 @@ def _wheel_load_impl(slot, s_in, x, lanes, b, n):
     return on
 
 
-def wheel_actuate_lane(slot, p, x, lanes, b, k, u, bound):
+def wheel_lane_constants(slot, p):
+    """The motors' fault and lag constants :func:`wheel_actuate_lane` reads, fetched from the params
+    ``p`` once per block (loads from ``p`` inside the lane loop keep it from vectorising): None
+    without actuator dynamics, else ``(stuck, stuck level, lag end factor, lag mean factor, has lag)``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(wheel_lane_constants, inline="always", jit_options={"cache": True})
+def _wheel_lane_constants_impl(slot, p):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, p: None
+
+    def on(slot, p):
+        of, ol = slot[ACT_FAULT], slot[ACT_LAG]
+        pf = slot[ACT_P_FAULT] * int(of >= 0)  # (in range either way; unused without faults)
+        pl = slot[ACT_P_LAG] * int(ol >= 0)  # (unused without a lag)
+        return p[pf + 4] == float(_STUCK), p[pf + 5], p[pl], p[pl + 1], ol >= 0
+
+    return on
+
+
+def wheel_actuate_lane(consts, x, lanes, b, k, u, bound):
     """Motor torque [N m] of wheel ``k`` of lane ``b`` after its fault and lag, from the held motor
     command ``u`` (allocated and limited) and the motor's bound (for a stuck motor); before the
-    speed limit. Reads :func:`wheel_load`'s scratch entries and leaves the new lag state there.
-    Branch-free, so that the lane loop vectorises."""
+    speed limit. ``consts``: :func:`wheel_lane_constants`. Reads :func:`wheel_load`'s scratch
+    entries and leaves the new lag state there. Branch-free, so that the lane loop vectorises."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(wheel_actuate_lane, inline="always", jit_options={"cache": True})
-def _wheel_actuate_lane_impl(slot, p, x, lanes, b, k, u, bound):
-    if isinstance(slot, types.NoneType):
-        return lambda slot, p, x, lanes, b, k, u, bound: u
+def _wheel_actuate_lane_impl(consts, x, lanes, b, k, u, bound):
+    if isinstance(consts, types.NoneType):
+        return lambda consts, x, lanes, b, k, u, bound: u
 
     # No conditional expressions here: this body is inlined once per wheel with a literal ``k``, and
     # numba's inliner loses the phi variables of inlined branches (``NumbaIRAssumptionWarning`` on
     # the first compile). Each choice is a :func:`select` instead (a getitem of a 2-tuple by a 0/1
     # index, the previous form, compiles to a switch that kept the lane loop scalar).
-    def on(slot, p, x, lanes, b, k, u, bound):
-        of, ol = slot[ACT_FAULT], slot[ACT_LAG]
+    def on(consts, x, lanes, b, k, u, bound):
+        stuck, level, alpha, beta, has_lag = consts
         failed = x[_XWF * lanes + b] == k  # never when the config has no faults (-1)
-        pf = slot[ACT_P_FAULT] * int(of >= 0)  # (in range either way; unused without faults)
-        stuck = p[pf + 4] == float(_STUCK)
-        u = select(failed, select(stuck, p[pf + 5] * bound, 0.0), u)  # = fault_value(u, True, ...)
-        has_lag = ol >= 0
-        pl = slot[ACT_P_LAG] * int(has_lag)
+        u = select(failed, select(stuck, level * bound, 0.0), u)  # = fault_value(u, True, ...)
         c = (_XWLAG + k) * lanes + b
         a = select(failed, u, x[c])  # a failed motor's output is its fault value, exactly
-        x[c] = A.lag_update(a, u, p[pl])  # (not stored without a lag: wheel_store)
-        return select(has_lag, A.lag_mean(a, u, p[pl + 1]), u)
+        x[c] = A.lag_update(a, u, alpha)  # (not stored without a lag: wheel_store)
+        return select(has_lag, A.lag_mean(a, u, beta), u)
 
     return on
 

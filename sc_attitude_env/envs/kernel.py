@@ -706,16 +706,17 @@ def _command_wheels_impl(slot, act, s, so, ep, i, p, x, b):
 
 
 @_jit_inline
-def _wheel_command(act, p, x, b, k, pa, umax, g, inv_iw, omax, m0, m1, m2, w0, w1, w2):
+def _wheel_command(ac, p, x, b, k, pa, umax, g, inv_iw, omax, m0, m1, m2, w0, w1, w2):
     """Motor torque of wheel ``k`` of lane ``b`` held over the step (SPEC 8.1): ``u_k = -(A+ M_c)_k``
     clipped to the motor limit, scaled by the episode's authority, through the motor's fault
     and lag, then cut by the speed limit over the control step (only in the direction that would
-    drive the wheel past it). Selects only (vectorised across lanes)."""
+    drive the wheel past it). Selects only (vectorised across lanes); ``ac``: the motors' fault
+    and lag constants (:func:`~sc_attitude_env.envs.gnc.wheel_lane_constants`)."""
     L = LANES
-    u = -(p[pa + 3 * k] * m0 + p[pa + 3 * k + 1] * m1 + p[pa + 3 * k + 2] * m2)
+    u = -(p[_u(pa + 3 * k)] * m0 + p[_u(pa + 3 * k + 1)] * m1 + p[_u(pa + 3 * k + 2)] * m2)
     auth = x[(_XWAU + k) * L + b]
     u = min(umax, max(-umax, u)) * auth
-    u = G.wheel_actuate_lane(act, p, x, L, b, k, u, umax * auth)  # fault, motor lag
+    u = G.wheel_actuate_lane(ac, x, L, b, k, u, umax * auth)  # fault, motor lag
     c = (_XWA + 3 * k) * L + b
     om = x[(_XWH + k) * L + b] * inv_iw - (x[c] * w0 + x[c + L] * w1 + x[c + 2 * L] * w2)
     up = min(u, max(0.0, (omax - om) * g))
@@ -726,15 +727,15 @@ def _wheel_command(act, p, x, b, k, pa, umax, g, inv_iw, omax, m0, m1, m2, w0, w
 
 
 @_jit_inline
-def _wheel_reaction(act, p, x, b, k, pa, umax, g, inv_iw, omax, m, w, r):
+def _wheel_reaction(ac, p, x, b, k, pa, umax, g, inv_iw, omax, m, w, r):
     """``r - a_k u_k``: the reaction ``r`` (3-tuple) after wheel ``k``'s held torque ``u_k``
     (:func:`_wheel_command`; ``m`` the body-torque command, ``w`` the rate)."""
-    u = _wheel_command(act, p, x, b, k, pa, umax, g, inv_iw, omax, m[0], m[1], m[2], w[0], w[1], w[2])
+    u = _wheel_command(ac, p, x, b, k, pa, umax, g, inv_iw, omax, m[0], m[1], m[2], w[0], w[1], w[2])
     c = (_XWA + 3 * k) * LANES + b
     return r[0] - x[c] * u, r[1] - x[c + LANES] * u, r[2] - x[c + 2 * LANES] * u
 
 
-def _command_row(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+def _command_row(four, ac, p, x, b, pa, umax, g, inv_iw, omax, m, w):
     """The reaction ``-A u`` of lane ``b``'s 3 or 4 wheels (:func:`_wheel_reaction` per wheel)."""
     raise NotImplementedError("compiled-only helper")
 
@@ -743,21 +744,21 @@ def _command_row(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
 # loop leaves index arithmetic that LLVM cannot prove non-negative when it vectorises the lane loop
 # (numba's wraparound of negative indices then stays in), and the lane loop is not vectorised.
 @overload(_command_row, inline="always", jit_options={"cache": True})
-def _command_row_impl(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+def _command_row_impl(four, ac, p, x, b, pa, umax, g, inv_iw, omax, m, w):
     if isinstance(four, types.NoneType):
 
-        def three(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
-            r = _wheel_reaction(act, p, x, b, 0, pa, umax, g, inv_iw, omax, m, w, (0.0, 0.0, 0.0))
-            r = _wheel_reaction(act, p, x, b, 1, pa, umax, g, inv_iw, omax, m, w, r)
-            return _wheel_reaction(act, p, x, b, 2, pa, umax, g, inv_iw, omax, m, w, r)
+        def three(four, ac, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+            r = _wheel_reaction(ac, p, x, b, 0, pa, umax, g, inv_iw, omax, m, w, (0.0, 0.0, 0.0))
+            r = _wheel_reaction(ac, p, x, b, 1, pa, umax, g, inv_iw, omax, m, w, r)
+            return _wheel_reaction(ac, p, x, b, 2, pa, umax, g, inv_iw, omax, m, w, r)
 
         return three
 
-    def four_wheels(four, act, p, x, b, pa, umax, g, inv_iw, omax, m, w):
-        r = _wheel_reaction(act, p, x, b, 0, pa, umax, g, inv_iw, omax, m, w, (0.0, 0.0, 0.0))
-        r = _wheel_reaction(act, p, x, b, 1, pa, umax, g, inv_iw, omax, m, w, r)
-        r = _wheel_reaction(act, p, x, b, 2, pa, umax, g, inv_iw, omax, m, w, r)
-        return _wheel_reaction(act, p, x, b, 3, pa, umax, g, inv_iw, omax, m, w, r)
+    def four_wheels(four, ac, p, x, b, pa, umax, g, inv_iw, omax, m, w):
+        r = _wheel_reaction(ac, p, x, b, 0, pa, umax, g, inv_iw, omax, m, w, (0.0, 0.0, 0.0))
+        r = _wheel_reaction(ac, p, x, b, 1, pa, umax, g, inv_iw, omax, m, w, r)
+        r = _wheel_reaction(ac, p, x, b, 2, pa, umax, g, inv_iw, omax, m, w, r)
+        return _wheel_reaction(ac, p, x, b, 3, pa, umax, g, inv_iw, omax, m, w, r)
 
     return four_wheels
 
@@ -779,10 +780,11 @@ def _command_lanes_impl(slot, four, act, p, x, nrows):
         iw, umax = p[slot[WL_P_IW]], p[slot[WL_P_UMAX]]
         g = iw / p[P_DT]
         inv_iw = 1.0 / iw
+        ac = G.wheel_lane_constants(act, p)
         for b in range(nrows):
             m = (x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b])
             w = (x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b])
-            r0, r1, r2 = _command_row(four, act, p, x, b, pa, umax, g, inv_iw, x[_XWOM * L + b], m, w)
+            r0, r1, r2 = _command_row(four, ac, p, x, b, pa, umax, g, inv_iw, x[_XWOM * L + b], m, w)
             x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
             x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
 
