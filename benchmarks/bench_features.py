@@ -11,6 +11,7 @@ wheels alone (no disturbance, no uncertainty) and, for the vector env, the full-
 
     python benchmarks/bench_features.py            # ~1 min (after compilation)
     python benchmarks/bench_features.py --quick
+    python benchmarks/bench_features.py --quick --goal   # the goal row and Reorient-v0 only (2 kernels)
 """
 
 from __future__ import annotations
@@ -107,7 +108,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--quick", action="store_true", help="fewer, shorter rounds")
     p.add_argument("--num-envs", type=int, default=8192)
     p.add_argument("--rounds", type=int, default=None)
+    p.add_argument("--goal", action="store_true", help="only Reorient-v0 and the goal row, minimal info")
     args = p.parse_args(argv)
+    cases = (CASES[0], CASES[2]) if args.goal else CASES
     rounds = args.rounds or (3 if args.quick else 7)
     min_time = 0.5 if args.quick else 1.5
     print(f"# features benchmark: {rounds} interleaved rounds, >= {min_time} s per measurement")
@@ -115,9 +118,10 @@ def main(argv: list[str] | None = None) -> None:
     print(f"# load average at start: {loadavg()}")
     rng = np.random.default_rng(0)
     t0 = time.perf_counter()
-    vec = {name: vector_stepper(i, kw, args.num_envs, rng) for name, i, kw in CASES}
-    vec_full = {name: vector_stepper(i, kw, args.num_envs, rng, "full") for name, i, kw in CASES[:1] + CASES[2:3]}
-    single = {name: single_stepper(i, kw, rng) for name, i, kw in CASES}
+    vec = {name: vector_stepper(i, kw, args.num_envs, rng) for name, i, kw in cases}
+    full = () if args.goal else CASES[:1] + CASES[2:3]
+    vec_full = {name: vector_stepper(i, kw, args.num_envs, rng, "full") for name, i, kw in full}
+    single = {name: single_stepper(i, kw, rng) for name, i, kw in cases}
     print(f"# set-up (compilation on a cold cache) {time.perf_counter() - t0:.1f} s")
     rates: dict[str, dict[str, list[float]]] = {"vector": {}, "vector full info": {}, "single": {}}
     for _ in range(rounds):
@@ -125,6 +129,8 @@ def main(argv: list[str] | None = None) -> None:
             for name, st in steppers.items():
                 rates[group].setdefault(name, []).append(C.rate(st, min_time))
     for group, per in rates.items():
+        if not per:
+            continue
         ref = per[REF]
         rows = []
         for name, rs in per.items():
