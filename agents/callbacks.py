@@ -37,6 +37,7 @@ __all__ = [
     "suite_evaluate",
     "harness_evaluate",
     "HarnessEvalCallback",
+    "LogStdCeiling",
 ]
 
 TRAINING_ONLY_FIELDS = frozenset(
@@ -300,6 +301,39 @@ class HarnessEvalCallback(BaseCallback):
                 f"fuel={r['mean_fuel']:.2f} ({r['evaluator']})",
                 flush=True,
             )
+        return True
+
+
+class LogStdCeiling(BaseCallback):
+    """Cap a Gaussian policy's ``log_std`` (SB3's state-independent parameter) at a ceiling that
+    falls linearly from ``start`` to ``end`` over ``n_timesteps`` env steps (then stays at ``end``):
+    before each rollout, ``log_std = min(log_std, ceiling)``, so the learner may still lower it.
+
+    Why: PPO optimises its stochastic policy, and the exploration noise that finds success early
+    also slows a bang-bang slew down (``agents/hyperparams/ppo_gain_v3.yml``). Training only: the
+    deterministic action (the mean) is what the harness scores.
+    """
+
+    def __init__(self, start: float, end: float, n_timesteps: float, verbose: int = 0):
+        super().__init__(verbose)
+        self.start, self.end, self.n_timesteps = float(start), float(end), float(n_timesteps)
+
+    def ceiling(self, steps: float) -> float:
+        frac = min(max(float(steps) / self.n_timesteps, 0.0), 1.0)
+        return self.start + (self.end - self.start) * frac
+
+    def _on_training_start(self) -> None:
+        if not hasattr(self.model.policy, "log_std") or getattr(self.model, "use_sde", False):
+            raise ValueError("log_std_ceiling needs a PPO policy with a diagonal Gaussian (use_sde false)")
+
+    def _on_rollout_start(self) -> None:
+        import torch
+
+        with torch.no_grad():
+            log_std = self.model.policy.log_std
+            log_std.clamp_(max=self.ceiling(self.num_timesteps))
+
+    def _on_step(self) -> bool:
         return True
 
 

@@ -16,6 +16,8 @@ feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwarg
 name (``tanh``, ``relu``, ``elu``). ``action_gain`` (PPO, a number in [1, 100]) multiplies the
 policy's Gaussian mean before SB3 clips it to the action box
 (:class:`agents.action_gain.GainActorCriticPolicy`; saved in the model, so the harness scores it as is).
+``log_std_ceiling: [start, end]`` (PPO) caps the Gaussian's ``log_std`` before each rollout at a
+ceiling falling linearly from ``start`` to ``end`` over ``n_timesteps`` (:class:`agents.callbacks.LogStdCeiling`).
 
 ``reward_shaping`` (``{time_cost, angle_potential, rate_potential, time_to_go_potential}``) wraps the training envs in
 :class:`agents.shaping.ShapedRewardVecEnv`: a per-step time cost and potential-based shaping on top
@@ -72,6 +74,7 @@ SPECIAL_KEYS = (
     "reward_shaping",
     "action_gain",
     "env_groups",
+    "log_std_ceiling",
 )
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
@@ -229,8 +232,19 @@ def _hp_checks() -> dict[str, Any]:
 
         return check_action_gain(num(value, name), name)
 
+    def log_std_ceiling(value, name):
+        if value is None:
+            return None
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            raise ValueError(f"{name} must be [start, end] (log std, end <= start), got {value!r}")
+        start, end = (V.finite(num(v, name), name) for v in value)
+        if end > start:
+            raise ValueError(f"{name} must be [start, end] with end <= start, got {value!r}")
+        return [start, end]
+
     return {
         "action_gain": action_gain,
+        "log_std_ceiling": log_std_ceiling,
         "n_timesteps": pos,
         "n_envs": count(1),
         "learning_rate": schedule,
@@ -391,6 +405,8 @@ def sb3_kwargs(algo: str, hp: dict[str, Any]) -> dict[str, Any]:
         if algo != "ppo":
             raise ConfigError(f"action_gain is for PPO (SAC squashes its actions with tanh), got algo {algo!r}")
         pk["action_gain"] = float(gain)
+    if hp.get("log_std_ceiling") is not None and (algo != "ppo" or hp.get("use_sde")):
+        raise ConfigError("log_std_ceiling is for PPO with a diagonal Gaussian (use_sde false)")
     if pk:
         kw["policy_kwargs"] = pk
     return kw
@@ -712,6 +728,10 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
                 save_replay_buffer=False,
             )
         )
+    if hp.get("log_std_ceiling") is not None:
+        from agents.callbacks import LogStdCeiling
+
+        callbacks.append(LogStdCeiling(*hp["log_std_ceiling"], cfg["n_timesteps"]))
     if args.time_budget is not None:
         if args.time_budget <= 0:
             raise ConfigError(f"--time-budget must be > 0 minutes, got {args.time_budget}")

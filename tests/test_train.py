@@ -138,6 +138,28 @@ def test_action_gain_is_saved_and_scored_as_clip_of_gain_times_mean(tmp_path):
     assert not np.allclose(got, np.clip(raw.numpy(), -1.0, 1.0))  # the gain is applied
 
 
+def test_log_std_ceiling_caps_the_noise_before_each_rollout(tmp_path):
+    """``log_std_ceiling: [start, end]``: before each rollout ``log_std <= start + (end - start) *
+    steps / n_timesteps``; the config records it; bad values and SAC are refused."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from agents.callbacks import LogStdCeiling
+
+    run = _run(tmp_path, *PPO_TINY, "log_std_ceiling=[0.0,-3.0]", "policy_kwargs={log_std_init: 0.5}")
+    assert yaml.safe_load((run / "config.yml").read_text())["hyperparams"]["log_std_ceiling"] == [0.0, -3.0]
+    log_std = PPO.load(run / "model.zip", device="cpu").policy.log_std.detach()
+    # the last of the 2 rollouts of 128 steps starts at step 128 of 256: ceiling -1.5, then one update
+    assert torch.all(log_std < -1.0), log_std
+    cb = LogStdCeiling(-0.5, -2.5, 1000)
+    assert [cb.ceiling(s) for s in (0, 500, 1000, 2000)] == [-0.5, -1.5, -2.5, -2.5]
+    for bad in ("[-1.0,-0.5]", "[0.0]", "abc", "[0.0,.nan]"):
+        with pytest.raises(train.ConfigError, match="log_std_ceiling"):
+            train.check_hyperparam_values(train.parse_overrides([f"log_std_ceiling={bad}"], "--hyperparams"))
+    with pytest.raises(train.ConfigError, match="log_std_ceiling"):
+        train.sb3_kwargs("sac", {"log_std_ceiling": [0.0, -1.0]})
+
+
 def test_resume_from_checkpoint(tmp_path):
     run = _run(tmp_path, *PPO_TINY)
     ckpt = sorted((run / "checkpoints").glob("rl_model_*_steps.zip"))[0]
@@ -271,7 +293,15 @@ def test_bad_cli_input_lists_valid_env_kwargs(capsys):
 
 def test_hyperparams_files_resolve():
     files = [(algo, None) for algo in train.ALGOS] + [
-        ("ppo", train.HYPERPARAMS_DIR / f) for f in ("ppo_time.yml", "ppo_fast.yml", "ppo_fast_v2.yml", "ppo_gain.yml")
+        ("ppo", train.HYPERPARAMS_DIR / f)
+        for f in (
+            "ppo_time.yml",
+            "ppo_fast.yml",
+            "ppo_fast_v2.yml",
+            "ppo_gain.yml",
+            "ppo_gain_v2.yml",
+            "ppo_gain_v3.yml",
+        )
     ]
     for algo, path in files:
         for env_id in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"):

@@ -1,0 +1,30 @@
+# PPO hyperparameters, time-optimal Reorient-v0 agent with a falling ceiling on the exploration noise (issue 16 target 2):
+#   python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --hyperparams-file agents/hyperparams/ppo_gain_v3.yml
+# ppo_gain.yml with one change: log_std_ceiling [-0.5, -3.0] (agents.callbacks.LogStdCeiling:
+# before each rollout log_std = min(log_std, ceiling), the ceiling falling linearly from -0.5 to
+# -3.0 over n_timesteps, sigma 0.61 -> 0.05). Why: ppo_gain_v2.yml (sigma 0.135 from the start)
+# explored too little; ppo_gain.yml's learnt sigma (0.14-0.19 at 3M steps) still slows a bang-bang
+# slew down (see ppo_gain_v2.yml's comments), so the noise is lowered only once success is learnt
+# (the ceiling binds from about 1.5M steps, where ppo_gain.yml's sigma was ~0.2).
+# (figures: see below)
+default:
+  policy: MlpPolicy
+  n_timesteps: 3.0e+6
+  n_envs: 32
+  features: multiscale
+  normalize: {norm_obs: false, norm_reward: true}
+  n_steps: 128
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.998
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  action_gain: 3.0
+  log_std_ceiling: [-0.5, -3.0]
+  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
+  reward_shaping: {time_cost: 0.5, time_to_go_potential: 0.5}
+  env_kwargs: {reward_angle: 0.2, reward_rate: 0.0, reward_torque: 0.0, reward_failure: 1000.0}
+
+ScAttitude/Reorient-v0: {}
