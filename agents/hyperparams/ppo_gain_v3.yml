@@ -6,7 +6,15 @@
 # explored too little; ppo_gain.yml's learnt sigma (0.14-0.19 at 3M steps) still slows a bang-bang
 # slew down (see ppo_gain_v2.yml's comments), so the noise is lowered only once success is learnt
 # (the ceiling binds from about 1.5M steps, where ppo_gain.yml's sigma was ~0.2).
-# (figures: see below)
+# Result (seed 0, 3.0M steps in 346 s wall, 224 s CPU, load 4.0-5.3 with other jobs; command
+# `python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --hyperparams-file
+# agents/hyperparams/ppo_gain_v3.yml --seed 0 --time-budget 20 --eval-freq 1e5 --checkpoint-freq 0
+# --output-dir runs/gain --run-name gainv3-s0`): about the curve of ppo_gain.yml's seed 0 up to
+# 1.5M steps (validation settle/eigenaxis 1.17), then stuck at 1.18-1.21 while the ceiling fell
+# (ppo_gain.yml: 1.11 at 3M); best_model.zip at 1.4M steps (sigma 0.18-0.19): canonical `slew`
+# (`python -m agents.evaluate --suite slew --policy runs/gain/gainv3-s0/best_model.zip`) 100%
+# success, Settle/eig 1.16, Settle/opt 1.33, fuel 22.7 N m s (ppo_gain.yml at 3M: 1.13, 1.30,
+# 23.7). Less noise late stops the improvement rather than sharpening the switch. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
