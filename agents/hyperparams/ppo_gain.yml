@@ -8,6 +8,29 @@
 # where the minimum-time slew switches; with the gain the network output has to reach only 1/3
 # to saturate an axis, and the switch is 3 times steeper. log_std_init stays -0.5 (the noise is
 # in the env's action units).
+# Result (shipped as agents/trained/ppo-reorient-fast, seed 0 of 5; 3.0M steps each in 269-619 s
+# wall, 209-251 s CPU, 1-min load 2.5-7.6 with other jobs; the README's loop with this file):
+# every seed 100% validation success from 0.4-0.7M steps on; last validation settle/eigenaxis 1.109,
+# 1.118, 1.123, 1.110, 1.154 (seeds 0-4; ppo_time.yml's five at 1M steps: 1.156-1.387), still falling
+# at 3M. Canonical `slew` (`python -m agents.evaluate --suite slew --policy
+# runs/final/ppo-reorient-fast-s<k>/best_model.zip`), seeds 0-4: 100% success each, Settle/opt
+# 1.295, 1.285, 1.302, 1.296, 1.293 (Settle/eig 1.130, 1.123, 1.134, 1.128, 1.128), fuel 23.7-24.5
+# N m s; the eigenaxis slew 1.165 (1.016), 27.06 N m s, the optimum 42.81 N m s; ppo_time.yml's
+# agent 1.376 (1.201). Seed 0 is shipped: the best validation evaluation of the five (the
+# checkpoint rule of agents.callbacks, not the canonical suite). Target 2 (Settle/opt <= 1.15) is
+# still missed. Why the agent is slower than bang-bang (seed 0; `python benchmarks/slew_profile.py
+# --policy <its model> --trajectory slew-000`, the harness's histories of the canonical suite):
+# the gain did not make it saturate (some axis saturated in 35% of the steps, all three in 1%; the
+# optimum rides the corners of the torque box); it flies a short saturated push, a coast and a
+# gentle partial-torque brake (slew-000, 90 deg: the largest |u_i| 0.35-0.65 from 7 s to 14 s,
+# where a bang-bang slew brakes at full torque), first reaches 10 deg when the optimum has arrived
+# (mean t_10 / T_opt 1.00) and 1 deg at 1.22 T_opt, then settles 1.2 s later: the settle tolerance
+# (1 deg, 0.5 deg/s, held 2 s) costs little, the slew itself is slow. Consistent with PPO
+# optimising its stochastic policy: this agent loses 0.05 / 0.09 in Settle/opt with action noise of
+# sigma 0.15 / 0.25 (its learnt sigma is 0.14-0.19), the eigenaxis slew 0.04 / 0.54 (sigma 0.1 /
+# 0.25; `python benchmarks/noise_probe.py --policy <model or eigenaxis> --sigma 0 0.1 0.15 0.25`,
+# first 20 scenarios). But less noise from the start (ppo_gain_v2.yml) or a falling noise ceiling
+# (ppo_gain_v3.yml) were worse at 3M steps.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6

@@ -3,7 +3,7 @@
 # ppo_gain.yml with one change: log_std_init -2.0 (sigma 0.135 in the env's action units; -0.5: 0.61).
 # Why: PPO optimises its stochastic policy, and exploration noise slows a bang-bang slew down. The
 # eigenaxis baseline with Gaussian noise of sigma added to its (clipped) action, first 20 `slew`
-# scenarios (runs/noisy.py, ad hoc, not shipped): Settle/opt 1.161 (sigma 0), 1.161 (0.05), 1.199
+# scenarios (`python benchmarks/noise_probe.py`): Settle/opt 1.161 (sigma 0), 1.161 (0.05), 1.199
 # (0.1), 1.705 (0.25); ppo_gain.yml's seed-0 run had learnt sigma 0.20-0.28 at 1M steps and
 # 0.14-0.19 at 3M, and flew a short saturated push, a coast and a gentle partial-torque brake.
 # Result (seed 0, 3.0M steps in 254 s wall, 204 s CPU, load 3.6-5.0 with other jobs; command
