@@ -31,6 +31,13 @@
 # 0.25; `python benchmarks/noise_probe.py --policy <model or eigenaxis> --sigma 0 0.1 0.15 0.25`,
 # first 20 scenarios). But less noise from the start (ppo_gain_v2.yml) or a falling noise ceiling
 # (ppo_gain_v3.yml) were worse at 3M steps.
+# Longer training (seed 0, `--n-timesteps 8e6 --time-budget 25 --output-dir runs/gain --run-name
+# gain-long-s0`, otherwise the README's command; its evaluations equal seed 0's up to 3M steps):
+# validation settle/eigenaxis 1.109 at 3M, 1.089 at 4M, 1.081 at 6M, 1.072 at 7M, 1.080 at 8M (the
+# curve flattens); best_model.zip at 7.6M steps: canonical `slew` 100% success, Settle/opt 1.232
+# (Settle/eig 1.074), fuel 24.46 N m s; 8.0M steps in 1137 s wall, 574 s CPU (1-min load 1.6-6.8
+# with other jobs). Not shipped: its five seeds (~19 min each here) did not fit in the session, and
+# 1.23 still misses 1.15.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
