@@ -30,6 +30,31 @@
 #
 # Earlier runs without the wheel cost (load 7-9): 1.58M steps in 28 min, 0 % success; resumed to
 # 2.6M, at most 1/32; with ppo.yml's reward 0 % at 1.57M steps.
+#
+# This config on Robust-v0 (2026-12-23, seed 0, load 3-7 on the shared 2 cores):
+#   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust.yml
+#     --seed 0 --time-budget 27 --eval-freq 2e5 --no-harness --checkpoint-freq 0 --vec-env native
+#     --output-dir runs/robust --run-name ppo-robust-s0
+# - 4,001,792 steps (n_timesteps) in 692 s wall, 401 s CPU. Fallback validation (32 Robust-v0
+#   episodes, 2 s hold): 0 % at 0.2M, 6 % at 0.4M, 44 % at 0.6M, 100 % at 0.8M-1.4M, 88-100 % after,
+#   100 % at 4.0M (mean final error 0.6-0.7 deg, near the 1 deg tolerance). The wheel cost works.
+# - but the harness's robustness suites (30 episodes each, 30 s hold), best_model (1.2M):
+#     python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels fault robust
+#       --policy runs/robust/ppo-robust-s0/best_model.zip --no-plots --no-optimal
+#   inertia 3 %, authority 67 % (x1.0 0, x0.5 100, x0.3 100), disturbance 0, lag 63 % (0.5 s 100,
+#   1 s 90, 2 s 0), delay 0, noise 0, wheels 3 %, fault 0, robust 67 % (x0.5 40, x1 70, x1.5 90);
+#   worst class 0 %, mean 23 % (pid: worst 33 %, mean 87 %, the same command with --policy pid).
+#   Failure mode: on the ideal torquers of the Reorient-v0 classes it chatters at the torque bound
+#   around the target (inertia +-20 %: final error 0.48 deg but rate 0.39 deg/s, 35 % of steps
+#   saturated, 299 N m s of fuel in 200 s); one 0.2 s step at 1 N m on J = 20 changes the rate by
+#   0.57 deg/s, more than the 0.5 deg/s tolerance, so the 30 s hold never completes. Robust-v0's
+#   0.2 s motor lag (and authority U(0.7, 1)) filter the same chatter; with half the authority or a
+#   0.5 s lag the classes pass (100 %). Every group here has a lag >= 0.2 s.
+# - the final model (4.0M), first 9 episodes of each suite (--episodes 9): worst 0 %, mean 25 %.
+# Variants tried (same command with their file and run name; figures in each file):
+# ppo_robust_dr.yml (wider draws: stuck wheel, inertia/authority, disturbance, sensors x10),
+# ppo_robust_mix.yml (lag-free groups, 10 s hold), ppo_robust_smooth.yml (5x torque cost,
+# lag-free groups).
 default:
   policy: MlpPolicy
   n_timesteps: 4.0e+6

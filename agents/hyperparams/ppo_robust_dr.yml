@@ -7,6 +7,13 @@
 # (`inertia` +-35 %, `authority` 0.5), disturbances up to 0.09 N m body bias + 0.03 N m periodic
 # terms (`disturbance` 5 % per axis), sensors x10 (`noise` x10). Each group is merged over env_kwargs
 # (Robust-v0's other effects stay on).
+# Measured (2026-12-23, seed 0, load 4-7; --time-budget 27 --eval-freq 2e5 --no-harness
+# --checkpoint-freq 0 --vec-env native): from scratch, fallback validation (32 Robust-v0 episodes)
+# 0 % up to 2.4M steps, 3 % at 2.6M-3.0M (641 s), stopped. Resumed from the ppo_robust.yml run's
+# final model (4.0M steps, 692 s) with --resume .../model.zip --time-budget 16: 9,003,008 steps,
+# 1619 s wall in all (927 s + 692 s), validation 69-97 %; harness, first 9 episodes of each
+# robustness suite (--episodes 9): inertia 67 %, authority 89, disturbance 33, lag 44, delay 0,
+# noise 22, wheels 0, fault 0, robust 33 (worst 0 %, mean 32 %). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 9.0e+6

@@ -6,6 +6,10 @@
 # only with a lag or a reduced authority (authority x0.5/x0.3 100 %, x1.0 0 %; lag 0.5 s 100 %,
 # noise x1 0 %, delay 0 %): on the ideal torquers of the Reorient-v0 classes it is too aggressive.
 # Here half the groups have no motor lag, and hold_time is 10 s (the suites hold 30 s).
+# Measured (2026-12-23, seed 0, load 4-5; --time-budget 27 --eval-freq 2e5 --no-harness
+# --checkpoint-freq 0 --vec-env native): fallback validation (32 episodes, 10 s hold) 0 % to 1.2M,
+# 9-28 % from 1.4M to 3.4M steps (626 s), mean final error 2.7-4.5 deg; stopped. Its best model
+# (3.0M), harness --episodes 9 on the nine robustness suites: 0-11 % per class (mean 2 %). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 8.0e+6
