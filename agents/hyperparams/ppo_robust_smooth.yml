@@ -5,6 +5,10 @@
 # of steps saturated, 314 N m s of fuel in 200 s on `delay`) and fails their 30 s hold, but passes
 # with a lag or half the authority (lag 0.5 s, authority x0.5: 100 %). Here reward_torque is 0.1
 # (0.02 before) and 3 of the 8 groups have no motor lag.
+# Measured (2026-12-24, seed 0, load 4-5; --time-budget 27 --eval-freq 2e5 --no-harness
+# --checkpoint-freq 0 --vec-env native): fallback validation (32 Robust-v0 episodes) 0 % to 1.6M,
+# 3-16 % from 1.8M to 5.2M steps (909 s), mean final error 4.6-16 deg; stopped. Its best model,
+# harness --episodes 9 on the nine robustness suites: 0 % in every class. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 8.0e+6
