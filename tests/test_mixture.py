@@ -80,3 +80,17 @@ def test_ppo_robust_hyperparams_resolve():
     hp = cfg["hyperparams"]
     assert hp["reward_shaping"] == {"time_cost": 0.2, "wheel_momentum_cost": 1.0}
     assert len(hp["env_groups"]) == 4 and cfg["n_envs"] % len(hp["env_groups"]) == 0
+
+
+@pytest.mark.parametrize(
+    "name", ["ppo_robust_dr.yml", "ppo_robust_mix.yml", "ppo_robust_smooth.yml", "ppo_robust_ft.yml"]
+)
+def test_ppo_robust_variants_resolve(name):
+    """The robust-agent variants whose runs are recorded in their comments stay valid configs."""
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", ENV, "--hyperparams-file", str(train.HYPERPARAMS_DIR / name)]
+    )
+    cfg = train.resolve(args)
+    groups = cfg["hyperparams"]["env_groups"]
+    assert len(groups) == 8 and cfg["n_envs"] % len(groups) == 0
+    assert cfg["env_kwargs"]["history_length"] == 4

@@ -51,6 +51,10 @@
 #   0.2 s motor lag (and authority U(0.7, 1)) filter the same chatter; with half the authority or a
 #   0.5 s lag the classes pass (100 %). Every group here has a lag >= 0.2 s.
 # - the final model (4.0M), first 9 episodes of each suite (--episodes 9): worst 0 %, mean 25 %.
+# - the 2 s hold of training hides it: python -m agents.robust_check --policy
+#   runs/robust/ppo-robust-s0/best_model.zip --episodes 16 --classes all nominal lag: 100 % in all
+#   three (2 s hold); with --hold-time 30 --steps 1000: all 75 %, nominal (pyramid, no lag, no other
+#   effect) 0 %, lag 69 % (lyapunov 100 % in each). A next try: train with the suites' 30 s hold.
 # Variants tried (same command with their file and run name; figures in each file):
 # ppo_robust_dr.yml (wider draws: stuck wheel, inertia/authority, disturbance, sensors x10),
 # ppo_robust_mix.yml (lag-free groups, 10 s hold), ppo_robust_smooth.yml (5x torque cost,

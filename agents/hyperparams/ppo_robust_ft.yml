@@ -10,6 +10,13 @@
 # scratch, lag-free groups with a 10 s hold (ppo_robust_mix.yml) or a 5x torque cost
 # (ppo_robust_smooth.yml) did not learn in the budget. Here the trained policy continues with 3
 # lag-free groups of 8 (two without delay, one each with 1 and 2 steps) and reward_torque 0.05.
+# Measured (2026-12-24, seed 0, load 3-5): the ppo_robust.yml run (4,001,792 steps, 692 s wall,
+# 401 s CPU) resumed to 9,003,008 steps (634 s wall, 538 s CPU; 1324 s in all); fallback validation
+# 62-100 % (84 % at 9.0M). Final model, harness --episodes 9 --seed 123 on the nine robustness
+# suites: inertia 0 %, authority 11, disturbance 0, lag 0, delay 0, noise 0, wheels 0, fault 0,
+# robust 22 (the ppo_robust.yml best model on the same build: mean 27 %). robust_check
+# --episodes 16 --hold-time 30 --steps 1000 --classes all nominal lag: all 44 %, nominal 0 %, lag
+# 0 % (ppo_robust.yml best model: 75 / 0 / 69 %). Worse; not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 9.0e+6
