@@ -410,9 +410,9 @@ def wheel_mixes(trained: Layout, env: Layout, trained_wheels: tuple[np.ndarray, 
     return tuple(out)
 
 
-def training_wheels(env_id: str | None, env_kwargs: dict[str, Any] | None) -> tuple[np.ndarray, float] | None:
-    """``(spin axes (3, N), capacity [N m s])`` of the nominal wheels a network was trained on
-    (``config.yml``'s env id and kwargs), or None (no wheels, or unknown)."""
+def _training_config(env_id: str | None, env_kwargs: dict[str, Any] | None) -> Any:
+    """The nominal config of the env a network was trained on (``config.yml``'s env id and
+    kwargs), or None (no id, or an id or kwargs this version does not know)."""
     if env_id is None:
         return None
     try:
@@ -422,12 +422,20 @@ def training_wheels(env_id: str | None, env_kwargs: dict[str, Any] | None) -> tu
 
         env = gym.make(env_id, **(env_kwargs or {}))
         try:
-            cfg = env.unwrapped.config
+            return env.unwrapped.config
         finally:
             env.close()
     except Exception:  # noqa: BLE001 -- an id or kwargs this version does not know
         return None
-    return (cfg.wheel_axes_matrix, float(cfg.wheel_capacity)) if cfg.n_wheels else None
+
+
+def training_wheels(env_id: str | None, env_kwargs: dict[str, Any] | None) -> tuple[np.ndarray, float] | None:
+    """``(spin axes (3, N), capacity [N m s])`` of the nominal wheels a network was trained on
+    (``config.yml``'s env id and kwargs), or None (no wheels, or unknown)."""
+    cfg = _training_config(env_id, env_kwargs)
+    if not isinstance(cfg, AttitudeConfig) or not cfg.n_wheels:
+        return None
+    return cfg.wheel_axes_matrix, float(cfg.wheel_capacity)
 
 
 def history_length(layout: Layout | None) -> int:
@@ -439,21 +447,9 @@ def training_layout(env_id: str | None, env_kwargs: dict[str, Any] | None, obs_s
     """``(frame, layout)`` of the observation a network was trained on: from its env id and
     kwargs (``config.yml``), else from its observation size (7: Reorient-v0's, 13: Orbital-v0's);
     ``(None, None)`` if neither tells."""
-    if env_id is not None:
-        try:
-            import gymnasium as gym
-
-            import sc_attitude_env  # noqa: F401  (registers the ids)
-
-            env = gym.make(env_id, **(env_kwargs or {}))
-            try:
-                cfg = env.unwrapped.config
-            finally:
-                env.close()
-            if isinstance(cfg, AttitudeConfig) and (observation_layout(cfg).dim,) == tuple(obs_shape):
-                return cfg.frame, observation_layout(cfg)
-        except Exception:  # noqa: BLE001 -- an id or kwargs this version does not know: fall back
-            pass
+    cfg = _training_config(env_id, env_kwargs)
+    if isinstance(cfg, AttitudeConfig) and (observation_layout(cfg).dim,) == tuple(obs_shape):
+        return cfg.frame, observation_layout(cfg)
     for frame in (Frame.INERTIAL, Frame.ORBITAL):
         lay = core_observation_layout(frame is Frame.ORBITAL)
         if (lay.dim,) == tuple(obs_shape):

@@ -36,6 +36,21 @@ CASES = {
     "wheels-history": ("ScAttitude/ReorientWheels-v0", {"history_length": 2}),
     "orbital-history": ("ScAttitude/Orbital-v0", {"history_length": 2}),
 }
+
+
+class Recorder:
+    """A stand-in trained model with a ``(dim,)`` observation: records what it is fed, acts zero."""
+
+    def __init__(self, dim: int):
+        import gymnasium as gym
+
+        self.observation_space = gym.spaces.Box(-1, 1, (dim,))
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        self.seen = np.array(observation)
+        return np.zeros(observation.shape[:-1] + (3,), np.float32), state
+
+
 INERTIAL_ONLY = {"lyapunov", "unwinding", "eigenaxis", "optimal", "mpc", "pid"}
 TRAINED = {
     name: ("ScAttitude/Orbital-v0" if "orbital" in name else "ScAttitude/Reorient-v0") for name in trained_agents()
@@ -97,14 +112,7 @@ def test_trained_networks_are_fed_their_training_slice():
     np.testing.assert_array_equal(idx, np.arange(7))
     assert lay.dim == 10 + 2 * (10 + 3)
 
-    class Recorder:
-        observation_space = gym.spaces.Box(-1, 1, (7,))
-
-        def predict(self, observation, state=None, episode_start=None, deterministic=True):
-            self.seen = np.asarray(observation)
-            return np.zeros(observation.shape[:-1] + (3,), np.float32), state
-
-    model = Recorder()
+    model = Recorder(7)
     adapted = SB3Policy(model, name="rec").for_env(env)
     obs, _ = env.reset(seed=1)
     adapted.predict(obs)
@@ -171,14 +179,7 @@ def test_history_networks_get_each_past_frame_and_zero_wheel_momenta_on_torquers
     expect = frame + [i + 7 if i >= 0 else -1 for i in frame] + [i + 14 if i >= 0 else -1 for i in frame]
     np.testing.assert_array_equal(idx, expect + [21, 22, 23, 24, 25, 26])
 
-    class Recorder:
-        observation_space = gym.spaces.Box(-1, 1, (trained.dim,))
-
-        def predict(self, observation, state=None, episode_start=None, deterministic=True):
-            self.seen = np.array(observation)
-            return np.zeros(observation.shape[:-1] + (3,), np.float32), state
-
-    model = Recorder()
+    model = Recorder(trained.dim)
     adapted = SB3Policy(model, name="rec").for_env(env, Frame.INERTIAL, trained)
     obs, _ = env.reset(seed=3)
     for _ in range(3):  # a non-trivial history
@@ -220,14 +221,7 @@ def test_pyramid_networks_get_the_wheel_momenta_of_other_wheels_through_the_body
     np.testing.assert_array_equal(wheels[0], pyramid_axes())
     assert wheels[1] == pytest.approx(8.0) and training_wheels("ScAttitude/Reorient-v0", {}) is None
 
-    class Recorder:
-        observation_space = gym.spaces.Box(-1, 1, (trained.dim,))
-
-        def predict(self, observation, state=None, episode_start=None, deterministic=True):
-            self.seen = np.array(observation)
-            return np.zeros(observation.shape[:-1] + (3,), np.float32), state
-
-    model = Recorder()
+    model = Recorder(trained.dim)
     assert SB3Policy(model, name="rec").for_env(trained_env, Frame.INERTIAL, trained, wheels).__class__ is SB3Policy
     env = gym.make("ScAttitude/ReorientWheels-v0", history_length=2)
     assert needs_wheel_mix(wheels, env.unwrapped.config)
