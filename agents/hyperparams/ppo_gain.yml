@@ -37,7 +37,18 @@
 # curve flattens); best_model.zip at 7.6M steps: canonical `slew` 100% success, Settle/opt 1.232
 # (Settle/eig 1.074), fuel 24.46 N m s; 8.0M steps in 1137 s wall, 574 s CPU (1-min load 1.6-6.8
 # with other jobs). Not shipped: its five seeds (~19 min each here) did not fit in the session, and
-# 1.23 still misses 1.15.
+# 1.23 still misses 1.15 (learnt sigma at 7.6M: 0.10-0.12).
+# One-change variants (seed 0, 3M steps, the README's command plus `--hyperparams <change>
+# --time-budget 12 --output-dir runs/gain --run-name <name>`; 1-min load 2.1-3.0 with other jobs):
+# action_gain=10.0 (gain10-s0; 225 s wall, 223 s CPU): validation 1.132 at 3M, canonical `slew`
+# 100%, Settle/opt 1.284 (Settle/eig 1.121), fuel 23.06; learning_rate=1.0e-3 (lr1e-3-s0; 237 s
+# wall, 223 s CPU): validation 1.116 at 3M, best at 2.9M: 100%, 1.285 (1.123), 24.37. Both within
+# the spread of this file's five seeds (1.285-1.302): no gain seen. policy_kwargs net_arch
+# [256, 256] (net256-s0; budget-stopped at 2.88M steps, 720 s wall, 488 s CPU, load 3.1-4.3):
+# validation 1.126 at 2.8M, best at 2.3M: 100%, Settle/opt 1.276 (Settle/eig 1.114), fuel 23.71;
+# slightly below the five seeds' spread, at twice the CPU per step. n_epochs=20 (epochs20-s0;
+# 571 s wall, 456 s CPU, load 2.1-4.3): validation 1.131 at 3M, best at 2.8M: 100%, Settle/opt
+# 1.276 (Settle/eig 1.113), fuel 25.07; the same. None of these one-change variants is near 1.15.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
