@@ -83,7 +83,8 @@ def test_ppo_robust_hyperparams_resolve():
 
 
 @pytest.mark.parametrize(
-    "name", ["ppo_robust_dr.yml", "ppo_robust_mix.yml", "ppo_robust_smooth.yml", "ppo_robust_ft.yml"]
+    "name",
+    ["ppo_robust_dr.yml", "ppo_robust_mix.yml", "ppo_robust_smooth.yml", "ppo_robust_ft.yml", "ppo_robust_hold.yml"],
 )
 def test_ppo_robust_variants_resolve(name):
     """The robust-agent variants whose runs are recorded in their comments stay valid configs."""

@@ -3,6 +3,11 @@
 #   --hyperparams-file agents/hyperparams/ppo_robust_hold.yml --run-name ppo-robust-hold-s0)
 # Why: the ppo_robust.yml agent passes a 2 s hold on the lag-free pyramid (100 %) but not a 30 s one
 # (0 %); fine-tuning on lag-free groups with the 2 s hold (ppo_robust_ft.yml) did not help.
+# Measured (2026-12-24, seed 0, load 3-5; --time-budget 16 --resume of the ppo_robust.yml run's
+# final model): to 9,003,008 steps, 694 s wall / 580 s CPU (1385 s in all); fallback validation
+# (32 Robust-v0 episodes, 30 s hold) 100 % at 4.2M-4.6M, then down to 66 % at 9.0M. Final model,
+# harness --episodes 9 --seed 123 on the nine robustness suites: authority 56 %, robust 11 %,
+# every other class 0 % (mean 7 %). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 9.0e+6
