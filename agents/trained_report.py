@@ -11,7 +11,8 @@ Usage::
 ``git_revision.txt``, ``train_time_s.txt``, ``train_cpu_s.txt``, ``evaluations.csv``.
 
 Runs :func:`agents.evaluate.evaluate_all` (every baseline and every shipped agent under
-``agents/trained/``, every default suite, canonical seeds), writes the harness's leaderboard to
+``agents/trained/``, every default suite, canonical seeds; every robustness class too when a
+Robust-v0 agent is shipped, :func:`report_suites`), writes the harness's leaderboard to
 ``<out>/results/`` and ``<out>/RESULTS.md``: the training budget of each agent (from its
 ``config.yml``, ``train_time_s.txt``, ``train_cpu_s.txt``), the issue's targets on the ``slew`` suite
 checked against the measured numbers, the learning-curve plot (if ``<out>/learning_curves.png``
@@ -97,6 +98,7 @@ def budget_rows(root: Path = TRAINED) -> list[dict[str, Any]]:
         rows.append(
             {
                 "name": folder.name,
+                "env_id": cfg["env_id"],
                 "algo": cfg["algo"],
                 "timesteps": cfg.get("trained_timesteps", cfg["n_timesteps"]),
                 "n_envs": cfg["n_envs"],
@@ -110,6 +112,17 @@ def budget_rows(root: Path = TRAINED) -> list[dict[str, Any]]:
             }
         )
     return rows
+
+
+def report_suites(env_ids: Any) -> tuple[str, ...]:
+    """The suites the report scores: the default suites, plus every robustness class when an agent
+    of :data:`ROBUST_ENVS` is shipped (its target names every class, not only the default ones)."""
+    from agents.suites import DEFAULT_SUITES, SUITE_REGISTRY
+
+    names = list(DEFAULT_SUITES)
+    if any(e in ROBUST_ENVS for e in env_ids):
+        names += [n for n, e in SUITE_REGISTRY.items() if e.group == "robustness" and n not in names]
+    return tuple(names)
 
 
 def ship(run_dir: Path, name: str, checkpoint: str = "best", root: Path = TRAINED, note: str | None = None) -> Path:
@@ -476,7 +489,14 @@ def main(argv: list[str] | None = None) -> int:
     revision = git_revision()
     if is_dirty(revision):
         print(f"warning: {describe_revision(revision)}; commit first for a report meant to be shipped", file=sys.stderr)
-    board = evaluate_all(specs, optimal=not args.no_optimal, progress=False, keep_history=not args.no_plots)
+    budgets = budget_rows(args.out)
+    board = evaluate_all(
+        specs,
+        report_suites(b["env_id"] for b in budgets),
+        optimal=not args.no_optimal,
+        progress=False,
+        keep_history=not args.no_plots,
+    )
     board.meta["command"] = command
     board.meta["git_revision"] = revision
     board.write(args.out / "results", plots=not args.no_plots)
@@ -491,7 +511,6 @@ def main(argv: list[str] | None = None) -> int:
     orb_settle = _mean(orb, "settle_time") if orb else math.nan
     table_rows: list[tuple[dict[str, Any], dict[str, Any], list]] = []
 
-    budgets = budget_rows(args.out)
     lines = [
         "# Trained agents vs baselines",
         "",

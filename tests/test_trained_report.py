@@ -124,3 +124,26 @@ def test_robust_rows_middle_severity_and_worst_class_against_the_baselines():
     rows = tr.robust_rows(SimpleNamespace(suites=suites, results=results), "ppo-robust", specs)
     assert rows[1][1].startswith("n/a") and rows[1][2] is False
     assert "scored on 1 of 2 classes" in rows[2][1] and rows[2][2] is False
+
+
+def test_report_scores_every_robustness_class_when_a_robust_agent_is_shipped():
+    """The robust target names every robustness class: with a Robust-v0 agent the report scores all
+    of them (not only the default ones), without one only the default suites."""
+    from agents.suites import DEFAULT_SUITES, SUITE_REGISTRY
+
+    robustness = {n for n, e in SUITE_REGISTRY.items() if e.group == "robustness"}
+    assert len(robustness) == 9 and not robustness <= set(DEFAULT_SUITES)
+    nominal = tr.report_suites(["ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0"])
+    assert nominal == tuple(DEFAULT_SUITES)
+    with_robust = tr.report_suites(["ScAttitude/Reorient-v0", "ScAttitude/Robust-v0"])
+    assert with_robust[: len(DEFAULT_SUITES)] == tuple(DEFAULT_SUITES)
+    assert set(with_robust) == set(DEFAULT_SUITES) | robustness and len(set(with_robust)) == len(with_robust)
+
+
+def test_budget_rows_carry_the_env_id(tmp_path):
+    folder = tmp_path / "ppo-x"
+    folder.mkdir()
+    (folder / "model.zip").write_bytes(b"")
+    (folder / "config.yml").write_text("algo: ppo\nenv_id: ScAttitude/Robust-v0\nn_timesteps: 10\nn_envs: 2\nseed: 0\n")
+    (row,) = tr.budget_rows(tmp_path)
+    assert row["env_id"] == "ScAttitude/Robust-v0" and row["name"] == "ppo-x"
