@@ -163,7 +163,10 @@ def test_log_std_ceiling_caps_the_noise_before_each_rollout(tmp_path):
 def test_resume_from_checkpoint(tmp_path):
     run = _run(tmp_path, *PPO_TINY)
     ckpt = sorted((run / "checkpoints").glob("rl_model_*_steps.zip"))[0]
-    t0 = float((run / "train_time_s.txt").read_text())
+    # the resumed run adds its times to the recorded ones: large recorded values make that visible
+    # whatever the machine's speed (a tiny run's own time rounds to 0.0-0.2 s)
+    (run / "train_time_s.txt").write_text("1000.0\n")
+    (run / "train_cpu_s.txt").write_text("500.0\n")
     train.main(
         [
             "--algo",
@@ -193,7 +196,9 @@ def test_resume_from_checkpoint(tmp_path):
     )
     cfg = yaml.safe_load((run / "config.yml").read_text())
     assert cfg["resumed_from"] == str(ckpt)
-    assert float((run / "train_time_s.txt").read_text()) > t0
+    wall, cpu = (float((run / f"train_{k}_s.txt").read_text()) for k in ("time", "cpu"))
+    assert 1000.0 <= wall < 1600.0 and 500.0 <= cpu < 1100.0, (wall, cpu)
+    assert cfg["train_time_s"] == round(wall, 1) and cfg["train_cpu_s"] == round(cpu, 1)
     from stable_baselines3 import PPO
 
     assert PPO.load(run / "model.zip", device="cpu").num_timesteps >= 384
