@@ -32,6 +32,11 @@ ppo_time.yml, 32 native envs): ``wheels=pyramid`` 0 % success and 116 deg mean f
 steps; the same with ten times the wheel capacity learnt (2.9 deg at 0.8M steps), as did
 Reorient-v0 (100 % at 0.5M); ``agents/hyperparams/ppo_robust.yml`` has the runs.
 
+``action_rate_cost = c > 0`` adds a per-step cost on the change of the (clipped, normalised)
+command, ``r' -= c * mean_i |a_i(t) - a_i(t-1)| / 2`` (:func:`action_rate`; none on an episode's
+first step). Not potential-based either: it penalises chatter at the torque bound, which a motor
+lag filters out in training but the lag-free torquers of the robustness classes do not.
+
 With the env's
 ``reward_angle = reward_rate = 0`` (config fields, set through ``env_kwargs``) the training
 objective is the minimum time to success plus ``reward_torque`` times the fuel proxy.
@@ -60,6 +65,7 @@ __all__ = [
     "potential",
     "time_to_go",
     "wheel_momentum_excess",
+    "action_rate",
 ]
 
 SHAPING_KEYS = (
@@ -69,6 +75,7 @@ SHAPING_KEYS = (
     "time_to_go_potential",
     "wheel_momentum_cost",
     "wheel_momentum_margin",
+    "action_rate_cost",
 )
 """Keys of the ``reward_shaping`` hyperparameter (all >= 0, default 0; ``wheel_momentum_margin`` in
 [0, 1), default 0.8)."""
@@ -109,6 +116,12 @@ def wheel_momentum_excess(obs: np.ndarray, wheels: slice, margin: float) -> np.n
     ``margin`` of the capacity, 1 at the capacity (entries ``Omega_k / Omega_max``)."""
     s = np.max(np.abs(np.asarray(obs, dtype=np.float64)[:, wheels]), axis=1)
     return np.maximum(s - margin, 0.0) / (1.0 - margin)
+
+
+def action_rate(action: np.ndarray, previous: np.ndarray) -> np.ndarray:
+    """``mean_i |a_i - a'_i| / 2``: (n, 3), (n, 3) -> (n,), the change of the normalised command
+    between two control steps, 0 for a held command, 1 for a full-range reversal on every axis."""
+    return np.mean(np.abs(np.asarray(action, np.float64) - np.asarray(previous, np.float64)), axis=1) / 2.0
 
 
 def potential(obs: np.ndarray, angle_potential: float, rate_potential: float) -> np.ndarray:
@@ -185,6 +198,7 @@ class ShapedRewardVecEnv(VecEnvWrapper):
         time_to_go_potential: float = 0.0,
         wheel_momentum_cost: float = 0.0,
         wheel_momentum_margin: float = WHEEL_MOMENTUM_MARGIN,
+        action_rate_cost: float = 0.0,
     ):
         super().__init__(venv)
         check_shaping(
@@ -195,6 +209,7 @@ class ShapedRewardVecEnv(VecEnvWrapper):
                 "time_to_go_potential": time_to_go_potential,
                 "wheel_momentum_cost": wheel_momentum_cost,
                 "wheel_momentum_margin": wheel_momentum_margin,
+                "action_rate_cost": action_rate_cost,
             }
         )
         if not 0.0 < gamma <= 1.0:
@@ -219,7 +234,15 @@ class ShapedRewardVecEnv(VecEnvWrapper):
             if not cfg.n_wheels:
                 raise ValueError("reward_shaping.wheel_momentum_cost needs an env with wheels (wheels != 'none')")
             self._wheels = observation_layout(cfg).slice("wheel_momentum")
+        self.action_rate_cost = float(action_rate_cost)
+        self._prev_action: np.ndarray | None = None  # None: no step yet (or reset)
+        self._action: np.ndarray | None = None
+        self._fresh = np.ones(self.num_envs, dtype=bool)  # first step of an episode: no rate cost
         self._phi = np.zeros(self.num_envs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._action = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1).copy()
+        self.venv.step_async(actions)
 
     def _potential(self, obs: np.ndarray) -> np.ndarray:
         phi = np.zeros(len(obs))
@@ -232,6 +255,7 @@ class ShapedRewardVecEnv(VecEnvWrapper):
     def reset(self):
         obs = self.venv.reset()
         self._phi = self._potential(obs)
+        self._fresh[:] = True
         return obs
 
     def step_wait(self):
@@ -253,5 +277,12 @@ class ShapedRewardVecEnv(VecEnvWrapper):
             shaped = shaped - self.wheel_momentum_cost * wheel_momentum_excess(
                 reached, self._wheels, self.wheel_momentum_margin
             )
+        if self.action_rate_cost > 0.0 and self._action is not None:
+            prev = self._action if self._prev_action is None else self._prev_action
+            rate = action_rate(self._action, prev)
+            rate[self._fresh] = 0.0
+            shaped = shaped - self.action_rate_cost * rate
+            self._prev_action = self._action
+            self._fresh = np.asarray(dones, dtype=bool).copy()
         self._phi = phi_obs
         return obs, shaped.astype(np.float32), dones, infos

@@ -19,7 +19,8 @@ policy's Gaussian mean before SB3 clips it to the action box
 ``log_std_ceiling: [start, end]`` (PPO) caps the Gaussian's ``log_std`` before each rollout at a
 ceiling falling linearly from ``start`` to ``end`` over ``n_timesteps`` (:class:`agents.callbacks.LogStdCeiling`).
 
-``reward_shaping`` (``{time_cost, angle_potential, rate_potential, time_to_go_potential}``) wraps the training envs in
+``reward_shaping`` (``{time_cost, angle_potential, rate_potential, time_to_go_potential,
+wheel_momentum_cost, wheel_momentum_margin, action_rate_cost}``, :mod:`agents.shaping`) wraps the training envs in
 :class:`agents.shaping.ShapedRewardVecEnv`: a per-step time cost and potential-based shaping on top
 of the env's own reward (training only; the evaluation scores the env's suites).
 

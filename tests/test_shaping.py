@@ -224,3 +224,33 @@ def test_wheel_momentum_cost_is_zero_below_the_margin_and_full_at_capacity():
         ShapedRewardVecEnv(make_sb3_vec_env(ENV, 1, 0), gamma=0.99, wheel_momentum_cost=1.0)
     with pytest.raises(ValueError, match=r"wheel_momentum_margin must be in \[0, 1\)"):
         check_shaping({"wheel_momentum_margin": 1.0})
+
+
+def test_action_rate_cost_charges_the_change_of_the_command_not_the_first_step():
+    """``action_rate_cost = c``: ``r' = r - c mean_i |a_i(t) - a_i(t-1)| / 2``, 0 for a held command
+    and on each episode's first step (after reset and after an autoreset); observations untouched."""
+    from agents.shaping import action_rate
+
+    kw = {"max_episode_steps": 5, "initial_rate": 0.02}
+    plain = make_sb3_vec_env(ENV, 2, 9, **kw)
+    shaped = ShapedRewardVecEnv(make_sb3_vec_env(ENV, 2, 9, **kw), gamma=0.99, action_rate_cost=3.0)
+    plain.reset(), shaped.reset()
+    rng = np.random.default_rng(0)
+    prev, first, saw_reset = None, np.ones(2, bool), False
+    for t in range(12):
+        act = (rng.uniform(-1, 1, (2, 3)) if t % 3 else np.full((2, 3), 0.5)).astype(np.float32)
+        obs, r, d, _ = plain.step(act)
+        obs_s, rs, ds, _ = shaped.step(act)
+        np.testing.assert_array_equal(obs, obs_s)
+        np.testing.assert_array_equal(d, ds)
+        cost = np.zeros(2) if prev is None else np.mean(np.abs(act.astype(np.float64) - prev), axis=1) / 2.0
+        cost[first] = 0.0
+        np.testing.assert_allclose(rs, r - 3.0 * cost, rtol=1e-6, atol=1e-6)
+        saw_reset |= bool(d.any() and (cost > 0).any())
+        prev, first = act.astype(np.float64), d.astype(bool)
+    assert saw_reset  # an autoreset happened while the other sub-env was charged
+    np.testing.assert_allclose(action_rate(np.ones((1, 3)), -np.ones((1, 3))), [1.0])
+    np.testing.assert_allclose(action_rate(np.zeros((1, 3)), np.zeros((1, 3))), [0.0])
+    plain.close(), shaped.close()
+    with pytest.raises(ValueError, match="action_rate_cost"):
+        check_shaping({"action_rate_cost": -1.0})
