@@ -59,6 +59,21 @@
 # ppo_robust_dr.yml (wider draws: stuck wheel, inertia/authority, disturbance, sensors x10),
 # ppo_robust_mix.yml (lag-free groups, 10 s hold), ppo_robust_smooth.yml (5x torque cost,
 # lag-free groups).
+#
+# action_rate_cost (agents.shaping: r -= c mean_i |a_i(t) - a_i(t-1)| / 2, against the chatter at the
+# torque bound; 2026-12-24, seed 0, idle machine, load 1.0-1.5), this file with
+#   --hyperparams 'reward_shaping={time_cost: 0.2, wheel_momentum_cost: 1.0, action_rate_cost: 1.0}'
+#   --time-budget 17 --eval-freq 2e5 --no-harness --checkpoint-freq 0 --vec-env native --run-name ppo-robust-arate-s0
+# then --resume .../model.zip --n-timesteps 1.2e7 --time-budget 14 --eval-freq 4e5: 12.0M steps in
+# 1134 s wall / 1133 s CPU in all. Validation (32 Robust-v0 episodes, 2 s hold) 31 % at 4M, at most
+# 66 % (7.6M), 47 % at 12M: it learns the training env slower than without the cost (100 % at 0.8M).
+# Harness, 9 episodes per robustness suite, scenario seed 123 (not the canonical build):
+#   python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels fault robust
+#     --policy <model.zip> pid --episodes 9 --seed 123 --no-plots --no-optimal
+# 4M model: inertia 67, authority 89, disturbance 44, lag 0, delay 11, noise 44, wheels 0, fault 0,
+# robust 11 (worst 0 %, mean 30 %; pid 33 % / 89 %): the ideal-torquer classes improve on the run
+# without the cost (inertia 3, disturbance 0, noise 0 on the canonical build), lag and wheels do
+# not. Best model (7.6M): mean 14 %; final (12M): mean 22 %. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 4.0e+6
