@@ -65,12 +65,12 @@
 #   --hyperparams 'reward_shaping={time_cost: 0.2, wheel_momentum_cost: 1.0, action_rate_cost: 1.0}'
 #   --time-budget 17 --eval-freq 2e5 --no-harness --checkpoint-freq 0 --vec-env native --run-name ppo-robust-arate-s0
 # then --resume .../model.zip --n-timesteps 1.2e7 --time-budget 14 --eval-freq 4e5: 12.0M steps in
-# 1134 s wall / 1133 s CPU in all. Validation (32 Robust-v0 episodes, 2 s hold) 31 % at 4M, at most
+# 1134 s wall / 1133 s CPU in all. Validation (32 Robust-v0 episodes, 2 s hold) 44 % at 3.4M, 31 % at 4M, at most
 # 66 % (7.6M), 47 % at 12M: it learns the training env slower than without the cost (100 % at 0.8M).
 # Harness, 9 episodes per robustness suite, scenario seed 123 (not the canonical build):
 #   python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels fault robust
 #     --policy <model.zip> pid --episodes 9 --seed 123 --no-plots --no-optimal
-# 4M model: inertia 67, authority 89, disturbance 44, lag 0, delay 11, noise 44, wheels 0, fault 0,
+# Best model of the first 4M steps (3.4M, 44 % validation): inertia 67, authority 89, disturbance 44, lag 0, delay 11, noise 44, wheels 0, fault 0,
 # robust 11 (worst 0 %, mean 30 %; pid 33 % / 89 %): the ideal-torquer classes improve on the run
 # without the cost (inertia 3, disturbance 0, noise 0 on the canonical build), lag and wheels do
 # not. Best model (7.6M): mean 14 %; final (12M): mean 22 %. Not shipped.
