@@ -27,11 +27,14 @@ of the env's own reward (training only; the evaluation scores the env's suites).
 ``env_groups`` is a list of env kwargs mappings: the ``n_envs`` training envs are split evenly
 among them, each group's config its mapping merged over ``env_kwargs`` (e.g. one actuator lag or
 delay per group, fields that are fixed per config), run side by side in one
-:class:`agents.mixture.ConcatVecEnv`; not combined with ``curriculum``.
+:class:`agents.mixture.ConcatVecEnv`.
 
-``curriculum`` is a list of ``{at: <env steps>, env_kwargs: {...}}`` stages: at each ``at`` the
-training envs are rebuilt with those env kwargs (reward weights and curriculum fields only, see
-:data:`agents.callbacks.TRAINING_ONLY_FIELDS`; VecNormalize statistics kept).
+``curriculum`` is a list of ``{at: <env steps>, env_kwargs: {...}, env_groups: [...]}`` stages
+(``env_kwargs``, ``env_groups`` or both): at each ``at`` the training envs are rebuilt with those
+env kwargs (reward weights and curriculum fields only, see
+:data:`agents.callbacks.TRAINING_ONLY_FIELDS`) and, with ``env_groups``, that list of groups
+from then on (e.g. a motor lag falling stage by stage; a stage without it keeps the groups);
+VecNormalize statistics kept.
 
 Outputs in ``<output-dir>/<run-name>/``: ``model.zip`` (final), ``vecnormalize.pkl`` (if used),
 ``config.yml`` (resolved: algo, env_id, env_kwargs, hyperparams, seed, timesteps, steps reached,
@@ -330,24 +333,40 @@ def check_env_groups(env_id: str, env_kwargs: dict[str, Any], groups: Any, n_env
     return [dict(g) for g in groups]
 
 
-def check_curriculum(env_id: str, env_kwargs: dict[str, Any], stages: Any, n_timesteps: int) -> list[dict[str, Any]]:
-    """``curriculum``: a list of ``{at: <env steps>, env_kwargs: {...}}`` stages, applied in order of
-    ``at`` (the envs are rebuilt with ``env_kwargs`` updated, VecNormalize statistics kept). Only
-    training-only fields (reward weights, curriculum fields; see
-    :data:`agents.callbacks.TRAINING_ONLY_FIELDS`) may change."""
+def check_curriculum(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    stages: Any,
+    n_timesteps: int,
+    n_envs: int | None = None,
+) -> list[dict[str, Any]]:
+    """``curriculum``: a list of ``{at: <env steps>, env_kwargs: {...}, env_groups: [...]}`` stages
+    (``env_kwargs``, ``env_groups`` or both), applied in order of ``at``: the envs are rebuilt with
+    ``env_kwargs`` updated (only training-only fields, reward weights and curriculum fields; see
+    :data:`agents.callbacks.TRAINING_ONLY_FIELDS`) and, with ``env_groups``, that list of groups from
+    then on (each group merged over the updated ``env_kwargs``, as the ``env_groups``
+    hyperparameter; any field but ``history_length``); VecNormalize statistics kept. ``n_envs``:
+    the number of training envs the groups split (None: stage ``env_groups`` are refused, e.g. by
+    an engine without groups)."""
     from agents.callbacks import TRAINING_ONLY_FIELDS
 
     if not stages:
         return []
+    keys = ("at", "env_kwargs", "env_groups")
     if not isinstance(stages, list) or not all(
-        isinstance(st, dict) and set(st) == {"at", "env_kwargs"} for st in stages
+        isinstance(st, dict) and "at" in st and set(st) <= set(keys) and len(st) > 1 for st in stages
     ):
-        raise ConfigError(f"curriculum must be a list of {{at: steps, env_kwargs: {{...}}}}, got {stages!r}")
+        raise ConfigError(
+            f"curriculum must be a list of {{at: steps, env_kwargs: {{...}}, env_groups: [...]}} stages "
+            f"(env_kwargs, env_groups or both), got {stages!r}"
+        )
     for st in stages:
         if isinstance(st["at"], bool) or not isinstance(st["at"], (int, float)) or not math.isfinite(st["at"]):
             raise ConfigError(f"curriculum stage 'at' must be a number of env steps > 0, got {st['at']!r}")
-        if not isinstance(st["env_kwargs"], dict):
+        if not isinstance(st.get("env_kwargs", {}), dict):
             raise ConfigError(f"curriculum stage env_kwargs must be a mapping, got {st['env_kwargs']!r}")
+        if "env_groups" in st and n_envs is None:
+            raise ConfigError("curriculum stages with env_groups are not supported here (SB3 engine only)")
     out, kw = [], dict(env_kwargs)
     for st in sorted(stages, key=lambda st: float(st["at"])):
         at = int(float(st["at"]))
@@ -356,13 +375,34 @@ def check_curriculum(env_id: str, env_kwargs: dict[str, Any], stages: Any, n_tim
         if at >= n_timesteps:  # never reached (e.g. a short smoke run): dropped
             print(f"note: curriculum stage at {at} >= n_timesteps {n_timesteps} is dropped", file=sys.stderr)
             continue
-        bad = sorted(set(st["env_kwargs"]) - TRAINING_ONLY_FIELDS)
+        stage_kw = dict(st.get("env_kwargs", {}))
+        bad = sorted(set(stage_kw) - TRAINING_ONLY_FIELDS)
         if bad:
             raise ConfigError(f"curriculum may only change {sorted(TRAINING_ONLY_FIELDS)}, got {bad}")
-        kw = {**kw, **st["env_kwargs"]}
+        kw = {**kw, **stage_kw}
         check_env_kwargs(env_id, kw)
-        out.append({"at": at, "env_kwargs": dict(st["env_kwargs"])})
+        stage: dict[str, Any] = {"at": at, "env_kwargs": stage_kw}
+        if "env_groups" in st:
+            try:
+                stage["env_groups"] = check_env_groups(env_id, kw, st["env_groups"], int(n_envs))
+            except ConfigError as exc:
+                raise ConfigError(f"curriculum stage at {at}: {exc}") from None
+        out.append(stage)
     return out
+
+
+def curriculum_stages(cfg: dict[str, Any]) -> list[tuple[int, dict[str, Any], list[dict[str, Any]] | None]]:
+    """``(end step, env kwargs, env groups or None)`` of each stage of a resolved run config: the
+    stage before the first ``at`` has the run's own ``env_kwargs`` and ``env_groups``; each
+    curriculum stage updates the kwargs and, with ``env_groups``, replaces the groups."""
+    hp = cfg["hyperparams"]
+    stages, kw, groups = [], dict(cfg["env_kwargs"]), hp.get("env_groups")
+    for st in hp.get("curriculum") or []:
+        stages.append((st["at"], dict(kw), groups))
+        kw = {**kw, **st["env_kwargs"]}
+        groups = st.get("env_groups", groups)
+    stages.append((cfg["n_timesteps"], kw, groups))
+    return stages
 
 
 # -- building -----------------------------------------------------------------------------------------
@@ -611,9 +651,7 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
         raise ConfigError(f"hyperparameter policy must be one of {', '.join(aliases)}, got {hp.get('policy')!r}")
     if "env_groups" in hp:
         hp["env_groups"] = check_env_groups(args.env, env_kwargs, hp["env_groups"], n_envs)
-        if hp.get("curriculum"):
-            raise ConfigError("hyperparameters env_groups and curriculum cannot be combined")
-    hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps)
+    hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps, n_envs)
     if not hp["curriculum"]:
         hp.pop("curriculum")
     slug = args.env.split("/")[-1].split("-")[0].lower()
@@ -750,21 +788,20 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         if rows:
             resumed_wall, resumed_steps = float(rows[-1]["wall_time_s"]), model.num_timesteps
     t0, c0 = time.perf_counter(), time.process_time()
-    # stages: (end step, env kwargs) - one model.learn per stage, envs rebuilt between stages
-    stages, kw = [], dict(cfg["env_kwargs"])
-    for st in hp.get("curriculum") or []:
-        stages.append((st["at"], dict(kw)))
-        kw = {**kw, **st["env_kwargs"]}
-    stages.append((cfg["n_timesteps"], kw))
+    # stages: (end step, env kwargs, env groups) - one model.learn per stage, envs rebuilt between stages
+    stages = curriculum_stages(cfg)
     callback = CallbackList(callbacks)
     first = True
-    for end, stage_kwargs in stages:
+    for end, stage_kwargs, stage_groups in stages:
         if model.num_timesteps >= end:
             continue
-        if stage_kwargs != cfg["env_kwargs"] or not first:
-            venv = _rebuild_venv(model, cfg, stage_kwargs, args.vec_env)
+        if stage_kwargs != cfg["env_kwargs"] or stage_groups != hp.get("env_groups") or not first:
+            venv = _rebuild_venv(model, cfg, stage_kwargs, args.vec_env, stage_groups)
         if len(stages) > 1:
-            print(f"[curriculum] steps {model.num_timesteps}..{end}: env kwargs {stage_kwargs}", flush=True)
+            groups_note = "" if stage_groups is None else f", env groups {stage_groups}"
+            print(
+                f"[curriculum] steps {model.num_timesteps}..{end}: env kwargs {stage_kwargs}{groups_note}", flush=True
+            )
         model.learn(
             end - model.num_timesteps,
             callback=callback,
@@ -805,13 +842,15 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
     return run_dir
 
 
-def _rebuild_venv(model: Any, cfg: dict[str, Any], env_kwargs: dict[str, Any], kind: str):
-    """New training envs with ``env_kwargs`` (curriculum stage), keeping VecNormalize statistics."""
+def _rebuild_venv(
+    model: Any, cfg: dict[str, Any], env_kwargs: dict[str, Any], kind: str, groups: list[dict[str, Any]] | None = None
+):
+    """New training envs with ``env_kwargs`` and ``groups`` (curriculum stage), keeping VecNormalize statistics."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     old = model.get_env()
     seed = cfg["seed"] + model.num_timesteps  # fresh episodes, still determined by the seed
-    venv, _ = make_vec_env(cfg["env_id"], cfg["n_envs"], seed, env_kwargs, kind)
+    venv, _ = make_vec_env(cfg["env_id"], cfg["n_envs"], seed, env_kwargs, kind, groups)
     venv = shape_rewards(venv, cfg["hyperparams"])
     if isinstance(old, VecNormalize):
         new = VecNormalize(

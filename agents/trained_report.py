@@ -424,7 +424,11 @@ def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder:
 def _stages(curriculum: list[dict[str, Any]] | None) -> str:
     if not curriculum:
         return ""
-    return "".join(f", from {c['at']:,} steps `{c['env_kwargs']}`" for c in curriculum)
+    return "".join(
+        f", from {c['at']:,} steps `{c['env_kwargs']}`"
+        + (f" with env groups `{c['env_groups']}`" if c.get("env_groups") is not None else "")
+        for c in curriculum
+    )
 
 
 def _mean(res, key: str) -> float:

@@ -68,8 +68,78 @@ def test_env_groups_are_validated():
             resolve(bad)
     with pytest.raises(train.ConfigError, match="4 groups need n_envs >= 4, got 2"):
         resolve("env_groups=[{}, {}, {}, {}]", "n_envs=2")
-    with pytest.raises(train.ConfigError, match="env_groups and curriculum cannot be combined"):
-        resolve("env_groups=[{}]", "curriculum=[{at: 10, env_kwargs: {reward_torque: 0.1}}]")
+
+
+def _resolve(*hp: str) -> dict:
+    return train.resolve(
+        train.build_parser().parse_args(["--algo", "ppo", "--env", ENV, "--n-timesteps", "100", "--hyperparams", *hp])
+    )
+
+
+def test_curriculum_stages_replace_env_groups():
+    """A curriculum stage with ``env_groups`` replaces the groups from its ``at`` on (each merged over
+    the kwargs updated so far); a stage without keeps them; the first stage has the run's own."""
+    cfg = _resolve(
+        "env_kwargs={history_length: 2}",
+        "env_groups=[{}, {actuator_lag: 1.0}]",
+        "curriculum=[{at: 20, env_kwargs: {reward_torque: 0.1}},"
+        " {at: 10, env_groups: [{actuator_lag: 0.0}, {actuator_lag: 0.0, actuator_delay: 1}, {}]}]",
+    )
+    g0 = [{}, {"actuator_lag": 1.0}]
+    g1 = [{"actuator_lag": 0.0}, {"actuator_lag": 0.0, "actuator_delay": 1}, {}]
+    assert cfg["hyperparams"]["curriculum"] == [
+        {"at": 10, "env_kwargs": {}, "env_groups": g1},
+        {"at": 20, "env_kwargs": {"reward_torque": 0.1}},
+    ]
+    kw = {"history_length": 2}
+    assert train.curriculum_stages(cfg) == [(10, kw, g0), (20, kw, g1), (100, {**kw, "reward_torque": 0.1}, g1)]
+    # groups from a stage on, without top-level groups
+    cfg = _resolve("curriculum=[{at: 50, env_groups: [{actuator_lag: 0.0}]}]")
+    assert train.curriculum_stages(cfg) == [(50, {}, None), (100, {}, [{"actuator_lag": 0.0}])]
+
+
+def test_curriculum_env_groups_are_validated():
+    for bad, msg in (
+        ("curriculum=[{at: 10}]", "env_kwargs, env_groups or both"),
+        ("curriculum=[{at: 10, env_groups: []}]", "curriculum stage at 10: env_groups must be a non-empty list"),
+        ("curriculum=[{at: 10, env_groups: [{actuator_lag: -1}]}]", "stage at 10: env_groups\\[0\\]: env kwargs"),
+        ("curriculum=[{at: 10, env_groups: [{history_length: 3}]}]", "history_length must be the same"),
+        ("curriculum=[{at: 10, env_kwargs: {actuator_lag: 0.0}}]", "curriculum may only change"),
+    ):
+        with pytest.raises(train.ConfigError, match=msg):
+            _resolve(bad)
+    with pytest.raises(train.ConfigError, match="SB3 engine only"):
+        train.check_curriculum(ENV, {}, [{"at": 10, "env_groups": [{}]}], 100)  # an engine without groups
+
+
+def test_curriculum_rebuilds_the_env_groups(tmp_path, monkeypatch, capsys):
+    """A short run: the training envs are rebuilt at the stage with its groups (VecNormalize kept)."""
+    made = []
+    real = train.make_vec_env
+
+    def spy(env_id, n_envs, seed, env_kwargs, kind="auto", groups=None):
+        made.append((n_envs, dict(env_kwargs), groups))
+        return real(env_id, n_envs, seed, env_kwargs, kind, groups)
+
+    monkeypatch.setattr(train, "make_vec_env", spy)
+    argv = ["--algo", "ppo", "--env", ENV, "--seed", "1", "--output-dir", str(tmp_path), "--run-name", "cur"]
+    argv += ["--no-progress-bar", "--n-timesteps", "256", "--n-envs", "4", "--eval-freq", "0", "--checkpoint-freq", "0"]
+    argv += ["--vec-env", "native", "--hyperparams", "n_steps=32", "batch_size=64", "n_epochs=1"]
+    argv += ["normalize={norm_obs: false, norm_reward: true}", "env_groups=[{}, {actuator_lag: 1.0}]"]
+    argv += ["curriculum=[{at: 128, env_groups: [{actuator_lag: 0.0}, {actuator_lag: 0.5}]}]"]
+    train.main(argv)
+    g1 = [{"actuator_lag": 0.0}, {"actuator_lag": 0.5}]
+    assert [m[2] for m in made if m[2] is not None] == [[{}, {"actuator_lag": 1.0}], g1]
+    assert [m[1] for m in made if m[2] is None] == [
+        {},
+        {"actuator_lag": 1.0},
+        {"actuator_lag": 0.0},
+        {"actuator_lag": 0.5},
+    ]
+    assert "[curriculum] steps 128..256: env kwargs {}, env groups " + str(g1) in capsys.readouterr().out
+    from stable_baselines3 import PPO
+
+    assert PPO.load(tmp_path / "cur" / "model.zip", device="cpu").num_timesteps == 256
 
 
 def test_ppo_robust_hyperparams_resolve():
@@ -84,7 +154,14 @@ def test_ppo_robust_hyperparams_resolve():
 
 @pytest.mark.parametrize(
     "name",
-    ["ppo_robust_dr.yml", "ppo_robust_mix.yml", "ppo_robust_smooth.yml", "ppo_robust_ft.yml", "ppo_robust_hold.yml"],
+    [
+        "ppo_robust_dr.yml",
+        "ppo_robust_mix.yml",
+        "ppo_robust_smooth.yml",
+        "ppo_robust_ft.yml",
+        "ppo_robust_hold.yml",
+        "ppo_robust_fast.yml",
+    ],
 )
 def test_ppo_robust_variants_resolve(name):
     """The robust-agent variants whose runs are recorded in their comments stay valid configs."""
