@@ -14,6 +14,11 @@ The gain is part of the policy (a constructor argument saved in the model zip), 
 trained with it is scored by ``python -m agents.evaluate`` like any SB3 model, with no extra flag;
 the env, its action space and its reward are unchanged. Train with the hyperparameter
 ``action_gain: g`` (:mod:`agents.train`; PPO only: SAC squashes its actions with tanh).
+
+:func:`scale_policy_mean` multiplies a trained PPO policy's Gaussian mean by a factor in place
+(``agents.train --resume ... --resume-action-scale k``): a warm start for a plant whose loop gain
+differs from the training one's (measured: the ``ppo_robust.yml`` agent, trained with a 0.2 s
+motor lag, holds on lag-free torquers with its commands halved; ``ppo_robust_scaled.yml``).
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ from typing import Any
 from stable_baselines3.common.distributions import DiagGaussianDistribution, Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-__all__ = ["GainActorCriticPolicy", "check_action_gain"]
+__all__ = ["GainActorCriticPolicy", "check_action_gain", "scale_policy_mean"]
 
 
 def check_action_gain(value: Any, name: str = "action_gain") -> float:
@@ -62,3 +67,29 @@ class GainActorCriticPolicy(ActorCriticPolicy):
         data = super()._get_constructor_parameters()
         data["action_gain"] = self.action_gain
         return data
+
+
+def scale_policy_mean(model: Any, k: float) -> None:
+    """Multiply the Gaussian mean of a PPO ``model``'s policy by ``k`` in (0, 100], in place: the
+    actor's output layer (``policy.action_net``, weight and bias) is scaled, so the deterministic
+    action is ``clip(k * mu(obs))`` for the model's mean ``mu`` (with an ``action_gain`` ``g``,
+    ``clip(k * g * net(obs))``); ``log_std`` and the value network are unchanged. ``ValueError``
+    for another ``k`` or a policy without a linear ``action_net`` and a diagonal Gaussian."""
+    import torch
+
+    try:
+        kk = float(k)
+    except (TypeError, ValueError):
+        raise ValueError(f"the action scale must be a number in (0, 100], got {k!r}") from None
+    if isinstance(k, bool) or not math.isfinite(kk) or not 0.0 < kk <= 100.0:
+        raise ValueError(f"the action scale must be a number in (0, 100], got {k!r}")
+    policy = getattr(model, "policy", None)
+    net = getattr(policy, "action_net", None)
+    if not isinstance(net, torch.nn.Linear) or not isinstance(policy.action_dist, DiagGaussianDistribution):
+        raise ValueError(
+            "the action scale needs a policy with a linear action_net and a diagonal Gaussian (PPO MlpPolicy)"
+        )
+    with torch.no_grad():
+        net.weight.mul_(kk)
+        if net.bias is not None:
+            net.bias.mul_(kk)

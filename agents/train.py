@@ -554,6 +554,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint-freq", type=float, default=200_000, help="env steps between checkpoints (0: none)")
     p.add_argument("--resume", type=Path, default=None, help="checkpoint .zip to continue training from")
     p.add_argument(
+        "--resume-action-scale",
+        type=float,
+        default=None,
+        metavar="K",
+        help="with --resume (PPO): multiply the resumed policy's Gaussian mean by K before training "
+        "(agents.action_gain.scale_policy_mean; a warm start for another loop gain)",
+    )
+    p.add_argument(
         "--time-budget",
         type=float,
         default=None,
@@ -615,6 +623,12 @@ def check_args(args: argparse.Namespace) -> None:
             raise ConfigError(f"--resume {args.resume}: not a stable-baselines3 model zip ({exc})") from None
         if bad is not None or not {"data", "policy.pth"} <= names:
             raise ConfigError(f"--resume {args.resume}: not a stable-baselines3 model zip (needs data and policy.pth)")
+    if args.resume_action_scale is not None:
+        if args.resume is None:
+            raise ConfigError("--resume-action-scale needs --resume")
+        if args.algo.lower() != "ppo":
+            raise ConfigError(f"--resume-action-scale is for PPO (a Gaussian mean), got --algo {args.algo}")
+        check(V.positive, args.resume_action_scale, "--resume-action-scale")
 
 
 def resolve(args: argparse.Namespace) -> dict[str, Any]:
@@ -706,6 +720,13 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         replay = args.resume.with_name(args.resume.stem.replace("_steps", "") + "_replay_buffer.pkl")
         if cfg["algo"] == "sac" and replay.exists():
             model.load_replay_buffer(replay)
+        if args.resume_action_scale is not None:
+            from agents.action_gain import scale_policy_mean
+
+            try:
+                scale_policy_mean(model, args.resume_action_scale)
+            except ValueError as exc:
+                raise ConfigError(f"--resume-action-scale: {exc}") from None
     else:
         model = algo_cls(
             policy_class(hp),
@@ -731,6 +752,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         "torch_threads": max(1, args.threads),
         "git_revision": revision,
         "resumed_from": str(args.resume) if args.resume else None,
+        **({"resume_action_scale": float(args.resume_action_scale)} if args.resume_action_scale is not None else {}),
         "python": platform.python_version(),
         "torch": str(torch.__version__),
         "stable_baselines3": __import__("stable_baselines3").__version__,
