@@ -138,6 +138,34 @@ def test_action_gain_is_saved_and_scored_as_clip_of_gain_times_mean(tmp_path):
     assert not np.allclose(got, np.clip(raw.numpy(), -1.0, 1.0))  # the gain is applied
 
 
+def test_resume_action_scale_multiplies_the_mean(tmp_path):
+    """``--resume ... --resume-action-scale k``: the resumed model's deterministic action is
+    ``clip(k * mu)`` of the checkpoint's mean (here saved with no further step), the config records k."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from agents.action_gain import scale_policy_mean
+
+    run = _run(tmp_path, *PPO_TINY)
+    before = PPO.load(run / "model.zip", device="cpu")
+    env = gym.make(ENV)
+    obs = np.stack([env.reset(seed=s)[0] for s in range(16)])
+    import torch
+
+    with torch.no_grad():
+        mu = before.policy.get_distribution(torch.as_tensor(obs)).distribution.mean.numpy()
+    _run(tmp_path, *PPO_TINY, "--resume", str(run / "model.zip"), "--resume-action-scale", "0.25")
+    after = PPO.load(run / "model.zip", device="cpu")
+    assert after.num_timesteps == before.num_timesteps == 256  # nothing trained after the scaling
+    np.testing.assert_allclose(after.predict(obs, deterministic=True)[0], np.clip(0.25 * mu, -1, 1), atol=1e-6)
+    assert yaml.safe_load((run / "config.yml").read_text())["resume_action_scale"] == 0.25
+    for bad in (0.0, -1.0, float("nan"), True, "x"):
+        with pytest.raises(ValueError, match="action scale must be a number in"):
+            scale_policy_mean(after, bad)
+    with pytest.raises(ValueError, match="linear action_net"):
+        scale_policy_mean(object(), 0.5)
+
+
 def test_log_std_ceiling_caps_the_noise_before_each_rollout(tmp_path):
     """``log_std_ceiling: [start, end]``: before each rollout ``log_std <= start + (end - start) *
     steps / n_timesteps``; the config records it; bad values and SAC are refused."""
@@ -279,6 +307,7 @@ def test_sac_smoke(tmp_path):
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "features=magic"], "features must be one of"),
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "action_gain=0.5"], "action_gain must be a number in"),
         (["--algo", "sac", "--env", ENV, "--hyperparams", "action_gain=3"], "action_gain is for PPO"),
+        (["--algo", "ppo", "--env", ENV, "--resume-action-scale", "0.5"], "--resume-action-scale needs --resume"),
     ],
 )
 def test_bad_cli_input(argv, message, capsys):
