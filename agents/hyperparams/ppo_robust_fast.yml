@@ -7,6 +7,12 @@
 # time-to-go potential 0.5, gamma 0.998) with the wheel momentum cost, history 4, and 8 groups of 4
 # envs: 3 lag-free, Robust-v0's own 0.2 s lag, lags of 0.5 and 1 s, and 1 and 2 steps of delay
 # without lag.
+# Measured (2026-12-24, seed 0, load 2-3.5 on the shared 2 cores):
+#   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_fast.yml
+#     --seed 0 --time-budget 26 --eval-freq 4e5 --no-harness --checkpoint-freq 0 --vec-env native
+#     --output-dir runs/robust2 --run-name fast-s0
+# fallback validation (32 Robust-v0 episodes, 2 s hold) 0 % at every evaluation from 0.4M to 4.0M
+# steps (561 s), mean final error 15-19 deg from 1.6M on; stopped. Did not learn; not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.2e+7

@@ -14,6 +14,16 @@
 # x0.4 68 %, x0.3 65 %, x0.7 32 % (fault 0 % each). Then trained on: 2 lag-free groups, Robust-v0's
 # own 0.2 s lag, lags of 1 and 2 s, 2 steps of delay, stuck wheels (the `fault` class's middle
 # severity) and disturbances up to 0.1 N m (the `disturbance` class), all at a 10 s hold.
+# A scaled model without training: the first command's run resumed with ppo_robust.yml,
+#   --resume runs/robust2/ppo-robust-x0.5/model.zip --resume-action-scale 0.5 --n-timesteps 4001792
+#   --run-name ppo-robust-x0.5 (nothing trained, the model saved; the same figures as above).
+# Measured (2026-12-24, seed 0, load 2.5-3.5): the ppo_robust.yml run (4,001,792 steps, 692 s wall,
+# 401 s CPU; run dir copied to runs/robust2/scaled-s0) resumed with the second command, stopped at
+# 6.8M steps (1154 s wall in all). Fallback validation (32 Robust-v0 episodes, 10 s hold): 81 % at
+# 4.4M, 88 % at 4.8M, 84 % at 5.2M-5.6M, 53 % at 6.0M, 69 % at 6.4M, 62 % at 6.8M. Harness
+# --episodes 9 --seed 123 on the nine robustness suites, checkpoints: 5.0M worst 11 % (fault),
+# mean 59 %; 6.0M worst 0 %, mean 41 %. Training degraded the scaled start (mean 67 %), as the
+# fine-tuning of ppo_robust_ft.yml degraded the unscaled one. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.2e+7
