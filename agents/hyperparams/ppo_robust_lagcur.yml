@@ -9,6 +9,18 @@
 # 1M steps), the other two keep lags of 1 and 2 s; from 1M one group has a stuck wheel (the
 # `fault` class's middle severity) and one disturbances up to 0.1 N m (the `disturbance` class);
 # the last stage holds 6 s.
+# Measured (2026-12-24, seed 0, load 3-4.7 on the shared 2 cores):
+#   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_lagcur.yml
+#     --seed 0 --time-budget 27 --eval-freq 4e5 --no-harness --checkpoint-freq 1e6 --vec-env native
+#     --output-dir runs/robust2 --run-name lagcur-s0
+# Fallback validation (32 Robust-v0 episodes, 2 s hold, its own 0.2 s lag): 0 % at 0.4M, 28 % at
+# 0.8M, 100 % at 1.2M (lag 0.1 s stage), 91 % at 1.6M, 94 % at 2.4M, 78 % at 2.8M (lag 0.05 s),
+# 81 % at 3.2M and 56 % at 3.6M (lag 0, 615 s); stopped. Harness --episodes 9 --seed 123 on the
+# nine robustness suites, checkpoints 1M / 2M / 3M: mean 9 / 17 / 15 %, inertia, disturbance,
+# delay, noise and fault 0 % in each (the 3M one with its mean halved, --resume-action-scale 0.5:
+# mean 26 %). On an inertia-class slew (3M) it enters the 1 deg cone but its commands jump between
+# the bounds step to step, the rate 0.2-0.8 deg/s against the 0.5 deg/s tolerance (299 N m s of
+# fuel in 200 s). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.2e+7
