@@ -171,8 +171,11 @@ def suite_evaluate(
         from agents.policies import PolicySpec
     except Exception:  # noqa: BLE001  (harness absent or broken while being written)
         return None
-    spec = PolicySpec.from_object(policy, name="training")
-    spec = dataclasses.replace(spec, batched=True)  # an SB3 model: predict takes batches
+    if isinstance(policy, PolicySpec):
+        spec = policy
+    else:
+        spec = PolicySpec.from_object(policy, name="training")
+        spec = dataclasses.replace(spec, batched=True)  # an SB3 model: predict takes batches
     res = evaluate(spec, suite, episodes=n_episodes, seed=seed, keep_history=False)
     return _columns(res.summary())
 
@@ -267,12 +270,20 @@ class HarnessEvalCallback(BaseCallback):
         return False
 
     def evaluate_now(self) -> dict[str, float]:
+        from agents.residual import ResidualAgent, residual_of
+
         policy = NormalizedPolicy(self.model, self.model.get_vec_normalize_env())
+        residual = residual_of(self.model)
+        agent = None if residual is None else ResidualAgent(policy, residual["scale"], name="training")
         res, evaluator = None, "fallback"
         if self.use_harness:
-            res = suite_evaluate(policy, self.suite, self.n_episodes)
+            res = suite_evaluate(policy if agent is None else agent.spec(), self.suite, self.n_episodes)
             evaluator = f"suite:{self.suite}:seed{VALIDATION_SEED}"
         if res is None:
+            if agent is not None:  # the base law of the evaluation config
+                env = gym.make(self.env_id, **self.env_kwargs)
+                policy = agent.for_env(env)
+                env.close()
             res = fallback_evaluate(policy, self.env_id, self.env_kwargs, self.n_episodes, self.seed)
             evaluator = "fallback"
         res = dict(res, evaluator=evaluator)

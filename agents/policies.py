@@ -648,6 +648,11 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     env_kwargs = cfg.get("env_kwargs") or {}
     required = {"obs_mode": env_kwargs["obs_mode"]} if "obs_mode" in env_kwargs else {}
     env_id = cfg.get("env_id")
+    from agents.residual import BASE_DIM, ResidualAgent, residual_of
+
+    residual = residual_of(model)
+    if residual is not None:  # the network reads [core obs, u_eig]: the core obs is the training layout
+        obs_shape = (obs_shape[0] - BASE_DIM,)
     frame, layout = training_layout(env_id, env_kwargs, obs_shape)
     wheels = training_wheels(env_id, env_kwargs) if layout is not None else None
     k = history_length(layout)
@@ -675,6 +680,22 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
     def applies(scenario: Scenario) -> bool:
         return why_not(scenario) is None
 
+    if residual is not None:
+        agent = ResidualAgent(policy, residual["scale"], layout, label)
+        own = agent.spec().why_not
+
+        def residual_why_not(scenario: Scenario) -> str | None:
+            return why_not(scenario) or own(scenario)
+
+        return agent.spec(
+            description=f"{str(algo).upper()} model {path}, a residual (scale {residual['scale']:g}) on the eigenaxis slew"
+            + (" + VecNormalize" if vn is not None else ""),
+            required_env_kwargs=required,
+            applies=lambda scenario: residual_why_not(scenario) is None,
+            kind=kind,
+            source=str(path),
+            why_not=residual_why_not,
+        )
     return PolicySpec(
         label,
         lambda env, scenario: policy.for_env(env, frame, layout, wheels),

@@ -16,6 +16,10 @@ feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwarg
 name (``tanh``, ``relu``, ``elu``). ``action_gain`` (PPO, a number in [1, 100]) multiplies the
 policy's Gaussian mean before SB3 clips it to the action box
 (:class:`agents.action_gain.GainActorCriticPolicy`; saved in the model, so the harness scores it as is).
+``residual: {base: eigenaxis, scale: s}`` (PPO) trains a residual on the eigenaxis slew law:
+the env's action is ``clip(u_eig + s * clip(r, -1, 1), -1, 1)``, ``r`` the network's action, and
+the network sees the observation followed by ``u_eig`` (:mod:`agents.residual`; saved in the
+model, so the harness scores it as is).
 ``log_std_ceiling: [start, end]`` (PPO) caps the Gaussian's ``log_std`` before each rollout at a
 ceiling falling linearly from ``start`` to ``end`` over ``n_timesteps`` (:class:`agents.callbacks.LogStdCeiling`).
 
@@ -79,6 +83,7 @@ SPECIAL_KEYS = (
     "action_gain",
     "env_groups",
     "log_std_ceiling",
+    "residual",
 )
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
@@ -246,8 +251,14 @@ def _hp_checks() -> dict[str, Any]:
             raise ValueError(f"{name} must be [start, end] with end <= start, got {value!r}")
         return [start, end]
 
+    def residual(value, name):
+        from agents.residual import check_residual
+
+        return check_residual(value, name)
+
     return {
         "action_gain": action_gain,
+        "residual": residual,
         "log_std_ceiling": log_std_ceiling,
         "n_timesteps": pos,
         "n_envs": count(1),
@@ -446,6 +457,11 @@ def sb3_kwargs(algo: str, hp: dict[str, Any]) -> dict[str, Any]:
         if algo != "ppo":
             raise ConfigError(f"action_gain is for PPO (SAC squashes its actions with tanh), got algo {algo!r}")
         pk["action_gain"] = float(gain)
+    res = hp.get("residual")
+    if res is not None:
+        if algo != "ppo" or hp.get("use_sde"):
+            raise ConfigError("residual is for PPO with a diagonal Gaussian (use_sde false)")
+        pk["residual_base"], pk["residual_scale"] = res["base"], float(res["scale"])
     if hp.get("log_std_ceiling") is not None and (algo != "ppo" or hp.get("use_sde")):
         raise ConfigError("log_std_ceiling is for PPO with a diagonal Gaussian (use_sde false)")
     if pk:
@@ -455,7 +471,14 @@ def sb3_kwargs(algo: str, hp: dict[str, Any]) -> dict[str, Any]:
 
 def policy_class(hp: dict[str, Any]) -> Any:
     """The policy argument of the SB3 constructor: ``hp["policy"]`` (default ``MlpPolicy``), or
-    :class:`agents.action_gain.GainActorCriticPolicy` when ``action_gain`` is set and not 1."""
+    :class:`agents.action_gain.GainActorCriticPolicy` when ``action_gain`` is set and not 1,
+    :class:`agents.residual.ResidualActorCriticPolicy` when ``residual`` is set."""
+    if hp.get("residual") is not None:
+        if hp.get("policy", "MlpPolicy") != "MlpPolicy":
+            raise ConfigError(f"residual needs policy MlpPolicy, got {hp.get('policy')!r}")
+        from agents.residual import ResidualActorCriticPolicy
+
+        return ResidualActorCriticPolicy
     gain = hp.get("action_gain")
     if gain is not None and float(gain) != 1.0:
         if hp.get("policy", "MlpPolicy") != "MlpPolicy":
@@ -514,6 +537,27 @@ def shape_rewards(venv, hp: dict[str, Any]):
     from agents.shaping import ShapedRewardVecEnv
 
     return ShapedRewardVecEnv(venv, gamma=float(hp.get("gamma", 0.99)), **spec)
+
+
+def residual_env(venv, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, Any]):
+    """``venv`` wrapped in :class:`agents.residual.ResidualVecEnv` (the base law built from one env of
+    the training config) when ``hp`` has ``residual``; outside the reward shaping, which sees the
+    env's own observation and action."""
+    spec = hp.get("residual")
+    if spec is None:
+        return venv
+    import gymnasium as gym
+
+    from agents.residual import EigenaxisBase, ResidualVecEnv
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        base = EigenaxisBase.from_env(env)
+    except ValueError as exc:
+        raise ConfigError(f"residual: {exc}") from None
+    finally:
+        env.close()
+    return ResidualVecEnv(venv, base, spec["scale"])
 
 
 # -- CLI ----------------------------------------------------------------------------------------------
@@ -663,6 +707,9 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     aliases = sorted(getattr(_algo_class(algo), "policy_aliases", {}))
     if aliases and hp.get("policy", "MlpPolicy") not in aliases:
         raise ConfigError(f"hyperparameter policy must be one of {', '.join(aliases)}, got {hp.get('policy')!r}")
+    staged_groups = any(isinstance(st, dict) and "env_groups" in st for st in hp.get("curriculum") or [])
+    if hp.get("residual") is not None and (hp.get("env_groups") or staged_groups):
+        raise ConfigError("hyperparameters residual and env_groups cannot be combined (one base law per run)")
     if "env_groups" in hp:
         hp["env_groups"] = check_env_groups(args.env, env_kwargs, hp["env_groups"], n_envs)
     hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps, n_envs)
@@ -699,7 +746,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
     venv, vec_kind = make_vec_env(
         cfg["env_id"], cfg["n_envs"], cfg["seed"], cfg["env_kwargs"], args.vec_env, hp.get("env_groups")
     )
-    venv = shape_rewards(venv, hp)
+    venv = residual_env(shape_rewards(venv, hp), cfg["env_id"], cfg["env_kwargs"], hp)
     if normalize:
         nkw = dict(normalize) if isinstance(normalize, dict) else {}
         nkw.setdefault("gamma", hp.get("gamma", 0.99))
@@ -873,7 +920,7 @@ def _rebuild_venv(
     old = model.get_env()
     seed = cfg["seed"] + model.num_timesteps  # fresh episodes, still determined by the seed
     venv, _ = make_vec_env(cfg["env_id"], cfg["n_envs"], seed, env_kwargs, kind, groups)
-    venv = shape_rewards(venv, cfg["hyperparams"])
+    venv = residual_env(shape_rewards(venv, cfg["hyperparams"]), cfg["env_id"], env_kwargs, cfg["hyperparams"])
     if isinstance(old, VecNormalize):
         new = VecNormalize(
             venv,

@@ -1,0 +1,387 @@
+"""Residual policy on the eigenaxis slew: the agent's action is the eigenaxis law's plus a learnt residual
+(imported by saved models: keep importable).
+
+A residual agent (Johannink et al. 2019, "Residual reinforcement learning for robot control";
+Silver et al. 2018, "Residual policy learning") flies
+
+    a = clip(u_eig + residual_scale * clip(r, -1, 1), -1, 1),
+
+``u_eig`` the normalised, saturated torque of the eigenaxis slew controller
+(:class:`baselines.slew.EigenaxisSlewController` with its defaults, the ``eigenaxis`` baseline of
+the harness: Petrov, Bodner & Alekseev 1970 minimum-time schedule planned at the episode's first
+step, plus its trim) and ``r`` the network's action. The network sees the env's observation
+followed by ``u_eig`` (3 entries). Its action head starts at zero (:class:`ResidualActorCriticPolicy`),
+so the untrained agent flies the eigenaxis law exactly and PPO only has to improve on it.
+
+The law keeps a plan per episode (axis, angle, schedule, clock), so the residual agent has state:
+
+* training: :class:`ResidualVecEnv` wraps the training VecEnv (SB3's, the native adapter
+  ``sc_attitude_env.sb3`` included): it plans each sub-env at its first observation (reset, or the
+  auto-reset after ``done``), adds ``u_eig`` to the observation and turns the network's action into
+  the env's;
+* scoring: :class:`ResidualPolicy` speaks the ``predict`` protocol with the plans in ``state``;
+  ``agents.policies.load_sb3`` builds one for every model whose policy is a
+  :class:`ResidualActorCriticPolicy` (the residual is saved in the model zip), so
+  ``python -m agents.evaluate --policy <zip>`` scores it with no extra flag. Like the ``eigenaxis``
+  baseline it applies to rest-to-rest slews in the inertial frame only.
+
+:class:`EigenaxisBase` is the controller's law evaluated for a batch of envs at once: the schedule's
+reference (attitude, rate, step-averaged feedforward torque) is tabulated on the control grid when
+the plan is made, and the trim is computed in NumPy over the batch; the tests check it against
+``EigenaxisSlewController.predict`` step by step. Train with the hyperparameter
+``residual: {base: eigenaxis, scale: s}`` (:mod:`agents.train`, PPO only).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+from agents.action_gain import GainActorCriticPolicy
+from baselines.slew import _GAUSS_W, _GAUSS_X, EigenaxisSlewController, SlewPlan
+from sc_attitude_env.core.quaternion import dcm, quat_canonical, quat_conj, quat_mul
+
+__all__ = [
+    "BASES",
+    "EigenaxisBase",
+    "ResidualActorCriticPolicy",
+    "ResidualAgent",
+    "ResidualPolicy",
+    "ResidualVecEnv",
+    "check_residual",
+    "residual_of",
+]
+
+BASES = ("eigenaxis",)
+"""Base laws a residual agent can be built on."""
+
+BASE_DIM = 3
+"""Entries the residual wrapper appends to the observation (the base law's action)."""
+
+
+def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
+    """``None``, or ``{base: eigenaxis, scale: s}`` with ``s`` in (0, 2] (default 1): ``ValueError`` naming ``name``."""
+    if value is None:
+        return None
+    if not isinstance(value, dict) or set(value) - {"base", "scale"}:
+        raise ValueError(f"{name} must be a mapping {{base: eigenaxis, scale: <number in (0, 2]>}}, got {value!r}")
+    base = value.get("base", "eigenaxis")
+    if base not in BASES:
+        raise ValueError(f"{name}.base must be one of {', '.join(BASES)}, got {base!r}")
+    scale = value.get("scale", 1.0)
+    try:
+        s = float(scale)
+    except (TypeError, ValueError):
+        s = math.nan
+    if isinstance(scale, bool) or not (0.0 < s <= 2.0):
+        raise ValueError(f"{name}.scale must be a number in (0, 2], got {scale!r}")
+    return {"base": base, "scale": s}
+
+
+# -- the base law, batched ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Track:
+    """One env's plan tabulated on the control grid: row ``k`` is the reference over ``[t_k, t_k + dt]``.
+
+    ``d_ref`` (K, 4) scheduled error quaternion, ``w_ref`` (K, 3) scheduled body rate [rad/s] (body
+    axes of the plan), ``m_ff`` (K, 3) step-averaged feedforward torque [N m]; the last row (the
+    target at rest) holds for every later step."""
+
+    d_ref: NDArray[np.float64]
+    w_ref: NDArray[np.float64]
+    m_ff: NDArray[np.float64]
+
+
+class EigenaxisBase:
+    """:class:`~baselines.slew.EigenaxisSlewController`'s law for a batch of envs (see the module docstring).
+
+    ``controller``: the law (planning, gains, bounds). The per-env state is ``(tracks, steps)``:
+    an object array ``(n,)`` of plans tabulated on the grid and the step index ``(n,)`` of each
+    env's clock.
+    """
+
+    def __init__(self, controller: EigenaxisSlewController):
+        if not isinstance(controller, EigenaxisSlewController):
+            raise ValueError(f"controller must be an EigenaxisSlewController, got {type(controller).__name__}")
+        self.controller = controller
+        self.obs_dim = int(controller.obs_dim)
+
+    @classmethod
+    def from_env(cls, env: Any, **kwargs: Any) -> EigenaxisBase:
+        """The ``eigenaxis`` baseline of ``env`` (its public config; ``kwargs`` as the controller's)."""
+        return cls(EigenaxisSlewController.from_env(env, **kwargs))
+
+    def _table(self, plan: SlewPlan, n_rows: int) -> _Track:
+        ctl = self.controller
+        if plan.schedule is None:
+            z = np.zeros((1, 3))
+            return _Track(plan.d_start[None, :].copy(), z, z.copy())
+        sch, e, dt = plan.schedule, plan.axis, ctl.control_dt
+        # the controller's clock: 0, then += control_dt per step (sequential sums, as it adds them)
+        t = np.add.accumulate(np.concatenate([[0.0], np.full(n_rows - 1, dt)]))
+        phi = np.asarray(sch.phi(t), dtype=np.float64)
+        rate = np.asarray(sch.rate(t), dtype=np.float64)
+        half = 0.5 * phi
+        rot = np.concatenate([np.cos(half)[:, None], np.sin(half)[:, None] * e], axis=1)
+        d_ref = quat_mul(plan.d_start[None, :], rot)
+        tg = t[:, None] + 0.5 * dt * (_GAUSS_X + 1.0)
+        mean_s2 = 0.5 * np.sum(_GAUSS_W * np.asarray(sch.rate(tg)) ** 2, axis=1)
+        mean_acc = (np.asarray(sch.rate(t + dt)) - rate) / dt
+        m_ff = sch.c * mean_acc[:, None] + sch.g * mean_s2[:, None]
+        return _Track(d_ref, rate[:, None] * e, m_ff)
+
+    def plan(self, obs: NDArray[np.float64]) -> _Track:
+        """The tabulated plan for one observation ``(obs_dim,)`` taken at the start of a slew."""
+        ctl = self.controller
+        plan = ctl._plan(ctl.split(np.asarray(obs, dtype=np.float64)[None, :])["d"][0])
+        # rows up to two steps past the schedule's end: from there on the reference is the target at rest
+        n_rows = 1 if plan.schedule is None else int(math.ceil(plan.duration / ctl.control_dt)) + 3
+        return self._table(plan, n_rows)
+
+    def start(self, obs: NDArray, starts: NDArray[np.bool_], state: Any = None) -> tuple[NDArray, NDArray]:
+        """``state`` with the envs where ``starts`` replanned from ``obs`` ``(n, obs_dim)`` (clock 0);
+        ``state=None``: every env starts."""
+        obs = np.asarray(obs, dtype=np.float64)
+        n = obs.shape[0]
+        if state is None:
+            tracks, steps = np.empty(n, dtype=object), np.zeros(n, dtype=np.int64)
+            starts = np.ones(n, dtype=bool)
+        else:
+            tracks, steps = state[0].copy(), np.array(state[1], dtype=np.int64)
+        for i in np.flatnonzero(starts):
+            tracks[i], steps[i] = self.plan(obs[i]), 0
+        return tracks, steps
+
+    def torque(self, obs: NDArray, state: tuple[NDArray, NDArray]) -> NDArray[np.float64]:
+        """The law's torque ``(n, 3)`` [N m] for ``obs`` ``(n, obs_dim)`` at each env's clock (no step)."""
+        ctl = self.controller
+        tracks, steps = state
+        parts = ctl.split(np.asarray(obs, dtype=np.float64))
+        d, w = parts["d"], parts["w_rel"]
+        rows = [min(int(k), tr.d_ref.shape[0] - 1) for tr, k in zip(tracks, steps)]
+        d_ref = np.stack([tr.d_ref[r] for tr, r in zip(tracks, rows)])
+        w_ref = np.stack([tr.w_ref[r] for tr, r in zip(tracks, rows)])
+        m_ff = np.stack([tr.m_ff[r] for tr, r in zip(tracks, rows)])
+        J, wn, zeta = ctl.inertia, ctl.trim_bandwidth, ctl.trim_damping
+        dq = quat_canonical(quat_mul(quat_conj(d_ref), d))  # conj(L_ref) (x) L
+        w_ref_b = np.einsum("nij,nj->ni", dcm(dq), w_ref)
+        theta_err = 2.0 * dq[:, 1:]
+        m_gyro = np.cross(w, w @ J.T) - np.cross(w_ref_b, w_ref_b @ J.T)
+        m_trim = -(wn * wn * theta_err + 2.0 * zeta * wn * (w - w_ref_b)) @ J.T
+        return m_ff + m_gyro + m_trim
+
+    def action(self, obs: NDArray, state: tuple[NDArray, NDArray]) -> NDArray[np.float32]:
+        """The law's action ``(n, 3)`` (normalised, saturated, float32 like the controller's ``predict``)."""
+        return self.controller.normalise(self.torque(obs, state))
+
+    @staticmethod
+    def advance(state: tuple[NDArray, NDArray]) -> tuple[NDArray, NDArray]:
+        """``state`` one control step later."""
+        return state[0], np.asarray(state[1], dtype=np.int64) + 1
+
+
+def _compose(u_base: NDArray, residual: NDArray, scale: float) -> NDArray[np.float32]:
+    """``clip(u_base + scale * clip(residual, -1, 1), -1, 1)`` as float32."""
+    r = np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
+    return np.clip(np.asarray(u_base, dtype=np.float64) + scale * r, -1.0, 1.0).astype(np.float32)
+
+
+def _augment(obs: NDArray, u_base: NDArray) -> NDArray[np.float32]:
+    return np.concatenate([np.asarray(obs, dtype=np.float32), np.asarray(u_base, dtype=np.float32)], axis=-1)
+
+
+# -- training: the VecEnv wrapper -----------------------------------------------------------------
+class ResidualVecEnv(VecEnvWrapper):
+    """The training VecEnv seen by a residual agent: observation ``[obs, u_eig]``, action ``r`` in
+    ``[-1, 1]^3``, env action ``clip(u_eig + scale r, -1, 1)`` (see the module docstring).
+
+    ``base``: the :class:`EigenaxisBase` of the training env's config. Each sub-env is planned at
+    its first observation: after :meth:`reset` and after every ``done`` (SB3 VecEnvs reset a done
+    sub-env and return its next episode's first observation). ``terminal_observation`` in the
+    infos gets the base action of the finished episode's plan at its last state, so that PPO's
+    value bootstrap on time-limit truncation sees the training observation."""
+
+    def __init__(self, venv: VecEnv, base: EigenaxisBase, scale: float = 1.0):
+        inner = venv.observation_space
+        if not isinstance(inner, gym.spaces.Box) or inner.shape != (base.obs_dim,):
+            raise ValueError(f"the residual wrapper needs Box({base.obs_dim},) observations, got {inner}")
+        obs_space = gym.spaces.Box(
+            np.concatenate([inner.low, -np.ones(BASE_DIM)]).astype(np.float32),
+            np.concatenate([inner.high, np.ones(BASE_DIM)]).astype(np.float32),
+            dtype=np.float32,
+        )
+        act_space = gym.spaces.Box(-1.0, 1.0, (3,), dtype=np.float32)
+        super().__init__(venv, observation_space=obs_space, action_space=act_space)
+        self.base = base
+        self.scale = float(check_residual({"scale": scale})["scale"])
+        self._state: tuple[NDArray, NDArray] | None = None
+        self._u: NDArray | None = None
+
+    def reset(self):
+        obs = self.venv.reset()
+        self._state = self.base.start(obs, np.ones(self.num_envs, dtype=bool))
+        self._u = self.base.action(obs, self._state)
+        return _augment(obs, self._u)
+
+    def step_async(self, actions: NDArray) -> None:
+        self.venv.step_async(_compose(self._u, actions, self.scale))
+        self._state = self.base.advance(self._state)
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i in np.flatnonzero(dones):
+            final = infos[i].get("terminal_observation")
+            if final is not None:
+                one = (self._state[0][i : i + 1], self._state[1][i : i + 1])
+                infos[i]["terminal_observation"] = _augment(final, self.base.action(final[None, :], one)[0])
+        self._state = self.base.start(obs, np.asarray(dones, dtype=bool), self._state)
+        self._u = self.base.action(obs, self._state)
+        return _augment(obs, self._u), rewards, dones, infos
+
+
+# -- the network policy ---------------------------------------------------------------------------
+class ResidualActorCriticPolicy(GainActorCriticPolicy):
+    """PPO's ``MlpPolicy`` (with an optional ``action_gain``) for a residual agent.
+
+    ``residual_base`` (one of :data:`BASES`) and ``residual_scale`` (in (0, 2]) are constructor
+    arguments, so they are saved in the model zip and :func:`residual_of` reads them back; the
+    action head (``action_net``) starts at zero weights and bias: the untrained agent's
+    deterministic action is the base law's."""
+
+    def __init__(self, *args: Any, residual_base: str = "eigenaxis", residual_scale: float = 1.0, **kwargs: Any):
+        spec = check_residual({"base": residual_base, "scale": residual_scale})
+        self.residual_base, self.residual_scale = spec["base"], spec["scale"]
+        super().__init__(*args, **kwargs)
+
+    def _build(self, lr_schedule: Any) -> None:
+        super()._build(lr_schedule)
+        import torch
+
+        with torch.no_grad():
+            self.action_net.weight.zero_()
+            self.action_net.bias.zero_()
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(residual_base=self.residual_base, residual_scale=self.residual_scale)
+        return data
+
+
+def residual_of(model: Any) -> dict[str, Any] | None:
+    """``{base, scale}`` of a residual agent (an SB3 model or its policy), None for any other model."""
+    policy = getattr(model, "policy", model)
+    if not isinstance(policy, ResidualActorCriticPolicy):
+        return None
+    return {"base": policy.residual_base, "scale": policy.residual_scale}
+
+
+# -- scoring: the predict protocol ----------------------------------------------------------------
+class ResidualPolicy:
+    """A residual agent behind the ``predict`` protocol: ``net`` (anything with SB3's ``predict`` on the
+    training observation ``[core obs, u_eig]``) on ``base`` (:class:`EigenaxisBase` of the env).
+
+    ``indices``: the entries of the env's observation that make the network's core observation
+    (:func:`agents.policies.observation_indices`; None: the whole observation). ``state`` is
+    ``(tracks, steps, net_state)``; ``episode_start`` replans an env. Batched: ``(n, obs_dim)``
+    observations, or one ``(obs_dim,)``."""
+
+    rest_to_rest_only = True
+    batched = True
+
+    def __init__(self, net: Any, base: EigenaxisBase, scale: float = 1.0, indices: NDArray | None = None):
+        self.net = net
+        self.base = base
+        self.scale = float(check_residual({"scale": scale})["scale"])
+        self.indices = None if indices is None else np.asarray(indices, dtype=np.intp)
+        self.name = getattr(net, "name", "residual")
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        if single:
+            obs = obs[None, :]
+        if obs.ndim != 2 or obs.shape[1] != self.base.obs_dim or not np.all(np.isfinite(obs)):
+            raise ValueError(
+                f"observation must be finite with shape ({self.base.obs_dim},) or (n_envs, {self.base.obs_dim}), "
+                f"got {np.shape(observation)}"
+            )
+        n = obs.shape[0]
+        if state is None:
+            starts, base_state, net_state = np.ones(n, dtype=bool), None, None
+        else:
+            base_state, net_state = (state[0], state[1]), state[2]
+            starts = (
+                np.zeros(n, dtype=bool)
+                if episode_start is None
+                else np.broadcast_to(np.asarray(episode_start, dtype=bool).reshape(-1), (n,)).copy()
+            )
+        base_state = self.base.start(obs, starts, base_state)
+        u = self.base.action(obs, base_state)
+        core = obs if self.indices is None else obs[:, self.indices]
+        r, net_state = self.net.predict(_augment(core, u), net_state, starts, deterministic)
+        action = _compose(u, np.asarray(r).reshape(n, 3), self.scale)
+        tracks, steps = self.base.advance(base_state)
+        return (action[0] if single else action), (tracks, steps, net_state)
+
+
+class ResidualAgent:
+    """A residual agent not yet bound to an env: ``net`` (SB3 ``predict`` on ``[core obs, u_eig]``),
+    ``scale``, and the core observation's ``layout`` (:func:`sc_attitude_env.envs.layout.observation_layout`
+    of the training config; None: the env's observation is fed as is).
+
+    :meth:`for_env` builds the :class:`ResidualPolicy` of an env: the base law from the env's public
+    config (as the harness builds the ``eigenaxis`` baseline, so a perturbed scenario's law knows
+    the nominal plant only), the network fed its training entries of the env's observation."""
+
+    def __init__(self, net: Any, scale: float = 1.0, layout: Any = None, name: str = "residual"):
+        self.net = net
+        self.scale = float(check_residual({"scale": scale})["scale"])
+        self.layout = layout
+        self.name = name
+
+    def for_env(self, env: Any) -> ResidualPolicy:
+        from agents.policies import observation_indices
+        from baselines.policy import env_config
+        from sc_attitude_env.envs.layout import observation_layout
+
+        base = EigenaxisBase.from_env(env)
+        indices = None
+        if self.layout is not None:
+            env_layout = observation_layout(env_config(env))
+            if env_layout != self.layout:
+                indices = observation_indices(self.layout, env_layout)
+        policy = ResidualPolicy(self.net, base, self.scale, indices)
+        policy.name = self.name
+        return policy
+
+    def spec(self, **fields: Any) -> Any:
+        """The harness's :class:`agents.policies.PolicySpec` of this agent (batched; rest-to-rest
+        slews in the inertial frame only, like the ``eigenaxis`` baseline); ``fields`` override
+        the spec's (``applies``, ``why_not``, ``kind``, ...)."""
+        from agents.policies import PolicySpec
+        from sc_attitude_env.envs.config import Frame
+
+        def why_not(scenario: Any) -> str | None:
+            if scenario.frame is not Frame.INERTIAL:
+                return "a residual on the eigenaxis slew: defined for the inertial frame only"
+            if not scenario.rest_to_rest:
+                return "a residual on the eigenaxis slew: rest-to-rest slews only"
+            return None
+
+        kw = dict(
+            name=self.name,
+            build=lambda env, scenario: self.for_env(env),
+            description=f"residual (scale {self.scale:g}) on the eigenaxis slew",
+            applies=lambda scenario: why_not(scenario) is None,
+            kind="object",
+            batched=True,
+            why_not=why_not,
+        )
+        kw.update(fields)
+        return PolicySpec(**kw)
