@@ -688,8 +688,8 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
             return why_not(scenario) or own(scenario)
 
         return agent.spec(
-            description=f"{str(algo).upper()} model {path}, a residual (scale {residual['scale']:g}) on the eigenaxis slew"
-            + (" + VecNormalize" if vn is not None else ""),
+            description=f"{str(algo).upper()} model {path}, a residual (scale {residual['scale']:g}) on the "
+            "eigenaxis slew" + (" + VecNormalize" if vn is not None else ""),
             required_env_kwargs=required,
             applies=lambda scenario: residual_why_not(scenario) is None,
             kind=kind,
