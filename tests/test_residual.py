@@ -1,0 +1,215 @@
+"""Residual agent on the eigenaxis slew (agents.residual): the batched law equals the controller, the
+wrapper and the policy compose ``clip(u_eig + s r)``, an untrained residual agent flies the eigenaxis
+slew, and a trained zip is scored by the harness with no extra flag."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("torch")
+
+import sc_attitude_env  # noqa: E402,F401
+from agents.residual import (  # noqa: E402
+    EigenaxisBase,
+    ResidualActorCriticPolicy,
+    ResidualAgent,
+    ResidualPolicy,
+    ResidualVecEnv,
+    check_residual,
+    residual_of,
+)
+from baselines.slew import EigenaxisSlewController  # noqa: E402
+
+ENV = "ScAttitude/Reorient-v0"
+
+
+def _envs(n: int, seed: int = 10, **kwargs):
+    envs = [gym.make(ENV, hold_time=60.0, **kwargs) for _ in range(n)]  # no success termination in 200 steps
+    obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)])
+    return envs, obs
+
+
+class _Constant:
+    """A stand-in network: ``predict`` returns a fixed residual for every env, records what it was fed."""
+
+    def __init__(self, r):
+        self.r = np.asarray(r, dtype=np.float32)
+        self.fed = []
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        self.fed.append(np.array(obs))
+        return np.broadcast_to(self.r, (obs.shape[0], 3)).copy(), state
+
+
+def test_batched_law_equals_the_controller_step_by_step():
+    envs, obs = _envs(5)
+    ctl = EigenaxisSlewController.from_env(envs[0])
+    base = EigenaxisBase(ctl)
+    state, bstate, starts = None, None, np.ones(5, dtype=bool)
+    for step in range(200):  # the slew (~15 s) and the hold after it
+        if step == 120:  # a new episode in env 2: replanned at its first observation
+            obs[2] = envs[2].reset(seed=99)[0]
+            starts[2] = True
+        a, state = ctl.predict(obs, state, starts)
+        bstate = base.start(obs, starts, bstate)
+        np.testing.assert_array_equal(base.action(obs, bstate), a)
+        bstate = base.advance(bstate)
+        starts[:] = False
+        obs = np.stack([env.step(a[i])[0] for i, env in enumerate(envs)])
+
+
+@pytest.mark.parametrize("scale", [1.0, 2.0])
+def test_policy_composes_clip_of_base_plus_scaled_residual(scale):
+    envs, obs = _envs(4)
+    ctl = EigenaxisSlewController.from_env(envs[0])
+    r = np.array([0.3, -0.7, 1.5], dtype=np.float32)  # the last entry beyond the box: clipped to 1
+    net = _Constant(r)
+    policy = ResidualPolicy(net, EigenaxisBase(ctl), scale)
+    u, _ = ctl.predict(obs)
+    a, state = policy.predict(obs)
+    expected = np.clip(u.astype(np.float64) + scale * np.clip(r, -1, 1), -1, 1).astype(np.float32)
+    np.testing.assert_array_equal(a, expected)
+    np.testing.assert_array_equal(net.fed[0], np.concatenate([obs, u], axis=1).astype(np.float32))
+    assert state[1].tolist() == [1, 1, 1, 1]  # the clock advanced
+    one, _ = policy.predict(obs[0])  # a single observation
+    assert one.shape == (3,)
+
+
+def test_zero_residual_flies_the_eigenaxis_slew_through_the_native_vector_env():
+    from sc_attitude_env.sb3 import make_sb3_vec_env
+
+    n = 4
+    venv = make_sb3_vec_env(ENV, n, 7)
+    envs = [gym.make(ENV) for _ in range(n)]
+    base = EigenaxisBase.from_env(envs[0])
+    wrapped = ResidualVecEnv(venv, base, 1.0)
+    assert wrapped.observation_space.shape == (10,) and wrapped.action_space.shape == (3,)
+    obs = wrapped.reset()
+    ref = np.stack([env.reset(seed=7 + i)[0] for i, env in enumerate(envs)])  # the adapter's seeds
+    np.testing.assert_allclose(obs[:, :7], ref, atol=1e-6)
+    ctl = EigenaxisSlewController.from_env(envs[0])
+    state, done_any = None, False
+    for _ in range(150):
+        u, state = ctl.predict(obs[:, :7], state, np.zeros(n, bool) if state is not None else None)
+        np.testing.assert_array_equal(obs[:, 7:], u)  # the observation carries the law's action
+        obs, _, dones, infos = wrapped.step(np.zeros((n, 3), dtype=np.float32))
+        for i in np.flatnonzero(dones):
+            done_any = True
+            assert infos[i]["is_success"] if "is_success" in infos[i] else True
+            assert infos[i]["terminal_observation"].shape == (10,)
+        if dones.any():  # replanned from the next episode's first observation
+            state = np.array(state, dtype=object)
+            for i in np.flatnonzero(dones):
+                state[i] = ctl.plan(obs[i, :7])
+    assert done_any  # the eigenaxis slew succeeds (and the episode ends) within 150 steps
+    wrapped.close()
+
+
+def test_check_residual():
+    assert check_residual(None) is None
+    assert check_residual({"base": "eigenaxis"}) == {"base": "eigenaxis", "scale": 1.0}
+    assert check_residual({"scale": 2}) == {"base": "eigenaxis", "scale": 2.0}
+    for bad, msg in (
+        ({"base": "lyapunov"}, "base must be one of"),
+        ({"scale": 0}, "scale must be a number in"),
+        ({"scale": 3.0}, "scale must be a number in"),
+        ({"scale": True}, "scale must be a number in"),
+        ({"gain": 1}, "must be a mapping"),
+        ("eigenaxis", "must be a mapping"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            check_residual(bad)
+
+
+def _tiny_run(tmp_path, *extra):
+    from agents import train
+
+    argv = [
+        "--algo", "ppo", "--env", ENV, "--seed", "3", "--output-dir", str(tmp_path), "--run-name", "res",
+        "--no-progress-bar", "--eval-episodes", "2", "--n-timesteps", "256", "--n-envs", "2",
+        "--eval-freq", "128", "--checkpoint-freq", "0", "--vec-env", "native",
+        "--hyperparams", "n_steps=64", "batch_size=64", "n_epochs=1", "residual={base: eigenaxis, scale: 2.0}",
+        *extra,
+    ]  # fmt: skip
+    train.main(argv)
+    return tmp_path / "res"
+
+
+def test_trained_residual_zip_is_scored_as_is_and_untrained_equals_eigenaxis(tmp_path):
+    """A residual run records ``residual`` in its config and model; the harness's loader builds the
+    residual policy from the zip alone; with the action head at its zero start the agent's episodes
+    are the eigenaxis baseline's."""
+    from stable_baselines3 import PPO
+
+    from agents.evaluate import evaluate
+    from agents.policies import resolve_policy
+
+    run = _tiny_run(tmp_path)
+    cfg = yaml.safe_load((run / "config.yml").read_text())
+    assert cfg["hyperparams"]["residual"] == {"base": "eigenaxis", "scale": 2.0}
+    model = PPO.load(run / "model.zip", device="cpu")
+    assert isinstance(model.policy, ResidualActorCriticPolicy)
+    assert residual_of(model) == {"base": "eigenaxis", "scale": 2.0}
+    spec = resolve_policy(str(run / "model.zip"))
+    env = gym.make(ENV)
+    policy = spec.build(env, None)
+    assert isinstance(policy, ResidualPolicy) and policy.scale == 2.0
+    res = evaluate(spec, "slew", episodes=2, keep_history=False).summary()
+    assert res["n_episodes"] == 2 and res["n_errors"] == 0
+
+    # zero the action head: the agent is the eigenaxis law (the untrained start)
+    import torch
+
+    with torch.no_grad():
+        model.policy.action_net.weight.zero_()
+        model.policy.action_net.bias.zero_()
+    model.save(tmp_path / "zero.zip")
+    ours = evaluate(str(tmp_path / "zero.zip"), "slew", episodes=3, keep_history=False)
+    eig = evaluate("eigenaxis", "slew", episodes=3, keep_history=False)
+    for a, b in zip(ours.episodes, eig.episodes):
+        assert a.metrics["settle_time"] == b.metrics["settle_time"]
+        assert a.metrics["fuel"] == b.metrics["fuel"]
+
+
+def test_fresh_residual_policy_starts_at_zero_residual():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env(ENV, n_envs=1)
+    wrapped = ResidualVecEnv(venv, EigenaxisBase.from_env(gym.make(ENV)), 1.0)
+    model = PPO(ResidualActorCriticPolicy, wrapped, n_steps=16, batch_size=16, device="cpu")
+    obs = wrapped.reset()
+    act, _ = model.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(act, np.zeros_like(act))
+
+
+def test_residual_applies_to_rest_to_rest_inertial_slews_only(tmp_path):
+    from agents.suites import get_suite
+
+    agent = ResidualAgent(_Constant([0.0, 0.0, 0.0]), 1.0)
+    spec = agent.spec()
+    slew = get_suite("slew").scenarios[0]
+    assert spec.is_applicable(slew)
+    orbital = get_suite("orbital").scenarios[0]
+    assert not spec.is_applicable(orbital) and "inertial" in spec.na_reason(orbital)
+    spinning = dataclasses.replace(slew, rest_to_rest=False)
+    assert not spec.is_applicable(spinning) and "rest-to-rest" in spec.na_reason(spinning)
+
+
+def test_bad_residual_config(capsys):
+    from agents import train
+
+    for extra, msg in (
+        (["--algo", "sac", "--hyperparams", "residual={base: eigenaxis}"], "residual is for PPO"),
+        (["--algo", "ppo", "--hyperparams", "residual={scale: 5}"], "scale must be a number in"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            train.main(["--env", ENV, *extra])
+        assert exc.value.code == 2
+        assert msg in capsys.readouterr().err
