@@ -274,7 +274,11 @@ class HarnessEvalCallback(BaseCallback):
 
         policy = NormalizedPolicy(self.model, self.model.get_vec_normalize_env())
         residual = residual_of(self.model)
-        agent = None if residual is None else ResidualAgent(policy, residual["scale"], name="training")
+        agent = (
+            None
+            if residual is None
+            else ResidualAgent(policy, residual["scale"], name="training", base_kwargs=residual.get("base_kwargs"))
+        )
         res, evaluator = None, "fallback"
         if self.use_harness:
             res = suite_evaluate(policy if agent is None else agent.spec(), self.suite, self.n_episodes)

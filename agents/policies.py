@@ -681,15 +681,15 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
         return why_not(scenario) is None
 
     if residual is not None:
-        agent = ResidualAgent(policy, residual["scale"], layout, label)
+        agent = ResidualAgent(policy, residual["scale"], layout, label, residual.get("base_kwargs"))
         own = agent.spec().why_not
 
         def residual_why_not(scenario: Scenario) -> str | None:
             return why_not(scenario) or own(scenario)
 
         return agent.spec(
-            description=f"{str(algo).upper()} model {path}, a residual (scale {residual['scale']:g}) on the "
-            "eigenaxis slew" + (" + VecNormalize" if vn is not None else ""),
+            description=f"{str(algo).upper()} model {path}, {agent.spec().description}"
+            + (" + VecNormalize" if vn is not None else ""),
             required_env_kwargs=required,
             applies=lambda scenario: residual_why_not(scenario) is None,
             kind=kind,

@@ -65,12 +65,21 @@ BASE_DIM = 3
 """Entries the residual wrapper appends to the observation (the base law's action)."""
 
 
+BASE_KWARGS = ("torque_margin", "rate_margin", "trim_bandwidth", "trim_damping")
+"""Options of the eigenaxis law a residual agent may set (``base_kwargs``; default: the ``eigenaxis`` baseline's)."""
+
+
 def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
-    """``None``, or ``{base: eigenaxis, scale: s}`` with ``s`` in (0, 2] (default 1): ``ValueError`` naming ``name``."""
+    """``None``, or ``{base: eigenaxis, scale: s, base_kwargs: {...}}`` with ``s`` in (0, 2] (default 1)
+    and ``base_kwargs`` options of :class:`~baselines.slew.EigenaxisSlewController` among
+    :data:`BASE_KWARGS` (default none: the ``eigenaxis`` baseline); ``ValueError`` naming ``name``."""
     if value is None:
         return None
-    if not isinstance(value, dict) or set(value) - {"base", "scale"}:
-        raise ValueError(f"{name} must be a mapping {{base: eigenaxis, scale: <number in (0, 2]>}}, got {value!r}")
+    if not isinstance(value, dict) or set(value) - {"base", "scale", "base_kwargs"}:
+        raise ValueError(
+            f"{name} must be a mapping {{base: eigenaxis, scale: <number in (0, 2]>, base_kwargs: {{...}}}}, "
+            f"got {value!r}"
+        )
     base = value.get("base", "eigenaxis")
     if base not in BASES:
         raise ValueError(f"{name}.base must be one of {', '.join(BASES)}, got {base!r}")
@@ -81,7 +90,18 @@ def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
         s = math.nan
     if isinstance(scale, bool) or not (0.0 < s <= 2.0):
         raise ValueError(f"{name}.scale must be a number in (0, 2], got {scale!r}")
-    return {"base": base, "scale": s}
+    kw = value.get("base_kwargs") or {}
+    if not isinstance(kw, dict) or set(kw) - set(BASE_KWARGS):
+        raise ValueError(f"{name}.base_kwargs must be a mapping of {', '.join(BASE_KWARGS)}, got {kw!r}")
+    kw = {k: float(v) for k, v in kw.items()}
+    try:  # the law validates its own options (ranges)
+        EigenaxisSlewController(np.ones(3), 1.0, 1.0, 0.1, **kw)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}.base_kwargs: {exc}") from None
+    out = {"base": base, "scale": s}
+    if kw:
+        out["base_kwargs"] = kw
+    return out
 
 
 # -- the base law, batched ------------------------------------------------------------------------
@@ -186,6 +206,11 @@ class EigenaxisBase:
         return state[0], np.asarray(state[1], dtype=np.int64) + 1
 
 
+def _options(base_kwargs: dict[str, float]) -> str:
+    """`` (torque_margin 1)`` for the description of a base law with options ('' for the baseline's)."""
+    return f" ({', '.join(f'{k} {v:g}' for k, v in base_kwargs.items())})" if base_kwargs else ""
+
+
 def _compose(u_base: NDArray, residual: NDArray, scale: float) -> NDArray[np.float32]:
     """``clip(u_base + scale * clip(residual, -1, 1), -1, 1)`` as float32."""
     r = np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
@@ -254,9 +279,17 @@ class ResidualActorCriticPolicy(GainActorCriticPolicy):
     action head (``action_net``) starts at zero weights and bias: the untrained agent's
     deterministic action is the base law's."""
 
-    def __init__(self, *args: Any, residual_base: str = "eigenaxis", residual_scale: float = 1.0, **kwargs: Any):
-        spec = check_residual({"base": residual_base, "scale": residual_scale})
+    def __init__(
+        self,
+        *args: Any,
+        residual_base: str = "eigenaxis",
+        residual_scale: float = 1.0,
+        residual_base_kwargs: dict[str, float] | None = None,
+        **kwargs: Any,
+    ):
+        spec = check_residual({"base": residual_base, "scale": residual_scale, "base_kwargs": residual_base_kwargs})
         self.residual_base, self.residual_scale = spec["base"], spec["scale"]
+        self.residual_base_kwargs = dict(spec.get("base_kwargs", {}))
         super().__init__(*args, **kwargs)
 
     def _build(self, lr_schedule: Any) -> None:
@@ -270,15 +303,20 @@ class ResidualActorCriticPolicy(GainActorCriticPolicy):
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
         data.update(residual_base=self.residual_base, residual_scale=self.residual_scale)
+        if self.residual_base_kwargs:
+            data["residual_base_kwargs"] = dict(self.residual_base_kwargs)
         return data
 
 
 def residual_of(model: Any) -> dict[str, Any] | None:
-    """``{base, scale}`` of a residual agent (an SB3 model or its policy), None for any other model."""
+    """``{base, scale[, base_kwargs]}`` of a residual agent (an SB3 model or its policy), None for any other model."""
     policy = getattr(model, "policy", model)
     if not isinstance(policy, ResidualActorCriticPolicy):
         return None
-    return {"base": policy.residual_base, "scale": policy.residual_scale}
+    out = {"base": policy.residual_base, "scale": policy.residual_scale}
+    if getattr(policy, "residual_base_kwargs", None):
+        out["base_kwargs"] = dict(policy.residual_base_kwargs)
+    return out
 
 
 # -- scoring: the predict protocol ----------------------------------------------------------------
@@ -339,9 +377,18 @@ class ResidualAgent:
     config (as the harness builds the ``eigenaxis`` baseline, so a perturbed scenario's law knows
     the nominal plant only), the network fed its training entries of the env's observation."""
 
-    def __init__(self, net: Any, scale: float = 1.0, layout: Any = None, name: str = "residual"):
+    def __init__(
+        self,
+        net: Any,
+        scale: float = 1.0,
+        layout: Any = None,
+        name: str = "residual",
+        base_kwargs: dict[str, float] | None = None,
+    ):
         self.net = net
-        self.scale = float(check_residual({"scale": scale})["scale"])
+        spec = check_residual({"scale": scale, "base_kwargs": base_kwargs})
+        self.scale = spec["scale"]
+        self.base_kwargs = dict(spec.get("base_kwargs", {}))
         self.layout = layout
         self.name = name
 
@@ -350,7 +397,7 @@ class ResidualAgent:
         from baselines.policy import env_config
         from sc_attitude_env.envs.layout import observation_layout
 
-        base = EigenaxisBase.from_env(env)
+        base = EigenaxisBase.from_env(env, **self.base_kwargs)
         indices = None
         if self.layout is not None:
             env_layout = observation_layout(env_config(env))
@@ -377,7 +424,7 @@ class ResidualAgent:
         kw = dict(
             name=self.name,
             build=lambda env, scenario: self.for_env(env),
-            description=f"residual (scale {self.scale:g}) on the eigenaxis slew",
+            description=f"residual (scale {self.scale:g}) on the eigenaxis slew" + _options(self.base_kwargs),
             applies=lambda scenario: why_not(scenario) is None,
             kind="object",
             batched=True,

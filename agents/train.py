@@ -16,7 +16,8 @@ feature extractor, see :data:`FEATURES`) and ``features_kwargs``; ``policy_kwarg
 name (``tanh``, ``relu``, ``elu``). ``action_gain`` (PPO, a number in [1, 100]) multiplies the
 policy's Gaussian mean before SB3 clips it to the action box
 (:class:`agents.action_gain.GainActorCriticPolicy`; saved in the model, so the harness scores it as is).
-``residual: {base: eigenaxis, scale: s}`` (PPO) trains a residual on the eigenaxis slew law:
+``residual: {base: eigenaxis, scale: s, base_kwargs: {...}}`` (PPO) trains a residual on the
+eigenaxis slew law (``base_kwargs``: its options, :data:`agents.residual.BASE_KWARGS`):
 the env's action is ``clip(u_eig + s * clip(r, -1, 1), -1, 1)``, ``r`` the network's action, and
 the network sees the observation followed by ``u_eig`` (:mod:`agents.residual`; saved in the
 model, so the harness scores it as is).
@@ -462,6 +463,8 @@ def sb3_kwargs(algo: str, hp: dict[str, Any]) -> dict[str, Any]:
         if algo != "ppo" or hp.get("use_sde"):
             raise ConfigError("residual is for PPO with a diagonal Gaussian (use_sde false)")
         pk["residual_base"], pk["residual_scale"] = res["base"], float(res["scale"])
+        if res.get("base_kwargs"):
+            pk["residual_base_kwargs"] = dict(res["base_kwargs"])
     if hp.get("log_std_ceiling") is not None and (algo != "ppo" or hp.get("use_sde")):
         raise ConfigError("log_std_ceiling is for PPO with a diagonal Gaussian (use_sde false)")
     if pk:
@@ -552,7 +555,7 @@ def residual_env(venv, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, An
 
     env = gym.make(env_id, **env_kwargs)
     try:
-        base = EigenaxisBase.from_env(env)
+        base = EigenaxisBase.from_env(env, **spec.get("base_kwargs", {}))
     except ValueError as exc:
         raise ConfigError(f"residual: {exc}") from None
     finally:

@@ -213,3 +213,36 @@ def test_bad_residual_config(capsys):
             train.main(["--env", ENV, *extra])
         assert exc.value.code == 2
         assert msg in capsys.readouterr().err
+
+
+def test_base_kwargs_are_saved_in_the_model_and_rebuilt_by_the_loader(tmp_path):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from agents.evaluate import evaluate
+    from agents.policies import resolve_policy
+
+    venv = make_vec_env(ENV, n_envs=1)
+    base = EigenaxisBase.from_env(gym.make(ENV), torque_margin=1.0)
+    wrapped = ResidualVecEnv(venv, base, 1.0)
+    kw = {"residual_base_kwargs": {"torque_margin": 1.0}}
+    model = PPO(ResidualActorCriticPolicy, wrapped, n_steps=16, batch_size=16, device="cpu", policy_kwargs=kw)
+    model.save(tmp_path / "m.zip")
+    spec = resolve_policy(str(tmp_path / "m.zip"))
+    assert "torque_margin 1" in spec.description
+    policy = spec.build(gym.make(ENV), None)
+    assert policy.base.controller.torque_margin == 1.0
+    ours = evaluate(spec, "slew", episodes=2, keep_history=False)
+    law = EigenaxisSlewController
+    import dataclasses as dc
+
+    from agents.policies import baseline_spec
+
+    eig = dc.replace(baseline_spec("eigenaxis"), build=lambda env, sc: law.from_env(env, torque_margin=1.0))
+    ref = evaluate(eig, "slew", episodes=2, keep_history=False)
+    for a, b in zip(ours.episodes, ref.episodes):
+        assert a.metrics["settle_time"] == b.metrics["settle_time"] and a.metrics["fuel"] == b.metrics["fuel"]
+    with pytest.raises(ValueError, match="base_kwargs"):
+        check_residual({"base_kwargs": {"torque_margin": 2.0}})
+    with pytest.raises(ValueError, match="base_kwargs must be a mapping of"):
+        check_residual({"base_kwargs": {"duration": 5.0}})
