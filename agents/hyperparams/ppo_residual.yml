@@ -6,7 +6,7 @@
 # the observation and u_eig, its action head starts at zero (the untrained agent flies the law).
 default:
   policy: MlpPolicy
-  n_timesteps: 1.0e+6
+  n_timesteps: 3.0e+6
   n_envs: 32
   features: multiscale
   normalize: {norm_obs: false, norm_reward: true}
@@ -15,10 +15,10 @@ default:
   n_epochs: 10
   gamma: 0.998
   gae_lambda: 0.95
-  learning_rate: 1.0e-4
+  learning_rate: 3.0e-4
   clip_range: 0.2
   ent_coef: 0.0
-  residual: {base: eigenaxis, scale: 1.0}
+  residual: {base: eigenaxis, scale: 1.0, base_kwargs: {torque_margin: 1.0}}
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -2.0}
   reward_shaping: {time_cost: 0.5, time_to_go_potential: 0.5}
   env_kwargs: {reward_angle: 0.2, reward_rate: 0.0, reward_torque: 0.0, reward_failure: 1000.0}
