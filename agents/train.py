@@ -542,6 +542,23 @@ def shape_rewards(venv, hp: dict[str, Any]):
     return ShapedRewardVecEnv(venv, gamma=float(hp.get("gamma", 0.99)), **spec)
 
 
+def check_residual_base(env_id: str, env_kwargs: dict[str, Any], spec: dict[str, Any]) -> Any:
+    """The base law of ``residual`` built from one env of the training config
+    (:class:`agents.residual.EigenaxisBase`); :class:`ConfigError` if the env does not suit it
+    (e.g. the orbital frame)."""
+    import gymnasium as gym
+
+    from agents.residual import EigenaxisBase
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        return EigenaxisBase.from_env(env, **spec.get("base_kwargs", {}))
+    except ValueError as exc:
+        raise ConfigError(f"residual: the eigenaxis law does not suit {env_id}: {exc}") from None
+    finally:
+        env.close()
+
+
 def residual_env(venv, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, Any]):
     """``venv`` wrapped in :class:`agents.residual.ResidualVecEnv` (the base law built from one env of
     the training config) when ``hp`` has ``residual``; outside the reward shaping, which sees the
@@ -549,18 +566,9 @@ def residual_env(venv, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, An
     spec = hp.get("residual")
     if spec is None:
         return venv
-    import gymnasium as gym
+    from agents.residual import ResidualVecEnv
 
-    from agents.residual import EigenaxisBase, ResidualVecEnv
-
-    env = gym.make(env_id, **env_kwargs)
-    try:
-        base = EigenaxisBase.from_env(env, **spec.get("base_kwargs", {}))
-    except ValueError as exc:
-        raise ConfigError(f"residual: {exc}") from None
-    finally:
-        env.close()
-    return ResidualVecEnv(venv, base, spec["scale"])
+    return ResidualVecEnv(venv, check_residual_base(env_id, env_kwargs, spec), spec["scale"])
 
 
 # -- CLI ----------------------------------------------------------------------------------------------
@@ -710,6 +718,8 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     aliases = sorted(getattr(_algo_class(algo), "policy_aliases", {}))
     if aliases and hp.get("policy", "MlpPolicy") not in aliases:
         raise ConfigError(f"hyperparameter policy must be one of {', '.join(aliases)}, got {hp.get('policy')!r}")
+    if hp.get("residual") is not None:
+        check_residual_base(args.env, env_kwargs, hp["residual"])
     staged_groups = any(isinstance(st, dict) and "env_groups" in st for st in hp.get("curriculum") or [])
     if hp.get("residual") is not None and (hp.get("env_groups") or staged_groups):
         raise ConfigError("hyperparameters residual and env_groups cannot be combined (one base law per run)")

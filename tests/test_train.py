@@ -346,6 +346,15 @@ def test_hyperparams_files_resolve():
                 ["--algo", algo, "--env", env_id] + (["--hyperparams-file", str(path)] if path else [])
             )
             train.resolve(args)  # env kwargs, curriculum and reward shaping validate
+    # the residual agent's config: Reorient-v0 (its base law, the eigenaxis slew, is inertial only)
+    path = train.HYPERPARAMS_DIR / "ppo_residual.yml"
+    args = train.build_parser().parse_args(["--algo", "ppo", "--env", ENV, "--hyperparams-file", str(path)])
+    assert train.resolve(args)["hyperparams"]["residual"]["base_kwargs"] == {"torque_margin": 1.0}
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", "ScAttitude/Orbital-v0", "--hyperparams-file", str(path)]
+    )
+    with pytest.raises(train.ConfigError, match="does not suit"):
+        train.resolve(args)
 
 
 def test_learning_curves(tmp_path):

@@ -1,9 +1,32 @@
-# PPO hyperparameters, a residual on the eigenaxis slew (issue 16 target 2):
+# PPO hyperparameters, a residual agent on the eigenaxis slew law (issue 16 target 2):
 #   python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --hyperparams-file agents/hyperparams/ppo_residual.yml
-# ppo_gain.yml's reward (the env's with angle weight 0.2, no rate or torque cost, plus the time cost
-# and the bang-bang time-to-go potential of agents.shaping) and network, with the action a residual
-# on the eigenaxis slew law (agents.residual): a = clip(u_eig + scale * r, -1, 1), the network sees
-# the observation and u_eig, its action head starts at zero (the untrained agent flies the law).
+# The action is a residual on the eigenaxis slew (agents.residual): a = clip(u_eig + r, -1, 1), u_eig
+# the normalised torque of baselines.slew.EigenaxisSlewController (the minimum-time schedule about the
+# eigenaxis planned at the episode's first step, plus its trim), r the network's action; the network
+# sees the observation followed by u_eig, its action head starts at zero (the untrained agent flies
+# the law exactly). `base_kwargs: {torque_margin: 1.0}`: the law plans its schedule with the full
+# torque bound (the `eigenaxis` baseline plans with 95 % of it, headroom for its trim). ppo_gain.yml's
+# reward (the env's with angle weight 0.2, no rate or torque cost, plus agents.shaping's time cost and
+# bang-bang time-to-go potential) and network; learning rate 3e-4, log_std_init -2 (sigma 0.135).
+# Measured base laws alone (no network; canonical `slew` 50 episodes / validation build seed 1, 32
+# episodes, Settle/eig): the `eigenaxis` baseline (torque_margin 0.95) Settle/opt 1.165 (1.016) /
+# validation 1.0153; torque_margin 1.0: Settle/opt 1.137 (0.991), fuel 27.78 N m s / validation 0.9905.
+# So the gap from the eigenaxis baseline to the 1.15 target is its planning margin.
+# Variants, seed 0, 1M steps each (the README's command with `--n-timesteps 1e6 --time-budget 10
+# --output-dir runs/res --run-name <name> --hyperparams <change>`; 123-186 s wall, 99-104 s CPU each,
+# 1-min load 1.9-3.6 with other jobs); best validation Settle/eig (step), canonical `slew` of
+# best_model.zip: 100 % success each:
+#   torque_margin 0.95 (the baseline's law), lr 1e-4: 1.009 (1.0M), Settle/opt 1.160 (Settle/eig
+#     1.011), fuel 27.54: PPO improves on its base (1.0153 validation, 1.165) by ~0.5 %, mostly by
+#     arriving in the tolerance with a lower rate (final error ~0.4 deg, settle - t_1deg 0.38 s
+#     against the law's 0.76 s; `python benchmarks/slew_profile.py --policy <model>`);
+#   the same with lr 3e-4: 1.009 (0.9M), 1.160 (1.011), 27.20;
+#   lr 3e-4, log_std_init -3: 1.014 (0.3M), 1.164 (1.015), 27.08 (less noise: no progress);
+#   lr 3e-4, log_std_ceiling [-2, -4]: 1.012 (0.6M), 1.161 (1.012), 27.22;
+#   torque_margin 1.0 (this file at 1M): 1.008 at 0.1M, 1.017 at 0.2M, best 0.995 (0.6M), Settle/opt
+#     1.141 (0.994), fuel 28.05: PPO first loses ~2 % against its base (the stochastic policy's
+#     optimum is gentler) and climbs back towards it;
+#   torque_margin 1.0, log_std_init -3: 0.991 (0.1M), 1.138 (0.992), 27.78: stays at its base.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
