@@ -371,6 +371,21 @@ def replace_section(text: str, body: str, start: str = README_START, end: str = 
     return f"{head}{start}\n{body}\n{end}{tail}"
 
 
+def _residual_lines(cfg: dict[str, Any]) -> list[str]:
+    """The README line of a residual agent (:mod:`agents.residual`), none for any other."""
+    res = (cfg.get("hyperparams") or {}).get("residual")
+    if not res:
+        return []
+    opts = res.get("base_kwargs") or {}
+    return [
+        f"- **a residual on the eigenaxis slew law** (`agents.residual`): the action is "
+        f"`clip(u_eig + {float(res.get('scale', 1.0)):g} r, -1, 1)`, `u_eig` the torque of "
+        f"`baselines.slew.EigenaxisSlewController`"
+        + (f" with `{', '.join(f'{k}={v:g}' for k, v in opts.items())}`" if opts else " (the `eigenaxis` baseline)")
+        + ", `r` the network's action; the network sees the observation and `u_eig`"
+    ]
+
+
 def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder: Path) -> str:
     suite = scores["suite"]
     s = scores[suite]
@@ -400,6 +415,7 @@ def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder:
             f"- training env kwargs (reward weights only; evaluation uses each suite's own config): "
             f"`{cfg.get('env_kwargs', {})}`",
             "- hyperparameters: see `config.yml`",
+            *_residual_lines(cfg),
             "",
             "Targets (issue 16; `../RESULTS.md`):",
             "",

@@ -246,3 +246,12 @@ def test_base_kwargs_are_saved_in_the_model_and_rebuilt_by_the_loader(tmp_path):
         check_residual({"base_kwargs": {"torque_margin": 2.0}})
     with pytest.raises(ValueError, match="base_kwargs must be a mapping of"):
         check_residual({"base_kwargs": {"duration": 5.0}})
+
+
+def test_trained_report_says_a_residual_agent_is_one():
+    from agents.trained_report import _residual_lines
+
+    cfg = {"hyperparams": {"residual": {"base": "eigenaxis", "scale": 1.0, "base_kwargs": {"torque_margin": 1.0}}}}
+    (line,) = _residual_lines(cfg)
+    assert "residual on the eigenaxis slew law" in line and "torque_margin=1" in line
+    assert _residual_lines({"hyperparams": {"gamma": 0.99}}) == []
