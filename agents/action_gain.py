@@ -29,7 +29,7 @@ from typing import Any
 from stable_baselines3.common.distributions import DiagGaussianDistribution, Distribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-__all__ = ["GainActorCriticPolicy", "check_action_gain", "scale_policy_mean"]
+__all__ = ["GainActorCriticPolicy", "check_action_gain", "scale_policy_mean", "set_policy_std"]
 
 
 def check_action_gain(value: Any, name: str = "action_gain") -> float:
@@ -93,3 +93,24 @@ def scale_policy_mean(model: Any, k: float) -> None:
         net.weight.mul_(kk)
         if net.bias is not None:
             net.bias.mul_(kk)
+
+
+def set_policy_std(model: Any, std: float) -> None:
+    """Set the Gaussian's standard deviation of a PPO ``model``'s policy to ``std`` in (0, 1] on
+    every action entry, in place (``policy.log_std = log(std)``): a trained PPO policy's noise has
+    shrunk (measured: 0.03 for the ``ppo_robust.yml`` agent at 4M steps, against the 0.61 it
+    starts from), and a resumed run then explores little and its log-prob gradients scale with
+    ``1/std**2``. ``ValueError`` for another ``std`` or a policy without a state-independent ``log_std``."""
+    import torch
+
+    try:
+        s = float(std)
+    except (TypeError, ValueError):
+        raise ValueError(f"the policy std must be a number in (0, 1], got {std!r}") from None
+    if isinstance(std, bool) or not math.isfinite(s) or not 0.0 < s <= 1.0:
+        raise ValueError(f"the policy std must be a number in (0, 1], got {std!r}")
+    log_std = getattr(getattr(model, "policy", None), "log_std", None)
+    if not isinstance(log_std, torch.nn.Parameter):
+        raise ValueError("the policy std needs a policy with a state-independent log_std (PPO MlpPolicy)")
+    with torch.no_grad():
+        log_std.fill_(math.log(s))

@@ -617,6 +617,14 @@ def build_parser() -> argparse.ArgumentParser:
         "(agents.action_gain.scale_policy_mean; a warm start for another loop gain)",
     )
     p.add_argument(
+        "--resume-std",
+        type=float,
+        default=None,
+        metavar="S",
+        help="with --resume (PPO): set the resumed policy's Gaussian standard deviation to S before "
+        "training (agents.action_gain.set_policy_std; exploration again after it has shrunk)",
+    )
+    p.add_argument(
         "--time-budget",
         type=float,
         default=None,
@@ -678,12 +686,14 @@ def check_args(args: argparse.Namespace) -> None:
             raise ConfigError(f"--resume {args.resume}: not a stable-baselines3 model zip ({exc})") from None
         if bad is not None or not {"data", "policy.pth"} <= names:
             raise ConfigError(f"--resume {args.resume}: not a stable-baselines3 model zip (needs data and policy.pth)")
-    if args.resume_action_scale is not None:
+    for flag, value in (("--resume-action-scale", args.resume_action_scale), ("--resume-std", args.resume_std)):
+        if value is None:
+            continue
         if args.resume is None:
-            raise ConfigError("--resume-action-scale needs --resume")
+            raise ConfigError(f"{flag} needs --resume")
         if args.algo.lower() != "ppo":
-            raise ConfigError(f"--resume-action-scale is for PPO (a Gaussian mean), got --algo {args.algo}")
-        check(V.positive, args.resume_action_scale, "--resume-action-scale")
+            raise ConfigError(f"{flag} is for PPO (a Gaussian policy), got --algo {args.algo}")
+        check(V.positive, value, flag)
 
 
 def resolve(args: argparse.Namespace) -> dict[str, Any]:
@@ -787,6 +797,13 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
                 scale_policy_mean(model, args.resume_action_scale)
             except ValueError as exc:
                 raise ConfigError(f"--resume-action-scale: {exc}") from None
+        if args.resume_std is not None:
+            from agents.action_gain import set_policy_std
+
+            try:
+                set_policy_std(model, args.resume_std)
+            except ValueError as exc:
+                raise ConfigError(f"--resume-std: {exc}") from None
     else:
         model = algo_cls(
             policy_class(hp),
@@ -813,6 +830,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         "git_revision": revision,
         "resumed_from": str(args.resume) if args.resume else None,
         **({"resume_action_scale": float(args.resume_action_scale)} if args.resume_action_scale is not None else {}),
+        **({"resume_std": float(args.resume_std)} if args.resume_std is not None else {}),
         "python": platform.python_version(),
         "torch": str(torch.__version__),
         "stable_baselines3": __import__("stable_baselines3").__version__,

@@ -166,6 +166,24 @@ def test_resume_action_scale_multiplies_the_mean(tmp_path):
         scale_policy_mean(object(), 0.5)
 
 
+def test_resume_std_sets_the_policy_noise(tmp_path):
+    """``--resume ... --resume-std s``: the resumed policy's Gaussian std is s on every entry, recorded."""
+    from stable_baselines3 import PPO
+
+    from agents.action_gain import set_policy_std
+
+    run = _run(tmp_path, *PPO_TINY)
+    _run(tmp_path, *PPO_TINY, "--resume", str(run / "model.zip"), "--resume-std", "0.2")
+    after = PPO.load(run / "model.zip", device="cpu")
+    np.testing.assert_allclose(after.policy.log_std.detach().exp().numpy(), [0.2, 0.2, 0.2], rtol=1e-6)
+    assert yaml.safe_load((run / "config.yml").read_text())["resume_std"] == 0.2
+    for bad in (0.0, 1.5, float("inf"), False):
+        with pytest.raises(ValueError, match="policy std must be a number in"):
+            set_policy_std(after, bad)
+    with pytest.raises(ValueError, match="state-independent log_std"):
+        set_policy_std(object(), 0.2)
+
+
 def test_log_std_ceiling_caps_the_noise_before_each_rollout(tmp_path):
     """``log_std_ceiling: [start, end]``: before each rollout ``log_std <= start + (end - start) *
     steps / n_timesteps``; the config records it; bad values and SAC are refused."""
@@ -308,6 +326,7 @@ def test_sac_smoke(tmp_path):
         (["--algo", "ppo", "--env", ENV, "--hyperparams", "action_gain=0.5"], "action_gain must be a number in"),
         (["--algo", "sac", "--env", ENV, "--hyperparams", "action_gain=3"], "action_gain is for PPO"),
         (["--algo", "ppo", "--env", ENV, "--resume-action-scale", "0.5"], "--resume-action-scale needs --resume"),
+        (["--algo", "ppo", "--env", ENV, "--resume-std", "0.2"], "--resume-std needs --resume"),
     ],
 )
 def test_bad_cli_input(argv, message, capsys):
