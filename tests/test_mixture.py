@@ -161,6 +161,8 @@ def test_ppo_robust_hyperparams_resolve():
         "ppo_robust_ft.yml",
         "ppo_robust_hold.yml",
         "ppo_robust_fast.yml",
+        "ppo_robust_scaled.yml",
+        "ppo_robust_explore.yml",
     ],
 )
 def test_ppo_robust_variants_resolve(name):

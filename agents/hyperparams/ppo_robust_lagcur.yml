@@ -21,6 +21,14 @@
 # mean 26 %). On an inertia-class slew (3M) it enters the 1 deg cone but its commands jump between
 # the bounds step to step, the rate 0.2-0.8 deg/s against the 0.5 deg/s tolerance (299 N m s of
 # fuel in 200 s). Not shipped.
+# Then the 3M checkpoint resumed (run dir runs/robust2/lagcur-arate-s0; wall time before it taken as
+# 536 s, the log's wall clock at the 3.2M evaluation; CPU not recorded) with this file and
+#   --hyperparams 'reward_shaping={time_cost: 0.2, wheel_momentum_cost: 1.0, action_rate_cost: 1.0}'
+#   --time-budget 20 --eval-freq 4e5 --no-harness --checkpoint-freq 1e6 --vec-env native --resume <3M checkpoint>
+# at load 5-7: validation 59 % at 3.2M, 88 % at 3.6M, 69 % at 4.0M, 72 % at 4.4M (985 s in all);
+# stopped. 4M checkpoint, harness --episodes 9 --seed 123: mean 12 %, inertia 0 %; on the same
+# inertia slew its commands still alternate between the bounds step to step (a period-2
+# oscillation: a loop gain tuned for a lagged plant). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.2e+7
