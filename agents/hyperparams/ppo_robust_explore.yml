@@ -12,6 +12,14 @@
 # halved agent (mean 66 % over the nine classes, canonical) is resumed with std 0.15, learning
 # rate 1e-4 and reward_shaping.action_rate_cost 1.0 (against the step-to-step command alternation
 # of the stiff policies on lag-free plants); groups and 10 s hold as ppo_robust_scaled.yml.
+# Measured (2026-12-24, seed 0, load 5-6 on the shared 2 cores): resumed to 6.8M steps (1225 s wall
+# in all, 692 s of them before the resume), stopped. Fallback validation (32 Robust-v0 episodes,
+# 10 s hold): 88 % at 4.4M, 100 % at 4.8M, 94 % at 5.2M, 97 % at 5.6M, 91 % at 6.0M, 100 % at 6.4M,
+# 94 % at 6.8M. Harness --episodes 9 --seed 123 on the nine robustness suites, checkpoints
+# 5M / 6M / 7M: mean 57 / 31 / 44 %, fault 0 % in each (5M: inertia 78, authority 100, disturbance
+# 67, lag 78, delay 22, noise 33, wheels 78, fault 0, robust 56); the halved start on the same
+# build: mean 67 %, worst 22 % (fault). Training on Robust-v0's groups with a 100 % validation still
+# degraded it on the harness's classes. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.2e+7
