@@ -61,7 +61,7 @@ class KernelRows:
         """Fastest of ``steps`` kernel steps from fresh episodes (``reset(seed)``), seconds per row."""
         u, n = self.env, self.n
         u.reset(seed=seed)
-        state, pcg = u._state.copy(), u._pcg.copy()
+        state, pcg = u._state.copy(order="K"), u._pcg.copy()  # (K: the env's column-major order)
         out = (np.empty_like(u._obs), np.empty(n), np.empty(n, bool), np.empty(n, bool), np.empty(n, np.int8))
         best = float("inf")
         for k in range(steps):

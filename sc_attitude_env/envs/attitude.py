@@ -46,14 +46,17 @@ def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float3
     batch = np.broadcast_shapes(a.shape[:-1], np.shape(rate)[:-1], np.shape(target)[:-1])
     n = int(np.prod(batch))
     state, episode = K.new_rows(cfg, n)
-    view = state.reshape(batch + (state.shape[1],))
-    view[..., K.Q] = a
-    view[..., K.W] = rate
-    view[..., K.TGT] = target
+
+    def put(field: slice, value) -> None:
+        state[:, field] = np.broadcast_to(value, batch + (field.stop - field.start,)).reshape(n, -1)
+
+    put(K.Q, a)
+    put(K.W, rate)
+    put(K.TGT, target)
     lay = state_layout(cfg)
     if "measured_attitude" in lay:  # sensors: the noiseless observation (measurements = truth)
-        view[..., lay.measured_attitude] = a
-        view[..., lay.measured_rate] = rate
+        put(lay.measured_attitude, a)
+        put(lay.measured_rate, rate)
     params, spec = K.pack_params(cfg), K.physics_spec(cfg)
     K.nominal_episode_rows(episode, params, spec)
     obs = np.zeros((n, cfg.obs_dim), dtype=dtype)
@@ -326,10 +329,10 @@ class AttitudeEnv(gym.Env):
         self._pcg_ahead = False
 
     def _bind_step(self) -> None:
-        self._step_args = (
-            self._state,
-            self._state,
-            self._episode,
+        self._step_args = (  # the kernel's field-major arrays: the rows transposed (kernel docstring)
+            self._state.T,
+            self._state.T,
+            self._episode.T,
             self._action,
             self._params,
             self._obs,

@@ -197,29 +197,33 @@ def _actuate_impl(slot, s_in, s_out, p, dt, u0, u1, u2, b0, b1, b2):
 
 
 # The wheel motors' fault and lag, in the kernel's lane loop (the motor commands of a block of rows
-# computed together, SIMD): per row, wheel_load copies the row's fault and lag states into the
-# scratch; per lane, wheel_actuate_lane applies them (written as selects); per row, wheel_store
-# writes the new lag states back.
-def wheel_load(slot, s_in, x, lanes, b, n):
-    """Into lane ``b`` of the scratch ``x``: the wheel that has failed by this step (or -1) and the
-    ``n`` motors' lag states of state row ``s_in``."""
+# computed together, SIMD): wheel_load copies the block's fault and lag states into the scratch;
+# per lane, wheel_actuate_lane applies them (written as selects); wheel_store writes the new lag
+# states back. ``src``/``dst`` are the kernel's field-major state arrays (``src[field, row]``).
+def wheel_load(slot, src, x, lanes, i0, nrows, n):
+    """Into the scratch ``x``, for the rows ``i0 .. i0 + nrows - 1`` of ``src``: the wheel that has
+    failed by this step (or -1) and the ``n`` motors' lag states."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(wheel_load, inline="always", jit_options={"cache": True})
-def _wheel_load_impl(slot, s_in, x, lanes, b, n):
+def _wheel_load_impl(slot, src, x, lanes, i0, nrows, n):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s_in, x, lanes, b, n: None
+        return lambda slot, src, x, lanes, i0, nrows, n: None
 
-    def on(slot, s_in, x, lanes, b, n):
+    def on(slot, src, x, lanes, i0, nrows, n):
         of, ol = slot[ACT_FAULT], slot[ACT_LAG]
-        failed = -1.0
-        if of >= 0 and s_in[_STEPS] >= s_in[_u(of + 2)]:
-            failed = s_in[_u(of)]  # -1 when the episode has no fault
-        x[_XWF * lanes + b] = failed
+        for b in range(nrows):
+            i = _u(i0 + b)
+            failed = -1.0
+            if of >= 0 and src[_STEPS, i] >= src[_u(of + 2), i]:
+                failed = src[_u(of), i]  # -1 when the episode has no fault
+            x[_XWF * lanes + b] = failed
         if ol >= 0:
             for k in range(n):
-                x[(_XWLAG + k) * lanes + b] = s_in[_u(ol + k)]
+                r = _u(ol + k)
+                for b in range(nrows):
+                    x[(_XWLAG + k) * lanes + b] = src[r, _u(i0 + b)]
 
     return on
 
@@ -274,21 +278,23 @@ def _wheel_actuate_lane_impl(consts, x, lanes, b, k, u, bound):
     return on
 
 
-def wheel_store(slot, s_out, x, lanes, b, n):
-    """The ``n`` motors' new lag states of lane ``b`` into state row ``s_out``."""
+def wheel_store(slot, dst, x, lanes, i0, nrows, n):
+    """The ``n`` motors' new lag states of the block into the field-major state array ``dst``."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(wheel_store, inline="always", jit_options={"cache": True})
-def _wheel_store_impl(slot, s_out, x, lanes, b, n):
+def _wheel_store_impl(slot, dst, x, lanes, i0, nrows, n):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s_out, x, lanes, b, n: None
+        return lambda slot, dst, x, lanes, i0, nrows, n: None
 
-    def on(slot, s_out, x, lanes, b, n):
+    def on(slot, dst, x, lanes, i0, nrows, n):
         ol = slot[ACT_LAG]
         if ol >= 0:
             for k in range(n):
-                s_out[_u(ol + k)] = x[(_XWLAG + k) * lanes + b]
+                r = _u(ol + k)
+                for b in range(nrows):
+                    dst[r, _u(i0 + b)] = x[(_XWLAG + k) * lanes + b]
 
     return on
 
@@ -388,7 +394,8 @@ def _measure_row(slot, s_in, s_out, pcg, j, p, steps, q0, q1, q2, q3, w0, w1, w2
 
 def measure_block(slot, src, dst, pcg, p, x, lanes, i0, nrows):
     """The step's measurement of rows ``i0 ..``: from the integrated true state in the scratch
-    ``x`` to the rows' sensor fields and the scratch's ``measured`` entries (the observation's input)."""
+    ``x`` to the rows' sensor fields and the scratch's ``measured`` entries (the observation's input).
+    ``src``/``dst``: the kernel's field-major state arrays (``src[field, row]``)."""
     raise NotImplementedError("compiled-only helper")
 
 
@@ -408,10 +415,10 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
             w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
             if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
                 buf = x[_XDRAWS * L + b * _NDRAWS : _XDRAWS * L + (b + 1) * _NDRAWS]
-                _measure_draws(slot, pcg, i0 + b, p, src[i0 + b, _STEPS] + 1.0, False, buf)
+                _measure_draws(slot, pcg, i0 + b, p, src[_STEPS, i0 + b] + 1.0, False, buf)
         for b in range(nrows):
             i = i0 + b
-            s_in, s_out = src[i], dst[i]
+            s_in, s_out = src[:, i], dst[:, i]
             q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
             w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
             if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:

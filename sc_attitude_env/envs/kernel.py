@@ -85,6 +85,7 @@ _XWAU, _XWOM = SCRATCH.offset("wheel_authority"), SCRATCH.index("wheel_speed_max
 _XWSP, _XWOB, _XHT, _XDT = (SCRATCH.offset(k) for k in ("wheel_speed", "wheel_obs", "momentum", "dist_torque"))
 _XTD0 = SCRATCH.index("truth_d0")
 _NX = SCRATCH.dim
+assert (FUEL, HOLD) == (TIME + 1, TIME + 2) and (_XFUEL, _XHOLD) == (_XTIME + 1, _XTIME + 2)  # copied as one run
 
 # --- reset options vector (reset(options=...) resolved by sc_attitude_env.envs.reset) ------------
 OV_T, OV_A, OV_R = 0, 5, 10  # flag + target (4); flag + attitude (4); rate mode + rate (3)
@@ -400,21 +401,41 @@ def _lane_matrix_impl(M, x, b, off):
     return lambda M, x, b, off: M
 
 
-def _load_inertia(M, ep, i, x, b):
-    """Copy row ``i``'s own inertia and inverse into lane ``b`` of the scratch (per-episode inertia only)."""
+@_jit_inline
+def _lanes_in(x, xo, a, ro, n, i0, nrows):
+    """Scratch fields ``xo .. xo + n - 1`` of the block's lanes from the columns ``i0 ..`` of the
+    fields ``ro ..`` of ``a`` (state or episode, field-major): ``n`` contiguous runs of ``nrows``
+    values (vector moves)."""
+    for k in range(n):
+        r = _u(ro + k)
+        c = (xo + k) * LANES
+        for b in range(nrows):
+            x[c + b] = a[r, _u(i0 + b)]
+
+
+@_jit_inline
+def _lanes_out(a, ro, x, xo, n, i0, nrows):
+    """The reverse of :func:`_lanes_in`: scratch fields ``xo ..`` into the fields ``ro ..`` of ``a``."""
+    for k in range(n):
+        r = _u(ro + k)
+        c = (xo + k) * LANES
+        for b in range(nrows):
+            a[r, _u(i0 + b)] = x[c + b]
+
+
+def _load_inertia(M, ep, i0, x, nrows):
+    """Copy the block's own inertias and inverses into the scratch (per-episode inertia only)."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_load_inertia, inline="always", jit_options={"cache": True})
-def _load_inertia_impl(M, ep, i, x, b):
+def _load_inertia_impl(M, ep, i0, x, nrows):
     if not isinstance(M, types.NoneType):
-        return lambda M, ep, i, x, b: None
+        return lambda M, ep, i0, x, nrows: None
 
-    def load(M, ep, i, x, b):
-        e, L = ep[_u(i)], LANES
-        for k in range(9):
-            x[(_XJ + k) * L + b] = e[E_J + k]
-            x[(_XJINV + k) * L + b] = e[E_JINV + k]
+    def load(M, ep, i0, x, nrows):
+        _lanes_in(x, _XJ, ep, E_J, 9, i0, nrows)
+        _lanes_in(x, _XJINV, ep, E_JINV, 9, i0, nrows)
 
     return load
 
@@ -428,11 +449,11 @@ def _torque_bound(authority, params, ep, i, j):
 def _torque_bound_impl(authority, params, ep, i, j):
     if isinstance(authority, types.NoneType):
         return lambda authority, params, ep, i, j: params[P_MT + j]
-    return lambda authority, params, ep, i, j: params[P_MT + j] * ep[_u(i), E_AUTH + j]
+    return lambda authority, params, ep, i, j: params[P_MT + j] * ep[E_AUTH + j, _u(i)]
 
 
 def _lane_vec3(slot, ep, i):
-    """An effect's 3 per-episode values of row ``i`` (``ep[i, slot[1]:slot[1]+3]``), or None when off."""
+    """An effect's 3 per-episode values of row ``i`` (``ep[slot[1]:slot[1]+3, i]``), or None when off."""
     raise NotImplementedError("compiled-only helper")
 
 
@@ -442,8 +463,8 @@ def _lane_vec3_impl(slot, ep, i):
         return lambda slot, ep, i: None
 
     def values(slot, ep, i):
-        e, o = ep[_u(i)], slot[1]
-        return e[_u(o)], e[_u(o + 1)], e[_u(o + 2)]
+        o, iu = slot[1], _u(i)
+        return ep[_u(o), iu], ep[_u(o + 1), iu], ep[_u(o + 2), iu]
 
     return values
 
@@ -616,91 +637,86 @@ def _control_impl(slot, m):
     return lambda slot, m: (0.0, 0.0, 0.0)
 
 
-def _load_effects(spec, s, so, ep, i, p, x, b):
-    """Step phase 1 for the effects of row ``i`` (lane ``b``): after the torque command ``x[_XM]``."""
+def _load_effects(spec, src, ep, i0, p, x, nrows):
+    """Step phase 1 for the effects of the block's rows: after the torque commands ``x[_XM]``."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_load_effects, inline="always", jit_options={"cache": True})
-def _load_effects_impl(spec, s, so, ep, i, p, x, b):
+def _load_effects_impl(spec, src, ep, i0, p, x, nrows):
     dist, wheels, misalign = spec[S_DIST], spec[S_WHEELS], spec[S_MISALIGN]
     if all(isinstance(t, types.NoneType) for t in (dist, wheels, misalign)):
-        return lambda spec, s, so, ep, i, p, x, b: None
+        return lambda spec, src, ep, i0, p, x, nrows: None
 
-    def load(spec, s, so, ep, i, p, x, b):
-        _load_phase(spec[S_DIST], s, ep, i, x, b)
-        _misalign_torque(spec[S_MISALIGN], ep, i, x, b)
-        _command_wheels(spec[S_WHEELS], spec[S_ACTUATION], s, so, ep, i, p, x, b)
+    def load(spec, src, ep, i0, p, x, nrows):
+        _load_phase(spec[S_DIST], src, ep, i0, x, nrows)
+        _misalign_torque(spec[S_MISALIGN], ep, i0, x, nrows)
+        _command_wheels(spec[S_WHEELS], spec[S_ACTUATION], src, ep, i0, p, x, nrows)
 
     return load
 
 
-def _load_phase(slot, s, ep, i, x, b):
+def _load_phase(slot, src, ep, i0, x, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_load_phase, inline="always", jit_options={"cache": True})
-def _load_phase_impl(slot, s, ep, i, x, b):
+def _load_phase_impl(slot, src, ep, i0, x, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, ep, i, x, b: None
+        return lambda slot, src, ep, i0, x, nrows: None
 
-    def load(slot, s, ep, i, x, b):
-        o, L = slot[DL_S_PHASE], LANES
-        x[_XPH * L + b] = s[_u(o)]
-        x[(_XPH + 1) * L + b] = s[_u(o + 1)]
-        e, c = ep[_u(i)], slot[DL_E_CF]
-        for k in range(18):
-            x[(_XCF + k) * L + b] = e[_u(c + k)]
+    def load(slot, src, ep, i0, x, nrows):
+        _lanes_in(x, _XPH, src, slot[DL_S_PHASE], 2, i0, nrows)
+        _lanes_in(x, _XCF, ep, slot[DL_E_CF], 18, i0, nrows)
 
     return load
 
 
-def _misalign_torque(slot, ep, i, x, b):
+def _misalign_torque(slot, ep, i0, x, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_misalign_torque, inline="always", jit_options={"cache": True})
-def _misalign_torque_impl(slot, ep, i, x, b):
+def _misalign_torque_impl(slot, ep, i0, x, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, ep, i, x, b: None
+        return lambda slot, ep, i0, x, nrows: None
 
-    def rotate(slot, ep, i, x, b):  # torquers turned by dR: M = dR M_c (SPEC 8.5)
+    def rotate(slot, ep, i0, x, nrows):  # torquers turned by dR: M = dR M_c (SPEC 8.5)
         o, L = slot[0], LANES
-        e = ep[_u(i), _u(o) : _u(o + 9)]
-        m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
-        r0 = e[0] * m0 + e[1] * m1 + e[2] * m2
-        r1 = e[3] * m0 + e[4] * m1 + e[5] * m2
-        r2 = e[6] * m0 + e[7] * m1 + e[8] * m2
-        x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
-        x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
+        for b in range(nrows):
+            i = _u(i0 + b)
+            e0, e1, e2 = ep[_u(o), i], ep[_u(o + 1), i], ep[_u(o + 2), i]
+            e3, e4, e5 = ep[_u(o + 3), i], ep[_u(o + 4), i], ep[_u(o + 5), i]
+            e6, e7, e8 = ep[_u(o + 6), i], ep[_u(o + 7), i], ep[_u(o + 8), i]
+            m0, m1, m2 = x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b]
+            r0 = e0 * m0 + e1 * m1 + e2 * m2
+            r1 = e3 * m0 + e4 * m1 + e5 * m2
+            r2 = e6 * m0 + e7 * m1 + e8 * m2
+            x[_XM * L + b], x[(_XM + 1) * L + b], x[(_XM + 2) * L + b] = r0, r1, r2
+            x[_XMS * L + b] = abs(r0) + abs(r1) + abs(r2)
 
     return rotate
 
 
-def _command_wheels(slot, act, s, so, ep, i, p, x, b):
+def _command_wheels(slot, act, src, ep, i0, p, x, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_command_wheels, inline="always", jit_options={"cache": True})
-def _command_wheels_impl(slot, act, s, so, ep, i, p, x, b):
+def _command_wheels_impl(slot, act, src, ep, i0, p, x, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, act, s, so, ep, i, p, x, b: None
+        return lambda slot, act, src, ep, i0, p, x, nrows: None
 
-    def load(slot, act, s, so, ep, i, p, x, b):
-        """Row ``i``'s wheel parameters and states into lane ``b`` of the scratch, for
-        :func:`_command_lanes` and the integration: spin axes, motor authorities, speed limit,
-        momenta, and the motors' fault and lag states."""
-        L, e = LANES, ep[_u(i)]
+    def load(slot, act, src, ep, i0, p, x, nrows):
+        """The block's wheel parameters and states into the scratch, for :func:`_command_lanes`
+        and the integration: spin axes, motor authorities, speed limit, momenta, and the motors'
+        fault and lag states."""
         n = slot[WL_N]
-        ea, au, oh = slot[WL_E_AXES], slot[WL_E_AUTH], slot[WL_S_H]
-        x[_XWOM * L + b] = e[_u(slot[WL_E_OMAX])]
-        for k in range(n):
-            x[(_XWA + 3 * k) * L + b] = e[_u(ea + 3 * k)]
-            x[(_XWA + 3 * k + 1) * L + b] = e[_u(ea + 3 * k + 1)]
-            x[(_XWA + 3 * k + 2) * L + b] = e[_u(ea + 3 * k + 2)]
-            x[(_XWAU + k) * L + b] = e[_u(au + k)]
-            x[(_XWH + k) * L + b] = s[_u(oh + k)]
-        G.wheel_load(act, s, x, L, b, n)
+        _lanes_in(x, _XWOM, ep, slot[WL_E_OMAX], 1, i0, nrows)
+        _lanes_in(x, _XWA, ep, slot[WL_E_AXES], 3 * n, i0, nrows)
+        _lanes_in(x, _XWAU, ep, slot[WL_E_AUTH], n, i0, nrows)
+        _lanes_in(x, _XWH, src, slot[WL_S_H], n, i0, nrows)
+        G.wheel_load(act, src, x, LANES, i0, nrows, n)
 
     return load
 
@@ -879,65 +895,65 @@ def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
     return clamp
 
 
-def _store_effects(spec, s, p, x, b):
-    """Step phase 4 for the effects: their integrated states and phases into the new state row ``s``."""
+def _store_effects(spec, dst, p, x, i0, nrows):
+    """Step phase 4 for the effects: the block's integrated states and phases into the new state
+    columns ``dst``."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_effects, inline="always", jit_options={"cache": True})
-def _store_effects_impl(spec, s, p, x, b):
+def _store_effects_impl(spec, dst, p, x, i0, nrows):
     dist, wheels = spec[S_DIST], spec[S_WHEELS]
 
-    def store(spec, s, p, x, b):
-        _store_wheels(spec[S_WHEELS], s, x, b)
-        _store_phase(spec[S_DIST], s, p, x, b)
+    def store(spec, dst, p, x, i0, nrows):
+        _store_wheels(spec[S_WHEELS], dst, x, i0, nrows)
+        _store_phase(spec[S_DIST], dst, p, x, i0, nrows)
 
     if isinstance(dist, types.NoneType) and isinstance(wheels, types.NoneType):
-        return lambda spec, s, p, x, b: None
+        return lambda spec, dst, p, x, i0, nrows: None
     return store
 
 
-def _store_wheel_lag(slot, act, s, x, b):
-    """The wheel motors' new lag states of lane ``b`` into state row ``s`` (with wheels and a lag)."""
+def _store_wheel_lag(slot, act, dst, x, i0, nrows):
+    """The wheel motors' new lag states of the block into ``dst`` (with wheels and a lag)."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_wheel_lag, inline="always", jit_options={"cache": True})
-def _store_wheel_lag_impl(slot, act, s, x, b):
+def _store_wheel_lag_impl(slot, act, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType) or isinstance(act, types.NoneType):
-        return lambda slot, act, s, x, b: None
-    return lambda slot, act, s, x, b: G.wheel_store(act, s, x, LANES, b, slot[WL_N])
+        return lambda slot, act, dst, x, i0, nrows: None
+    return lambda slot, act, dst, x, i0, nrows: G.wheel_store(act, dst, x, LANES, i0, nrows, slot[WL_N])
 
 
-def _store_wheels(slot, s, x, b):
+def _store_wheels(slot, dst, x, i0, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_wheels, inline="always", jit_options={"cache": True})
-def _store_wheels_impl(slot, s, x, b):
+def _store_wheels_impl(slot, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, x, b: None
-
-    def store(slot, s, x, b):
-        for k in range(slot[WL_N]):
-            s[_u(slot[WL_S_H] + k)] = x[(_XWH + k) * LANES + b]
-
-    return store
+        return lambda slot, dst, x, i0, nrows: None
+    return lambda slot, dst, x, i0, nrows: _lanes_out(dst, slot[WL_S_H], x, _XWH, slot[WL_N], i0, nrows)
 
 
-def _store_phase(slot, s, p, x, b):
+def _store_phase(slot, dst, p, x, i0, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_phase, inline="always", jit_options={"cache": True})
-def _store_phase_impl(slot, s, p, x, b):
+def _store_phase_impl(slot, dst, p, x, i0, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, p, x, b: None
+        return lambda slot, dst, p, x, i0, nrows: None
 
-    def store(slot, s, p, x, b):
+    def store(slot, dst, p, x, i0, nrows):
         st = slot[DL_P_STEP]
-        sn, cn = advance_phase(x[_XPH * LANES + b], x[(_XPH + 1) * LANES + b], p[st], p[st + 1])
-        s[_u(slot[DL_S_PHASE])], s[_u(slot[DL_S_PHASE] + 1)] = sn, cn
+        ss, cs = p[st], p[st + 1]
+        o0, o1 = _u(slot[DL_S_PHASE]), _u(slot[DL_S_PHASE] + 1)
+        for b in range(nrows):
+            sn, cn = advance_phase(x[_XPH * LANES + b], x[(_XPH + 1) * LANES + b], ss, cs)
+            iu = _u(i0 + b)
+            dst[o0, iu], dst[o1, iu] = sn, cn
 
     return store
 
@@ -1170,11 +1186,15 @@ def _reset_effects(s, e, pcg, j, p, spec):
 
 
 @_jit
+def _nominal_episode_columns(episode, params, spec):
+    for i in range(episode.shape[1]):
+        _nominal_episode(episode[:, i], params, spec)
+
+
 def nominal_episode_rows(episode, params, spec):
-    """Every row of ``episode`` with the config's values (no draws): for observing or stepping
-    states built outside a reset."""
-    for i in range(episode.shape[0]):
-        _nominal_episode(episode[i], params, spec)
+    """Every row of ``episode`` (N, episode dim) with the config's values (no draws): for observing
+    or stepping states built outside a reset."""
+    _nominal_episode_columns(episode.T, params, spec)
 
 
 @_jit_inline
@@ -1324,57 +1344,64 @@ def _observe_lanes_impl(spec, p, x, nrows):
     return observe
 
 
-def _store_observed(spec, s, obs, x, b):
-    """:func:`_observe_lanes`' values of lane ``b`` into state row ``s`` and observation ``obs``."""
+def _store_observed(spec, dst, x, i0, nrows):
+    """:func:`_observe_lanes`' state fields of the block into the state columns ``dst``."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_observed, inline="always", jit_options={"cache": True})
-def _store_observed_impl(spec, s, obs, x, b):
+def _store_observed_impl(spec, dst, x, i0, nrows):
     if isinstance(spec[S_WHEELS], types.NoneType) and isinstance(spec[S_DIST], types.NoneType):
-        return lambda spec, s, obs, x, b: None
+        return lambda spec, dst, x, i0, nrows: None
 
-    def store(spec, s, obs, x, b):
-        _store_observed_wheels(spec[S_WHEELS], s, obs, x, b)
-        _store_observed_dist(spec[S_DIST], s, x, b)
+    def store(spec, dst, x, i0, nrows):
+        _store_observed_wheels(spec[S_WHEELS], dst, x, i0, nrows)
+        _store_observed_dist(spec[S_DIST], dst, x, i0, nrows)
 
     return store
 
 
-def _store_observed_wheels(slot, s, obs, x, b):
+def _store_observed_wheels(slot, dst, x, i0, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_observed_wheels, inline="always", jit_options={"cache": True})
-def _store_observed_wheels_impl(slot, s, obs, x, b):
+def _store_observed_wheels_impl(slot, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, obs, x, b: None
+        return lambda slot, dst, x, i0, nrows: None
 
-    def store(slot, s, obs, x, b):
-        L = LANES
-        osp, oo, ot = slot[WL_S_SPEED], slot[WL_O_OBS], slot[WL_S_HTOT]
-        for k in range(slot[WL_N]):
-            s[_u(osp + k)] = x[(_XWSP + k) * L + b]
-            obs[_u(oo + k)] = x[(_XWOB + k) * L + b]
-        for k in range(3):
-            s[_u(ot + k)] = x[(_XHT + k) * L + b]
+    def store(slot, dst, x, i0, nrows):
+        _lanes_out(dst, slot[WL_S_SPEED], x, _XWSP, slot[WL_N], i0, nrows)
+        _lanes_out(dst, slot[WL_S_HTOT], x, _XHT, 3, i0, nrows)
 
     return store
 
 
-def _store_observed_dist(slot, s, x, b):
+def _store_observed_dist(slot, dst, x, i0, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_observed_dist, inline="always", jit_options={"cache": True})
-def _store_observed_dist_impl(slot, s, x, b):
+def _store_observed_dist_impl(slot, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, s, x, b: None
+        return lambda slot, dst, x, i0, nrows: None
+    return lambda slot, dst, x, i0, nrows: _lanes_out(dst, slot[DL_S_TORQUE], x, _XDT, 3, i0, nrows)
 
-    def store(slot, s, x, b):
-        t = slot[DL_S_TORQUE]
-        for k in range(3):
-            s[_u(t + k)] = x[(_XDT + k) * LANES + b]
+
+def _store_observed_obs(slot, ob, x, b):
+    """The wheels' observation entries of lane ``b`` into its observation row ``ob``."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_store_observed_obs, inline="always", jit_options={"cache": True})
+def _store_observed_obs_impl(slot, ob, x, b):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, ob, x, b: None
+
+    def store(slot, ob, x, b):
+        oo = slot[WL_O_OBS]
+        for k in range(slot[WL_N]):
+            ob[_u(oo + k)] = x[(_XWOB + k) * LANES + b]
 
     return store
 
@@ -1582,11 +1609,15 @@ def _observe(s, e, p, obs, spec):
 
 
 @_jit
-def observe_batch(state, episode, params, obs, spec):
-    """Observation of every row (reset, and the step after integration)."""
+def _observe_columns(state, episode, params, obs, spec):
     state, episode, params, obs = _unmanaged(state), _unmanaged(episode), _unmanaged(params), _unmanaged(obs)
-    for i in range(state.shape[0]):
-        _observe(state[i], episode[i], params, obs[i], spec)
+    for i in range(state.shape[1]):
+        _observe(state[:, i], episode[:, i], params, obs[i], spec)
+
+
+def observe_batch(state, episode, params, obs, spec):
+    """Observation ``obs`` (N, obs dim) of every row of ``state`` (N, state dim)."""
+    _observe_columns(state.T, episode.T, params, obs, spec)
 
 
 # --- initial states -----------------------------------------------------------------------------
@@ -1668,20 +1699,31 @@ def _sample(s, e, pcg, j, p, ov, spec):
 
 
 @_jit
-def reset_rows(state, episode, rows, pcg, params, ov, obs, status, spec):
-    """New episodes in the rows ``rows`` (int array): sample (generator row = state row), observe."""
+def _reset_columns(state, episode, rows, pcg, params, ov, obs, status, spec):
     for r in rows:
-        _sample(state[r], episode[r], pcg, r, params, ov, spec)
-        _observe(state[r], episode[r], params, obs[r], spec)
+        _sample(state[:, r], episode[:, r], pcg, r, params, ov, spec)
+        _observe(state[:, r], episode[:, r], params, obs[r], spec)
         status[r] = RUNNING
 
 
-@_jit
+def reset_rows(state, episode, rows, pcg, params, ov, obs, status, spec):
+    """New episodes in the rows ``rows`` (int array) of ``state`` (N, state dim) and ``episode``:
+    sample (generator row = state row), observe."""
+    _reset_columns(state.T, episode.T, rows, pcg, params, ov, obs, status, spec)
+
+
 def autoreset(state, episode, pcg, params, ov, obs, status, done, final_obs, final_state, final_status, spec):
     """Same-step autoreset of every row where ``done``: keep its last observation (``final_obs``),
     state row (``final_state``, skipped if it has no rows) and status (``final_status``), then start
     a new episode there (as :func:`reset_rows`). Other rows of the ``final_*`` arrays are left as
     they are. Returns the number of rows reset."""
+    return _autoreset_columns(
+        state.T, episode.T, pcg, params, ov, obs, status, done, final_obs, final_state.T, final_status, spec
+    )
+
+
+@_jit
+def _autoreset_columns(state, episode, pcg, params, ov, obs, status, done, final_obs, final_state, final_status, spec):
     state, episode, pcg, params, ov, obs = (
         _unmanaged(state),
         _unmanaged(episode),
@@ -1692,18 +1734,18 @@ def autoreset(state, episode, pcg, params, ov, obs, status, done, final_obs, fin
     )
     status, done, final_obs = _unmanaged(status), _unmanaged(done), _unmanaged(final_obs)
     final_state, final_status = _unmanaged(final_state), _unmanaged(final_status)
-    keep_state = final_state.shape[0] > 0
+    keep_state = final_state.shape[1] > 0
     count = 0
-    for i in range(state.shape[0]):
+    for i in range(state.shape[1]):
         if done[i]:
             for k in range(obs.shape[1]):
                 final_obs[i, k] = obs[i, k]
             if keep_state:
-                for k in range(state.shape[1]):
-                    final_state[i, k] = state[i, k]
+                for k in range(state.shape[0]):
+                    final_state[k, i] = state[k, i]
             final_status[i] = status[i]
-            _sample(state[i], episode[i], pcg, i, params, ov, spec)
-            _observe(state[i], episode[i], params, obs[i], spec)
+            _sample(state[:, i], episode[:, i], pcg, i, params, ov, spec)
+            _observe(state[:, i], episode[:, i], params, obs[i], spec)
             status[i] = RUNNING
             count += 1
     return count
@@ -1748,14 +1790,13 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     dt = params[P_DT]
     for b in range(nrows):
         iu = _u(i0 + b)
-        s = src[iu]
         u0 = min(1.0, max(-1.0, float(action[iu, 0])))
         u1 = min(1.0, max(-1.0, float(action[iu, 1])))
         u2 = min(1.0, max(-1.0, float(action[iu, 2])))
         m0, m1, m2 = G.actuate(
             act,
-            s,
-            dst[iu],
+            src[:, iu],
+            dst[:, iu],
             params,
             dt,
             u0,
@@ -1770,16 +1811,13 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         x[(_XM + 2) * L + b] = m2
         x[_XU * L + b] = ((0.0 + abs(u0)) + abs(u1)) + abs(u2)
         x[_XMS * L + b] = ((0.0 + abs(m0)) + abs(m1)) + abs(m2)
-        for k in range(7):
-            x[(_XQ + k) * L + b] = s[_Q + k]
-        for k in range(4):
-            x[(_XT + k) * L + b] = s[_TGT + k]
-        x[_XTIME * L + b] = s[TIME]
-        x[_XFUEL * L + b] = s[FUEL]
-        x[_XHOLD * L + b] = s[HOLD]
-        x[_XSTEPS * L + b] = s[STEPS]
-        _load_inertia(J, ep, iu, x, b)  # per-episode inertia: into the scratch
-        _load_effects(spec, s, dst[iu], ep, iu, params, x, b)  # misalignment, wheel states, disturbance phase
+    # the state and episode arrays are field-major (columns = rows of the block): contiguous runs
+    _lanes_in(x, _XQ, src, _Q, 7, i0, nrows)
+    _lanes_in(x, _XT, src, _TGT, 4, i0, nrows)
+    _lanes_in(x, _XTIME, src, TIME, 3, i0, nrows)  # time, fuel, hold
+    _lanes_in(x, _XSTEPS, src, STEPS, 1, i0, nrows)
+    _load_inertia(J, ep, i0, x, nrows)  # per-episode inertia: into the scratch
+    _load_effects(spec, src, ep, i0, params, x, nrows)  # misalignment, wheel states, disturbance phase
     _command_lanes(spec[S_WHEELS], spec[S_WHEELS4], act, params, x, nrows)  # the wheel motors' torques
     # 2. integrate: n_substeps RK4 steps of h, torque held (= propagate_one, lane by lane)
     ws, h = params[P_WSTAR], params[P_H]
@@ -1885,44 +1923,38 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         for b in range(nrows):
             if x[_XST * L + b] == NONFINITE:
                 for k in range(7):
-                    x[(_XQ + k) * L + b] = src[i0 + b, _Q + k]
+                    x[(_XQ + k) * L + b] = src[_Q + k, i0 + b]
     _observe_lanes(spec, params, x, nrows)  # the effects' observation entries and info fields
     # 4. store: every column of the state row, observation, reward, episode end
     nobs = _NOBS_ORBITAL if params[P_ORBITAL] != 0.0 else _NOBS  # the core entries; the effects' follow
     maxsteps = params[P_MAXSTEPS]
+    _lanes_out(dst, _Q, x, _XQ, 7, i0, nrows)
+    _lanes_out(dst, _TGT, x, _XT, 4, i0, nrows)
+    _lanes_out(dst, TIME, x, _XTIME, 3, i0, nrows)  # time, fuel, hold
+    _lanes_out(dst, _TORQUE, x, _XM, 3, i0, nrows)
+    _lanes_out(dst, ANGLE, x, _XANG, 1, i0, nrows)
+    _lanes_out(dst, RATE, x, _XRATE, 1, i0, nrows)
+    _lanes_out(dst, STEPS, x, _XSTEPS, 1, i0, nrows)
+    _store_effects(spec, dst, params, x, i0, nrows)
+    _store_wheel_lag(spec[S_WHEELS], act, dst, x, i0, nrows)
+    _store_observed(spec, dst, x, i0, nrows)
     for b in range(nrows):
         i = i0 + b
         iu = _u(i)
-        s = dst[iu]
-        for k in range(7):
-            s[_Q + k] = x[(_XQ + k) * L + b]
-        for k in range(4):
-            s[_TGT + k] = x[(_XT + k) * L + b]
-        s[TIME] = x[_XTIME * L + b]
-        s[FUEL] = x[_XFUEL * L + b]
-        s[HOLD] = x[_XHOLD * L + b]
-        for j in range(3):
-            s[_TORQUE + j] = x[(_XM + j) * L + b]
-        s[ANGLE] = x[_XANG * L + b]
-        s[RATE] = x[_XRATE * L + b]
-        steps = x[_XSTEPS * L + b]
-        s[STEPS] = steps
         ob = obs[iu]
         for k in range(nobs):
             ob[k] = x[(_XO + k) * L + b]
-        _store_effects(spec, s, params, x, b)
-        _store_wheel_lag(spec[S_WHEELS], act, s, x, b)
-        _store_observed(spec, s, ob, x, b)
-        G.history_step(hist, src[iu], s, ob, action, i)
+        _store_observed_obs(spec[S_WHEELS], ob, x, b)
+        G.history_step(hist, src[:, iu], dst[:, iu], ob, action, i)
         reward[iu] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
         status[iu] = st
         terminated[iu] = st != RUNNING
-        truncated[iu] = steps >= maxsteps  # as gymnasium's TimeLimit: also on a terminal step
+        truncated[iu] = x[_XSTEPS * L + b] >= maxsteps  # as gymnasium's TimeLimit: also on a terminal step
     if nonfinite:  # the observation, error angle and |w_rel| of the kept (finite) state
         for b in range(nrows):
             if status[i0 + b] == NONFINITE:
-                _observe(dst[i0 + b], ep[i0 + b], params, obs[i0 + b], spec)
+                _observe(dst[:, i0 + b], ep[:, i0 + b], params, obs[i0 + b], spec)
 
 
 @_jit
@@ -1944,7 +1976,7 @@ def _first_nonfinite(action):
 @_jit
 def _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, x, spec, pcg):
     """:func:`_step_block` over the blocks ``b0 .. b1 - 1`` (of ``LANES`` rows), with scratch ``x``."""
-    n = src.shape[0]
+    n = src.shape[1]
     for blk in range(b0, b1):
         i0 = blk * LANES
         nrows = min(LANES, n - i0)
@@ -1963,7 +1995,7 @@ def step_serial(src, dst, ep, action, params, obs, reward, terminated, truncated
         return bad
     owner = np.empty(_NX * LANES)  # the block scratch
     x = _unmanaged(owner)
-    nblocks = (src.shape[0] + LANES - 1) // LANES
+    nblocks = (src.shape[1] + LANES - 1) // LANES
     _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, spec, pcg)
     owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
     return -1
@@ -1979,7 +2011,7 @@ def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, trunca
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
-    nblocks = (src.shape[0] + LANES - 1) // LANES
+    nblocks = (src.shape[1] + LANES - 1) // LANES
     nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
     owner = np.empty((nchunks, _NX * LANES))  # one block scratch per work item
     scratch = _unmanaged(owner)
@@ -2035,9 +2067,9 @@ def step(
         raise ValueError(f"pcg must have a generator per row ({state.shape[0]}), got {pcg.shape[0]}")
     fn = _step_parallel if parallel else step_serial
     return fn(
-        state,
-        state if out is None else out,
-        episode,
+        state.T,
+        (state if out is None else out).T,
+        episode.T,
         action,
         params,
         obs,
@@ -2069,5 +2101,7 @@ def needs_generators(spec: tuple) -> bool:
 
 # --- rows of a config ---------------------------------------------------------------------------
 def new_rows(cfg: AttitudeConfig, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Zeroed ``(state, episode)`` arrays of ``n`` rows for ``cfg`` (filled by :func:`reset_rows`)."""
-    return np.zeros((n, LY.state_layout(cfg).dim)), np.zeros((n, LY.episode_layout(cfg).dim))
+    """Zeroed ``(state, episode)`` arrays of ``n`` rows for ``cfg`` (filled by :func:`reset_rows`),
+    in column-major (Fortran) order: the compiled kernels' field-major arrays, transposed
+    (see the module docstring)."""
+    return np.zeros((LY.state_layout(cfg).dim, n)).T, np.zeros((LY.episode_layout(cfg).dim, n)).T

@@ -327,7 +327,7 @@ class AttitudeVectorEnv(VectorEnv):
         self._spec = K.physics_spec(self.config)
         self._step_draws = K.needs_generators(self._spec)
         self._state, self._episode = K.new_rows(self.config, n)
-        self._no_rows = np.zeros((0, self._state.shape[1]))
+        self._no_rows = np.zeros((self._state.shape[1], 0)).T
         self._obs = np.zeros((n, self.config.obs_dim), dtype=np.float32)
         self._reward = np.zeros(n)
         self._term = np.zeros(n, dtype=np.bool_)
@@ -438,7 +438,7 @@ class AttitudeVectorEnv(VectorEnv):
             self._new_generators(np.array(seeded), [seeds[i] for i in seeded])
         self._ensure_generators(rows)
         if self.copy:  # arrays returned earlier (obs, info views of the state) must not change
-            self._state, self._obs = self._state.copy(), self._obs.copy()
+            self._state, self._obs = self._state.copy(order="K"), self._obs.copy()  # (K: column-major kept)
         K.reset_rows(self._state, self._episode, rows, self._pcg, self._params, ov, self._obs, self._status, self._spec)
         self._term[rows] = False
         self._trunc[rows] = False
