@@ -637,6 +637,19 @@ def _control_impl(slot, m):
     return lambda slot, m: (0.0, 0.0, 0.0)
 
 
+def _wheel_count(four):
+    """The number of wheels as a compile-time constant: 4 with ``spec[S_WHEELS4]``, else 3 (the copy
+    loops over the wheels' fields then have literal trip counts and vectorise)."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_wheel_count, inline="always", jit_options={"cache": True})
+def _wheel_count_impl(four):
+    if isinstance(four, types.NoneType):
+        return lambda four: 3
+    return lambda four: 4
+
+
 def _load_effects(spec, src, ep, i0, p, x, nrows):
     """Step phase 1 for the effects of the block's rows: after the torque commands ``x[_XM]``."""
     raise NotImplementedError("compiled-only helper")
@@ -651,7 +664,7 @@ def _load_effects_impl(spec, src, ep, i0, p, x, nrows):
     def load(spec, src, ep, i0, p, x, nrows):
         _load_phase(spec[S_DIST], src, ep, i0, x, nrows)
         _misalign_torque(spec[S_MISALIGN], ep, i0, x, nrows)
-        _command_wheels(spec[S_WHEELS], spec[S_ACTUATION], src, ep, i0, p, x, nrows)
+        _command_wheels(spec[S_WHEELS], spec[S_WHEELS4], spec[S_ACTUATION], src, ep, i0, p, x, nrows)
 
     return load
 
@@ -698,20 +711,20 @@ def _misalign_torque_impl(slot, ep, i0, x, nrows):
     return rotate
 
 
-def _command_wheels(slot, act, src, ep, i0, p, x, nrows):
+def _command_wheels(slot, four, act, src, ep, i0, p, x, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_command_wheels, inline="always", jit_options={"cache": True})
-def _command_wheels_impl(slot, act, src, ep, i0, p, x, nrows):
+def _command_wheels_impl(slot, four, act, src, ep, i0, p, x, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, act, src, ep, i0, p, x, nrows: None
+        return lambda slot, four, act, src, ep, i0, p, x, nrows: None
 
-    def load(slot, act, src, ep, i0, p, x, nrows):
+    def load(slot, four, act, src, ep, i0, p, x, nrows):
         """The block's wheel parameters and states into the scratch, for :func:`_command_lanes`
         and the integration: spin axes, motor authorities, speed limit, momenta, and the motors'
         fault and lag states."""
-        n = slot[WL_N]
+        n = _wheel_count(four)
         _lanes_in(x, _XWOM, ep, slot[WL_E_OMAX], 1, i0, nrows)
         _lanes_in(x, _XWA, ep, slot[WL_E_AXES], 3 * n, i0, nrows)
         _lanes_in(x, _XWAU, ep, slot[WL_E_AUTH], n, i0, nrows)
@@ -906,7 +919,7 @@ def _store_effects_impl(spec, dst, p, x, i0, nrows):
     dist, wheels = spec[S_DIST], spec[S_WHEELS]
 
     def store(spec, dst, p, x, i0, nrows):
-        _store_wheels(spec[S_WHEELS], dst, x, i0, nrows)
+        _store_wheels(spec[S_WHEELS], spec[S_WHEELS4], dst, x, i0, nrows)
         _store_phase(spec[S_DIST], dst, p, x, i0, nrows)
 
     if isinstance(dist, types.NoneType) and isinstance(wheels, types.NoneType):
@@ -914,27 +927,27 @@ def _store_effects_impl(spec, dst, p, x, i0, nrows):
     return store
 
 
-def _store_wheel_lag(slot, act, dst, x, i0, nrows):
+def _store_wheel_lag(slot, four, act, dst, x, i0, nrows):
     """The wheel motors' new lag states of the block into ``dst`` (with wheels and a lag)."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_wheel_lag, inline="always", jit_options={"cache": True})
-def _store_wheel_lag_impl(slot, act, dst, x, i0, nrows):
+def _store_wheel_lag_impl(slot, four, act, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType) or isinstance(act, types.NoneType):
-        return lambda slot, act, dst, x, i0, nrows: None
-    return lambda slot, act, dst, x, i0, nrows: G.wheel_store(act, dst, x, LANES, i0, nrows, slot[WL_N])
+        return lambda slot, four, act, dst, x, i0, nrows: None
+    return lambda slot, four, act, dst, x, i0, nrows: G.wheel_store(act, dst, x, LANES, i0, nrows, _wheel_count(four))
 
 
-def _store_wheels(slot, dst, x, i0, nrows):
+def _store_wheels(slot, four, dst, x, i0, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_wheels, inline="always", jit_options={"cache": True})
-def _store_wheels_impl(slot, dst, x, i0, nrows):
+def _store_wheels_impl(slot, four, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, dst, x, i0, nrows: None
-    return lambda slot, dst, x, i0, nrows: _lanes_out(dst, slot[WL_S_H], x, _XWH, slot[WL_N], i0, nrows)
+        return lambda slot, four, dst, x, i0, nrows: None
+    return lambda slot, four, dst, x, i0, nrows: _lanes_out(dst, slot[WL_S_H], x, _XWH, _wheel_count(four), i0, nrows)
 
 
 def _store_phase(slot, dst, p, x, i0, nrows):
@@ -1355,23 +1368,23 @@ def _store_observed_impl(spec, dst, x, i0, nrows):
         return lambda spec, dst, x, i0, nrows: None
 
     def store(spec, dst, x, i0, nrows):
-        _store_observed_wheels(spec[S_WHEELS], dst, x, i0, nrows)
+        _store_observed_wheels(spec[S_WHEELS], spec[S_WHEELS4], dst, x, i0, nrows)
         _store_observed_dist(spec[S_DIST], dst, x, i0, nrows)
 
     return store
 
 
-def _store_observed_wheels(slot, dst, x, i0, nrows):
+def _store_observed_wheels(slot, four, dst, x, i0, nrows):
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_observed_wheels, inline="always", jit_options={"cache": True})
-def _store_observed_wheels_impl(slot, dst, x, i0, nrows):
+def _store_observed_wheels_impl(slot, four, dst, x, i0, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, dst, x, i0, nrows: None
+        return lambda slot, four, dst, x, i0, nrows: None
 
-    def store(slot, dst, x, i0, nrows):
-        _lanes_out(dst, slot[WL_S_SPEED], x, _XWSP, slot[WL_N], i0, nrows)
+    def store(slot, four, dst, x, i0, nrows):
+        _lanes_out(dst, slot[WL_S_SPEED], x, _XWSP, _wheel_count(four), i0, nrows)
         _lanes_out(dst, slot[WL_S_HTOT], x, _XHT, 3, i0, nrows)
 
     return store
@@ -1388,19 +1401,19 @@ def _store_observed_dist_impl(slot, dst, x, i0, nrows):
     return lambda slot, dst, x, i0, nrows: _lanes_out(dst, slot[DL_S_TORQUE], x, _XDT, 3, i0, nrows)
 
 
-def _store_observed_obs(slot, ob, x, b):
+def _store_observed_obs(slot, four, ob, x, b):
     """The wheels' observation entries of lane ``b`` into its observation row ``ob``."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_store_observed_obs, inline="always", jit_options={"cache": True})
-def _store_observed_obs_impl(slot, ob, x, b):
+def _store_observed_obs_impl(slot, four, ob, x, b):
     if isinstance(slot, types.NoneType):
-        return lambda slot, ob, x, b: None
+        return lambda slot, four, ob, x, b: None
 
-    def store(slot, ob, x, b):
+    def store(slot, four, ob, x, b):
         oo = slot[WL_O_OBS]
-        for k in range(slot[WL_N]):
+        for k in range(_wheel_count(four)):
             ob[_u(oo + k)] = x[(_XWOB + k) * LANES + b]
 
     return store
@@ -1936,7 +1949,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     _lanes_out(dst, RATE, x, _XRATE, 1, i0, nrows)
     _lanes_out(dst, STEPS, x, _XSTEPS, 1, i0, nrows)
     _store_effects(spec, dst, params, x, i0, nrows)
-    _store_wheel_lag(spec[S_WHEELS], act, dst, x, i0, nrows)
+    _store_wheel_lag(spec[S_WHEELS], spec[S_WHEELS4], act, dst, x, i0, nrows)
     _store_observed(spec, dst, x, i0, nrows)
     for b in range(nrows):
         i = i0 + b
@@ -1944,7 +1957,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
         ob = obs[iu]
         for k in range(nobs):
             ob[k] = x[(_XO + k) * L + b]
-        _store_observed_obs(spec[S_WHEELS], ob, x, b)
+        _store_observed_obs(spec[S_WHEELS], spec[S_WHEELS4], ob, x, b)
         G.history_step(hist, src[:, iu], dst[:, iu], ob, action, i)
         reward[iu] = x[_XREW * L + b]
         st = np.int8(x[_XST * L + b])
