@@ -497,6 +497,24 @@ def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled()
     assert len(ids) <= 2
 
 
+def test_single_and_vector_env_share_the_compiled_kernel_types():
+    """The state and episode arrays are column-major (structure of arrays); the kernels take them
+    transposed. For one row that is the same memory as row-major, so the single env's arrays have
+    the vector env's compiled types: one kernel per config, not two (cold compile time)."""
+    import numba as nb
+
+    venv = gym.make_vec("ScAttitude/ReorientWheels-v0", num_envs=5, vectorization_mode="vector_entry_point")
+    env = gym.make("ScAttitude/ReorientWheels-v0").unwrapped
+    venv.reset(seed=0)
+    env.reset(seed=0)
+    v = venv.unwrapped
+    assert v._state.flags.f_contiguous and v._episode.flags.f_contiguous
+    assert v._state.shape == (5, env._state.shape[1])
+    for a, b in ((v._state, env._state), (v._episode, env._episode)):
+        assert nb.typeof(a.T) == nb.typeof(b.T)
+    assert nb.typeof(v._state.T).layout == "C"
+
+
 def test_one_compiled_kernel_per_spec_whatever_the_action_dtype():
     """float32 actions (the action space's dtype) and float64 ones step the same compiled kernel
     (numba compiles one specialisation per argument type: a second one would double the compile

@@ -14,11 +14,22 @@ written at reset from its own generator), the config constants one float64 vecto
 All layouts are declared in :mod:`sc_attitude_env.envs.layout`; the constants below are
 generated from it. ``DEVELOPERS.md`` ("How to add an effect") describes how an effect plugs in.
 
+Memory order. The Python-facing ``state`` and ``episode`` arrays are (N, dim) and column-major
+(Fortran order, :func:`new_rows`): each field of all the rows is one contiguous run (structure of
+arrays). The compiled functions take them transposed, ``state.T`` (dim, N), C-contiguous, and
+index ``state[field, row]``; the public Python entry points (:func:`step`, :func:`reset_rows`,
+:func:`autoreset`, :func:`observe_batch`, :func:`nominal_episode_rows`) do the transposition, a
+view. For one row, row-major and column-major are the same memory: the single env's (1, dim)
+arrays, transposed, have the vector env's compiled type, so both run one compiled kernel per
+config. A C-ordered (N, dim) array with N > 1 also works (same numbers) but compiles a second,
+slower specialisation.
+
 Speed (see ``benchmarks/``). There is one implementation of the per-env step,
 :func:`_step_block`, which steps up to ``LANES`` consecutive rows; :func:`step` runs it over
 the batch serially, or in parallel over the threads of numba's pool (``prange``) from
-``PARALLEL_MIN_ROWS`` rows on. Inside a block the rows are copied to a small structure-of-arrays
-scratch so that LLVM vectorises the integration across rows (SIMD); the RK4 arithmetic per row is
+``PARALLEL_MIN_ROWS`` rows on. Inside a block the fields the step reads are copied to a small
+scratch of ``LANES`` lanes per field (contiguous runs in and out, :func:`_lanes_in` /
+:func:`_lanes_out`) so that LLVM vectorises the integration across rows (SIMD); the RK4 arithmetic per row is
 unchanged (no fast-math, no reassociation), so the numbers are bit-for-bit those of a row-by-row
 loop, for every batch size and thread count. Arrays are handed to the inner loops as
 *unmanaged* views (:func:`_unmanaged`): that removes the atomic reference counting numba would

@@ -1,7 +1,8 @@
 """Native batched vector envs: ``gym.make_vec("ScAttitude/Reorient-v0", num_envs=N)``.
 
 The whole batch is one ``(N, state dim)`` array of state rows and one of episode rows
-(:mod:`~sc_attitude_env.envs.layout`), stepped by the same compiled kernel as the single env
+(:mod:`~sc_attitude_env.envs.layout`; column-major, as :func:`~sc_attitude_env.envs.kernel.new_rows`
+makes them), stepped by the same compiled kernel as the single env
 (:func:`sc_attitude_env.envs.kernel.step`), and every sub-env draws its initial states
 from its own generator, seeded as a single env reset with ``seed + i``, inside the same compiled
 sampler (``kernel.reset_rows`` / ``kernel.autoreset``: no Python call per reset sub-env). So
