@@ -1,0 +1,30 @@
+# PPO for the robust agent (issue 16 target 1): a residual on the eigenaxis slew law (agents.residual)
+# on Robust-v0 with half the episodes' wheel stuck at 0.2 of its bound.
+#   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_residual.yml
+# Why: the classical laws' worst robustness class is `fault` (33 %: a stuck wheel, the class's middle
+# severity, defeats them all), while the learnt robust agents fail the lag-free classes (see
+# ppo_robust*.yml). A residual of at most 0.3 of the torque bound on the eigenaxis law (the
+# untrained agent flies the law exactly) keeps the law's behaviour where it works and may learn
+# to reject the stuck wheel's torque. residual and env_groups do not combine (one base law per
+# run), so the run has Robust-v0's own 0.2 s lag only; ppo_robust.yml otherwise (history 4, wheel
+# momentum cost), log_std_init -2 as ppo_residual.yml.
+default:
+  policy: MlpPolicy
+  n_timesteps: 1.0e+7
+  n_envs: 32
+  features: multiscale
+  normalize: {norm_obs: false, norm_reward: true}
+  n_steps: 128
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual: {base: eigenaxis, scale: 0.3}
+  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -2.0}
+  reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
+  env_kwargs: {history_length: 4, reward_torque: 0.02, reward_failure: 1000.0, fault_probability: 0.5, fault_mode: stuck, fault_stuck_level: 0.2}
+
+ScAttitude/Robust-v0: {}
