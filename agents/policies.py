@@ -681,7 +681,7 @@ def load_sb3(path: str | Path, algo: str | None = None, name: str | None = None,
         return why_not(scenario) is None
 
     if residual is not None:
-        agent = ResidualAgent(policy, residual["scale"], layout, label, residual.get("base_kwargs"))
+        agent = ResidualAgent(policy, residual["scale"], layout, label, residual.get("base_kwargs"), wheels)
         own = agent.spec().why_not
 
         def residual_why_not(scenario: Scenario) -> str | None:

@@ -332,12 +332,32 @@ class ResidualPolicy:
     rest_to_rest_only = True
     batched = True
 
-    def __init__(self, net: Any, base: EigenaxisBase, scale: float = 1.0, indices: NDArray | None = None):
+    def __init__(
+        self,
+        net: Any,
+        base: EigenaxisBase,
+        scale: float = 1.0,
+        indices: NDArray | None = None,
+        mixes: tuple[Any, ...] = (),
+    ):
         self.net = net
         self.base = base
         self.scale = float(check_residual({"scale": scale})["scale"])
         self.indices = None if indices is None else np.asarray(indices, dtype=np.intp)
+        self.mixes = tuple(mixes)
         self.name = getattr(net, "name", "residual")
+
+    def _core(self, obs: NDArray) -> NDArray:
+        """The network's core observation: the env's entries at ``indices``, ``-1`` entries zero
+        (a field the env lacks, e.g. wheel momenta on ideal torquers) or filled by the wheel mixes
+        (:class:`agents.policies.WheelMix`: another wheel layout), as :class:`agents.policies.SlicedPolicy`."""
+        if self.indices is None:
+            return obs
+        core = obs[:, np.maximum(self.indices, 0)]
+        core[:, self.indices < 0] = 0.0
+        for mix in self.mixes:
+            core[:, mix.dst] = obs[:, mix.src] @ mix.matrix.T
+        return core
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(observation, dtype=np.float64)
@@ -361,7 +381,7 @@ class ResidualPolicy:
             )
         base_state = self.base.start(obs, starts, base_state)
         u = self.base.action(obs, base_state)
-        core = obs if self.indices is None else obs[:, self.indices]
+        core = self._core(obs)
         r, net_state = self.net.predict(_augment(core, u), net_state, starts, deterministic)
         action = _compose(u, np.asarray(r).reshape(n, 3), self.scale)
         tracks, steps = self.base.advance(base_state)
@@ -384,26 +404,34 @@ class ResidualAgent:
         layout: Any = None,
         name: str = "residual",
         base_kwargs: dict[str, float] | None = None,
+        wheels: tuple[Any, float] | None = None,
     ):
         self.net = net
         spec = check_residual({"scale": scale, "base_kwargs": base_kwargs})
         self.scale = spec["scale"]
         self.base_kwargs = dict(spec.get("base_kwargs", {}))
         self.layout = layout
+        self.wheels = wheels
         self.name = name
 
     def for_env(self, env: Any) -> ResidualPolicy:
-        from agents.policies import observation_indices
+        """``wheels`` (the training wheels ``(axes (3, N), capacity)``, :func:`agents.policies.training_wheels`):
+        on an env with other wheels the network's wheel momenta come through the body momentum
+        (:class:`agents.policies.WheelMix`); on one without wheels they are zero."""
+        from agents.policies import needs_wheel_mix, observation_indices, wheel_mixes
         from baselines.policy import env_config
         from sc_attitude_env.envs.layout import observation_layout
 
         base = EigenaxisBase.from_env(env, **self.base_kwargs)
-        indices = None
+        indices, mixes = None, ()
         if self.layout is not None:
-            env_layout = observation_layout(env_config(env))
-            if env_layout != self.layout:
-                indices = observation_indices(self.layout, env_layout)
-        policy = ResidualPolicy(self.net, base, self.scale, indices)
+            cfg = env_config(env)
+            env_layout = observation_layout(cfg)
+            remap = needs_wheel_mix(self.wheels, cfg)
+            if env_layout != self.layout or remap:
+                indices = observation_indices(self.layout, env_layout, remap)
+                mixes = wheel_mixes(self.layout, env_layout, self.wheels, cfg) if remap else ()
+        policy = ResidualPolicy(self.net, base, self.scale, indices, mixes)
         policy.name = self.name
         return policy
 

@@ -255,3 +255,33 @@ def test_trained_report_says_a_residual_agent_is_one():
     (line,) = _residual_lines(cfg)
     assert "residual on the eigenaxis slew law" in line and "torque_margin=1" in line
     assert _residual_lines({"hyperparams": {"gamma": 0.99}}) == []
+
+
+def test_agent_trained_on_wheels_is_fed_zero_or_mixed_wheel_momenta_on_other_envs():
+    """A residual trained on the pyramid: on ideal torquers its wheel-momentum entries are zero (not
+    another entry of the observation), on 3 orthogonal wheels they are the WheelMix of the env's."""
+    from agents.policies import WheelMix, training_layout, training_wheels
+    from sc_attitude_env.envs.layout import observation_layout
+
+    kw = {"wheels": "pyramid"}
+    wheels = training_wheels("ScAttitude/ReorientWheels-v0", kw)
+    _, layout = training_layout("ScAttitude/ReorientWheels-v0", kw, (11,))
+    assert layout is not None and layout.size("wheel_momentum") == 4
+    net = _Constant([0.0, 0.0, 0.0])
+    agent = ResidualAgent(net, 1.0, layout, wheels=wheels)
+    env = gym.make(ENV)
+    obs = env.reset(seed=3, options={"rate": np.array([0.01, -0.02, 0.03])})[0]
+    assert obs[-1] != 0.0  # the entry a -1 index would have read
+    agent.for_env(env).predict(obs)
+    fed = net.fed[-1][0]
+    sl = layout.slice("wheel_momentum")
+    np.testing.assert_array_equal(fed[sl], np.zeros(4, np.float32))
+    np.testing.assert_array_equal(fed[: sl.start], obs[: sl.start].astype(np.float32))
+    orth = gym.make("ScAttitude/ReorientWheels-v0", wheels="orthogonal", wheel_initial_momentum=(2.0, -1.0, 0.5))
+    obs = orth.reset(seed=3)[0]
+    agent.for_env(orth).predict(obs)
+    cfg = orth.unwrapped.config
+    M = WheelMix.matrix_for(wheels[0], wheels[1], cfg.wheel_axes_matrix, cfg.wheel_capacity)
+    e = observation_layout(cfg).slice("wheel_momentum")
+    np.testing.assert_allclose(net.fed[-1][0][sl], M @ obs[e], rtol=1e-6, atol=1e-7)
+    assert np.any(net.fed[-1][0][sl] != 0.0)
