@@ -8,6 +8,12 @@
 # to reject the stuck wheel's torque. residual and env_groups do not combine (one base law per
 # run), so the run has Robust-v0's own 0.2 s lag only; ppo_robust.yml otherwise (history 4, wheel
 # momentum cost), log_std_init -2 as ppo_residual.yml.
+# Measured (2026-12-24, seed 0, load 3-6; --time-budget 22 --eval-freq 4e5 --no-harness
+# --checkpoint-freq 1e6 --vec-env native --output-dir runs/robust2 --run-name residual-s0):
+# fallback validation (32 Robust-v0 episodes with these kwargs, 2 s hold) 84 % at 0.4M, 88 % at
+# 0.8M, 84 % at 1.2M. Harness --episodes 9 --seed 123 on the nine robustness suites: the 0.4M best
+# model and the 1M checkpoint as the eigenaxis law on the same build (worst class 33 %, fault;
+# mean 84 %, eigenaxis 85 %).
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
