@@ -27,6 +27,17 @@
 #     1.141 (0.994), fuel 28.05: PPO first loses ~2 % against its base (the stochastic policy's
 #     optimum is gentler) and climbs back towards it;
 #   torque_margin 1.0, log_std_init -3: 0.991 (0.1M), 1.138 (0.992), 27.78: stays at its base.
+# This file, five seeds (the README's loop; 3.0M steps each in 461-698 s wall, 324-340 s CPU, 1-min
+# load 2.4-5.5 at the starts and ends, with other jobs; git revisions 6397eae, 123125f, 6aee11d x2,
+# 7bf2eb7: only comments and docs changed between them): 100 % validation success at every
+# evaluation of every seed; best validation Settle/eig 0.992 (2.0M), 0.994 (0.5M), 0.992 (1.5M),
+# 0.994 (1.1M), 0.994 (1.9M) for seeds 0-4 (the base law alone 0.9905), last 0.994-0.996.
+# Canonical `slew` of each best_model.zip: 100 % success, Settle/opt 1.139, 1.141, 1.140, 1.141,
+# 1.140 (Settle/eig 0.993, 0.995, 0.994, 0.995, 0.994), fuel 27.68-28.06 N m s (the base law alone
+# 1.137, 27.78; the eigenaxis baseline 1.165, 27.06; the optimum 42.81). Shipped: seed 0 (the best
+# validation evaluation of the five) as agents/trained/ppo-reorient-residual. So target 2 is met,
+# but by the base law's full-torque schedule: the residual PPO learnt is 0.1-0.4 % slower than its
+# base, not faster.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
