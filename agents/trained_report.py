@@ -222,8 +222,13 @@ def target_rows(
     eig_fuel: float,
     opt_fuel: float,
     orb_settle: float,
+    base: Any = None,
 ) -> list[tuple[str, str, bool | None]]:
-    """``(target, measured, met)`` rows of one agent (``met`` None: reported, not a target)."""
+    """``(target, measured, met)`` rows of one agent (``met`` None: reported, not a target).
+
+    ``base``: for a residual agent (:mod:`agents.residual`), the harness result of its base law alone
+    on the same suite; the agent then also has to be faster than that law, so that a target met by
+    the base law's own schedule is not reported as learnt."""
     success = _mean(res, "success")
     rows: list[tuple[str, str, bool | None]] = []
     if suite == "slew":
@@ -236,6 +241,18 @@ def target_rows(
                 f"{_fmt(ratio, '.3f')} (Settle/eig {_fmt(_mean(res, 'settle_ratio'), '.3f')})",
                 bool(ratio <= TARGETS["settle_ratio_opt"]),
             ),
+        ]
+        if base is not None:
+            base_ratio = _mean(base, "settle_ratio_opt")
+            rows.append(
+                (
+                    f"`slew` mean Settle/opt < its base law's alone ({_fmt(base_ratio, '.3f')}, no network): "
+                    "the residual learnt is faster",
+                    f"{_fmt(ratio, '.3f')}",
+                    bool(ratio < base_ratio),
+                )
+            )
+        rows += [
             (
                 "`slew` fuel (reported): eigenaxis, optimum",
                 f"{_fmt(fuel, '.2f')} N m s (eigenaxis {_fmt(eig_fuel, '.2f')}, optimum {_fmt(opt_fuel, '.2f')})",
@@ -369,6 +386,26 @@ def replace_section(text: str, body: str, start: str = README_START, end: str = 
     head, rest = text.split(start, 1)
     _, tail = rest.split(end, 1)
     return f"{head}{start}\n{body}\n{end}{tail}"
+
+
+def base_law_spec(cfg: dict[str, Any]) -> Any:
+    """The harness spec of a residual agent's base law alone (the ``eigenaxis`` baseline with the
+    agent's ``base_kwargs``, no network), named ``<law>-alone``; None for any other agent."""
+    res = (cfg.get("hyperparams") or {}).get("residual")
+    if not res:
+        return None
+    import dataclasses
+
+    from agents.policies import baseline_spec
+    from baselines.slew import EigenaxisSlewController
+
+    kwargs = dict(res.get("base_kwargs") or {})
+    opts = "".join(f"-{k}{v:g}" for k, v in sorted(kwargs.items()))
+    return dataclasses.replace(
+        baseline_spec(res.get("base", "eigenaxis")),
+        name=f"{res.get('base', 'eigenaxis')}{opts}-alone",
+        build=lambda env, scenario: EigenaxisSlewController.from_env(env, **kwargs),
+    )
 
 
 def _residual_lines(cfg: dict[str, Any]) -> list[str]:
@@ -577,7 +614,9 @@ def main(argv: list[str] | None = None) -> int:
         r = board.results.get(suite, {}).get(b["name"])
         if r is None:
             continue
-        rows = target_rows(r, suite, b, folder, eig_opt, eig_fuel, opt_fuel, orb_settle)
+        law = base_law_spec(cfg)
+        base = evaluate(law, suite, keep_history=False) if law is not None and suite == "slew" else None
+        rows = target_rows(r, suite, b, folder, eig_opt, eig_fuel, opt_fuel, orb_settle, base)
         if cfg["env_id"] in ROBUST_ENVS:  # the robustness targets; slew numbers reported only
             rows = [(t, m, None) if t.startswith("`slew`") else (t, m, ok) for t, m, ok in rows]
             rows = robust_rows(board, b["name"], specs) + rows

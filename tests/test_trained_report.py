@@ -52,6 +52,34 @@ def test_target_rows_slew_met_and_missed(tmp_path):
     assert [ok for _, _, ok in slow] == [False, False, None, False]  # no seeds/: no seeds row
 
 
+def test_residual_agent_must_also_beat_its_base_law_alone(tmp_path):
+    """A residual agent's Settle/opt target can be met by its base law's own schedule: the extra row
+    says whether what was learnt is faster than that law alone."""
+    budget = {"wall": "600", "cpu": "300", "n_envs": 32}
+    agent = _res(success=1.0, settle_ratio_opt=1.139, settle_ratio=0.99, fuel=27.8)
+    rows = tr.target_rows(agent, "slew", budget, tmp_path, 1.165, 27.1, 42.8, 22.4, _res(settle_ratio_opt=1.137))
+    assert [ok for _, _, ok in rows] == [True, True, False, None, True]  # Settle/opt met, not by learning
+    assert "1.137" in rows[2][0] and rows[2][1] == "1.139"
+    rows = tr.target_rows(agent, "slew", budget, tmp_path, 1.165, 27.1, 42.8, 22.4, _res(settle_ratio_opt=1.165))
+    assert rows[2][2] is True
+
+
+def test_base_law_spec_is_the_eigenaxis_law_with_the_agents_options():
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401
+
+    assert tr.base_law_spec({"hyperparams": {"gamma": 0.99}}) is None
+    cfg = {"hyperparams": {"residual": {"base": "eigenaxis", "scale": 1.0, "base_kwargs": {"torque_margin": 1.0}}}}
+    spec = tr.base_law_spec(cfg)
+    assert spec.name == "eigenaxis-torque_margin1-alone"
+    law = spec.build(gym.make("ScAttitude/Reorient-v0"), None)
+    assert type(law).__name__ == "EigenaxisSlewController" and law.torque_margin == 1.0
+    plain = tr.base_law_spec({"hyperparams": {"residual": {"base": "eigenaxis", "scale": 1.0}}})
+    assert plain.name == "eigenaxis-alone"
+    assert plain.build(gym.make("ScAttitude/Reorient-v0"), None).torque_margin == 0.95
+
+
 def test_target_rows_orbital_and_nan_is_missed(tmp_path):
     budget = {"wall": "600", "cpu": "300", "n_envs": 32}
     rows = tr.target_rows(_res(success=1.0, settle_time=20.0), "orbital", budget, tmp_path, 1.17, 1, 1, 22.4)
