@@ -13,7 +13,11 @@
 # fallback validation (32 Robust-v0 episodes with these kwargs, 2 s hold) 84 % at 0.4M, 88 % at
 # 0.8M, 84 % at 1.2M. Harness --episodes 9 --seed 123 on the nine robustness suites: the 0.4M best
 # model and the 1M checkpoint as the eigenaxis law on the same build (worst class 33 %, fault;
-# mean 84 %, eigenaxis 85 %).
+# mean 84 %, eigenaxis 85 %). The run: 4,722,720 steps in 1321 s wall, 610 s CPU; validation 84 %
+# at 1.6M, 81 % at 2.0M, 69-78 % from 2.4M, 72 % at 4.4M. Checkpoints 2M / 4M / final: mean 72 /
+# 68 / 64 %, worst 33 % (disturbance) / 11 % (fault) / 11 % (disturbance); the stuck-wheel severity
+# stays at 0 % (fault: off 100 %, stuck 0, underactuated 0). The residual learnt nothing the law
+# lacks on the harness's classes and lost some of what it has. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
