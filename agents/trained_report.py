@@ -547,6 +547,10 @@ def main(argv: list[str] | None = None) -> int:
     if is_dirty(revision):
         print(f"warning: {describe_revision(revision)}; commit first for a report meant to be shipped", file=sys.stderr)
     budgets = budget_rows(args.out)
+    for b in budgets:  # a residual agent's base law alone, scored on the same suites (its own row)
+        law = base_law_spec(yaml.safe_load((args.out / b["name"] / "config.yml").read_text()))
+        if law is not None and law.name not in {s.name for s in specs}:
+            specs.append(law)
     board = evaluate_all(
         specs,
         report_suites(b["env_id"] for b in budgets),
@@ -615,7 +619,7 @@ def main(argv: list[str] | None = None) -> int:
         if r is None:
             continue
         law = base_law_spec(cfg)
-        base = evaluate(law, suite, keep_history=False) if law is not None and suite == "slew" else None
+        base = board.results.get(suite, {}).get(law.name) if law is not None else None
         rows = target_rows(r, suite, b, folder, eig_opt, eig_fuel, opt_fuel, orb_settle, base)
         if cfg["env_id"] in ROBUST_ENVS:  # the robustness targets; slew numbers reported only
             rows = [(t, m, None) if t.startswith("`slew`") else (t, m, ok) for t, m, ok in rows]
