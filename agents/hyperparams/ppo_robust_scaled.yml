@@ -11,7 +11,10 @@
 # comments); with its Gaussian mean halved (agents.action_gain.scale_policy_mean, no training)
 # it holds there: harness --episodes 9 --seed 123, the final model (4.0M): worst class 22 %
 # (fault), mean 67 % (unscaled: worst 0 %, mean 25 %); the best model (1.2M) x0.5: mean 68 %,
-# x0.4 68 %, x0.3 65 %, x0.7 32 % (fault 0 % each). Then trained on: 2 lag-free groups, Robust-v0's
+# x0.4 68 %, x0.3 65 %, x0.7 32 % (fault 0 % each); the final model x0.35: worst 22 % (fault), mean
+# 72 %; x0.25: 22 % (disturbance), 67 %; x0.2: 11 % (disturbance), 65 %; x0.7: 0 % (delay), 32 % (same
+# command, --run-name x<K> --resume-action-scale K, load ~1, 2026-12-24): no scale reaches the
+# classical worst class (33 %). Then trained on: 2 lag-free groups, Robust-v0's
 # own 0.2 s lag, lags of 1 and 2 s, 2 steps of delay, stuck wheels (the `fault` class's middle
 # severity) and disturbances up to 0.1 N m (the `disturbance` class), all at a 10 s hold.
 # A scaled model without training: the first command's run resumed with ppo_robust.yml,
