@@ -32,15 +32,22 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 __all__ = ["GainActorCriticPolicy", "check_action_gain", "scale_policy_mean", "set_policy_std"]
 
 
+def _number_in(value: Any, name: str, lo: float, hi: float, lo_open: bool = False) -> float:
+    """``value`` as a finite float in ``[lo, hi]`` (``(lo, hi]`` with ``lo_open``), else ``ValueError``
+    naming ``name`` and the range."""
+    rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number in {rng}, got {value!r}") from None
+    if isinstance(value, bool) or not math.isfinite(v) or not ((v > lo if lo_open else v >= lo) and v <= hi):
+        raise ValueError(f"{name} must be a number in {rng}, got {value!r}")
+    return v
+
+
 def check_action_gain(value: Any, name: str = "action_gain") -> float:
     """``value`` as a float in [1, 100] (``ValueError`` naming ``name`` otherwise)."""
-    try:
-        g = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number in [1, 100], got {value!r}") from None
-    if isinstance(value, bool) or not math.isfinite(g) or not 1.0 <= g <= 100.0:
-        raise ValueError(f"{name} must be a number in [1, 100], got {value!r}")
-    return g
+    return _number_in(value, name, 1.0, 100.0)
 
 
 class GainActorCriticPolicy(ActorCriticPolicy):
@@ -77,12 +84,7 @@ def scale_policy_mean(model: Any, k: float) -> None:
     for another ``k`` or a policy without a linear ``action_net`` and a diagonal Gaussian."""
     import torch
 
-    try:
-        kk = float(k)
-    except (TypeError, ValueError):
-        raise ValueError(f"the action scale must be a number in (0, 100], got {k!r}") from None
-    if isinstance(k, bool) or not math.isfinite(kk) or not 0.0 < kk <= 100.0:
-        raise ValueError(f"the action scale must be a number in (0, 100], got {k!r}")
+    kk = _number_in(k, "the action scale", 0.0, 100.0, lo_open=True)
     policy = getattr(model, "policy", None)
     net = getattr(policy, "action_net", None)
     if not isinstance(net, torch.nn.Linear) or not isinstance(policy.action_dist, DiagGaussianDistribution):
@@ -103,12 +105,7 @@ def set_policy_std(model: Any, std: float) -> None:
     ``1/std**2``. ``ValueError`` for another ``std`` or a policy without a state-independent ``log_std``."""
     import torch
 
-    try:
-        s = float(std)
-    except (TypeError, ValueError):
-        raise ValueError(f"the policy std must be a number in (0, 1], got {std!r}") from None
-    if isinstance(std, bool) or not math.isfinite(s) or not 0.0 < s <= 1.0:
-        raise ValueError(f"the policy std must be a number in (0, 1], got {std!r}")
+    s = _number_in(std, "the policy std", 0.0, 1.0, lo_open=True)
     log_std = getattr(getattr(model, "policy", None), "log_std", None)
     if not isinstance(log_std, torch.nn.Parameter):
         raise ValueError("the policy std needs a policy with a state-independent log_std (PPO MlpPolicy)")

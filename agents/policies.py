@@ -457,6 +457,19 @@ def training_layout(env_id: str | None, env_kwargs: dict[str, Any] | None, obs_s
     return None, None
 
 
+def sliced_observation(obs: np.ndarray, indices: np.ndarray, mixes: tuple[WheelMix, ...] = ()) -> np.ndarray:
+    """The entries ``indices`` of ``obs`` (``(..., obs_dim)``; see :func:`observation_indices`): index
+    ``-1`` gives a zero, or the wheel momenta of a :class:`WheelMix` of ``mixes`` (through the body
+    momentum). A new array of ``obs``'s dtype."""
+    fed = obs[..., np.maximum(indices, 0)]
+    zero = indices < 0
+    if zero.any():
+        fed[..., zero] = 0.0
+    for mix in mixes:
+        fed[..., mix.dst] = (obs[..., mix.src].astype(np.float64) @ mix.matrix.T).astype(fed.dtype)
+    return fed
+
+
 class SlicedPolicy:
     """A trained policy fed the entries of its training observation out of another one (see
     :func:`observation_indices`; index ``-1``: a zero, or the wheel momenta of a :class:`WheelMix`
@@ -465,7 +478,6 @@ class SlicedPolicy:
     def __init__(self, policy: Any, indices: np.ndarray, obs_dim: int, mixes: tuple[WheelMix, ...] = ()):
         self.policy = policy
         self.indices = np.asarray(indices, dtype=np.intp)
-        self._zero = self.indices < 0
         self.obs_dim = int(obs_dim)
         self.mixes = tuple(mixes)
         self.name = getattr(policy, "name", type(policy).__name__)
@@ -474,11 +486,7 @@ class SlicedPolicy:
         obs = np.asarray(observation)
         if obs.shape[-1:] != (self.obs_dim,):
             raise ValueError(f"observation must have {self.obs_dim} entries per env, got shape {obs.shape}")
-        fed = obs[..., np.maximum(self.indices, 0)]
-        if self._zero.any():
-            fed[..., self._zero] = 0.0
-        for mix in self.mixes:  # wheel momenta through the body momentum (WheelMix)
-            fed[..., mix.dst] = (obs[..., mix.src].astype(np.float64) @ mix.matrix.T).astype(fed.dtype)
+        fed = sliced_observation(obs, self.indices, self.mixes)
         return self.policy.predict(fed, state, episode_start, deterministic)
 
 

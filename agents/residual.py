@@ -353,11 +353,9 @@ class ResidualPolicy:
         (:class:`agents.policies.WheelMix`: another wheel layout), as :class:`agents.policies.SlicedPolicy`."""
         if self.indices is None:
             return obs
-        core = obs[:, np.maximum(self.indices, 0)]
-        core[:, self.indices < 0] = 0.0
-        for mix in self.mixes:
-            core[:, mix.dst] = obs[:, mix.src] @ mix.matrix.T
-        return core
+        from agents.policies import sliced_observation
+
+        return sliced_observation(obs, self.indices, self.mixes)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(observation, dtype=np.float64)
