@@ -65,8 +65,77 @@ BASE_DIM = 3
 """Entries the residual wrapper appends to the observation (the base law's action)."""
 
 
-BASE_KWARGS = ("torque_margin", "rate_margin", "trim_bandwidth", "trim_damping")
+BASE_KWARGS = ("torque_margin", "rate_margin", "trim_bandwidth", "trim_damping", "capacity_margin")
 """Options of the eigenaxis law a residual agent may set (``base_kwargs``; default: the ``eigenaxis`` baseline's)."""
+
+LOOP_KWARGS = ("integral_gain", "integral_zone", "integral_limit", "wheel_loop_gain", "wheel_loop_limit")
+"""Options of the base's two optional loops (``base_kwargs`` too; :class:`BaseLoops`, default both off)."""
+
+
+@dataclass(frozen=True)
+class BaseLoops:
+    """Two optional loops around the eigenaxis law (both off by default: the law exactly).
+
+    * **integral action** on the trim's attitude error ``theta_err`` (Wie 2008, section 7.3):
+      ``M += -integral_gain J z``, ``z = integral of theta_err dt`` [rad s], integrated only once the
+      schedule has ended and while ``|theta_err| < integral_zone`` (conditional integration), not
+      into an axis whose command is saturated in the direction ``z`` would push it, and clamped to
+      ``|integral_gain (J z)_i| <= integral_limit M_max,i``. ``integral_gain`` [1/s^3]: with the
+      trim's ``J (wn^2 theta + 2 zeta wn w)`` the loop per axis is ``s^3 + 2 zeta wn g s^2 + wn^2 g s
+      + k_i g`` for an actuator delivering ``g`` times the command, stable for ``k_i < 2 zeta wn^3 g``
+      (Routh): 0.225 at the defaults (``wn = 0.5``, ``zeta = 0.9``) and ``g = 1``, 0.056 along the
+      weak direction of the 4-wheel pyramid with one wheel failed (``g = 1 - (A+ A)_kk = 0.25``).
+      It removes the trim's steady offset ``d / (J wn^2)`` under a constant disturbance ``d``.
+    * **wheel loop** (torque tracking from the measured wheel momenta; envs with wheels only): the
+      body torque the wheels delivered over the last step is ``D = -A (h_t - h_{t-1}) / dt``
+      (``h_k = I_w (a_k^T w + Omega_k)``, ``Omega_k`` from the observation); the loop adds ``c`` to
+      the command with ``c_{t+1} = c_t + wheel_loop_gain (M_{t} - D)``, ``M_t`` the body torque the
+      last action asked for (the env's action times ``M_max``, less ``c_t``), ``|c_i| <=
+      wheel_loop_limit M_max,i``. A wheel that is off or stuck leaves the pseudo-inverse
+      allocation of the env short (the pyramid with wheel ``k`` failed delivers ``M - a_k (A+ M)_k``,
+      only 0.25 of the command along ``a_k``, plus the stuck wheel's torque): the loop measures and
+      makes up the difference within one to a few steps. Without wheels it does nothing.
+    """
+
+    integral_gain: float = 0.0
+    integral_zone: float = math.radians(10.0)
+    integral_limit: float = 0.3
+    wheel_loop_gain: float = 0.0
+    wheel_loop_limit: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name, lo, hi, lo_open in (
+            ("integral_gain", 0.0, 1.0, False),
+            ("integral_zone", 0.0, math.pi, True),
+            ("integral_limit", 0.0, 1.0, False),
+            ("wheel_loop_gain", 0.0, 1.0, False),
+            ("wheel_loop_limit", 0.0, 2.0, False),
+        ):
+            v = getattr(self, name)
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            ok = ok and (v > lo if lo_open else v >= lo) and v <= hi
+            if not ok:
+                raise ValueError(f"{name} must be a number in {'(' if lo_open else '['}{lo:g}, {hi:g}], got {v!r}")
+
+    @property
+    def integral(self) -> bool:
+        return self.integral_gain > 0.0
+
+    @property
+    def wheel_loop(self) -> bool:
+        return self.wheel_loop_gain > 0.0
+
+    @property
+    def active(self) -> bool:
+        return self.integral or self.wheel_loop
+
+
+def split_base_kwargs(kw: dict[str, Any] | None) -> tuple[dict[str, float], BaseLoops]:
+    """``base_kwargs`` as (the eigenaxis law's options, :class:`BaseLoops`)."""
+    kw = dict(kw or {})
+    law = {k: float(v) for k, v in kw.items() if k in BASE_KWARGS}
+    loops = BaseLoops(**{k: float(v) for k, v in kw.items() if k in LOOP_KWARGS})
+    return law, loops
 
 
 def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
@@ -91,11 +160,14 @@ def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
     if isinstance(scale, bool) or not (0.0 < s <= 2.0):
         raise ValueError(f"{name}.scale must be a number in (0, 2], got {scale!r}")
     kw = value.get("base_kwargs") or {}
-    if not isinstance(kw, dict) or set(kw) - set(BASE_KWARGS):
-        raise ValueError(f"{name}.base_kwargs must be a mapping of {', '.join(BASE_KWARGS)}, got {kw!r}")
-    kw = {k: float(v) for k, v in kw.items()}
-    try:  # the law validates its own options (ranges)
-        EigenaxisSlewController(np.ones(3), 1.0, 1.0, 0.1, **kw)
+    if not isinstance(kw, dict) or set(kw) - set(BASE_KWARGS) - set(LOOP_KWARGS):
+        raise ValueError(
+            f"{name}.base_kwargs must be a mapping of {', '.join(BASE_KWARGS + LOOP_KWARGS)}, got {kw!r}"
+        )
+    try:
+        kw = {k: float(v) for k, v in kw.items()}
+        law, _ = split_base_kwargs(kw)  # the loops validate their options
+        EigenaxisSlewController(np.ones(3), 1.0, 1.0, 0.1, **law)  # the law validates its own (ranges)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}.base_kwargs: {exc}") from None
     out = {"base": base, "scale": s}
@@ -119,23 +191,51 @@ class _Track:
 
 
 class EigenaxisBase:
-    """:class:`~baselines.slew.EigenaxisSlewController`'s law for a batch of envs (see the module docstring).
+    """:class:`~baselines.slew.EigenaxisSlewController`'s law for a batch of envs (see the module
+    docstring), with the optional :class:`BaseLoops`.
 
-    ``controller``: the law (planning, gains, bounds). The per-env state is ``(tracks, steps)``:
-    an object array ``(n,)`` of plans tabulated on the grid and the step index ``(n,)`` of each
-    env's clock.
+    ``controller``: the law (planning, gains, bounds); ``loops``: the loops (None: off, the law
+    exactly); ``wheels``: ``(A (3, N), I_w [kg m^2], Omega_max [rad/s])`` of the env's wheels, needed
+    by the wheel loop (None: no wheels, the wheel loop does nothing). The per-env state is a tuple
+    ``(tracks, steps)``: an object array ``(n,)`` of plans tabulated on the grid and the step index
+    ``(n,)`` of each env's clock, followed, when a loop is on, by ``z`` (n, 3) [rad s], ``c`` (n, 3)
+    [N m], ``h`` (n, N) [N m s] (the wheels' momenta at the last observation), ``m`` (n, 3) [N m]
+    (the torque the last action asked for, less ``c``) and ``valid`` (n,) (``h`` and ``m`` are set).
     """
 
-    def __init__(self, controller: EigenaxisSlewController):
+    def __init__(
+        self,
+        controller: EigenaxisSlewController,
+        loops: BaseLoops | None = None,
+        wheels: tuple[NDArray, float, float] | None = None,
+    ):
         if not isinstance(controller, EigenaxisSlewController):
             raise ValueError(f"controller must be an EigenaxisSlewController, got {type(controller).__name__}")
         self.controller = controller
         self.obs_dim = int(controller.obs_dim)
+        self.loops = loops if loops is not None and loops.active else None
+        self.wheels = None
+        if wheels is not None and "wheel_momentum" in controller.obs_layout:
+            A, iw, omax = wheels
+            self.wheels = (np.asarray(A, dtype=np.float64), float(iw), float(omax))
 
     @classmethod
     def from_env(cls, env: Any, **kwargs: Any) -> EigenaxisBase:
-        """The ``eigenaxis`` baseline of ``env`` (its public config; ``kwargs`` as the controller's)."""
-        return cls(EigenaxisSlewController.from_env(env, **kwargs))
+        """The ``eigenaxis`` baseline of ``env`` (its public config; ``kwargs``: the controller's
+        options and the loops' (:data:`LOOP_KWARGS`))."""
+        law, loops = split_base_kwargs(kwargs)
+        ctl = EigenaxisSlewController.from_env(env, **law)
+        wheels = None
+        if loops.wheel_loop and getattr(ctl, "wheel_allocation", None) is not None:
+            from baselines.policy import env_config
+
+            cfg = env_config(env)
+            wheels = (np.linalg.pinv(ctl.wheel_allocation), cfg.wheel_inertia, cfg.wheel_max_speed)
+        return cls(ctl, loops, wheels)
+
+    @property
+    def n_wheels(self) -> int:
+        return 0 if self.wheels is None else self.wheels[0].shape[1]
 
     def _table(self, plan: SlewPlan, n_rows: int) -> _Track:
         ctl = self.controller
@@ -164,46 +264,108 @@ class EigenaxisBase:
         n_rows = 1 if plan.schedule is None else int(math.ceil(plan.duration / ctl.control_dt)) + 3
         return self._table(plan, n_rows)
 
-    def start(self, obs: NDArray, starts: NDArray[np.bool_], state: Any = None) -> tuple[NDArray, NDArray]:
-        """``state`` with the envs where ``starts`` replanned from ``obs`` ``(n, obs_dim)`` (clock 0);
-        ``state=None``: every env starts."""
+    def _momenta(self, parts: dict[str, NDArray]) -> NDArray[np.float64]:
+        """The wheels' absolute momenta ``h = I_w (A^T w + Omega)`` (n, N) [N m s] from the observation."""
+        A, iw, omax = self.wheels
+        return iw * (parts["w_rel"] @ A + parts["wheel_momentum"] * omax)
+
+    def start(self, obs: NDArray, starts: NDArray[np.bool_], state: Any = None) -> tuple:
+        """``state`` with the envs where ``starts`` replanned from ``obs`` ``(n, obs_dim)`` (clock 0,
+        loops reset); ``state=None``: every env starts. The wheel loop takes its measurement here
+        (the torque delivered since the last observation)."""
         obs = np.asarray(obs, dtype=np.float64)
         n = obs.shape[0]
         if state is None:
             tracks, steps = np.empty(n, dtype=object), np.zeros(n, dtype=np.int64)
             starts = np.ones(n, dtype=bool)
+            if self.loops is not None:
+                nw = self.n_wheels
+                loop = [np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, nw)), np.zeros((n, 3)), np.zeros(n, bool)]
         else:
             tracks, steps = state[0].copy(), np.array(state[1], dtype=np.int64)
+            if self.loops is not None:
+                loop = [np.array(x) for x in state[2:7]]
         for i in np.flatnonzero(starts):
             tracks[i], steps[i] = self.plan(obs[i]), 0
-        return tracks, steps
+        if self.loops is None:
+            return tracks, steps
+        z, c, h_prev, m_prev, valid = loop
+        starts = np.asarray(starts, dtype=bool)
+        z[starts], c[starts], valid[starts] = 0.0, 0.0, False
+        if self.loops.wheel_loop and self.wheels is not None:
+            ctl = self.controller
+            h = self._momenta(ctl.split(obs))
+            delivered = -(h - h_prev) @ self.wheels[0].T / ctl.control_dt
+            lim = self.loops.wheel_loop_limit * ctl.max_torque
+            c_new = np.clip(c + self.loops.wheel_loop_gain * (m_prev - delivered), -lim, lim)
+            c = np.where(valid[:, None], c_new, c)
+            h_prev = h
+        return (tracks, steps, z, c, h_prev, m_prev, valid)
 
-    def torque(self, obs: NDArray, state: tuple[NDArray, NDArray]) -> NDArray[np.float64]:
-        """The law's torque ``(n, 3)`` [N m] for ``obs`` ``(n, obs_dim)`` at each env's clock (no step)."""
-        ctl = self.controller
-        tracks, steps = state
-        parts = ctl.split(np.asarray(obs, dtype=np.float64))
-        d, w = parts["d"], parts["w_rel"]
+    def _errors(self, obs: NDArray, state: tuple) -> tuple[dict[str, NDArray], NDArray, NDArray, NDArray]:
+        """The observation's parts and ``(d_ref, w_ref, m_ff)``: each env's plan at its clock."""
+        tracks, steps = state[0], state[1]
+        parts = self.controller.split(np.asarray(obs, dtype=np.float64))
         rows = [min(int(k), tr.d_ref.shape[0] - 1) for tr, k in zip(tracks, steps)]
         d_ref = np.stack([tr.d_ref[r] for tr, r in zip(tracks, rows)])
         w_ref = np.stack([tr.w_ref[r] for tr, r in zip(tracks, rows)])
         m_ff = np.stack([tr.m_ff[r] for tr, r in zip(tracks, rows)])
+        return parts, d_ref, w_ref, m_ff
+
+    def law_torque(self, obs: NDArray, state: tuple) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The eigenaxis law's torque ``(n, 3)`` [N m] (without the loops) and the trim's attitude error
+        ``theta_err`` ``(n, 3)`` [rad]."""
+        ctl = self.controller
+        parts, d_ref, w_ref, m_ff = self._errors(obs, state)
+        d, w = parts["d"], parts["w_rel"]
         J, wn, zeta = ctl.inertia, ctl.trim_bandwidth, ctl.trim_damping
         dq = quat_canonical(quat_mul(quat_conj(d_ref), d))  # conj(L_ref) (x) L
         w_ref_b = np.einsum("nij,nj->ni", dcm(dq), w_ref)
         theta_err = 2.0 * dq[:, 1:]
         m_gyro = np.cross(w, w @ J.T) - np.cross(w_ref_b, w_ref_b @ J.T)
         m_trim = -(wn * wn * theta_err + 2.0 * zeta * wn * (w - w_ref_b)) @ J.T
-        return m_ff + m_gyro + m_trim
+        return m_ff + m_gyro + m_trim, theta_err
 
-    def action(self, obs: NDArray, state: tuple[NDArray, NDArray]) -> NDArray[np.float32]:
+    def torque(self, obs: NDArray, state: tuple) -> NDArray[np.float64]:
+        """The law's torque ``(n, 3)`` [N m] for ``obs`` ``(n, obs_dim)`` at each env's clock, with the
+        loops' terms (no step)."""
+        m, _ = self.law_torque(obs, state)
+        if self.loops is None:
+            return m
+        z, c = state[2], state[3]
+        if self.loops.integral:
+            m = m - self.loops.integral_gain * (z @ self.controller.inertia.T)
+        return m + c
+
+    def action(self, obs: NDArray, state: tuple) -> NDArray[np.float32]:
         """The law's action ``(n, 3)`` (normalised, saturated, float32 like the controller's ``predict``)."""
         return self.controller.normalise(self.torque(obs, state))
 
-    @staticmethod
-    def advance(state: tuple[NDArray, NDArray]) -> tuple[NDArray, NDArray]:
-        """``state`` one control step later."""
-        return state[0], np.asarray(state[1], dtype=np.int64) + 1
+    def advance(self, state: tuple, obs: NDArray | None = None, action: NDArray | None = None) -> tuple:
+        """``state`` one control step later; with loops, ``obs`` (n, obs_dim) is the observation the
+        step's action was computed from and ``action`` (n, 3) the env action actually sent (the
+        base's plus any residual): the integral integrates, the wheel loop remembers what was asked."""
+        steps = np.asarray(state[1], dtype=np.int64) + 1
+        if self.loops is None:
+            return state[0], steps
+        if obs is None or action is None:
+            raise ValueError("advance needs obs and the action sent when the base has loops")
+        ctl, loops = self.controller, self.loops
+        z, c, h_prev, m_prev, valid = (np.array(x) for x in state[2:7])
+        if loops.integral:
+            m_law, theta = self.law_torque(obs, state)
+            ended = np.array([int(k) >= tr.d_ref.shape[0] - 1 for tr, k in zip(state[0], state[1])])
+            m = m_law - loops.integral_gain * (z @ ctl.inertia.T) + c
+            deeper = (np.abs(m) >= ctl.max_torque) & (np.sign(m) == -np.sign(theta))
+            run = (ended & (np.linalg.norm(theta, axis=1) < loops.integral_zone))[:, None] & ~deeper
+            z = np.where(run, z + ctl.control_dt * theta, z)
+            lim = loops.integral_limit * ctl.max_torque
+            zj = np.clip(loops.integral_gain * (z @ ctl.inertia.T), -lim, lim)
+            z = np.linalg.solve(ctl.inertia, zj.T).T / loops.integral_gain
+        if loops.wheel_loop and self.wheels is not None:
+            m_prev = np.asarray(action, dtype=np.float64).reshape(-1, 3) * ctl.max_torque - c
+            valid = np.ones_like(valid)
+        return (state[0], steps, z, c, h_prev, m_prev, valid)
 
 
 def _options(base_kwargs: dict[str, float]) -> str:
@@ -245,28 +407,30 @@ class ResidualVecEnv(VecEnvWrapper):
         super().__init__(venv, observation_space=obs_space, action_space=act_space)
         self.base = base
         self.scale = float(check_residual({"scale": scale})["scale"])
-        self._state: tuple[NDArray, NDArray] | None = None
+        self._state: tuple | None = None
         self._u: NDArray | None = None
+        self._obs: NDArray | None = None
 
     def reset(self):
         obs = self.venv.reset()
         self._state = self.base.start(obs, np.ones(self.num_envs, dtype=bool))
-        self._u = self.base.action(obs, self._state)
+        self._u, self._obs = self.base.action(obs, self._state), obs
         return _augment(obs, self._u)
 
     def step_async(self, actions: NDArray) -> None:
-        self.venv.step_async(_compose(self._u, actions, self.scale))
-        self._state = self.base.advance(self._state)
+        a = _compose(self._u, actions, self.scale)
+        self.venv.step_async(a)
+        self._state = self.base.advance(self._state, self._obs, a)
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()
         for i in np.flatnonzero(dones):
             final = infos[i].get("terminal_observation")
             if final is not None:
-                one = (self._state[0][i : i + 1], self._state[1][i : i + 1])
+                one = self.base.start(final[None, :], np.zeros(1, bool), tuple(x[i : i + 1] for x in self._state))
                 infos[i]["terminal_observation"] = _augment(final, self.base.action(final[None, :], one)[0])
         self._state = self.base.start(obs, np.asarray(dones, dtype=bool), self._state)
-        self._u = self.base.action(obs, self._state)
+        self._u, self._obs = self.base.action(obs, self._state), obs
         return _augment(obs, self._u), rewards, dones, infos
 
 
@@ -326,7 +490,7 @@ class ResidualPolicy:
 
     ``indices``: the entries of the env's observation that make the network's core observation
     (:func:`agents.policies.observation_indices`; None: the whole observation). ``state`` is
-    ``(tracks, steps, net_state)``; ``episode_start`` replans an env. Batched: ``(n, obs_dim)``
+    ``(*base state, net_state)`` (:class:`EigenaxisBase`); ``episode_start`` replans an env. Batched: ``(n, obs_dim)``
     observations, or one ``(obs_dim,)``."""
 
     rest_to_rest_only = True
@@ -371,7 +535,7 @@ class ResidualPolicy:
         if state is None:
             starts, base_state, net_state = np.ones(n, dtype=bool), None, None
         else:
-            base_state, net_state = (state[0], state[1]), state[2]
+            base_state, net_state = tuple(state[:-1]), state[-1]
             starts = (
                 np.zeros(n, dtype=bool)
                 if episode_start is None
@@ -382,8 +546,8 @@ class ResidualPolicy:
         core = self._core(obs)
         r, net_state = self.net.predict(_augment(core, u), net_state, starts, deterministic)
         action = _compose(u, np.asarray(r).reshape(n, 3), self.scale)
-        tracks, steps = self.base.advance(base_state)
-        return (action[0] if single else action), (tracks, steps, net_state)
+        base_state = self.base.advance(base_state, obs, action)
+        return (action[0] if single else action), (*base_state, net_state)
 
 
 class ResidualAgent:
