@@ -285,3 +285,102 @@ def test_agent_trained_on_wheels_is_fed_zero_or_mixed_wheel_momenta_on_other_env
     e = observation_layout(cfg).slice("wheel_momentum")
     np.testing.assert_allclose(net.fed[-1][0][sl], M @ obs[e], rtol=1e-6, atol=1e-7)
     assert np.any(net.fed[-1][0][sl] != 0.0)
+
+
+# -- the base's optional loops (agents.residual.BaseLoops) --------------------------------------------
+WHEELS_ENV = "ScAttitude/ReorientWheels-v0"
+LOOPS = {"integral_gain": 0.03, "wheel_loop_gain": 0.3, "wheel_loop_limit": 0.5}
+
+
+class _Zero:
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        return np.zeros((obs.shape[0], 3), dtype=np.float32), state
+
+
+def test_loops_validate_and_default_off():
+    from agents.residual import BaseLoops, split_base_kwargs
+
+    assert not BaseLoops().active
+    law, loops = split_base_kwargs({"torque_margin": 0.6, "capacity_margin": 0.5, **LOOPS})
+    assert law == {"torque_margin": 0.6, "capacity_margin": 0.5}
+    assert loops.integral and loops.wheel_loop and loops.integral_gain == 0.03
+    spec = check_residual({"base_kwargs": {"capacity_margin": 0.5, **LOOPS}})
+    assert spec["base_kwargs"]["wheel_loop_gain"] == 0.3
+    for bad, msg in (
+        ({"integral_gain": -1.0}, "integral_gain must be"),
+        ({"wheel_loop_gain": 2.0}, "wheel_loop_gain must be"),
+        ({"integral_zone": 0.0}, "integral_zone must be"),
+        ({"capacity_margin": 0.0}, "capacity_margin"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            check_residual({"base_kwargs": bad})
+    # off: the state is the law's (tracks, steps), as before
+    envs, obs = _envs(2)
+    base = EigenaxisBase.from_env(envs[0])
+    assert base.loops is None and len(base.start(obs, np.ones(2, bool))) == 2
+
+
+def test_wheel_loop_makes_up_a_failed_wheels_shortfall():
+    """Pyramid with wheel 0 off from t = 0: the env's pseudo-inverse allocation delivers only 0.25 of
+    a command along that wheel's axis; the loop, measuring the delivered torque from the wheel
+    momenta, brings it to the requested torque (by a factor 1 - 0.5 * 0.25 per step there)."""
+    env = gym.make(WHEELS_ENV, wheels="pyramid", fault_probability=1.0, fault_actuator=0, fault_time=(0.0, 0.0))
+    base = EigenaxisBase.from_env(env, wheel_loop_gain=0.5, wheel_loop_limit=1.0)
+    assert base.loops.wheel_loop and base.n_wheels == 4
+    A = base.wheels[0]
+    obs, _ = env.reset(seed=1)
+    request = 0.3 * A[:, 0]  # along the failed wheel's axis: the weak direction
+    state, h_prev, delivered = base.start(obs[None, :], np.ones(1, bool)), None, []
+    for _ in range(60):
+        action = base.controller.normalise(request[None, :] + state[3])
+        state = base.advance(state, obs[None, :], action)
+        obs, *_ = env.step(action[0])
+        state = base.start(obs[None, :], np.zeros(1, bool), state)
+        h = base._momenta(base.controller.split(obs[None, :]))
+        if h_prev is not None:
+            delivered.append((-(h - h_prev) @ A.T / base.controller.control_dt)[0])
+        h_prev = h
+    shortfall = [float(np.linalg.norm(d - request)) for d in delivered]
+    assert shortfall[0] > 0.5 * np.linalg.norm(request)  # the allocation alone: 0.25 of it
+    assert shortfall[-1] < 1e-2 * np.linalg.norm(request)
+
+
+def test_integral_removes_the_disturbance_offset():
+    """A constant body torque of 10 % of the bound on every axis: the law's trim settles ~2 deg off
+    (outside the 1 deg tolerance), with the integral it holds inside."""
+    from agents.evaluate.runner import run_batch
+
+    def final_error(**kw):
+        env = gym.make(ENV, hold_time=60.0, disturbance_body_bias=(0.1, -0.1, 0.1))
+        policy = ResidualPolicy(_Zero(), EigenaxisBase.from_env(gym.make(ENV), **kw))
+        (res,) = run_batch(policy, [env], [{"seed": 4}], ["d"])
+        return float(np.degrees(res.history.error_angle[-1]))
+
+    assert final_error() > 1.0
+    assert final_error(integral_gain=0.03) < 0.1
+
+
+def test_wrapper_and_policy_fly_the_same_base_with_loops():
+    """Training (ResidualVecEnv over the native vector env) and scoring (ResidualPolicy) give the
+    same actions with both loops on, on a pyramid whose wheel sticks mid-slew."""
+    from sc_attitude_env.sb3 import make_sb3_vec_env
+
+    kw = dict(wheels="pyramid", hold_time=60.0, fault_probability=1.0, fault_mode="stuck", fault_stuck_level=0.2,
+              fault_time=(3.0, 6.0))  # fmt: skip
+    n = 2
+    venv = make_sb3_vec_env(WHEELS_ENV, n, 7, **kw)
+    base_kw = {"torque_margin": 0.6, "capacity_margin": 0.5, **LOOPS}
+    wrapped = ResidualVecEnv(venv, EigenaxisBase.from_env(gym.make(WHEELS_ENV, **kw), **base_kw), 1.0)
+    envs = [gym.make(WHEELS_ENV, **kw) for _ in range(n)]
+    obs = np.stack([env.reset(seed=7 + i)[0] for i, env in enumerate(envs)])
+    policy = ResidualAgent(_Zero(), 1.0, base_kwargs=base_kw).for_env(envs[0])
+    wobs = wrapped.reset()
+    state, start = None, np.ones(n, bool)
+    for _ in range(80):
+        a, state = policy.predict(obs, state, start)
+        start[:] = False
+        np.testing.assert_allclose(wobs[:, -3:], a, atol=1e-6)
+        wobs, *_ = wrapped.step(np.zeros((n, 3), dtype=np.float32))
+        obs = np.stack([env.step(a[i])[0] for i, env in enumerate(envs)])
+    assert np.any(state[3] != 0.0)  # the wheel loop acted
+    wrapped.close()

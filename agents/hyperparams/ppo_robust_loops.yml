@@ -1,0 +1,39 @@
+# PPO for the robust agent (issue 16 target 1): a residual on the eigenaxis slew law with its two
+# loops on (agents.residual.BaseLoops: integral action on the trim error, and the wheel loop that
+# tracks the delivered body torque from the measured wheel momenta), on Robust-v0 with half the
+# episodes' wheel stuck at 0.2 of its bound (the harness's `fault` stuck level; the env default is 0.5).
+#   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_loops.yml
+# Why (measured, see README "Robust agent"): the classical laws fail `fault` stuck because the
+# env's pseudo-inverse allocation delivers only 0.25 of the command along the failed wheel's axis
+# (the pyramid's A+ A has 0.75 on its diagonal), the stuck wheel's 0.2 N m acts along that very
+# axis, and the trim's offset 0.2 / (0.25 J wn^2) is ~6 deg; once the null-space momentum that the
+# stuck wheel pumps in saturates all four wheels (0.2 N m/s on each) the body freezes wherever it
+# is. The wheel loop makes up the allocation's shortfall and the stuck torque in a few steps; the
+# schedule planned with 0.6 of the torque bound and 0.5 of the wheel capacity keeps headroom for
+# braking with three wheels; the integral (gain 0.03 s^-3, under the Routh bound 0.056 of the weak
+# direction) removes the disturbance offset on torquers.
+# Memory: the base's own state (plan clock, integral, wheel loop); the network also sees the env's
+# observation history (history_length 4).
+default:
+  policy: MlpPolicy
+  n_timesteps: 1.0e+7
+  n_envs: 32
+  features: multiscale
+  normalize: {norm_obs: false, norm_reward: true}
+  n_steps: 128
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 1.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual:
+    base: eigenaxis
+    scale: 0.2
+    base_kwargs: {torque_margin: 0.6, capacity_margin: 0.5, integral_gain: 0.03, wheel_loop_gain: 0.3, wheel_loop_limit: 0.5}
+  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -2.0}
+  reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
+  env_kwargs: {history_length: 4, hold_time: 10.0, reward_torque: 0.02, reward_failure: 1000.0, fault_probability: 0.5, fault_mode: stuck, fault_stuck_level: 0.2}
+
+ScAttitude/Robust-v0: {}
