@@ -161,9 +161,7 @@ def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
         raise ValueError(f"{name}.scale must be a number in (0, 2], got {scale!r}")
     kw = value.get("base_kwargs") or {}
     if not isinstance(kw, dict) or set(kw) - set(BASE_KWARGS) - set(LOOP_KWARGS):
-        raise ValueError(
-            f"{name}.base_kwargs must be a mapping of {', '.join(BASE_KWARGS + LOOP_KWARGS)}, got {kw!r}"
-        )
+        raise ValueError(f"{name}.base_kwargs must be a mapping of {', '.join(BASE_KWARGS + LOOP_KWARGS)}, got {kw!r}")
     try:
         kw = {k: float(v) for k, v in kw.items()}
         law, _ = split_base_kwargs(kw)  # the loops validate their options
