@@ -390,22 +390,42 @@ def replace_section(text: str, body: str, start: str = README_START, end: str = 
 
 def base_law_spec(cfg: dict[str, Any]) -> Any:
     """The harness spec of a residual agent's base law alone (the ``eigenaxis`` baseline with the
-    agent's ``base_kwargs``, no network), named ``<law>-alone``; None for any other agent."""
+    agent's ``base_kwargs``, with the base's loops when they are on; no network), named
+    ``<law>-alone``; None for any other agent. Its kind is ``baseline``: the robustness targets
+    compare the agent with its base law too."""
     res = (cfg.get("hyperparams") or {}).get("residual")
     if not res:
         return None
     import dataclasses
 
     from agents.policies import baseline_spec
+    from agents.residual import ResidualAgent, split_base_kwargs
     from baselines.slew import EigenaxisSlewController
 
     kwargs = dict(res.get("base_kwargs") or {})
     opts = "".join(f"-{k}{v:g}" for k, v in sorted(kwargs.items()))
+    if split_base_kwargs(kwargs)[1].active:  # the law with its loops (agents.residual.BaseLoops), no network
+
+        def build(env: Any, scenario: Any) -> Any:
+            return ResidualAgent(_ZeroResidual(), 1.0, None, "base", kwargs).for_env(env)
+
+    else:
+
+        def build(env: Any, scenario: Any) -> Any:
+            return EigenaxisSlewController.from_env(env, **kwargs)
+
     return dataclasses.replace(
-        baseline_spec(res.get("base", "eigenaxis")),
-        name=f"{res.get('base', 'eigenaxis')}{opts}-alone",
-        build=lambda env, scenario: EigenaxisSlewController.from_env(env, **kwargs),
+        baseline_spec(res.get("base", "eigenaxis")), name=f"{res.get('base', 'eigenaxis')}{opts}-alone", build=build
     )
+
+
+class _ZeroResidual:
+    """A network whose residual is zero: a residual agent on it flies its base law alone."""
+
+    def predict(self, obs: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        import numpy as np
+
+        return np.zeros((np.shape(obs)[0], 3), dtype=np.float32), state
 
 
 def _residual_lines(cfg: dict[str, Any]) -> list[str]:

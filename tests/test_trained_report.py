@@ -7,6 +7,7 @@ import csv
 import math
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 pytest.importorskip("yaml")
@@ -78,6 +79,16 @@ def test_base_law_spec_is_the_eigenaxis_law_with_the_agents_options():
     plain = tr.base_law_spec({"hyperparams": {"residual": {"base": "eigenaxis", "scale": 1.0}}})
     assert plain.name == "eigenaxis-alone"
     assert plain.build(gym.make("ScAttitude/Reorient-v0"), None).torque_margin == 0.95
+    # with the base's loops on (agents.residual.BaseLoops): the residual policy on a zero network
+    kw = {"torque_margin": 0.6, "integral_gain": 0.03, "wheel_loop_gain": 0.3}
+    looped = tr.base_law_spec({"hyperparams": {"residual": {"base": "eigenaxis", "scale": 0.2, "base_kwargs": kw}}})
+    assert looped.kind == "baseline" and looped.name.endswith("-alone")
+    env = gym.make("ScAttitude/ReorientWheels-v0", wheels="pyramid")
+    policy = looped.build(env, None)
+    assert policy.base.loops.wheel_loop and policy.base.controller.torque_margin == 0.6
+    obs, _ = env.reset(seed=0)
+    a, state = policy.predict(obs)
+    assert a.shape == (3,) and np.all(np.abs(a) <= 1.0)
 
 
 def test_target_rows_orbital_and_nan_is_missed(tmp_path):
