@@ -30,6 +30,12 @@ reference (attitude, rate, step-averaged feedforward torque) is tabulated on the
 the plan is made, and the trim is computed in NumPy over the batch; the tests check it against
 ``EigenaxisSlewController.predict`` step by step. Train with the hyperparameter
 ``residual: {base: eigenaxis, scale: s}`` (:mod:`agents.train`, PPO only).
+
+The base may carry two loops (:class:`BaseLoops`, ``base_kwargs`` :data:`LOOP_KWARGS`, both off by
+default): integral action on the trim error, and a wheel loop that measures the body torque the
+wheels delivered (from the observed wheel momenta) and makes up the shortfall of a failed or stuck
+wheel. Their states ride in the base's state next to the plan; with both off the base is the law
+exactly.
 """
 
 from __future__ import annotations
