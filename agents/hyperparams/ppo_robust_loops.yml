@@ -14,6 +14,29 @@
 # direction) removes the disturbance offset on torquers.
 # Memory: the base's own state (plan clock, integral, wheel loop); the network also sees the env's
 # observation history (history_length 4).
+# Measured (2026-12-24, load 3-7, canonical robustness suites, 30 episodes per class:
+#   python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels fault robust
+#     --policy <zip> --no-plots --no-optimal):
+# - the base alone (the run's model with its action head zeroed: the untrained residual, which flies
+#   the base exactly; tests/test_residual.py): worst class 63 % (fault: off 100, stuck 90, under 0),
+#   mean 92 %; every other class 100 % except noise 67 % (x50: 0, as every classical law); every
+#   middle severity 100 % except fault stuck 90 %. The eigenaxis baseline: worst 33 % (stuck 0).
+# - seed 0 (git 62bdbfe; the command above plus --seed 0 --time-budget 25 --eval-freq 4e5
+#   --no-harness --checkpoint-freq 1e6 --vec-env native --output-dir runs/robust3 --run-name loops-s0):
+#   6,180,928 steps in 1500 s wall / 801 s CPU. Fallback validation (32 Robust-v0 episodes, these
+#   kwargs) 100 % at 0.4/0.8/2.0-3.2M, 97 % at 1.2/1.6M and from 3.6M. best_model (0.8M): worst 60 %
+#   (fault, stuck 80), mean 92 %; final (6.2M): worst 63 % (fault, stuck 90), mean 91 %, authority
+#   87 % (0.3: 60), hold RMS 10-60 % above the base's. The residual learnt nothing the base lacks on
+#   the harness's classes and lost a little: not shipped.
+# - base variants on `fault` (same scenarios, zero residual): the wheel loop alone (gain 0.3, limit
+#   0.5): stuck 60 %; + capacity_margin 0.5: 80 %; + torque_margin 0.6: 90 % (0.4-0.6 alike; gain
+#   0.5 / limit 1.0 no change). The integral alone (gain 0.03, 10 deg zone) takes `disturbance` from
+#   67 to 100 % and leaves lag/delay/authority/inertia at 100 %; gain 0.08 (over the weak
+#   direction's Routh bound 0.056) puts the pyramid with a wheel off into a limit cycle (off 0 %).
+# - the stuck scenario still failed (fault-stuck-002) looks infeasible for a body-torque command: the
+#   wheel sticks at 6 s with 134 deg to go at 9 deg/s, three wheels through the env's pseudo-inverse
+#   allocation brake at ~0.2 N m along the weak axis, and the null-space momentum saturates all four
+#   wheels at ~33 s; every policy scored so far fails it.
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
