@@ -384,3 +384,18 @@ def test_wrapper_and_policy_fly_the_same_base_with_loops():
         obs = np.stack([env.step(a[i])[0] for i, env in enumerate(envs)])
     assert np.any(state[3] != 0.0)  # the wheel loop acted
     wrapped.close()
+
+
+def test_ppo_robust_loops_config_resolves_and_builds_its_base():
+    """The measured robust-residual config stays valid: its base on Robust-v0 (history 4) has both loops."""
+    from agents import train
+
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", "ScAttitude/Robust-v0", "--hyperparams-file",
+         str(train.HYPERPARAMS_DIR / "ppo_robust_loops.yml")]
+    )  # fmt: skip
+    cfg = train.resolve(args)
+    res = cfg["hyperparams"]["residual"]
+    assert res["scale"] == 0.2 and cfg["env_kwargs"]["fault_stuck_level"] == 0.2
+    base = train.check_residual_base(cfg["env_id"], cfg["env_kwargs"], res)
+    assert base.loops.integral and base.loops.wheel_loop and base.n_wheels == 4

@@ -36,7 +36,8 @@
 # - the stuck scenario still failed (fault-stuck-002) looks infeasible for a body-torque command: the
 #   wheel sticks at 6 s with 134 deg to go at 9 deg/s, three wheels through the env's pseudo-inverse
 #   allocation brake at ~0.2 N m along the weak axis, and the null-space momentum saturates all four
-#   wheels at ~33 s; every policy scored so far fails it.
+#   wheels at ~33 s; every policy traced on it fails it (eigenaxis, pid, ppo-reorient-fast, sac-reorient,
+#   this base).
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
