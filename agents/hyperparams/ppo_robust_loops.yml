@@ -38,6 +38,10 @@
 #   allocation brake at ~0.2 N m along the weak axis, and the null-space momentum saturates all four
 #   wheels at ~33 s; every policy traced on it fails it (eigenaxis, pid, ppo-reorient-fast, sac-reorient,
 #   this base).
+# - the underactuated severity (3 orthogonal wheels, one off): the off wheel keeps its momentum h_k,
+#   so the body ends turning at h_k / J_kk about that axis (measured on the base, all 10: rate at
+#   the end = -h_k / J_kk, 0.3-7 deg/s); only fault-under-007 (h_k 0.04 N m s) can come to rest (the
+#   base stops 9 deg off). The `fault` class's ceiling is therefore ~63-67 % for any policy.
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
