@@ -38,6 +38,7 @@ __all__ = [
     "harness_evaluate",
     "HarnessEvalCallback",
     "LogStdCeiling",
+    "FreezeActor",
 ]
 
 TRAINING_ONLY_FIELDS = frozenset(
@@ -347,6 +348,38 @@ class LogStdCeiling(BaseCallback):
         with torch.no_grad():
             log_std = self.model.policy.log_std
             log_std.clamp_(max=self.ceiling(self.num_timesteps))
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class FreezeActor(BaseCallback):
+    """Keep a PPO policy's actor (the Gaussian mean's parameters and ``log_std``) fixed for the first
+    ``n_steps`` env steps, so that only the critic learns: a warm-up for the value function of a
+    cloned actor (:mod:`agents.pretrain`), whose first policy updates would otherwise follow the
+    advantages of an untrained critic. From ``n_steps`` on the actor trains as usual (checked
+    before each rollout, so the switch happens at the first rollout that starts after it)."""
+
+    def __init__(self, n_steps: float, verbose: int = 0):
+        super().__init__(verbose)
+        self.n_steps = float(n_steps)
+
+    def _set(self, trainable: bool) -> None:
+        from agents.pretrain import _actor_parameters
+
+        policy = self.model.policy
+        for p in [*_actor_parameters(policy), policy.log_std]:
+            p.requires_grad_(trainable)
+
+    def _on_training_start(self) -> None:
+        if not hasattr(self.model.policy, "log_std") or getattr(self.model, "use_sde", False):
+            raise ValueError("freeze_actor_steps needs a PPO policy with a diagonal Gaussian (use_sde false)")
+
+    def _on_rollout_start(self) -> None:
+        self._set(self.num_timesteps >= self.n_steps)
+
+    def _on_training_end(self) -> None:
+        self._set(True)
 
     def _on_step(self) -> bool:
         return True

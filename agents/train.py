@@ -85,6 +85,7 @@ SPECIAL_KEYS = (
     "env_groups",
     "log_std_ceiling",
     "residual",
+    "pretrain",
 )
 ACTIVATIONS = ("tanh", "relu", "elu", "leaky_relu", "silu")
 FEATURES = ("multiscale",)
@@ -257,9 +258,15 @@ def _hp_checks() -> dict[str, Any]:
 
         return check_residual(value, name)
 
+    def pretrain(value, name):
+        from agents.pretrain import check_pretrain
+
+        return check_pretrain(value, name)
+
     return {
         "action_gain": action_gain,
         "residual": residual,
+        "pretrain": pretrain,
         "log_std_ceiling": log_std_ceiling,
         "n_timesteps": pos,
         "n_envs": count(1),
@@ -559,6 +566,39 @@ def check_residual_base(env_id: str, env_kwargs: dict[str, Any], spec: dict[str,
         env.close()
 
 
+def check_pretrain_config(
+    algo: str, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, Any], staged_groups: bool = False
+) -> None:
+    """:class:`ConfigError` unless ``pretrain`` (:mod:`agents.pretrain`) suits the run: PPO with a
+    diagonal Gaussian, a pure policy (no ``residual``, one env config: no ``env_groups``), raw
+    observations (``norm_obs`` off: the clone is fitted on the env's observation), a rest-to-rest
+    inertial env the expert applies to, and CasADi installed."""
+    if algo != "ppo" or hp.get("use_sde"):
+        raise ConfigError("pretrain is for PPO with a diagonal Gaussian (use_sde false)")
+    if hp.get("residual") is not None:
+        raise ConfigError("hyperparameters pretrain and residual cannot be combined (the expert is cloned as a pure policy)")
+    if hp.get("env_groups") or staged_groups:
+        raise ConfigError("hyperparameters pretrain and env_groups cannot be combined (one expert data set per run)")
+    norm = hp.get("normalize", False)
+    if norm is True or (isinstance(norm, dict) and norm.get("norm_obs", True)):
+        raise ConfigError("pretrain needs normalize.norm_obs false (the clone is fitted on the raw observation)")
+    from baselines.optimal import INSTALL_HINT, is_available
+
+    if not is_available():
+        raise ConfigError(f"pretrain (expert optimal) needs CasADi: {INSTALL_HINT}")
+    import gymnasium as gym
+
+    from baselines.optimal import OptimalSlewController
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        OptimalSlewController.from_env(env)
+    except ValueError as exc:
+        raise ConfigError(f"pretrain: the optimal expert does not suit {env_id}: {exc}") from None
+    finally:
+        env.close()
+
+
 def residual_env(venv, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, Any]):
     """``venv`` wrapped in :class:`agents.residual.ResidualVecEnv` (the base law built from one env of
     the training config) when ``hp`` has ``residual``; outside the reward shaping, which sees the
@@ -733,6 +773,8 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     staged_groups = any(isinstance(st, dict) and "env_groups" in st for st in hp.get("curriculum") or [])
     if hp.get("residual") is not None and (hp.get("env_groups") or staged_groups):
         raise ConfigError("hyperparameters residual and env_groups cannot be combined (one base law per run)")
+    if hp.get("pretrain") is not None:
+        check_pretrain_config(algo, args.env, env_kwargs, hp, staged_groups)
     if "env_groups" in hp:
         hp["env_groups"] = check_env_groups(args.env, env_kwargs, hp["env_groups"], n_envs)
     hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps, n_envs)
@@ -814,6 +856,13 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
             verbose=args.verbose,
             **sb3_kwargs(cfg["algo"], hp),
         )
+    pretrain_record = None
+    if hp.get("pretrain") is not None and args.resume is None:
+        from agents.pretrain import pretrain_model
+
+        pretrain_record = pretrain_model(model, cfg["env_id"], cfg["env_kwargs"], hp["pretrain"], seed=cfg["seed"])
+        print(f"[pretrain] {pretrain_record}", flush=True)
+        model.save(run_dir / "pretrained_model.zip")
     revision = git_revision()
     command = command_line("agents.train", argv)
     config_out = {
@@ -831,6 +880,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         "resumed_from": str(args.resume) if args.resume else None,
         **({"resume_action_scale": float(args.resume_action_scale)} if args.resume_action_scale is not None else {}),
         **({"resume_std": float(args.resume_std)} if args.resume_std is not None else {}),
+        **({"pretrain": pretrain_record} if pretrain_record is not None else {}),
         "python": platform.python_version(),
         "torch": str(torch.__version__),
         "stable_baselines3": __import__("stable_baselines3").__version__,
@@ -867,6 +917,10 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
                 save_replay_buffer=False,
             )
         )
+    if hp.get("pretrain") is not None and hp["pretrain"]["freeze_actor_steps"] > 0:
+        from agents.callbacks import FreezeActor
+
+        callbacks.append(FreezeActor(hp["pretrain"]["freeze_actor_steps"]))
     if hp.get("log_std_ceiling") is not None:
         from agents.callbacks import LogStdCeiling
 

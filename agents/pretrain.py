@@ -1,0 +1,253 @@
+"""Behaviour cloning from the time-optimal manoeuvre, as a warm start for PPO (``pretrain`` hyperparameter).
+
+The minimum-time rest-to-rest reorientation is an autonomous problem, so its optimal control is a
+feedback ``u*(d, w)`` of the state alone: a memoryless policy on the env's observation can
+represent it. This module builds a data set of that feedback and fits the PPO actor's Gaussian
+mean to it by supervised regression before reinforcement learning starts (distillation; Ross &
+Bagnell's DAgger / Laskey et al. 2017's DART for the noise):
+
+* :func:`expert_dataset`: ``n_slews`` episodes of the training env (its config, its own reset
+  distribution, seeded ``seed_offset + i``: not the harness's suites), each planned once by
+  :class:`baselines.optimal.OptimalSlewController` (CasADi/IPOPT on the env's control grid,
+  cached on disk) and flown ``len(noise)`` times: once per entry of ``noise``, the env's action
+  being the expert's plus Gaussian noise of that standard deviation (DART-style: the states
+  visited drift off the plan, and the label there is the expert's correction: its plan torque
+  plus its trim, then the capture law once the plan is over). Pairs ``(observation, expert
+  action)``, the action normalised to ``[-1, 1]``.
+* :func:`behaviour_clone`: Adam on the mean squared error between the actor's Gaussian mean and
+  the expert's action (the critic and ``log_std`` are not touched). PPO then fine-tunes the
+  cloned actor with the run's reward (``agents.train``: the hyperparameter ``pretrain``; the
+  cloned model is saved as ``pretrained_model.zip`` in the run folder before PPO starts).
+
+The figures (solve and fit times, the cloned policy's and the fine-tuned agent's scores) are in
+``agents/hyperparams/ppo_optimal.yml`` with the commands that reproduce them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["PRETRAIN_KEYS", "ExpertData", "behaviour_clone", "check_pretrain", "expert_dataset", "pretrain_model"]
+
+PRETRAIN_KEYS = {
+    "expert": "optimal",
+    "n_slews": 300,
+    "noise": [0.0, 0.1, 0.3],
+    "seed_offset": 1_000_000,
+    "epochs": 60,
+    "batch_size": 256,
+    "learning_rate": 1.0e-3,
+    "freeze_actor_steps": 0,
+}
+"""The keys of the ``pretrain`` hyperparameter and their defaults.
+
+``expert`` the policy imitated (``optimal``: :class:`baselines.optimal.OptimalSlewController`);
+``n_slews`` training-env episodes planned; ``noise`` the action-noise standard deviations, one
+flight per entry and slew (0: the expert's own flight); ``seed_offset`` the env seed of the first
+slew; ``epochs``, ``batch_size``, ``learning_rate`` the regression's; ``freeze_actor_steps``: PPO
+leaves the cloned actor (its network and ``log_std``) unchanged for this many env steps, so that
+the critic learns the cloned policy's values first (:class:`agents.callbacks.FreezeActor`)."""
+
+EXPERTS = ("optimal",)
+
+
+def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
+    """``None``, or the ``pretrain`` mapping with its defaults filled in (:data:`PRETRAIN_KEYS`);
+    ``ValueError`` naming ``name`` and the offending key."""
+    if value is None:
+        return None
+    if not isinstance(value, dict) or set(value) - set(PRETRAIN_KEYS):
+        raise ValueError(f"{name} must be a mapping of {', '.join(PRETRAIN_KEYS)}, got {value!r}")
+    out = {**PRETRAIN_KEYS, **value}
+    if out["expert"] not in EXPERTS:
+        raise ValueError(f"{name}.expert must be one of {', '.join(EXPERTS)}, got {out['expert']!r}")
+
+    def integer(key: str, lo: int) -> int:
+        v = out[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or int(v) < lo:
+            raise ValueError(f"{name}.{key} must be an integer >= {lo}, got {v!r}")
+        return int(v)
+
+    for key, lo in (("n_slews", 1), ("seed_offset", 0), ("epochs", 0), ("batch_size", 1), ("freeze_actor_steps", 0)):
+        out[key] = integer(key, lo)
+    noise = out["noise"]
+    if not isinstance(noise, (list, tuple)) or not noise:
+        raise ValueError(f"{name}.noise must be a non-empty list of standard deviations >= 0, got {noise!r}")
+    try:
+        out["noise"] = [float(s) for s in noise]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}.noise must be a list of numbers >= 0, got {noise!r}") from None
+    if not all(math.isfinite(s) and s >= 0.0 for s in out["noise"]):
+        raise ValueError(f"{name}.noise must be a list of numbers >= 0, got {noise!r}")
+    try:
+        lr = float(out["learning_rate"])
+    except (TypeError, ValueError):
+        lr = math.nan
+    if not (math.isfinite(lr) and lr > 0.0):
+        raise ValueError(f"{name}.learning_rate must be a number > 0, got {out['learning_rate']!r}")
+    out["learning_rate"] = lr
+    return out
+
+
+@dataclass
+class ExpertData:
+    """The cloning data set: ``obs`` (n, obs_dim) float32, ``actions`` (n, 3) float32 in [-1, 1]
+    (the expert's, at each visited state), and how it was made: ``episodes`` flown, of which
+    ``successes`` ended in success, ``solve_cpu_s`` / ``cpu_s`` process CPU time of the plans and
+    of the whole build [s]."""
+
+    obs: NDArray[np.float32]
+    actions: NDArray[np.float32]
+    episodes: int
+    successes: int
+    solve_cpu_s: float
+    cpu_s: float
+
+    def summary(self) -> str:
+        return (
+            f"{self.obs.shape[0]} pairs from {self.episodes} episodes ({self.successes} successes), "
+            f"plans {self.solve_cpu_s:.0f} s CPU, build {self.cpu_s:.0f} s CPU"
+        )
+
+
+def expert_dataset(
+    env_id: str,
+    env_kwargs: dict[str, Any] | None = None,
+    *,
+    n_slews: int = PRETRAIN_KEYS["n_slews"],
+    noise: list[float] | tuple[float, ...] = tuple(PRETRAIN_KEYS["noise"]),
+    seed_offset: int = PRETRAIN_KEYS["seed_offset"],
+    rng_seed: int = 0,
+    cache: Any = True,
+    max_steps: int | None = None,
+) -> ExpertData:
+    """Fly the minimum-time expert on ``n_slews`` episodes of ``env_id`` (see the module docstring).
+
+    Episode ``i`` is the env's reset with seed ``seed_offset + i``; flight ``j`` of it adds
+    ``N(0, noise[j]^2)`` to every action (drawn from ``default_rng(rng_seed)``, in order) and is
+    clipped to the action box. ``cache``: the optimiser's disk cache (``True``: the default
+    directory). ``max_steps``: an episode's cap (default: the env's time limit). Needs CasADi (or
+    a cache holding every plan)."""
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401  (registers the envs)
+    from baselines.optimal import OptimalSlewController
+
+    c0 = time.process_time()
+    env = gym.make(env_id, **(env_kwargs or {}))
+    limit = max_steps or getattr(env.spec, "max_episode_steps", None) or 500
+    expert = OptimalSlewController.from_env(env, cache=cache)
+    rng = np.random.default_rng(rng_seed)
+    obs_out: list[NDArray] = []
+    act_out: list[NDArray] = []
+    episodes = successes = 0
+    solve_cpu = 0.0
+    try:
+        for i in range(int(n_slews)):
+            for sigma in noise:
+                obs, _ = env.reset(seed=int(seed_offset) + i)
+                t = time.process_time()
+                action, state = expert.predict(obs, None, np.array([True]), True)
+                solve_cpu += time.process_time() - t
+                for _ in range(limit):
+                    obs_out.append(np.asarray(obs, dtype=np.float32))
+                    act_out.append(np.asarray(action, dtype=np.float32))
+                    flown = action if sigma == 0.0 else np.clip(action + sigma * rng.standard_normal(3), -1.0, 1.0)
+                    obs, _, terminated, truncated, info = env.step(np.asarray(flown, dtype=np.float32))
+                    if terminated or truncated:
+                        successes += bool(info.get("is_success", False))
+                        break
+                    action, state = expert.predict(obs, state, np.array([False]), True)
+                episodes += 1
+    finally:
+        env.close()
+    return ExpertData(
+        np.stack(obs_out).astype(np.float32),
+        np.stack(act_out).astype(np.float32),
+        episodes,
+        successes,
+        solve_cpu,
+        time.process_time() - c0,
+    )
+
+
+def _actor_parameters(policy: Any) -> list[Any]:
+    """The parameters that make the Gaussian mean: the actor's MLP and ``action_net``, and the actor's
+    own features extractor (not one shared with the critic); not the critic's nor ``log_std``."""
+    params = list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters())
+    if not getattr(policy, "share_features_extractor", True):
+        params += list(policy.pi_features_extractor.parameters())
+    return params
+
+
+def behaviour_clone(
+    policy: Any,
+    data: ExpertData,
+    *,
+    epochs: int = PRETRAIN_KEYS["epochs"],
+    batch_size: int = PRETRAIN_KEYS["batch_size"],
+    learning_rate: float = PRETRAIN_KEYS["learning_rate"],
+    seed: int = 0,
+) -> list[float]:
+    """Fit ``policy``'s Gaussian mean (an SB3 ``ActorCriticPolicy``, e.g. PPO's ``model.policy``) to
+    ``data.actions`` on ``data.obs`` by mean squared error (Adam, ``epochs`` passes of minibatches of
+    ``batch_size``, shuffled by ``torch.Generator().manual_seed(seed)``). Returns the mean loss of
+    each epoch. Only the actor's mean moves (:func:`_actor_parameters`)."""
+    import torch
+
+    obs = torch.as_tensor(data.obs, dtype=torch.float32)
+    target = torch.as_tensor(data.actions, dtype=torch.float32)
+    params = _actor_parameters(policy)
+    opt = torch.optim.Adam(params, lr=float(learning_rate))
+    gen = torch.Generator().manual_seed(int(seed))
+    n = obs.shape[0]
+    losses: list[float] = []
+    policy.set_training_mode(True)
+    for _ in range(int(epochs)):
+        perm = torch.randperm(n, generator=gen)
+        total = 0.0
+        for start in range(0, n, int(batch_size)):
+            idx = perm[start : start + int(batch_size)]
+            mean = policy.get_distribution(obs[idx]).distribution.mean
+            loss = torch.mean((mean - target[idx]) ** 2)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) * idx.shape[0]
+        losses.append(total / n)
+    policy.set_training_mode(False)
+    return losses
+
+
+def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: dict[str, Any], seed: int = 0) -> dict:
+    """Clone the expert of ``spec`` (a :func:`check_pretrain` mapping) into ``model.policy`` (PPO)
+    on the training config ``(env_id, env_kwargs)``; returns a record for the run's ``config.yml``
+    (data set size and successes, CPU times, first and last epoch loss)."""
+    c0 = time.process_time()
+    data = expert_dataset(
+        env_id, env_kwargs, n_slews=spec["n_slews"], noise=spec["noise"], seed_offset=spec["seed_offset"], rng_seed=seed
+    )
+    losses = behaviour_clone(
+        model.policy,
+        data,
+        epochs=spec["epochs"],
+        batch_size=spec["batch_size"],
+        learning_rate=spec["learning_rate"],
+        seed=seed,
+    )
+    return {
+        "pairs": int(data.obs.shape[0]),
+        "episodes": data.episodes,
+        "expert_successes": data.successes,
+        "plans_cpu_s": round(data.solve_cpu_s, 1),
+        "data_cpu_s": round(data.cpu_s, 1),
+        "cpu_s": round(time.process_time() - c0, 1),
+        "loss_first": round(losses[0], 6) if losses else None,
+        "loss_last": round(losses[-1], 6) if losses else None,
+    }
