@@ -44,6 +44,11 @@ PRETRAIN_KEYS = {
     "batch_size": 256,
     "learning_rate": 1.0e-3,
     "freeze_actor_steps": 0,
+    "expert_kwargs": {},
+    "dagger_rounds": 0,
+    "dagger_slews": 40,
+    "dagger_every": 8,
+    "dagger_seed_offset": 2_000_000,
 }
 """The keys of the ``pretrain`` hyperparameter and their defaults.
 
@@ -52,7 +57,14 @@ PRETRAIN_KEYS = {
 flight per entry and slew (0: the expert's own flight); ``seed_offset`` the env seed of the first
 slew; ``epochs``, ``batch_size``, ``learning_rate`` the regression's; ``freeze_actor_steps``: PPO
 leaves the cloned actor (its network and ``log_std``) unchanged for this many env steps, so that
-the critic learns the cloned policy's values first (:class:`agents.callbacks.FreezeActor`)."""
+the critic learns the cloned policy's values first (:class:`agents.callbacks.FreezeActor`);
+``expert_kwargs`` options of the expert among :data:`EXPERT_KWARGS` (its trim and capture law's
+``trim_bandwidth`` [rad/s] and ``trim_damping``: the labels off the plan); ``dagger_rounds``
+rounds of :func:`dagger_dataset` after the first fit, each on ``dagger_slews`` episodes (seeds
+``dagger_seed_offset + round * dagger_slews + i``) replanned every ``dagger_every`` steps, the
+fit continued for ``epochs`` on all the data so far after each."""
+
+EXPERT_KWARGS = ("trim_bandwidth", "trim_damping")
 
 EXPERTS = ("optimal",)
 
@@ -74,7 +86,17 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
             raise ValueError(f"{name}.{key} must be an integer >= {lo}, got {v!r}")
         return int(v)
 
-    for key, lo in (("n_slews", 1), ("seed_offset", 0), ("epochs", 0), ("batch_size", 1), ("freeze_actor_steps", 0)):
+    for key, lo in (
+        ("n_slews", 1),
+        ("seed_offset", 0),
+        ("epochs", 0),
+        ("batch_size", 1),
+        ("freeze_actor_steps", 0),
+        ("dagger_rounds", 0),
+        ("dagger_slews", 1),
+        ("dagger_every", 1),
+        ("dagger_seed_offset", 0),
+    ):
         out[key] = integer(key, lo)
     noise = out["noise"]
     if not isinstance(noise, (list, tuple)) or not noise:
@@ -92,6 +114,18 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
     if not (math.isfinite(lr) and lr > 0.0):
         raise ValueError(f"{name}.learning_rate must be a number > 0, got {out['learning_rate']!r}")
     out["learning_rate"] = lr
+    kw = out["expert_kwargs"] or {}
+    if not isinstance(kw, dict) or set(kw) - set(EXPERT_KWARGS):
+        raise ValueError(f"{name}.expert_kwargs must be a mapping of {', '.join(EXPERT_KWARGS)}, got {kw!r}")
+    out["expert_kwargs"] = {}
+    for key, v in kw.items():
+        try:
+            f = float(v)
+        except (TypeError, ValueError):
+            f = math.nan
+        if isinstance(v, bool) or not (math.isfinite(f) and f > 0.0):
+            raise ValueError(f"{name}.expert_kwargs.{key} must be a number > 0, got {v!r}")
+        out["expert_kwargs"][key] = f
     return out
 
 
@@ -126,6 +160,7 @@ def expert_dataset(
     rng_seed: int = 0,
     cache: Any = True,
     max_steps: int | None = None,
+    expert_kwargs: dict[str, float] | None = None,
 ) -> ExpertData:
     """Fly the minimum-time expert on ``n_slews`` episodes of ``env_id`` (see the module docstring).
 
@@ -133,7 +168,7 @@ def expert_dataset(
     ``N(0, noise[j]^2)`` to every action (drawn from ``default_rng(rng_seed)``, in order) and is
     clipped to the action box. ``cache``: the optimiser's disk cache (``True``: the default
     directory). ``max_steps``: an episode's cap (default: the env's time limit). Needs CasADi (or
-    a cache holding every plan)."""
+    a cache holding every plan). ``expert_kwargs``: options of the expert's controller."""
     import gymnasium as gym
 
     import sc_attitude_env  # noqa: F401  (registers the envs)
@@ -142,7 +177,7 @@ def expert_dataset(
     c0 = time.process_time()
     env = gym.make(env_id, **(env_kwargs or {}))
     limit = max_steps or getattr(env.spec, "max_episode_steps", None) or 500
-    expert = OptimalSlewController.from_env(env, cache=cache)
+    expert = OptimalSlewController.from_env(env, cache=cache, **(expert_kwargs or {}))
     rng = np.random.default_rng(rng_seed)
     obs_out: list[NDArray] = []
     act_out: list[NDArray] = []
@@ -174,6 +209,76 @@ def expert_dataset(
         successes,
         solve_cpu,
         time.process_time() - c0,
+    )
+
+
+def dagger_dataset(
+    policy: Any,
+    env_id: str,
+    env_kwargs: dict[str, Any] | None = None,
+    *,
+    n_slews: int = 50,
+    every: int = 5,
+    seed_offset: int = 2_000_000,
+    cache: Any = True,
+    max_steps: int | None = None,
+    expert_kwargs: dict[str, float] | None = None,
+) -> ExpertData:
+    """One DAgger round (Ross, Gordon & Bagnell 2011): the states ``policy`` visits, labelled by the expert.
+
+    ``policy`` (anything with SB3's ``predict``, deterministic) flies ``n_slews`` episodes of the
+    env (seeds ``seed_offset + i``); every ``every`` steps the expert plans the minimum-time
+    manoeuvre from the state reached (:meth:`baselines.optimal.OptimalSlewController.plan`, a
+    non-zero initial rate included), and every node of that plan becomes a pair: the node's
+    observation (error quaternion, scaled rate) and the plan's torque there, normalised. So the
+    clone learns what the optimum does from where it actually goes (e.g. when it brakes too
+    early), not only near the expert's own flights. Reorient-v0's observation only (error
+    quaternion and rate: the nodes' observations are built from the planned states)."""
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401  (registers the envs)
+    from baselines.optimal import OptimalSlewController
+    from sc_attitude_env.core.quaternion import quat_canonical
+
+    c0 = time.process_time()
+    env = gym.make(env_id, **(env_kwargs or {}))
+    limit = max_steps or getattr(env.spec, "max_episode_steps", None) or 500
+    expert = OptimalSlewController.from_env(env, cache=cache, **(expert_kwargs or {}))
+    lay = expert.obs_layout
+    if expert.obs_dim != lay.error_quaternion.stop - lay.error_quaternion.start + 3:
+        env.close()
+        raise ValueError(f"dagger_dataset: {env_id}'s observation has more than the error quaternion and rate")
+    obs_out: list[NDArray] = []
+    act_out: list[NDArray] = []
+    episodes = successes = 0
+    solve_cpu = 0.0
+    try:
+        for i in range(int(n_slews)):
+            obs, _ = env.reset(seed=int(seed_offset) + i)
+            for k in range(limit):
+                if k % int(every) == 0:
+                    t = time.process_time()
+                    plan = expert.plan(obs)
+                    solve_cpu += time.process_time() - t
+                    if plan.n_intervals:
+                        x = plan.states[: plan.n_intervals]
+                        o = np.zeros((x.shape[0], expert.obs_dim), dtype=np.float32)
+                        o[:, lay.error_quaternion] = quat_canonical(x[:, :4])
+                        o[:, lay.rate] = x[:, 4:7] / expert.max_rate
+                        obs_out.append(o)
+                        act_out.append(np.clip(plan.torques / expert.max_torque, -1.0, 1.0).astype(np.float32))
+                action, _ = policy.predict(np.asarray(obs, dtype=np.float32), deterministic=True)
+                obs, _, terminated, truncated, info = env.step(np.asarray(action, dtype=np.float32))
+                if terminated or truncated:
+                    successes += bool(info.get("is_success", False))
+                    break
+            episodes += 1
+    finally:
+        env.close()
+    if not obs_out:
+        obs_out, act_out = [np.zeros((0, expert.obs_dim), np.float32)], [np.zeros((0, 3), np.float32)]
+    return ExpertData(
+        np.concatenate(obs_out), np.concatenate(act_out), episodes, successes, solve_cpu, time.process_time() - c0
     )
 
 
@@ -231,22 +336,46 @@ def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: di
     (data set size and successes, CPU times, first and last epoch loss)."""
     c0 = time.process_time()
     data = expert_dataset(
-        env_id, env_kwargs, n_slews=spec["n_slews"], noise=spec["noise"], seed_offset=spec["seed_offset"], rng_seed=seed
+        env_id,
+        env_kwargs,
+        n_slews=spec["n_slews"],
+        noise=spec["noise"],
+        seed_offset=spec["seed_offset"],
+        rng_seed=seed,
+        expert_kwargs=spec["expert_kwargs"],
     )
-    losses = behaviour_clone(
-        model.policy,
-        data,
-        epochs=spec["epochs"],
-        batch_size=spec["batch_size"],
-        learning_rate=spec["learning_rate"],
-        seed=seed,
-    )
+    fit = dict(epochs=spec["epochs"], batch_size=spec["batch_size"], learning_rate=spec["learning_rate"])
+    losses = behaviour_clone(model.policy, data, seed=seed, **fit)
+    dagger_pairs, dagger_cpu = 0, 0.0
+    for r in range(spec["dagger_rounds"]):
+        extra = dagger_dataset(
+            model.policy,
+            env_id,
+            env_kwargs,
+            n_slews=spec["dagger_slews"],
+            every=spec["dagger_every"],
+            seed_offset=spec["dagger_seed_offset"] + r * spec["dagger_slews"],
+            expert_kwargs=spec["expert_kwargs"],
+        )
+        dagger_pairs += int(extra.obs.shape[0])
+        dagger_cpu += extra.cpu_s
+        data = ExpertData(
+            np.concatenate([data.obs, extra.obs]),
+            np.concatenate([data.actions, extra.actions]),
+            data.episodes,
+            data.successes,
+            data.solve_cpu_s,
+            data.cpu_s,
+        )
+        losses += behaviour_clone(model.policy, data, seed=seed + 1 + r, **fit)
     return {
         "pairs": int(data.obs.shape[0]),
         "episodes": data.episodes,
         "expert_successes": data.successes,
         "plans_cpu_s": round(data.solve_cpu_s, 1),
         "data_cpu_s": round(data.cpu_s, 1),
+        "dagger_pairs": dagger_pairs,
+        "dagger_cpu_s": round(dagger_cpu, 1),
         "cpu_s": round(time.process_time() - c0, 1),
         "loss_first": round(losses[0], 6) if losses else None,
         "loss_last": round(losses[-1], 6) if losses else None,

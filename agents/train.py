@@ -576,7 +576,9 @@ def check_pretrain_config(
     if algo != "ppo" or hp.get("use_sde"):
         raise ConfigError("pretrain is for PPO with a diagonal Gaussian (use_sde false)")
     if hp.get("residual") is not None:
-        raise ConfigError("hyperparameters pretrain and residual cannot be combined (the expert is cloned as a pure policy)")
+        raise ConfigError(
+            "hyperparameters pretrain and residual cannot be combined (the expert is cloned as a pure policy)"
+        )
     if hp.get("env_groups") or staged_groups:
         raise ConfigError("hyperparameters pretrain and env_groups cannot be combined (one expert data set per run)")
     norm = hp.get("normalize", False)

@@ -6,7 +6,7 @@
 # correction). No base law: the agent is a pure policy on the env's observation.
 default:
   policy: MlpPolicy
-  n_timesteps: 1.0e+6
+  n_timesteps: 3.0e+6
   n_envs: 32
   features: multiscale
   normalize: {norm_obs: false, norm_reward: true}
