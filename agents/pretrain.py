@@ -49,6 +49,7 @@ PRETRAIN_KEYS = {
     "dagger_slews": 40,
     "dagger_every": 8,
     "dagger_seed_offset": 2_000_000,
+    "loss": "mse",
 }
 """The keys of the ``pretrain`` hyperparameter and their defaults.
 
@@ -62,11 +63,19 @@ the critic learns the cloned policy's values first (:class:`agents.callbacks.Fre
 ``trim_bandwidth`` [rad/s] and ``trim_damping``: the labels off the plan); ``dagger_rounds``
 rounds of :func:`dagger_dataset` after the first fit, each on ``dagger_slews`` episodes (seeds
 ``dagger_seed_offset + round * dagger_slews + i``) replanned every ``dagger_every`` steps, the
-fit continued for ``epochs`` on all the data so far after each."""
+fit continued for ``epochs`` on all the data so far after each; ``loss`` the regression's, one of
+:data:`LOSSES`."""
 
 EXPERT_KWARGS = ("trim_bandwidth", "trim_damping")
 
 EXPERTS = ("optimal",)
+
+LOSSES = ("mse", "saturated")
+"""Regression losses of :func:`behaviour_clone`: ``mse`` the squared error of the Gaussian mean;
+``saturated`` the squared error of the action the env flies, ``clip(mean, -1, 1)``, except that a
+mean beyond the bound on the side of a saturated label (``|a*| = 1``) costs nothing, and one beyond
+it on the other side costs its full distance (so the gradient never vanishes): the fit may then
+make the mean as steep as the bang-bang labels are across a switching surface."""
 
 
 def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
@@ -114,6 +123,8 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
     if not (math.isfinite(lr) and lr > 0.0):
         raise ValueError(f"{name}.learning_rate must be a number > 0, got {out['learning_rate']!r}")
     out["learning_rate"] = lr
+    if out["loss"] not in LOSSES:
+        raise ValueError(f"{name}.loss must be one of {', '.join(LOSSES)}, got {out['loss']!r}")
     kw = out["expert_kwargs"] or {}
     if not isinstance(kw, dict) or set(kw) - set(EXPERT_KWARGS):
         raise ValueError(f"{name}.expert_kwargs must be a mapping of {', '.join(EXPERT_KWARGS)}, got {kw!r}")
@@ -291,6 +302,18 @@ def _actor_parameters(policy: Any) -> list[Any]:
     return params
 
 
+def _residual_error(mean: Any, target: Any, loss: str) -> Any:
+    """The per-entry error whose square :func:`behaviour_clone` minimises (see :data:`LOSSES`)."""
+    import torch
+
+    if loss == "mse":
+        return mean - target
+    sat = torch.abs(target) >= 0.999
+    side = torch.sign(target)
+    beyond = torch.clamp(1.0 - side * mean, min=0.0)  # the saturated label's side: distance short of the bound
+    return torch.where(sat, beyond, mean - target)
+
+
 def behaviour_clone(
     policy: Any,
     data: ExpertData,
@@ -299,13 +322,16 @@ def behaviour_clone(
     batch_size: int = PRETRAIN_KEYS["batch_size"],
     learning_rate: float = PRETRAIN_KEYS["learning_rate"],
     seed: int = 0,
+    loss: str = "mse",
 ) -> list[float]:
     """Fit ``policy``'s Gaussian mean (an SB3 ``ActorCriticPolicy``, e.g. PPO's ``model.policy``) to
     ``data.actions`` on ``data.obs`` by mean squared error (Adam, ``epochs`` passes of minibatches of
-    ``batch_size``, shuffled by ``torch.Generator().manual_seed(seed)``). Returns the mean loss of
-    each epoch. Only the actor's mean moves (:func:`_actor_parameters`)."""
+    ``batch_size``, shuffled by ``torch.Generator().manual_seed(seed)``; ``loss`` one of
+    :data:`LOSSES`). Returns the mean loss of each epoch. Only the actor's mean moves (:func:`_actor_parameters`)."""
     import torch
 
+    if loss not in LOSSES:
+        raise ValueError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
     obs = torch.as_tensor(data.obs, dtype=torch.float32)
     target = torch.as_tensor(data.actions, dtype=torch.float32)
     params = _actor_parameters(policy)
@@ -320,11 +346,12 @@ def behaviour_clone(
         for start in range(0, n, int(batch_size)):
             idx = perm[start : start + int(batch_size)]
             mean = policy.get_distribution(obs[idx]).distribution.mean
-            loss = torch.mean((mean - target[idx]) ** 2)
+            err = _residual_error(mean, target[idx], loss)
+            value = torch.mean(err**2)
             opt.zero_grad()
-            loss.backward()
+            value.backward()
             opt.step()
-            total += float(loss.detach()) * idx.shape[0]
+            total += float(value.detach()) * idx.shape[0]
         losses.append(total / n)
     policy.set_training_mode(False)
     return losses
@@ -344,7 +371,9 @@ def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: di
         rng_seed=seed,
         expert_kwargs=spec["expert_kwargs"],
     )
-    fit = dict(epochs=spec["epochs"], batch_size=spec["batch_size"], learning_rate=spec["learning_rate"])
+    fit = dict(
+        epochs=spec["epochs"], batch_size=spec["batch_size"], learning_rate=spec["learning_rate"], loss=spec["loss"]
+    )
     losses = behaviour_clone(model.policy, data, seed=seed, **fit)
     dagger_pairs, dagger_cpu = 0, 0.0
     for r in range(spec["dagger_rounds"]):

@@ -18,7 +18,7 @@ default:
   learning_rate: 1.0e-4
   clip_range: 0.1
   ent_coef: 0.0
-  pretrain: {expert: optimal, n_slews: 300, noise: [0.0, 0.1, 0.3], epochs: 60, freeze_actor_steps: 200000}
+  pretrain: {expert: optimal, n_slews: 300, noise: [0.0, 0.1, 0.3], epochs: 30, loss: saturated, freeze_actor_steps: 200000}
   policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -2.5}
   reward_shaping: {time_cost: 0.5, time_to_go_potential: 0.5}
   env_kwargs: {reward_angle: 0.2, reward_rate: 0.0, reward_torque: 0.0, reward_failure: 1000.0}
