@@ -23,6 +23,7 @@ from agents.pretrain import (  # noqa: E402
     PRETRAIN_KEYS,
     ExpertData,
     _actor_parameters,
+    _residual_error,
     behaviour_clone,
     check_pretrain,
     dagger_dataset,
@@ -63,6 +64,7 @@ def test_check_pretrain_fills_defaults_and_names_bad_input():
         ({"expert_kwargs": {"gain": 1}}, "expert_kwargs must be a mapping of trim_bandwidth, trim_damping"),
         ({"expert_kwargs": {"trim_damping": 0}}, "trim_damping must be a number > 0"),
         ({"dagger_every": 0}, "dagger_every must be an integer >= 1"),
+        ({"loss": "l1"}, "loss must be one of mse, saturated"),
     ]
     for value, message in bad:
         with pytest.raises(ValueError, match=message):
@@ -113,6 +115,23 @@ def test_behaviour_clone_fits_the_mean_and_leaves_the_critic(cache):
     for before, after in zip(critic, model.policy.value_net.parameters()):
         torch.testing.assert_close(before, after)
     torch.testing.assert_close(log_std, model.policy.log_std)
+
+
+def test_saturated_loss_frees_a_mean_beyond_the_bound_on_the_label_side():
+    mean = torch.tensor([[1.7, -2.0, 0.3], [1.7, 0.5, -0.2]])
+    target = torch.tensor([[1.0, -1.0, 0.5], [-1.0, 1.0, -0.2]])
+    err = _residual_error(mean, target, "saturated")
+    # beyond +-1 on the label's side: free; the wrong side: its full distance to the bound; inside: mean - a
+    torch.testing.assert_close(err, torch.tensor([[0.0, 0.0, -0.2], [2.7, 0.5, 0.0]]))
+    torch.testing.assert_close(_residual_error(mean, target, "mse"), mean - target)
+    model = _model()
+    obs = np.random.default_rng(1).uniform(-1, 1, (128, 7)).astype(np.float32)
+    actions = np.sign(obs[:, :3]).astype(np.float32)  # bang-bang labels
+    data = ExpertData(obs, actions, 0, 0, 0.0, 0.0)
+    losses = behaviour_clone(model.policy, data, epochs=30, batch_size=16, loss="saturated")
+    assert losses[-1] < 0.5 * losses[0]
+    with pytest.raises(ValueError, match="loss must be one of"):
+        behaviour_clone(model.policy, ExpertData(obs, actions, 0, 0, 0.0, 0.0), epochs=1, loss="huber")
 
 
 def test_freeze_actor_keeps_the_actor_then_releases_it():
