@@ -21,6 +21,12 @@ eigenaxis slew law (``base_kwargs``: its options, :data:`agents.residual.BASE_KW
 the env's action is ``clip(u_eig + s * clip(r, -1, 1), -1, 1)``, ``r`` the network's action, and
 the network sees the observation followed by ``u_eig`` (:mod:`agents.residual`; saved in the
 model, so the harness scores it as is).
+``pretrain: {expert: optimal, n_slews, noise, epochs, loss, freeze_actor_steps, dagger_rounds, ...}``
+(PPO, a pure policy on raw observations; :data:`agents.pretrain.PRETRAIN_KEYS`) fits the actor's
+Gaussian mean to the ``optimal`` baseline's actions on training-env slews (behaviour cloning,
+:mod:`agents.pretrain`; needs CasADi) before PPO starts, saves that clone as
+``pretrained_model.zip`` and records the data set in ``config.yml``; ``freeze_actor_steps`` keeps
+the actor fixed while the critic warms up (:class:`agents.callbacks.FreezeActor`).
 ``log_std_ceiling: [start, end]`` (PPO) caps the Gaussian's ``log_std`` before each rollout at a
 ceiling falling linearly from ``start`` to ``end`` over ``n_timesteps`` (:class:`agents.callbacks.LogStdCeiling`).
 
