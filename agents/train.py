@@ -864,11 +864,14 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
             verbose=args.verbose,
             **sb3_kwargs(cfg["algo"], hp),
         )
-    pretrain_record = None
+    pretrain_record, pre_wall, pre_cpu = None, 0.0, 0.0
     if hp.get("pretrain") is not None and args.resume is None:
         from agents.pretrain import pretrain_model
 
+        w0, p0 = time.perf_counter(), time.process_time()
         pretrain_record = pretrain_model(model, cfg["env_id"], cfg["env_kwargs"], hp["pretrain"], seed=cfg["seed"])
+        pre_wall, pre_cpu = time.perf_counter() - w0, time.process_time() - p0
+        pretrain_record["wall_s"] = round(pre_wall, 1)
         print(f"[pretrain] {pretrain_record}", flush=True)
         model.save(run_dir / "pretrained_model.zip")
     revision = git_revision()
@@ -975,6 +978,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         if model.num_timesteps < end:  # stopped early (time budget)
             break
     elapsed, cpu = time.perf_counter() - t0, time.process_time() - c0
+    elapsed, cpu = elapsed + pre_wall, cpu + pre_cpu  # the training's times include the cloning's
     prev = prev_cpu = 0.0
     if args.resume is not None and (run_dir / "train_time_s.txt").exists():
         prev = float((run_dir / "train_time_s.txt").read_text().split()[0])

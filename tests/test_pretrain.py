@@ -184,5 +184,7 @@ def test_train_with_pretrain_saves_the_clone_and_records_it(tmp_path, cache, mon
     record = yaml.safe_load((run / "config.yml").read_text())["pretrain"]
     assert record["episodes"] == 1 and record["expert_successes"] == 1 and record["pairs"] > 50
     assert record["dagger_pairs"] > 0 and record["loss_last"] <= record["loss_first"]
+    train_s = float((run / "train_time_s.txt").read_text())
+    assert train_s >= record["wall_s"] > 0  # the training time includes the cloning
     clone = PPO.load(run / "pretrained_model.zip", device="cpu")
     assert clone.policy.observation_space.shape == (7,)

@@ -1,9 +1,42 @@
 # PPO hyperparameters, a time-optimal Reorient-v0 agent cloned from the minimum-time manoeuvre (issue 16 target 2):
 #   python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --hyperparams-file agents/hyperparams/ppo_optimal.yml
-# Before PPO starts, the actor's mean is fitted (agents.pretrain) to the `optimal` baseline's
-# actions on training-env slews (env seeds 1000000 + i, not the harness's suites), flown with
-# action noise 0, 0.1, 0.3 (DART-style: the states off the plan are labelled with the expert's
-# correction). No base law: the agent is a pure policy on the env's observation.
+# Before PPO starts, the actor's mean is fitted (agents.pretrain, needs CasADi) to the `optimal`
+# baseline's actions on 300 training-env slews (env seeds 1000000 + i, not the harness's suites),
+# each flown three times, with action noise 0, 0.1 and 0.3 (DART-style: the states off the plan are
+# labelled with the expert's correction). No base law: the agent is a pure policy on the env's
+# observation, so whatever it flies better than its first iterate was learnt (cloned or by PPO).
+# `loss: saturated`: the error of clip(mean) against the label, except that a mean beyond the bound
+# on a saturated label's side costs nothing. Then PPO (ppo_fast.yml's reward) with the actor frozen
+# for the first 0.2M steps (critic warm-up), lr 1e-4, clip 0.1, log_std_init -2.5, net [256, 256].
+# Cost of the cloning: a grid plan takes 0.3-0.4 s CPU per slew (3.6 s for the first, CasADi's
+# setup); the data set (92,395 pairs, 900 of 900 expert episodes successful) took 88 s CPU / 100 s
+# wall at load ~1.5-3, 4.7 s CPU once the plans are cached; 30 epochs of regression ~20-27 s CPU.
+#
+# Measured, not shipped: the target (Settle/opt <= 1.15 on `slew`) is missed. Clone-only variants on
+# a non-canonical build (`python -m agents.evaluate --suite slew --policy <zip> --no-plots --seed 777`,
+# 50 episodes, 100 % success unless said; load 2.5-5 with two other helpers), Settle/opt:
+#   mse 30 epochs 1.56; mse 60 epochs 1.48; mse with the expert's trim stiffened to 1.5 rad/s 1.88;
+#   mse 30 epochs + one DAgger round (agents.pretrain.dagger_dataset: the clone's own states on
+#   40 slews replanned every 8 steps, 16,883 pairs, 203 s CPU) + 20 epochs 1.46;
+#   saturated 30 epochs 1.37 (this file's clone); saturated 60 epochs 1.40; saturated 30 + one DAgger
+#   round (15,927 pairs, 171 s CPU) + 30 epochs 1.32 on its successes but 96 % success (48 of 50).
+# Where the time goes (canonical `slew`, `python benchmarks/slew_profile.py --policy <zip>`, means
+# over 50 episodes of t10deg/T_opt, t1deg/T_opt, settle - t1deg): optimal 0.845, 0.964, 0.62 s;
+# this file's clone 0.885, 1.315, 1.13 s; after PPO (best) 0.896, 1.157, 0.69 s. The clone is close
+# to the optimum far from the target and loses its time in the last ten degrees: the bang-bang
+# labels switch sign across a thin surface near the target, the regression averages them and the
+# clone creeps in. The saturated loss helps, DAgger a little; PPO shortens the approach.
+# Canonical `slew` (`python -m agents.evaluate --suite slew --policy <zip> --no-plots`, 50 episodes):
+#   mse 60 epochs, the clone alone: 100 %, Settle/opt 1.50 (Settle/eig 1.31), fuel 39.6 N m s;
+#     after 1M PPO steps (333 s wall, 161 s CPU): 1.33 (1.17), 39.2 (load 4.7);
+#   this file, seed 0, 3M steps (593 s wall + ~35 s cloning, 447 s CPU + 27 s; load 2-5): the clone
+#     alone 1.40 (1.22), 39.0; best validation 1.023 Settle/eig at 2.9M: 100 %, Settle/opt 1.20
+#     (Settle/eig 1.05), fuel 37.4 N m s; final model 1.22 (1.06), 37.5 (load 2.1);
+#   reference: eigenaxis 1.17 (1.02), fuel 27.1; optimal 1.01, fuel 42.8; ppo-reorient-fast (pure
+#     PPO, 3M) 1.295, 23.7; at 1M steps ppo_fast_v2.yml's run scored 1.348.
+# So the cloning gives PPO a start it does not reach alone (1.20 against the pure PPO agent's 1.295
+# at 3M, the fastest pure policy here) but not the 1.15 target: validation improves by ~0.03
+# Settle/eig per 1M steps from 2M on.
 default:
   policy: MlpPolicy
   n_timesteps: 3.0e+6
