@@ -14,8 +14,10 @@ Bagnell's DAgger / Laskey et al. 2017's DART for the noise):
   visited drift off the plan, and the label there is the expert's correction: its plan torque
   plus its trim, then the capture law once the plan is over). Pairs ``(observation, expert
   action)``, the action normalised to ``[-1, 1]``.
-* :func:`behaviour_clone`: Adam on the mean squared error between the actor's Gaussian mean and
-  the expert's action (the critic and ``log_std`` are not touched). PPO then fine-tunes the
+* :func:`dagger_dataset`: one DAgger round, the states a policy (the clone) visits, replanned by
+  the optimiser from there and labelled with the plans' torques.
+* :func:`behaviour_clone`: Adam on the squared error between the actor's Gaussian mean and the
+  expert's action (:data:`LOSSES`; the critic and ``log_std`` are not touched). PPO then fine-tunes the
   cloned actor with the run's reward (``agents.train``: the hyperparameter ``pretrain``; the
   cloned model is saved as ``pretrained_model.zip`` in the run folder before PPO starts).
 
@@ -33,7 +35,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["PRETRAIN_KEYS", "ExpertData", "behaviour_clone", "check_pretrain", "expert_dataset", "pretrain_model"]
+__all__ = [
+    "LOSSES",
+    "PRETRAIN_KEYS",
+    "ExpertData",
+    "behaviour_clone",
+    "check_pretrain",
+    "dagger_dataset",
+    "expert_dataset",
+    "pretrain_model",
+]
 
 PRETRAIN_KEYS = {
     "expert": "optimal",
@@ -55,16 +66,16 @@ PRETRAIN_KEYS = {
 
 ``expert`` the policy imitated (``optimal``: :class:`baselines.optimal.OptimalSlewController`);
 ``n_slews`` training-env episodes planned; ``noise`` the action-noise standard deviations, one
-flight per entry and slew (0: the expert's own flight); ``seed_offset`` the env seed of the first
-slew; ``epochs``, ``batch_size``, ``learning_rate`` the regression's; ``freeze_actor_steps``: PPO
-leaves the cloned actor (its network and ``log_std``) unchanged for this many env steps, so that
-the critic learns the cloned policy's values first (:class:`agents.callbacks.FreezeActor`);
-``expert_kwargs`` options of the expert among :data:`EXPERT_KWARGS` (its trim and capture law's
-``trim_bandwidth`` [rad/s] and ``trim_damping``: the labels off the plan); ``dagger_rounds``
-rounds of :func:`dagger_dataset` after the first fit, each on ``dagger_slews`` episodes (seeds
-``dagger_seed_offset + round * dagger_slews + i``) replanned every ``dagger_every`` steps, the
-fit continued for ``epochs`` on all the data so far after each; ``loss`` the regression's, one of
-:data:`LOSSES`."""
+flight per entry and slew (0: the expert's own flight; drawn from the run's seed); ``seed_offset``
+the env seed of the first slew; ``epochs``, ``batch_size``, ``learning_rate`` the regression's;
+``freeze_actor_steps``: PPO leaves the cloned actor (its network and ``log_std``) unchanged for this
+many env steps, so that the critic learns the cloned policy's values first
+(:class:`agents.callbacks.FreezeActor`); ``expert_kwargs`` options of the expert among
+:data:`EXPERT_KWARGS` (its trim and capture law's ``trim_bandwidth`` [rad/s] and ``trim_damping``:
+the labels off the plan); ``dagger_rounds`` rounds of :func:`dagger_dataset` after the first fit,
+each on ``dagger_slews`` episodes (seeds ``dagger_seed_offset + round * dagger_slews + i``)
+replanned every ``dagger_every`` steps, the fit continued for ``epochs`` on all the data so far
+after each; ``loss`` the regression's, one of :data:`LOSSES`."""
 
 EXPERT_KWARGS = ("trim_bandwidth", "trim_damping")
 
@@ -325,7 +336,7 @@ def behaviour_clone(
     loss: str = "mse",
 ) -> list[float]:
     """Fit ``policy``'s Gaussian mean (an SB3 ``ActorCriticPolicy``, e.g. PPO's ``model.policy``) to
-    ``data.actions`` on ``data.obs`` by mean squared error (Adam, ``epochs`` passes of minibatches of
+    ``data.actions`` on ``data.obs`` by least squares (Adam, ``epochs`` passes of minibatches of
     ``batch_size``, shuffled by ``torch.Generator().manual_seed(seed)``; ``loss`` one of
     :data:`LOSSES`). Returns the mean loss of each epoch. Only the actor's mean moves (:func:`_actor_parameters`)."""
     import torch
