@@ -31,6 +31,7 @@ import math
 import numba as nb
 import numpy as np
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic, overload
 
 from sc_attitude_env.core import actuators as A
@@ -40,6 +41,8 @@ from sc_attitude_env.envs import rng as R
 
 _jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 _u = np.uint64  # a non-negative run-time index as unsigned: no wraparound check (kernel._u)
+LANES = 16
+"""Rows of the step's blocks (:data:`sc_attitude_env.envs.kernel.LANES`, defined here for the copies)."""
 
 
 @intrinsic
@@ -56,15 +59,83 @@ def select(typingctx, cond, a, b):
     return a(cond, a, b), codegen
 
 
+@intrinsic
+def _move_lanes(typingctx, dst, di, src, si):
+    """``LANES`` consecutive float64 from ``src`` at index ``si`` to ``dst`` at index ``di`` (an
+    integer for a 1-D array, a 2-tuple for a 2-D one; C-contiguous arrays, non-negative indices,
+    no overlap), as one ``llvm.memcpy`` of constant size, which LLVM emits as a few vector loads
+    and stores. The same copy as a loop over the lanes; the loop, with a run-time field offset,
+    stays scalar (LLVM cannot rule out that the two arrays overlap)."""
+    if not all(isinstance(a, types.Array) and a.layout == "C" and a.dtype == types.float64 for a in (dst, src)):
+        return None
+
+    def codegen(context, builder, sig, args):
+        def pointer(aryty, ary, indty, ind):
+            inds = cgutils.unpack_tuple(builder, ind, len(indty)) if isinstance(indty, types.BaseTuple) else [ind]
+            tys = list(indty) if isinstance(indty, types.BaseTuple) else [indty]
+            inds = [context.cast(builder, v, t, types.intp) for v, t in zip(inds, tys)]
+            arr = context.make_array(aryty)(context, builder, ary)
+            return cgutils.get_item_pointer(context, builder, aryty, arr, inds, wraparound=False)
+
+        d = pointer(sig.args[0], args[0], sig.args[1], args[1])
+        s = pointer(sig.args[2], args[2], sig.args[3], args[3])
+        cgutils.raw_memcpy(builder, d, s, context.get_constant(types.intp, LANES), 8)
+        return context.get_dummy_value()
+
+    return types.none(dst, di, src, si), codegen
+
+
+def _whole_block(a, nrows):
+    """True when the block has all ``LANES`` rows and ``a`` is C-contiguous (field-major): then a
+    field's run is one :func:`_move_lanes`; compiled only."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_whole_block, inline="always", jit_options={"cache": True})
+def _whole_block_impl(a, nrows):
+    if a.layout == "C":
+        return lambda a, nrows: nrows == LANES
+    return lambda a, nrows: False
+
+
+@_jit_inline
+def lanes_in(x, xo, a, ro, n, i0, nrows):
+    """Scratch fields ``xo .. xo + n - 1`` of the block's lanes (``x[k * LANES + b]``) from the
+    columns ``i0 ..`` of the fields ``ro ..`` of ``a`` (the step's field-major state or episode
+    array, ``a[field, row]``): ``n`` contiguous runs of ``nrows`` values."""
+    for k in range(n):
+        r = _u(ro + k)
+        c = (xo + k) * LANES
+        if _whole_block(a, nrows):
+            _move_lanes(x, c, a, (r, _u(i0)))
+        else:
+            for b in range(nrows):
+                x[c + b] = a[r, _u(i0 + b)]
+
+
+@_jit_inline
+def lanes_out(a, ro, x, xo, n, i0, nrows):
+    """The reverse of :func:`lanes_in`: scratch fields ``xo ..`` into the fields ``ro ..`` of ``a``."""
+    for k in range(n):
+        r = _u(ro + k)
+        c = (xo + k) * LANES
+        if _whole_block(a, nrows):
+            _move_lanes(a, (r, _u(i0)), x, c)
+        else:
+            for b in range(nrows):
+                a[r, _u(i0 + b)] = x[c + b]
+
+
 _STEPS = LY.CORE_STATE.index("steps")
 _Q = LY.CORE_STATE.offset("attitude")
 _W = LY.CORE_STATE.offset("rate")
 _XQ = LY.SCRATCH.offset("x")
-_XMEAS = LY.SCRATCH.offset("measured")
+_XMEAS = LY.SCRATCH.offset("measured")  # then gyro_bias: the 10 sensor fields
+assert LY.SCRATCH.offset("gyro_bias") == _XMEAS + 7
 _XO = LY.SCRATCH.offset("obs")
 _XTD0 = LY.SCRATCH.index("truth_d0")
 _XDRAWS = LY.SCRATCH.offset("draws")
-_NDRAWS = LY.SCRATCH.size("draws")  # per row: the update flag, then up to 9 normals
+_NDRAWS = LY.SCRATCH.size("draws")  # the update flag, then up to 9 normals
 _XWF = LY.SCRATCH.index("wheel_fault")
 _XWLAG = LY.SCRATCH.offset("wheel_lag")
 _STUCK = int(A.FaultMode.STUCK)
@@ -220,10 +291,7 @@ def _wheel_load_impl(slot, src, x, lanes, i0, nrows, n):
                 failed = src[_u(of), i]  # -1 when the episode has no fault
             x[_XWF * lanes + b] = failed
         if ol >= 0:
-            for k in range(n):
-                r = _u(ol + k)
-                for b in range(nrows):
-                    x[(_XWLAG + k) * lanes + b] = src[r, _u(i0 + b)]
+            lanes_in(x, _XWLAG, src, ol, n, i0, nrows)
 
     return on
 
@@ -291,10 +359,7 @@ def _wheel_store_impl(slot, dst, x, lanes, i0, nrows, n):
     def on(slot, dst, x, lanes, i0, nrows, n):
         ol = slot[ACT_LAG]
         if ol >= 0:
-            for k in range(n):
-                r = _u(ol + k)
-                for b in range(nrows):
-                    dst[r, _u(i0 + b)] = x[(_XWLAG + k) * lanes + b]
+            lanes_out(dst, ol, x, _XWLAG, n, i0, nrows)
 
     return on
 
@@ -327,19 +392,28 @@ def _reset_actuation_impl(slot, s, pcg, j, p, dt):
 
 # --- sensors --------------------------------------------------------------------------------------
 @_jit_inline
+def _star_tracker_updates(slot, pcg, j, p, steps):
+    """Whether the star tracker updates at the measurement after ``steps`` control steps: every
+    ``period`` steps unless dropped (then its dropout uniform is row ``j``'s first draw)."""
+    pst = slot[SEN_P_ST]
+    update = True
+    if slot[SEN_ST_HOLD] != 0:
+        period = p[pst + 3]
+        update = steps - period * math.floor(steps / period) == 0.0
+        if update and p[pst + 4] > 0.0:
+            update = not (R.next_double(pcg, j) < p[pst + 4])
+    return update
+
+
+@_jit_inline
 def _measure_draws(slot, pcg, j, p, steps, at_reset, buf):
     """The random draws of one measurement after ``steps`` control steps, from row ``j``'s
     generator in their fixed order: the star tracker's update (a dropout uniform), then its 3
     normals and the gyro's into ``buf[1:]`` (drawn together, the generator state in registers).
     ``buf[0]`` becomes 1.0 when the star tracker updates, else 0.0."""
-    pst = slot[SEN_P_ST]
-    # star tracker: update every `period` steps unless dropped (always at reset)
-    update = True
-    if slot[SEN_ST_HOLD] != 0 and not at_reset:
-        period = p[pst + 3]
-        update = steps - period * math.floor(steps / period) == 0.0
-        if update and p[pst + 4] > 0.0:
-            update = not (R.next_double(pcg, j) < p[pst + 4])
+    update = True  # always at reset
+    if not at_reset:
+        update = _star_tracker_updates(slot, pcg, j, p, steps)
     walk, white = slot[SEN_WALK] != 0, slot[SEN_WHITE] != 0
     n_st = 3 if (update and slot[SEN_ST_NOISE] != 0) else 0
     n_gy = (3 if walk else 0) + (3 if white else 0)
@@ -392,6 +466,19 @@ def _measure_row(slot, s_in, s_out, pcg, j, p, steps, q0, q1, q2, q3, w0, w1, w2
     _measure_apply(slot, s_in, s_out, p, q0, q1, q2, q3, w0, w1, w2, buf)
 
 
+@_jit_inline
+def _gyro_lane(x, L, b, a, walk, white, c_u, c_v, fin):
+    """Gyro axis ``a`` of lane ``b`` (:func:`measure_block`'s scratch): its measured rate and new
+    bias over the bias at the step's start; kept as they are where ``fin`` is False."""
+    o = _XMEAS * L + b
+    g = x[o + (7 + a) * L]
+    n1 = select(walk, x[(_XDRAWS + 4 + 2 * a) * L + b], 0.0)
+    n2 = select(white, x[(_XDRAWS + 5 + 2 * a) * L + b], 0.0)
+    wm, b1 = S.gyro_axis(x[(_XQ + 4 + a) * L + b], g, n1, n2, c_u, c_v)
+    x[o + (4 + a) * L] = select(fin, wm, x[o + (4 + a) * L])
+    x[o + (7 + a) * L] = select(fin, b1, g)
+
+
 def measure_block(slot, src, dst, pcg, p, x, lanes, i0, nrows):
     """The step's measurement of rows ``i0 ..``: from the integrated true state in the scratch
     ``x`` to the rows' sensor fields and the scratch's ``measured`` entries (the observation's input).
@@ -404,33 +491,58 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
     if isinstance(slot, types.NoneType):
         return lambda slot, src, dst, pcg, p, x, lanes, i0, nrows: None
 
-    # Two loops over the rows: first every row's draws, then the arithmetic and the stores. Each
-    # row's draws are one dependency chain through its generator state; without the arithmetic in
-    # between, the chains of consecutive rows overlap in the CPU (the same numbers, in the same order).
+    # The rows' draws first (one dependency chain through each row's generator: without the
+    # arithmetic in between, the chains of consecutive rows overlap in the CPU), into fixed entries
+    # of the lane-major ``draws`` field; then the arithmetic lane by lane, as selects, on the
+    # scratch alone (the sensor fields copied in and out as contiguous runs): it vectorises. The
+    # same numbers, operations and draw order as _measure_row.
     def on(slot, src, dst, pcg, p, x, lanes, i0, nrows):
         L = lanes
-        oq, ow = slot[SEN_QM], slot[SEN_WM]
+        oq = slot[SEN_QM]
+        pst, pgy = slot[SEN_P_ST], slot[SEN_P_GY]
+        walk, white, noise = slot[SEN_WALK] != 0, slot[SEN_WHITE] != 0, slot[SEN_ST_NOISE] != 0
+        # draws entry k of lane b: x[D + k * L + b]; the star tracker's normals in 1-3, the gyro's
+        # per axis a: walk 4 + 2a, white 5 + 2a (drawn in that order; absent ones not drawn)
+        D = _XDRAWS * L
+        n_gy = 3 * (int(walk) + int(white))
+        g_first, g_step = D + (4 + int(not walk)) * L, L * (1 + int(not (walk and white)))
         for b in range(nrows):
             q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
             w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
             if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
-                buf = x[_XDRAWS * L + b * _NDRAWS : _XDRAWS * L + (b + 1) * _NDRAWS]
-                _measure_draws(slot, pcg, i0 + b, p, src[_STEPS, i0 + b] + 1.0, False, buf)
+                update = _star_tracker_updates(slot, pcg, i0 + b, p, src[_STEPS, _u(i0 + b)] + 1.0)
+                x[D + b] = float(int(update))
+                n_st = 3 * int(update and noise)
+                R.standard_normals_at(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
+        # the rows' measured attitude, rate and gyro bias at the step's start (one field run each)
+        lanes_in(x, _XMEAS, src, oq, 10, i0, nrows)
+        sx, sy, sz, c_u, c_v = p[pst], p[pst + 1], p[pst + 2], p[pgy], p[pgy + 1]
         for b in range(nrows):
-            i = i0 + b
-            s_in, s_out = src[:, i], dst[:, i]
             q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
             w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
-            if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
-                buf = x[_XDRAWS * L + b * _NDRAWS : _XDRAWS * L + (b + 1) * _NDRAWS]
-                _measure_apply(slot, s_in, s_out, p, q0, q1, q2, q3, w0, w1, w2, buf)
-            else:  # a non-finite state (the step keeps the last finite one): keep its measurements
-                for k in range(10):
-                    s_out[oq + k] = s_in[oq + k]
-            for k in range(4):
-                x[(_XMEAS + k) * L + b] = s_out[oq + k]
-            for k in range(3):
-                x[(_XMEAS + 4 + k) * L + b] = s_out[ow + k]
+            # a non-finite state (the step keeps the last finite one): its measurements are kept
+            fin = ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0
+            upd = fin & (x[D + b] != 0.0)
+            st = upd & noise
+            m0, m1, m2, m3 = S.star_tracker_quaternion(
+                q0,
+                q1,
+                q2,
+                q3,
+                select(st, sx * x[D + L + b], 0.0),
+                select(st, sy * x[D + 2 * L + b], 0.0),
+                select(st, sz * x[D + 3 * L + b], 0.0),
+            )
+            o = _XMEAS * L + b
+            x[o] = select(upd, m0, x[o])
+            x[o + L] = select(upd, m1, x[o + L])
+            x[o + 2 * L] = select(upd, m2, x[o + 2 * L])
+            x[o + 3 * L] = select(upd, m3, x[o + 3 * L])
+            # gyro: one sample over the last control interval
+            _gyro_lane(x, L, b, 0, walk, white, c_u, c_v, fin)  # (axes written out: see kernel._command_row)
+            _gyro_lane(x, L, b, 1, walk, white, c_u, c_v, fin)
+            _gyro_lane(x, L, b, 2, walk, white, c_u, c_v, fin)
+        lanes_out(dst, oq, x, _XMEAS, 10, i0, nrows)
 
     return on
 

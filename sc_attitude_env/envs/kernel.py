@@ -412,26 +412,8 @@ def _lane_matrix_impl(M, x, b, off):
     return lambda M, x, b, off: M
 
 
-@_jit_inline
-def _lanes_in(x, xo, a, ro, n, i0, nrows):
-    """Scratch fields ``xo .. xo + n - 1`` of the block's lanes from the columns ``i0 ..`` of the
-    fields ``ro ..`` of ``a`` (state or episode, field-major): ``n`` contiguous runs of ``nrows``
-    values (vector moves)."""
-    for k in range(n):
-        r = _u(ro + k)
-        c = (xo + k) * LANES
-        for b in range(nrows):
-            x[c + b] = a[r, _u(i0 + b)]
-
-
-@_jit_inline
-def _lanes_out(a, ro, x, xo, n, i0, nrows):
-    """The reverse of :func:`_lanes_in`: scratch fields ``xo ..`` into the fields ``ro ..`` of ``a``."""
-    for k in range(n):
-        r = _u(ro + k)
-        c = (xo + k) * LANES
-        for b in range(nrows):
-            a[r, _u(i0 + b)] = x[c + b]
+_lanes_in, _lanes_out = G.lanes_in, G.lanes_out  # the block's copies between rows and lanes
+assert G.LANES == LANES
 
 
 def _load_inertia(M, ep, i0, x, nrows):

@@ -245,8 +245,9 @@ SCRATCH = Layout(
         Field("inertia", 9, "the row's inertia, row-major (per-episode inertia only)"),
         Field("inertia_inv", 9, "its inverse"),
         Field("measured", 7, "sensors: measured attitude (4) and rate (3), the observation's input"),
+        Field("gyro_bias", 3, "sensors: the gyro bias (after 'measured': the state's 10 sensor fields in order)"),
         Field("truth_d0", 1, "sensors: scalar part of the true error quaternion"),
-        Field("draws", 10, "sensors: per row (10 floats each, row-major) the update flag, then the normals"),
+        Field("draws", 10, "sensors: the update flag, the star tracker's 3 normals, the gyro's (gnc.measure_block)"),
     )
 )
 

@@ -185,7 +185,16 @@ def standard_normals(pcg, i, out, n):
     """``n`` successive :func:`standard_normal` draws of row ``i`` into ``out[:n]`` (the same
     numbers), with the generator's state held in registers between draws: for the few draws per
     row and step of the sensor models, where loading and storing the state per draw dominates."""
+    standard_normals_at(pcg, i, out, 0, 1, n, 0, 1, 0)
+
+
+@_jit_inline
+def standard_normals_at(pcg, i, out, o1, s1, n1, o2, s2, n2):
+    """:func:`standard_normals` into fixed entries of ``out``: the first ``n1`` draws into
+    ``out[o1 + k * s1]``, the next ``n2`` into ``out[o2 + k * s2]`` (``k = 0, 1, ...``): e.g. the
+    fields of one lane of the step's lane-major scratch."""
     hi, lo, ihi, ilo = pcg[i, 0], pcg[i, 1], pcg[i, 2], pcg[i, 3]
+    n = n1 + n2
     k = 0
     while k < n:
         hi, lo, r = _pcg_advance(hi, lo, ihi, ilo)
@@ -195,14 +204,16 @@ def standard_normals(pcg, i, out, n):
         rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
         x = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(sign))  # -x when sign: exact, and no branch
         if rabs < _KI[idx]:
-            out[k] = x
+            t = int(k >= n1)  # the entry by integer arithmetic (no branch)
+            out[o1 + k * s1 + t * ((o2 - o1) + (k - n1) * s2 - k * s1)] = x
             k += 1
         else:  # 0.7 % of the draws: the state goes through memory
             pcg[i, 0], pcg[i, 1] = hi, lo
             ok, v = _normal_slow(pcg, i, idx, rabs, x)
             hi, lo = pcg[i, 0], pcg[i, 1]
             if ok:
-                out[k] = v
+                t = int(k >= n1)
+                out[o1 + k * s1 + t * ((o2 - o1) + (k - n1) * s2 - k * s1)] = v
                 k += 1
     pcg[i, 0], pcg[i, 1] = hi, lo
 
