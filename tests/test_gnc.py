@@ -297,3 +297,19 @@ def test_batched_normal_draws_are_numpys_bit_for_bit(seed):
     p = R.pcg_state(g)[None].copy()
     np.testing.assert_array_equal(R._normals(p, 0, 200_000, 9), g.standard_normal(200_000))
     np.testing.assert_array_equal(p[0], R.pcg_state(g))
+
+
+@pytest.mark.parametrize("n1, n2", [(3, 6), (0, 3), (3, 0)])
+def test_fast_path_normal_draws_are_numpys_bit_for_bit(n1, n2):
+    """rng.standard_normals_try (the step's sensor draws: the ziggurat's fast path, branch-free),
+    redone by standard_normals_at when a draw leaves it, = Generator.standard_normal number for
+    number, and the generator state afterwards; 3e4 rounds, so both outcomes occur many times."""
+    from sc_attitude_env.envs import rng as R
+
+    g = np.random.default_rng(5)
+    p = R.pcg_state(g)[None].copy()
+    reps = 30_000
+    got, fast = R._normals_try(p, 0, reps, n1, n2)
+    np.testing.assert_array_equal(got, g.standard_normal((reps, n1 + n2)))
+    np.testing.assert_array_equal(p[0], R.pcg_state(g))
+    assert 0 < fast < reps

@@ -135,6 +135,7 @@ assert LY.SCRATCH.offset("gyro_bias") == _XMEAS + 7
 _XO = LY.SCRATCH.offset("obs")
 _XTD0 = LY.SCRATCH.index("truth_d0")
 _XDRAWS = LY.SCRATCH.offset("draws")
+_XFAST = LY.SCRATCH.index("draws_fast")
 _NDRAWS = LY.SCRATCH.size("draws")  # the update flag, then up to 9 normals
 _XWF = LY.SCRATCH.index("wheel_fault")
 _XWLAG = LY.SCRATCH.offset("wheel_lag")
@@ -509,10 +510,16 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
         for b in range(nrows):
             q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
             w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
+            fast = True
             if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
                 update = _star_tracker_updates(slot, pcg, i0 + b, p, src[_STEPS, _u(i0 + b)] + 1.0)
                 x[D + b] = float(int(update))
                 n_st = 3 * int(update and noise)
+                fast = R.standard_normals_try(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
+            x[_XFAST * L + b] = float(int(fast))
+        for b in range(nrows):  # the rows whose draws left the fast path (~14 % with 9 normals): exactly
+            if x[_XFAST * L + b] == 0.0:
+                n_st = 3 * int((x[D + b] != 0.0) and noise)
                 R.standard_normals_at(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
         # the rows' measured attitude, rate and gyro bias at the step's start (one field run each)
         lanes_in(x, _XMEAS, src, oq, 10, i0, nrows)

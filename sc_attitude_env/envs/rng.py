@@ -218,6 +218,35 @@ def standard_normals_at(pcg, i, out, o1, s1, n1, o2, s2, n2):
     pcg[i, 0], pcg[i, 1] = hi, lo
 
 
+@_jit_inline
+def standard_normals_try(pcg, i, out, o1, s1, n1, o2, s2, n2):
+    """:func:`standard_normals_at` when every draw falls in the ziggurat's rectangles (its fast
+    path; about 86 % of 9 draws), branch-free: returns True with the same entries written and the
+    generator advanced; else False with the generator untouched and the entries garbage (redo them
+    with :func:`standard_normals_at`). The draws of consecutive rows then overlap in the CPU,
+    which the exact loop's data-dependent branches keep from happening."""
+    hi, lo, ihi, ilo = pcg[i, 0], pcg[i, 1], pcg[i, 2], pcg[i, 3]
+    ok = True
+    for k in range(n1):
+        hi, lo, r = _pcg_advance(hi, lo, ihi, ilo)
+        idx = np.intp(r & np.uint64(0xFF))
+        r >>= np.uint64(8)
+        rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+        out[o1 + k * s1] = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(r & np.uint64(1)))
+        ok &= rabs < _KI[idx]
+    for k in range(n2):
+        hi, lo, r = _pcg_advance(hi, lo, ihi, ilo)
+        idx = np.intp(r & np.uint64(0xFF))
+        r >>= np.uint64(8)
+        rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+        out[o2 + k * s2] = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(r & np.uint64(1)))
+        ok &= rabs < _KI[idx]
+    keep = np.uint64(0) - np.uint64(ok)  # all ones when ok: the new state, else the old one (no branch)
+    pcg[i, 0] = (hi & keep) | (pcg[i, 0] & ~keep)
+    pcg[i, 1] = (lo & keep) | (pcg[i, 1] & ~keep)
+    return ok
+
+
 @_jit
 def _normals(pcg, row, n, chunk):
     """Test hook: ``n`` draws of row ``row`` by :func:`standard_normals` in chunks of ``chunk``."""
@@ -228,3 +257,19 @@ def _normals(pcg, row, n, chunk):
         standard_normals(pcg, row, buf, m)
         out[k0 : k0 + m] = buf[:m]
     return out
+
+
+@_jit
+def _normals_try(pcg, row, reps, n1, n2):
+    """Test hook: ``reps`` rounds of ``n1 + n2`` draws of row ``row`` by :func:`standard_normals_try`,
+    redone by :func:`standard_normals_at` when it fails; ``(draws (reps, n1 + n2), fast rounds)``."""
+    out = np.empty((reps, n1 + n2))
+    buf = np.empty(n1 + n2)
+    fast = 0
+    for r in range(reps):
+        if standard_normals_try(pcg, row, buf, 0, 1, n1, n1, 1, n2):
+            fast += 1
+        else:
+            standard_normals_at(pcg, row, buf, 0, 1, n1, n1, 1, n2)
+        out[r] = buf
+    return out, fast
