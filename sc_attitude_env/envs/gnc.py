@@ -115,15 +115,15 @@ def lanes_in(x, xo, a, ro, n, i0, nrows):
 
 @_jit_inline
 def lanes_out(a, ro, x, xo, n, i0, nrows):
-    """The reverse of :func:`lanes_in`: scratch fields ``xo ..`` into the fields ``ro ..`` of ``a``."""
+    """The reverse of :func:`lanes_in`: scratch fields ``xo ..`` into the fields ``ro ..`` of ``a``.
+    A loop over the lanes: a memcpy here was slower (the goal row of ``bench_terms.py``: 70 -> 81
+    ns per row; its wide loads of scratch entries just stored by the lane loops presumably stall
+    on store-to-load forwarding)."""
     for k in range(n):
         r = _u(ro + k)
         c = (xo + k) * LANES
-        if _whole_block(a, nrows):
-            _move_lanes(a, (r, _u(i0)), x, c)
-        else:
-            for b in range(nrows):
-                a[r, _u(i0 + b)] = x[c + b]
+        for b in range(nrows):
+            a[r, _u(i0 + b)] = x[c + b]
 
 
 _STEPS = LY.CORE_STATE.index("steps")
