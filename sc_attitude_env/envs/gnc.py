@@ -507,16 +507,28 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
         D = _XDRAWS * L
         n_gy = 3 * (int(walk) + int(white))
         g_first, g_step = D + (4 + int(not walk)) * L, L * (1 + int(not (walk and white)))
-        for b in range(nrows):
-            q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
-            w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
-            fast = True
-            if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
-                update = _star_tracker_updates(slot, pcg, i0 + b, p, src[_STEPS, _u(i0 + b)] + 1.0)
-                x[D + b] = float(int(update))
-                n_st = 3 * int(update and noise)
-                fast = R.standard_normals_try(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
-            x[_XFAST * L + b] = float(int(fast))
+        if slot[SEN_ST_HOLD] == 0:  # the star tracker updates every step: the same draws in every row
+            n_st = 3 * int(noise)
+            for b in range(nrows):
+                q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
+                w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
+                fin = ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0
+                x[D + b] = 1.0
+                # a non-finite row draws nothing (n = 0: fast, nothing to redo)
+                m_st, m_gy = n_st * int(fin), n_gy * int(fin)
+                fast = R.standard_normals_try(pcg, i0 + b, x, D + L + b, L, m_st, g_first + b, g_step, m_gy)
+                x[_XFAST * L + b] = float(int(fast))
+        else:
+            for b in range(nrows):
+                q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
+                w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
+                fast = True
+                if ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0:
+                    update = _star_tracker_updates(slot, pcg, i0 + b, p, src[_STEPS, _u(i0 + b)] + 1.0)
+                    x[D + b] = float(int(update))
+                    n_st = 3 * int(update and noise)
+                    fast = R.standard_normals_try(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
+                x[_XFAST * L + b] = float(int(fast))
         for b in range(nrows):  # the rows whose draws left the fast path (~14 % with 9 normals): exactly
             if x[_XFAST * L + b] == 0.0:
                 n_st = 3 * int((x[D + b] != 0.0) and noise)
