@@ -774,3 +774,32 @@ def test_chooser_recovers_from_a_bad_first_measurement():
     spent, total = _drive(ch, cost, 2_000)
     assert ch.cost[0] < ch.cost[1] and ch.choose() == 0 or ch.left > 0
     assert spent[1] < 0.5, spent  # seconds on the parallel path: a few probes, not the whole run
+
+
+def test_non_finite_state_with_sensors_keeps_the_measurements():
+    """Robust-v0, 20 sub-envs (a full block of 16 rows and a partial one), sub-env 1 diverges: its
+    measured attitude, measured rate and gyro bias stay those of the step's start (and it draws no
+    sensor noise); every other sub-env's step is that of a run without the diverged one."""
+    robust = sc_attitude_env.ENV_IDS[3]
+    n = 20
+    kwargs = dict(num_envs=n, max_episode_steps=60, autoreset_mode="NextStep", info_mode="full")
+    venv, ref = gym.make_vec(robust, **kwargs), gym.make_vec(robust, **kwargs)
+    venv.reset(seed=5)
+    ref.reset(seed=5)
+    mask = np.zeros(n, dtype=bool)
+    mask[1] = True
+    _, info0 = venv.reset(options={"rate": (1e150, 1e150, 0.0), "reset_mask": mask})
+    before = {k: info0[k][1].copy() for k in ("measured_attitude", "measured_rate", "gyro_bias")}
+    pcg_before = venv.unwrapped._pcg[1].copy()
+    a = np.full((n, 3), 0.3)
+    obs, reward, terminated, _, info = venv.step(a)
+    robs, rreward, _, _, rinfo = ref.step(a)
+    assert terminated[1] and info["non_finite_state"][1]
+    for k, v in before.items():
+        np.testing.assert_array_equal(info[k][1], v)
+    np.testing.assert_array_equal(venv.unwrapped._pcg[1], pcg_before)
+    others = np.arange(n) != 1
+    np.testing.assert_array_equal(obs[others], robs[others])
+    np.testing.assert_array_equal(reward[others], rreward[others])
+    for k in before:
+        np.testing.assert_array_equal(info[k][others], rinfo[k][others])
