@@ -85,17 +85,30 @@ def _move_lanes(typingctx, dst, di, src, si):
     return types.none(dst, di, src, si), codegen
 
 
-def _whole_block(a, nrows):
-    """True when the block has all ``LANES`` rows and ``a`` is C-contiguous (field-major): then a
-    field's run is one :func:`_move_lanes`; compiled only."""
+def _run_in(x, c, a, r, i0, nrows):
+    """``x[c + b] = a[r, i0 + b]`` for the ``nrows`` lanes ``b``: one :func:`_move_lanes` for a full
+    block of a C-contiguous (field-major) ``a``, else a loop; compiled only."""
     raise NotImplementedError("compiled-only helper")
 
 
-@overload(_whole_block, inline="always", jit_options={"cache": True})
-def _whole_block_impl(a, nrows):
-    if a.layout == "C":
-        return lambda a, nrows: nrows == LANES
-    return lambda a, nrows: False
+@_jit_inline
+def _loop_in(x, c, a, r, i0, nrows):
+    for b in range(nrows):
+        x[c + b] = a[r, _u(i0 + b)]
+
+
+@overload(_run_in, inline="always", jit_options={"cache": True})
+def _run_in_impl(x, c, a, r, i0, nrows):
+    if a.layout != "C" or x.layout != "C":  # (a C-ordered (N, dim) array, transposed: strided runs)
+        return lambda x, c, a, r, i0, nrows: _loop_in(x, c, a, r, i0, nrows)
+
+    def run(x, c, a, r, i0, nrows):
+        if nrows == LANES:
+            _move_lanes(x, c, a, (r, _u(i0)))
+        else:
+            _loop_in(x, c, a, r, i0, nrows)
+
+    return run
 
 
 @_jit_inline
@@ -104,13 +117,7 @@ def lanes_in(x, xo, a, ro, n, i0, nrows):
     columns ``i0 ..`` of the fields ``ro ..`` of ``a`` (the step's field-major state or episode
     array, ``a[field, row]``): ``n`` contiguous runs of ``nrows`` values."""
     for k in range(n):
-        r = _u(ro + k)
-        c = (xo + k) * LANES
-        if _whole_block(a, nrows):
-            _move_lanes(x, c, a, (r, _u(i0)))
-        else:
-            for b in range(nrows):
-                x[c + b] = a[r, _u(i0 + b)]
+        _run_in(x, (xo + k) * LANES, a, _u(ro + k), i0, nrows)
 
 
 @_jit_inline
