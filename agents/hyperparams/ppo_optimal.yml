@@ -39,7 +39,7 @@
 # Settle/eig per 1M steps from 2M on.
 default:
   policy: MlpPolicy
-  n_timesteps: 3.0e+6
+  n_timesteps: 6.0e+6
   n_envs: 32
   features: multiscale
   normalize: {norm_obs: false, norm_reward: true}
