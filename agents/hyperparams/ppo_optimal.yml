@@ -12,7 +12,8 @@
 # setup); the data set (92,395 pairs, 900 of 900 expert episodes successful) took 88 s CPU / 100 s
 # wall at load ~1.5-3, 4.7 s CPU once the plans are cached; 30 epochs of regression ~20-27 s CPU.
 #
-# Measured, not shipped: the target (Settle/opt <= 1.15 on `slew`) is missed. Clone-only variants on
+# Measured: seed 0 meets the target (Settle/opt <= 1.15 on `slew`) at 6M steps, seed 1 misses it
+# (1.174); not shipped (seeds 2-4 not run, see below). Clone-only variants on
 # a non-canonical build (`python -m agents.evaluate --suite slew --policy <zip> --no-plots --seed 777`,
 # 50 episodes, 100 % success unless said; load 2.5-5 with two other helpers), Settle/opt:
 #   mse 30 epochs 1.56; mse 60 epochs 1.48; mse with the expert's trim stiffened to 1.5 rad/s 1.88;
@@ -29,14 +30,25 @@
 # Canonical `slew` (`python -m agents.evaluate --suite slew --policy <zip> --no-plots`, 50 episodes):
 #   mse 60 epochs, the clone alone: 100 %, Settle/opt 1.50 (Settle/eig 1.31), fuel 39.6 N m s;
 #     after 1M PPO steps (333 s wall, 161 s CPU): 1.33 (1.17), 39.2 (load 4.7);
-#   this file, seed 0, 3M steps (593 s wall + ~35 s cloning, 447 s CPU + 27 s; load 2-5): the clone
+#   this file at 3M steps, seed 0 (593 s wall + ~35 s cloning, 447 s CPU + 27 s; load 2-5): the clone
 #     alone 1.40 (1.22), 39.0; best validation 1.023 Settle/eig at 2.9M: 100 %, Settle/opt 1.20
 #     (Settle/eig 1.05), fuel 37.4 N m s; final model 1.22 (1.06), 37.5 (load 2.1);
-#   reference: eigenaxis 1.17 (1.02), fuel 27.1; optimal 1.01, fuel 42.8; ppo-reorient-fast (pure
-#     PPO, 3M) 1.295, 23.7; at 1M steps ppo_fast_v2.yml's run scored 1.348.
-# So the cloning gives PPO a start it does not reach alone (1.20 against the pure PPO agent's 1.295
-# at 3M, the fastest pure policy here) but not the 1.15 target: validation improves by ~0.03
-# Settle/eig per 1M steps from 2M on.
+#   this file (6M steps), seed 0 (git 4be8fb6, the same code paths; 6.0M steps in 1031 s wall + ~30 s
+#     cloning, 886 s CPU + 25 s; load 3.4-4.1): validation 1.232 (the clone, actor frozen to 0.2M),
+#     1.084 (0.7M), 1.053 (1.9M), 1.023 (2.9M), 1.013 (5.7M), best 1.0005 at 6.0M (still falling);
+#     canonical `slew` of best_model.zip: 100 % success, Settle/opt 1.139 (95 % CI 1.114-1.163),
+#     Settle/eig 0.996, fuel 35.4 N m s, unwinding 1.11 (load 3.8); slew_profile 0.893, 1.091, 0.66 s;
+#   reference: eigenaxis 1.165 (1.02), fuel 27.06; optimal 1.008, fuel 42.81; ppo-reorient-fast (pure
+#     PPO, 3M) 1.295, 23.7; at 1M steps ppo_fast_v2.yml's run scored 1.348; ppo-reorient-residual
+#     1.139 (its base law alone 1.137).
+# So with no base law the cloned-then-PPO policy is faster than the eigenaxis slew (1.139 vs 1.165)
+# and as fast as the residual agent; its speed is learnt: the clone alone 1.40, PPO takes it to 1.139.
+#   this file, seed 1 (the README's loop; git b1999df, "dirty" by comment edits made while it ran;
+#     6.0M steps in 924 s wall / 909 s CPU, the cloning's 24.5 s included; load 2-4): validation best
+#     1.023 at 2.2M, then 1.036-1.057 to 6M; canonical `slew` of best_model.zip: 100 %, Settle/opt
+#     1.174 (95 % CI 1.139-1.210), Settle/eig 1.028, fuel 36.4 N m s (load 1.9): misses 1.15.
+# So one seed of two meets the target: seeds 2-4 were not run, the agent is not shipped (the seeds
+# target needs 5 of 5); the spread (1.139 vs 1.174) suggests the config is not yet reliable.
 default:
   policy: MlpPolicy
   n_timesteps: 6.0e+6
