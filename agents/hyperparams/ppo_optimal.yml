@@ -12,8 +12,8 @@
 # setup); the data set (92,395 pairs, 900 of 900 expert episodes successful) took 88 s CPU / 100 s
 # wall at load ~1.5-3, 4.7 s CPU once the plans are cached; 30 epochs of regression ~20-27 s CPU.
 #
-# Measured: seed 0 meets the target (Settle/opt <= 1.15 on `slew`) at 6M steps, seed 1 misses it
-# (1.174); not shipped (seeds 2-4 not run, see below). Clone-only variants on
+# Measured: seed 0 meets the target (Settle/opt <= 1.15 on `slew`) at 6M steps, seeds 1 and 2 miss
+# it (1.174, 1.198); not shipped (see below). Clone-only variants on
 # a non-canonical build (`python -m agents.evaluate --suite slew --policy <zip> --no-plots --seed 777`,
 # 50 episodes, 100 % success unless said; load 2.5-5 with two other helpers), Settle/opt:
 #   mse 30 epochs 1.56; mse 60 epochs 1.48; mse with the expert's trim stiffened to 1.5 rad/s 1.88;
@@ -47,8 +47,11 @@
 #     6.0M steps in 924 s wall / 909 s CPU, the cloning's 24.5 s included; load 2-4): validation best
 #     1.023 at 2.2M, then 1.036-1.057 to 6M; canonical `slew` of best_model.zip: 100 %, Settle/opt
 #     1.174 (95 % CI 1.139-1.210), Settle/eig 1.028, fuel 36.4 N m s (load 1.9): misses 1.15.
-# So one seed of two meets the target: seeds 2-4 were not run, the agent is not shipped (the seeds
-# target needs 5 of 5); the spread (1.139 vs 1.174) suggests the config is not yet reliable.
+#   this file, seed 2 (the README's loop, git e84be9d; 6.0M steps in 914 s wall / 913 s CPU; load
+#     1-3): validation 1.164 (1M), 1.128 (2M), 1.098 (3M), 1.087 (5M), best 1.048 at 5.9M; canonical
+#     `slew`: 100 %, Settle/opt 1.198 (95 % CI 1.161-1.235), Settle/eig 1.046, fuel 37.4 (load 0.6).
+# So one seed of three meets the target (1.139, 1.174, 1.198): not shipped (the seeds target needs
+# 5 of 5; seeds 3-4 not run); the config is not yet reliable across seeds.
 default:
   policy: MlpPolicy
   n_timesteps: 6.0e+6
