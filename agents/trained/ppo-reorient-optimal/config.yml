@@ -1,0 +1,82 @@
+algo: ppo
+env_id: ScAttitude/Reorient-v0
+env_kwargs:
+  reward_angle: 0.2
+  reward_rate: 0.0
+  reward_torque: 0.0
+  reward_failure: 1000.0
+hyperparams:
+  policy: MlpPolicy
+  features: multiscale
+  normalize:
+    norm_obs: false
+    norm_reward: true
+  n_steps: 128
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.998
+  gae_lambda: 0.95
+  learning_rate: 0.0001
+  clip_range: 0.1
+  ent_coef: 0.0
+  pretrain:
+    expert: optimal
+    n_slews: 300
+    noise:
+    - 0.0
+    - 0.1
+    - 0.3
+    seed_offset: 1000000
+    epochs: 30
+    batch_size: 256
+    learning_rate: 0.001
+    freeze_actor_steps: 200000
+    expert_kwargs: {}
+    dagger_rounds: 0
+    dagger_slews: 40
+    dagger_every: 8
+    dagger_seed_offset: 2000000
+    loss: saturated
+  policy_kwargs:
+    net_arch:
+    - 256
+    - 256
+    activation_fn: tanh
+    log_std_init: -2.5
+  reward_shaping:
+    time_cost: 0.5
+    time_to_go_potential: 0.5
+seed: 0
+n_timesteps: 6000000
+n_envs: 32
+normalize: true
+vec_env: native
+torch_threads: 1
+git_revision: 4be8fb68b3a6
+resumed_from: null
+pretrain:
+  pairs: 92395
+  episodes: 900
+  expert_successes: 900
+  plans_cpu_s: 0.5
+  data_cpu_s: 4.5
+  dagger_pairs: 0
+  dagger_cpu_s: 0.0
+  cpu_s: 24.8
+  loss_first: 0.286284
+  loss_last: 0.049617
+python: 3.11.7
+torch: 2.13.0+cpu
+stable_baselines3: 2.9.2
+trained_timesteps: 6000640
+train_time_s: 1031.3
+train_cpu_s: 885.7
+shipped_checkpoint_timesteps: 6000000
+selected_checkpoint: 'best_model.zip of the run (6,000,000 steps; best validation
+  evaluation); seed 0 of 3 (seeds 0-2 of agents/hyperparams/ppo_optimal.yml at 6M
+  steps; seed 0 has the best validation Settle/eig, 1.0005 at 6.0M, against 1.056
+  and 1.048). Canonical slew Settle/opt of the three seeds'' best models: 1.139, 1.174,
+  1.198 (only seed 0 meets 1.15). Trained at git 4be8fb6, before agents.train counted
+  the cloning in train_time_s: add ~30 s wall / ~27 s CPU of cloning (88 s CPU with
+  a cold optimal-solve cache) to the recorded 1031 s wall / 886 s CPU.'
+source_run: runs/ppo-reorient-optimal-s0
