@@ -13,7 +13,10 @@
 # wall at load ~1.5-3, 4.7 s CPU once the plans are cached; 30 epochs of regression ~20-27 s CPU.
 #
 # Measured: seed 0 meets the target (Settle/opt <= 1.15 on `slew`) at 6M steps, seeds 1 and 2 miss
-# it (1.174, 1.198); seed 0 (best by validation) is shipped as agents/trained/ppo-reorient-optimal.
+# it (1.174, 1.198); seeds 3 and 4 (git 146fbec, side by side, load ~2; 895 / 901 s wall with the
+# cloning): canonical `slew` 100 %, Settle/opt 1.160 and 1.100 (fuel 35.9, 35.8), best validation
+# Settle/eig 1.008 (5.6M) and 0.985 (3.8M). Seed 4, the best by validation, is shipped as
+# agents/trained/ppo-reorient-optimal.
 # Clone-only variants on
 # a non-canonical build (`python -m agents.evaluate --suite slew --policy <zip> --no-plots --seed 777`,
 # 50 episodes, 100 % success unless said; load 2.5-5 with two other helpers), Settle/opt:
@@ -51,9 +54,9 @@
 #   this file, seed 2 (the README's loop, git e84be9d; 6.0M steps in 914 s wall / 913 s CPU; load
 #     1-3): validation 1.164 (1M), 1.128 (2M), 1.098 (3M), 1.087 (5M), best 1.048 at 5.9M; canonical
 #     `slew`: 100 %, Settle/opt 1.198 (95 % CI 1.161-1.235), Settle/eig 1.046, fuel 37.4 (load 0.6).
-# So one seed of three meets the target (1.139, 1.174, 1.198): the best by validation (seed 0) is
-# shipped (agents/trained/ppo-reorient-optimal), but the config is not yet reliable across seeds
-# (seeds 3-4 not run).
+# So two seeds of five meet the target (1.139, 1.174, 1.198, 1.160, 1.100; mean 1.154): the best by
+# validation (seed 4) is shipped (agents/trained/ppo-reorient-optimal), but the config is not
+# reliable across seeds.
 default:
   policy: MlpPolicy
   n_timesteps: 6.0e+6

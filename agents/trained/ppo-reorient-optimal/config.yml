@@ -46,37 +46,36 @@ hyperparams:
   reward_shaping:
     time_cost: 0.5
     time_to_go_potential: 0.5
-seed: 0
+seed: 4
 n_timesteps: 6000000
 n_envs: 32
 normalize: true
 vec_env: native
 torch_threads: 1
-git_revision: 4be8fb68b3a6
+git_revision: 146fbec9889f
 resumed_from: null
 pretrain:
-  pairs: 92395
+  pairs: 91771
   episodes: 900
   expert_successes: 900
-  plans_cpu_s: 0.5
-  data_cpu_s: 4.5
+  plans_cpu_s: 0.4
+  data_cpu_s: 4.2
   dagger_pairs: 0
   dagger_cpu_s: 0.0
-  cpu_s: 24.8
-  loss_first: 0.286284
-  loss_last: 0.049617
+  cpu_s: 23.0
+  loss_first: 0.291134
+  loss_last: 0.049724
+  wall_s: 23.1
 python: 3.11.7
 torch: 2.13.0+cpu
 stable_baselines3: 2.9.2
 trained_timesteps: 6000640
-train_time_s: 1031.3
-train_cpu_s: 885.7
-shipped_checkpoint_timesteps: 6000000
-selected_checkpoint: 'best_model.zip of the run (6,000,000 steps; best validation
-  evaluation); seed 0 of 3 (seeds 0-2 of agents/hyperparams/ppo_optimal.yml at 6M
-  steps; seed 0 has the best validation Settle/eig, 1.0005 at 6.0M, against 1.056
-  and 1.048). Canonical slew Settle/opt of the three seeds'' best models: 1.139, 1.174,
-  1.198 (only seed 0 meets 1.15). Trained at git 4be8fb6, before agents.train counted
-  the cloning in train_time_s: add ~30 s wall / ~27 s CPU of cloning (88 s CPU with
-  a cold optimal-solve cache) to the recorded 1031 s wall / 886 s CPU.'
-source_run: runs/ppo-reorient-optimal-s0
+train_time_s: 901.0
+train_cpu_s: 896.4
+shipped_checkpoint_timesteps: 3800000
+selected_checkpoint: 'best_model.zip of the run (3,800,000 steps; best validation
+  evaluation); seed 4 of seeds 0-4 of agents/hyperparams/ppo_optimal.yml (6M steps
+  each), the best by validation (Settle/eig 0.985 at 3.8M; seeds 0-3: 1.0005, 1.048,
+  1.048, 1.008). Canonical slew Settle/opt of the five seeds'' best models: 1.139,
+  1.174, 1.198, 1.160, 1.100 (seeds 0 and 4 meet 1.15).'
+source_run: runs/final/ppo-reorient-optimal-s4
