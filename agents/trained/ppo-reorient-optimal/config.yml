@@ -75,7 +75,7 @@ train_cpu_s: 896.4
 shipped_checkpoint_timesteps: 3800000
 selected_checkpoint: 'best_model.zip of the run (3,800,000 steps; best validation
   evaluation); seed 4 of seeds 0-4 of agents/hyperparams/ppo_optimal.yml (6M steps
-  each), the best by validation (Settle/eig 0.985 at 3.8M; seeds 0-3: 1.0005, 1.048,
+  each), the best by validation (Settle/eig 0.985 at 3.8M; seeds 0-3: 1.0005, 1.023,
   1.048, 1.008). Canonical slew Settle/opt of the five seeds'' best models: 1.139,
   1.174, 1.198, 1.160, 1.100 (seeds 0 and 4 meet 1.15).'
 source_run: runs/final/ppo-reorient-optimal-s4
