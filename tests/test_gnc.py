@@ -313,3 +313,22 @@ def test_fast_path_normal_draws_are_numpys_bit_for_bit(n1, n2):
     np.testing.assert_array_equal(got, g.standard_normal((reps, n1 + n2)))
     np.testing.assert_array_equal(p[0], R.pcg_state(g))
     assert 0 < fast < reps
+
+
+@pytest.mark.parametrize("n1, n2", [(3, 6), (0, 3), (3, 0)])
+def test_lane_normal_draws_are_numpys_bit_for_bit(n1, n2):
+    """rng.standard_normals_lanes (the step's sensor draws: the rows of a block together, SIMD, the
+    rare draws finished lane by lane) = Generator.standard_normal of each row number for number,
+    and each generator's state afterwards; a row that is off draws nothing. 16 rows, 2000 rounds, so
+    the rare branches occur in many lanes and draws."""
+    from sc_attitude_env.envs import rng as R
+
+    gens = [np.random.default_rng(100 + b) for b in range(16)]
+    on = np.array([b % 5 != 3 for b in range(16)])
+    p = R.pcg_rows(gens)
+    reps = 2000
+    got = R._normals_lanes(p, on, reps, n1, n2)
+    for b, g in enumerate(gens):
+        if on[b]:
+            np.testing.assert_array_equal(got[:, b], g.standard_normal((reps, n1 + n2)))
+        np.testing.assert_array_equal(p[b], R.pcg_state(g))

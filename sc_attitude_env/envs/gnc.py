@@ -143,6 +143,7 @@ _XO = LY.SCRATCH.offset("obs")
 _XTD0 = LY.SCRATCH.index("truth_d0")
 _XDRAWS = LY.SCRATCH.offset("draws")
 _XFAST = LY.SCRATCH.index("draws_fast")
+_XPCG = LY.SCRATCH.offset("pcg")
 _NDRAWS = LY.SCRATCH.size("draws")  # the update flag, then up to 9 normals
 _XWF = LY.SCRATCH.index("wheel_fault")
 _XWLAG = LY.SCRATCH.offset("wheel_lag")
@@ -514,17 +515,16 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
         D = _XDRAWS * L
         n_gy = 3 * (int(walk) + int(white))
         g_first, g_step = D + (4 + int(not walk)) * L, L * (1 + int(not (walk and white)))
-        if slot[SEN_ST_HOLD] == 0:  # the star tracker updates every step: the same draws in every row
-            n_st = 3 * int(noise)
+        if slot[SEN_ST_HOLD] == 0:  # the star tracker updates every step: the same draws in every row,
+            # all the block's rows together (SIMD; a non-finite row draws nothing)
             for b in range(nrows):
                 q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
                 w0, w1, w2 = x[(_XQ + 4) * L + b], x[(_XQ + 5) * L + b], x[(_XQ + 6) * L + b]
                 fin = ((q0 - q0) + (q1 - q1) + (q2 - q2) + (q3 - q3) + (w0 - w0) + (w1 - w1) + (w2 - w2)) == 0.0
                 x[D + b] = 1.0
-                # a non-finite row draws nothing (n = 0: fast, nothing to redo)
-                m_st, m_gy = n_st * int(fin), n_gy * int(fin)
-                fast = R.standard_normals_try(pcg, i0 + b, x, D + L + b, L, m_st, g_first + b, g_step, m_gy)
-                x[_XFAST * L + b] = float(int(fast))
+                x[_XFAST * L + b] = select(fin, 1.0, 0.0)
+            n_st = 3 * int(noise)
+            R.standard_normals_lanes(pcg, i0, nrows, x, L, _XPCG * L, _XFAST * L, D + L, L, n_st, g_first, g_step, n_gy)
         else:
             for b in range(nrows):
                 q0, q1, q2, q3 = x[_XQ * L + b], x[(_XQ + 1) * L + b], x[(_XQ + 2) * L + b], x[(_XQ + 3) * L + b]
@@ -536,10 +536,10 @@ def _measure_block_impl(slot, src, dst, pcg, p, x, lanes, i0, nrows):
                     n_st = 3 * int(update and noise)
                     fast = R.standard_normals_try(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
                 x[_XFAST * L + b] = float(int(fast))
-        for b in range(nrows):  # the rows whose draws left the fast path (~14 % with 9 normals): exactly
-            if x[_XFAST * L + b] == 0.0:
-                n_st = 3 * int((x[D + b] != 0.0) and noise)
-                R.standard_normals_at(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
+            for b in range(nrows):  # the rows whose draws left the fast path (~14 % with 9 normals): exactly
+                if x[_XFAST * L + b] == 0.0:
+                    n_st = 3 * int((x[D + b] != 0.0) and noise)
+                    R.standard_normals_at(pcg, i0 + b, x, D + L + b, L, n_st, g_first + b, g_step, n_gy)
         # the rows' measured attitude, rate and gyro bias at the step's start (one field run each)
         lanes_in(x, _XMEAS, src, oq, 10, i0, nrows)
         sx, sy, sz, c_u, c_v = p[pst], p[pst + 1], p[pst + 2], p[pgy], p[pgy + 1]

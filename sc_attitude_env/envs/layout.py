@@ -248,7 +248,8 @@ SCRATCH = Layout(
         Field("gyro_bias", 3, "sensors: the gyro bias (after 'measured': the state's 10 sensor fields in order)"),
         Field("truth_d0", 1, "sensors: scalar part of the true error quaternion"),
         Field("draws", 10, "sensors: the update flag, the star tracker's 3 normals, the gyro's (gnc.measure_block)"),
-        Field("draws_fast", 1, "sensors: 1.0 when the row's normals came from the ziggurat's fast path"),
+        Field("draws_fast", 1, "sensors: 1.0 when the row's normals came from the fast path (or: that it draws)"),
+        Field("pcg", 4, "sensors: the rows' generator words while they draw (bits; rng.standard_normals_lanes)"),
     )
 )
 

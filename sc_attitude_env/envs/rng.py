@@ -28,6 +28,7 @@ import numba as nb
 import numpy as np
 from llvmlite import ir
 from numba import types
+from numba.cpython.unsafe.numbers import trailing_zeros
 from numba.extending import intrinsic
 
 from sc_attitude_env.envs import ziggurat
@@ -46,6 +47,9 @@ _FI = np.asarray(ziggurat.FI, dtype=np.float64)
 _NOR_R = float(ziggurat.NOR_R)
 _NOR_INV_R = float(ziggurat.NOR_INV_R)
 _TWO_M53 = 1.0 / 9007199254740992.0
+_M_HI, _M_LO = np.uint64(_MULT >> 64), np.uint64(_MULT & _MASK64)
+_LO32 = np.uint64(0xFFFFFFFF)
+_M_LO0, _M_LO1 = np.uint64((_MULT & _MASK64) & 0xFFFFFFFF), np.uint64((_MULT & _MASK64) >> 32)
 
 _jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 _jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -105,6 +109,53 @@ def _pcg_advance(typingctx, s_hi, s_lo, i_hi, i_lo):
         return context.make_tuple(builder, signature.return_type, [hi, lo, out])
 
     return sig, codegen
+
+
+@intrinsic
+def _bits(typingctx, x):
+    """The bit pattern of a float64 as a uint64 (a ``bitcast``): to keep generator words in the
+    float64 scratch of the step."""
+    if x != types.float64:
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.uint64(types.float64), codegen
+
+
+@intrinsic
+def _from_bits(typingctx, u):
+    """The float64 whose bit pattern is the uint64 ``u`` (the inverse of :func:`_bits`)."""
+    if u != types.uint64:
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.uint64), codegen
+
+
+@_jit_inline
+def _advance64(hi, lo, ihi, ilo):
+    """:func:`_pcg_advance` in 64-bit operations only, the high word of ``lo * M_lo`` from 32-bit
+    halves: the same numbers (mod 2**128), and a lane loop of it vectorises (SIMD has 32 x 32 -> 64
+    and 64 x 64 -> low 64 bit products, no 128-bit ones)."""
+    a0, a1 = lo & _LO32, lo >> np.uint64(32)
+    p00, p01, p10, p11 = a0 * _M_LO0, a0 * _M_LO1, a1 * _M_LO0, a1 * _M_LO1
+    mid = (p00 >> np.uint64(32)) + (p01 & _LO32) + (p10 & _LO32)
+    carry_hi = p11 + (p01 >> np.uint64(32)) + (p10 >> np.uint64(32)) + (mid >> np.uint64(32))
+    nlo = lo * _M_LO + ilo
+    nhi = carry_hi + lo * _M_HI + hi * _M_LO + ihi + np.uint64(nlo < ilo)
+    return nhi, nlo, _output(nhi, nlo)
+
+
+@_jit_inline
+def _output(hi, lo):
+    """PCG64's XSL-RR output of the state ``(hi, lo)``: ``rotr64(hi ^ lo, hi >> 58)``."""
+    x = hi ^ lo
+    rot = hi >> np.uint64(58)
+    return (x >> rot) | (x << ((np.uint64(0) - rot) & np.uint64(63)))
 
 
 @_jit_inline
@@ -247,6 +298,59 @@ def standard_normals_try(pcg, i, out, o1, s1, n1, o2, s2, n2):
     return ok
 
 
+@_jit_inline
+def standard_normals_lanes(pcg, i0, nrows, x, lanes, so, fo, o1, s1, n1, o2, s2, n2):
+    """:func:`standard_normals_at` of the rows ``i0 .. i0 + nrows - 1`` (``nrows <= 64``) together,
+    lane ``b`` being row ``i0 + b`` of a lane-major scratch ``x`` (field ``f`` of lane ``b`` at
+    ``x[f * lanes + b]``): the same numbers, with the draws' loop outside and the lanes' loop inside,
+    so that the lanes' generators advance together (SIMD). Row ``i0 + b`` draws when
+    ``x[fo + b] != 0.0`` (else nothing); its ``k``-th normal goes to ``x[o + b]``, ``o = o1 + k * s1``
+    for ``k < n1``, else ``o2 + (k - n1) * s2``. The scratch fields ``so .. so + 3 * lanes`` hold the
+    rows' generator words meanwhile (bit patterns). A draw that misses the ziggurat's rectangles (1.5 %)
+    is finished at once by the exact branches, for its lane alone."""
+    L = lanes
+    for b in range(nrows):
+        i = np.uint64(i0 + b)
+        x[np.uint64(so + b)] = _from_bits(pcg[i, 0])
+        x[np.uint64(so + L + b)] = _from_bits(pcg[i, 1])
+        x[np.uint64(so + 2 * L + b)] = _from_bits(pcg[i, 2])
+        x[np.uint64(so + 3 * L + b)] = _from_bits(pcg[i, 3])
+    for k in range(n1 + n2):
+        o = o1 + k * s1 + int(k >= n1) * ((o2 - o1) + (k - n1) * s2 - k * s1)  # (no branch)
+        bad = np.uint64(0)
+        for b in range(nrows):
+            hi0, lo0 = _bits(x[np.uint64(so + b)]), _bits(x[np.uint64(so + L + b)])
+            hi, lo, r = _advance64(hi0, lo0, _bits(x[np.uint64(so + 2 * L + b)]), _bits(x[np.uint64(so + 3 * L + b)]))
+            on = x[np.uint64(fo + b)] != 0.0
+            keep = np.uint64(0) - np.uint64(on)  # all ones when the row draws (no branch)
+            x[np.uint64(so + b)] = _from_bits((hi & keep) | (hi0 & ~keep))
+            x[np.uint64(so + L + b)] = _from_bits((lo & keep) | (lo0 & ~keep))
+            idx = np.intp(r & np.uint64(0xFF))
+            r >>= np.uint64(8)
+            rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+            x[np.uint64(o + b)] = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(r & np.uint64(1)))
+            bad |= np.uint64(on & (rabs >= _KI[idx])) << np.uint64(b)
+        while bad != np.uint64(0):  # the lanes whose draw missed the rectangles: exactly, one by one
+            b = np.intp(trailing_zeros(bad))
+            bad &= bad - np.uint64(1)
+            i = np.uint64(i0 + b)
+            hi, lo = _bits(x[np.uint64(so + b)]), _bits(x[np.uint64(so + L + b)])
+            r = _output(hi, lo)
+            idx = np.intp(r & np.uint64(0xFF))
+            r >>= np.uint64(8)
+            rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+            v = float(rabs) * _WI[idx] * (1.0 - 2.0 * float(r & np.uint64(1)))
+            pcg[i, 0], pcg[i, 1] = hi, lo
+            ok, v = _normal_slow(pcg, i, idx, rabs, v)
+            if not ok:  # rejected: a fresh draw
+                v = standard_normal(pcg, i)
+            x[np.uint64(o + b)] = v
+            x[np.uint64(so + b)], x[np.uint64(so + L + b)] = _from_bits(pcg[i, 0]), _from_bits(pcg[i, 1])
+    for b in range(nrows):
+        i = np.uint64(i0 + b)
+        pcg[i, 0], pcg[i, 1] = _bits(x[np.uint64(so + b)]), _bits(x[np.uint64(so + L + b)])
+
+
 @_jit
 def _normals(pcg, row, n, chunk):
     """Test hook: ``n`` draws of row ``row`` by :func:`standard_normals` in chunks of ``chunk``."""
@@ -256,6 +360,30 @@ def _normals(pcg, row, n, chunk):
         m = min(chunk, n - k0)
         standard_normals(pcg, row, buf, m)
         out[k0 : k0 + m] = buf[:m]
+    return out
+
+
+@_jit
+def _normals_lanes(pcg, on, reps, n1, n2):
+    """Test hook: ``reps`` rounds of ``n1 + n2`` draws of every row of ``pcg`` by
+    :func:`standard_normals_lanes` (one block of all rows; row ``b`` draws when ``on[b]``):
+    draws ``(reps, rows, n1 + n2)``; draw ``k`` into the entry ``n1 - 1 - k`` (a negative stride)
+    for the first ``n1``, into ``2 n1 + 2 (k - n1)`` for the rest (a stride of 2 fields)."""
+    nrows = pcg.shape[0]
+    n = n1 + n2
+    x = np.zeros((2 * n + 6) * nrows)
+    out = np.zeros((reps, nrows, n))
+    so, fo = (2 * n + 2) * nrows, (2 * n + 1) * nrows  # generator words, the rows that draw
+    o1, o2 = (n1 - 1) * nrows, 2 * n1 * nrows  # the first entries of the two runs
+    for b in range(nrows):
+        x[fo + b] = 1.0 if on[b] else 0.0
+    for r in range(reps):
+        standard_normals_lanes(pcg, 0, nrows, x, nrows, so, fo, o1, -nrows, n1, o2, 2 * nrows, n2)
+        for b in range(nrows):
+            for k in range(n1):
+                out[r, b, k] = x[(n1 - 1 - k) * nrows + b]
+            for k in range(n2):
+                out[r, b, n1 + k] = x[(2 * n1 + 2 * k) * nrows + b]
     return out
 
 
