@@ -39,6 +39,7 @@ __all__ = [
     "LOSSES",
     "PRETRAIN_KEYS",
     "ExpertData",
+    "base_expert_dataset",
     "behaviour_clone",
     "check_pretrain",
     "dagger_dataset",
@@ -61,6 +62,8 @@ PRETRAIN_KEYS = {
     "dagger_every": 8,
     "dagger_seed_offset": 2_000_000,
     "loss": "mse",
+    "groups": [],
+    "n_envs": 16,
 }
 """The keys of the ``pretrain`` hyperparameter and their defaults.
 
@@ -75,11 +78,22 @@ many env steps, so that the critic learns the cloned policy's values first
 the labels off the plan); ``dagger_rounds`` rounds of :func:`dagger_dataset` after the first fit,
 each on ``dagger_slews`` episodes (seeds ``dagger_seed_offset + round * dagger_slews + i``)
 replanned every ``dagger_every`` steps, the fit continued for ``epochs`` on all the data so far
-after each; ``loss`` the regression's, one of :data:`LOSSES`."""
+after each; ``loss`` the regression's, one of :data:`LOSSES`.
+
+``expert: eigenaxis`` imitates the residual's batched eigenaxis law instead
+(:class:`agents.residual.EigenaxisBase`, stateful: its plan clock, and the loops of
+:class:`agents.residual.BaseLoops`), flown over ``n_envs`` native sub-envs at a time
+(:func:`base_expert_dataset`); ``expert_kwargs`` are then its ``base_kwargs``
+(:data:`agents.residual.BASE_KWARGS` and :data:`agents.residual.LOOP_KWARGS`), ``n_slews`` the
+episodes per group, ``groups`` a list of env kwargs overrides of the training config whose
+episodes are added to the data set, their observations mapped into the training layout as the
+harness maps them (:func:`agents.policies.observation_indices`: e.g. zero wheel momenta on
+torquers); ``dagger_every`` is unused (the law labels every step the clone flies)."""
 
 EXPERT_KWARGS = ("trim_bandwidth", "trim_damping")
+"""Options of the ``optimal`` expert."""
 
-EXPERTS = ("optimal",)
+EXPERTS = ("optimal", "eigenaxis")
 
 LOSSES = ("mse", "saturated")
 """Regression losses of :func:`behaviour_clone`: ``mse`` the squared error of the Gaussian mean;
@@ -136,9 +150,30 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
     out["learning_rate"] = lr
     if out["loss"] not in LOSSES:
         raise ValueError(f"{name}.loss must be one of {', '.join(LOSSES)}, got {out['loss']!r}")
+    allowed = EXPERT_KWARGS
+    if out["expert"] == "eigenaxis":
+        from agents.residual import BASE_KWARGS, LOOP_KWARGS
+
+        allowed = BASE_KWARGS + LOOP_KWARGS
+    out["n_envs"] = integer("n_envs", 1)
+    groups = out["groups"] or []
+    if not isinstance(groups, (list, tuple)) or not all(isinstance(g, dict) for g in groups):
+        raise ValueError(f"{name}.groups must be a list of env kwargs mappings, got {groups!r}")
+    if groups and out["expert"] != "eigenaxis":
+        raise ValueError(f"{name}.groups needs expert eigenaxis (the optimal expert flies the training config only)")
+    out["groups"] = [dict(g) for g in groups]
     kw = out["expert_kwargs"] or {}
-    if not isinstance(kw, dict) or set(kw) - set(EXPERT_KWARGS):
-        raise ValueError(f"{name}.expert_kwargs must be a mapping of {', '.join(EXPERT_KWARGS)}, got {kw!r}")
+    if not isinstance(kw, dict) or set(kw) - set(allowed):
+        raise ValueError(f"{name}.expert_kwargs must be a mapping of {', '.join(allowed)}, got {kw!r}")
+    if out["expert"] == "eigenaxis":
+        from agents.residual import check_residual
+
+        try:
+            check_residual({"base_kwargs": kw}, f"{name}.expert_kwargs")
+        except ValueError as exc:
+            raise ValueError(str(exc).replace(f"{name}.expert_kwargs.base_kwargs", f"{name}.expert_kwargs")) from None
+        out["expert_kwargs"] = {k: float(v) for k, v in kw.items()}
+        return out
     out["expert_kwargs"] = {}
     for key, v in kw.items():
         try:
@@ -304,6 +339,110 @@ def dagger_dataset(
     )
 
 
+def _training_layout(env_id: str, env_kwargs: dict[str, Any]) -> tuple[Any, Any]:
+    """``(nominal config, observation layout)`` of the training env."""
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401  (registers the envs)
+    from sc_attitude_env.envs.layout import observation_layout
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        cfg = env.unwrapped.config
+    finally:
+        env.close()
+    return cfg, observation_layout(cfg)
+
+
+def base_expert_dataset(
+    env_id: str,
+    env_kwargs: dict[str, Any] | None = None,
+    *,
+    n_slews: int = 100,
+    noise: list[float] | tuple[float, ...] = tuple(PRETRAIN_KEYS["noise"]),
+    seed_offset: int = PRETRAIN_KEYS["seed_offset"],
+    rng_seed: int = 0,
+    expert_kwargs: dict[str, float] | None = None,
+    groups: list[dict[str, Any]] | None = None,
+    n_envs: int = PRETRAIN_KEYS["n_envs"],
+    policy: Any = None,
+) -> ExpertData:
+    """Fly the batched eigenaxis law (:class:`agents.residual.EigenaxisBase` with ``expert_kwargs``:
+    its options and loops) on the training config and on each of ``groups`` (env kwargs merged over
+    ``env_kwargs``; none: the training config alone), ``n_slews`` episodes each, over ``n_envs``
+    native sub-envs (group ``g``'s sub-env ``i`` seeded ``seed_offset + 100000 g + i`` at its first
+    reset, then the env's own resets: never the harness's suites).
+
+    Sub-env ``i`` flies the law's action plus ``N(0, noise[i % len(noise)]^2)`` (DART; drawn from
+    ``default_rng(rng_seed)``), or, with ``policy`` (SB3 ``predict`` on the training observation,
+    deterministic: a DAgger round), the policy's action; the law's state advances with the action
+    actually flown (its wheel loop sees it, as a residual's base does), and every visited state is
+    labelled with the law's action there. A group whose observation layout differs from the
+    training one (e.g. ``wheels: none``) is mapped into it as the harness maps a scored env
+    (:func:`agents.policies.observation_indices`, wheel mixes included). Episodes still running
+    when a group has finished ``n_slews`` are kept as far as they got."""
+    import gymnasium as gym
+
+    import sc_attitude_env  # noqa: F401  (registers the envs)
+    from agents.policies import needs_wheel_mix, observation_indices, sliced_observation, wheel_mixes
+    from agents.residual import EigenaxisBase
+    from sc_attitude_env.envs.layout import observation_layout
+    from sc_attitude_env.sb3 import make_sb3_vec_env
+
+    c0 = time.process_time()
+    env_kwargs = dict(env_kwargs or {})
+    t_cfg, t_layout = _training_layout(env_id, env_kwargs)
+    t_wheels = (t_cfg.wheel_axes_matrix, float(t_cfg.wheel_capacity)) if t_cfg.n_wheels else None
+    rng = np.random.default_rng(rng_seed)
+    sig = np.array([float(noise[i % len(noise)]) for i in range(int(n_envs))])[:, None]
+    obs_out: list[NDArray] = []
+    act_out: list[NDArray] = []
+    episodes = successes = 0
+    for g, over in enumerate(groups or [{}]):
+        kw = {**env_kwargs, **over}
+        probe = gym.make(env_id, **kw)
+        try:
+            base = EigenaxisBase.from_env(probe, **(expert_kwargs or {}))
+            cfg = probe.unwrapped.config
+        finally:
+            probe.close()
+        e_layout = observation_layout(cfg)
+        remap = needs_wheel_mix(t_wheels, cfg)
+        indices = mixes = None
+        if e_layout != t_layout or remap:
+            indices = observation_indices(t_layout, e_layout, remap)
+            mixes = wheel_mixes(t_layout, e_layout, t_wheels, cfg) if remap else ()
+        venv = make_sb3_vec_env(env_id, int(n_envs), int(seed_offset) + 100_000 * g, monitor=False, **kw)
+        try:
+            obs = venv.reset()
+            state = base.start(obs, np.ones(venv.num_envs, dtype=bool))
+            done_here = 0
+            while done_here < int(n_slews):
+                u = base.action(obs, state)
+                fed = obs if indices is None else sliced_observation(obs, indices, mixes)
+                fed = np.asarray(fed, dtype=np.float32)
+                obs_out.append(fed)
+                act_out.append(np.asarray(u, dtype=np.float32))
+                if policy is None:
+                    flown = np.clip(u + sig * rng.standard_normal(u.shape), -1.0, 1.0)
+                else:
+                    flown, _ = policy.predict(fed, deterministic=True)
+                    flown = np.clip(np.asarray(flown, dtype=np.float64).reshape(u.shape), -1.0, 1.0)
+                flown = flown.astype(np.float32)
+                state = base.advance(state, obs, flown)
+                obs, _, dones, infos = venv.step(flown)
+                for i in np.flatnonzero(dones):
+                    done_here += 1
+                    successes += bool(infos[i].get("is_success", False))
+                state = base.start(obs, np.asarray(dones, dtype=bool), state)
+            episodes += done_here
+        finally:
+            venv.close()
+    return ExpertData(
+        np.concatenate(obs_out), np.concatenate(act_out), episodes, successes, 0.0, time.process_time() - c0
+    )
+
+
 def _actor_parameters(policy: Any) -> list[Any]:
     """The parameters that make the Gaussian mean: the actor's MLP and ``action_net``, and the actor's
     own features extractor (not one shared with the critic); not the critic's nor ``log_std``."""
@@ -373,6 +512,8 @@ def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: di
     on the training config ``(env_id, env_kwargs)``; returns a record for the run's ``config.yml``
     (data set size and successes, CPU times, first and last epoch loss)."""
     c0 = time.process_time()
+    if spec["expert"] == "eigenaxis":
+        return _pretrain_from_base(model, env_id, env_kwargs, spec, seed, c0)
     data = expert_dataset(
         env_id,
         env_kwargs,
@@ -416,6 +557,64 @@ def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: di
         "data_cpu_s": round(data.cpu_s, 1),
         "dagger_pairs": dagger_pairs,
         "dagger_cpu_s": round(dagger_cpu, 1),
+        "cpu_s": round(time.process_time() - c0, 1),
+        "loss_first": round(losses[0], 6) if losses else None,
+        "loss_last": round(losses[-1], 6) if losses else None,
+    }
+
+
+def _pretrain_from_base(
+    model: Any, env_id: str, env_kwargs: dict[str, Any], spec: dict[str, Any], seed: int, c0: float
+):
+    """:func:`pretrain_model` for ``expert: eigenaxis`` (:func:`base_expert_dataset`, DAgger rounds
+    flown by the clone itself and labelled by the law)."""
+    common = dict(expert_kwargs=spec["expert_kwargs"], groups=spec["groups"], n_envs=spec["n_envs"])
+    data = base_expert_dataset(
+        env_id,
+        env_kwargs,
+        n_slews=spec["n_slews"],
+        noise=spec["noise"],
+        seed_offset=spec["seed_offset"],
+        rng_seed=seed,
+        **common,
+    )
+    fit = dict(
+        epochs=spec["epochs"], batch_size=spec["batch_size"], learning_rate=spec["learning_rate"], loss=spec["loss"]
+    )
+    first = (data.episodes, data.successes)
+    losses = behaviour_clone(model.policy, data, seed=seed, **fit)
+    dagger_pairs, dagger_cpu, dagger_eps, dagger_succ = 0, 0.0, 0, 0
+    for r in range(spec["dagger_rounds"]):
+        extra = base_expert_dataset(
+            env_id,
+            env_kwargs,
+            n_slews=spec["dagger_slews"],
+            seed_offset=spec["dagger_seed_offset"] + 1000 * r,
+            policy=model.policy,
+            **common,
+        )
+        dagger_pairs += int(extra.obs.shape[0])
+        dagger_cpu += extra.cpu_s
+        dagger_eps += extra.episodes
+        dagger_succ += extra.successes
+        data = ExpertData(
+            np.concatenate([data.obs, extra.obs]),
+            np.concatenate([data.actions, extra.actions]),
+            data.episodes,
+            data.successes,
+            0.0,
+            data.cpu_s,
+        )
+        losses += behaviour_clone(model.policy, data, seed=seed + 1 + r, **fit)
+    return {
+        "pairs": int(data.obs.shape[0]),
+        "episodes": first[0],
+        "expert_successes": first[1],
+        "data_cpu_s": round(data.cpu_s, 1),
+        "dagger_pairs": dagger_pairs,
+        "dagger_cpu_s": round(dagger_cpu, 1),
+        "dagger_episodes": dagger_eps,
+        "dagger_clone_successes": dagger_succ,
         "cpu_s": round(time.process_time() - c0, 1),
         "loss_first": round(losses[0], 6) if losses else None,
         "loss_last": round(losses[-1], 6) if losses else None,

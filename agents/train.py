@@ -590,6 +590,15 @@ def check_pretrain_config(
     norm = hp.get("normalize", False)
     if norm is True or (isinstance(norm, dict) and norm.get("norm_obs", True)):
         raise ConfigError("pretrain needs normalize.norm_obs false (the clone is fitted on the raw observation)")
+    if hp["pretrain"]["expert"] == "eigenaxis":  # the batched eigenaxis law (agents.residual), no CasADi
+        check_residual_base(env_id, env_kwargs, {"base_kwargs": hp["pretrain"]["expert_kwargs"]})
+        for i, over in enumerate(hp["pretrain"]["groups"]):
+            try:
+                check_env_kwargs(env_id, {**env_kwargs, **over})
+            except ConfigError as exc:
+                raise ConfigError(f"pretrain.groups[{i}]: {exc}") from None
+            check_residual_base(env_id, {**env_kwargs, **over}, {"base_kwargs": hp["pretrain"]["expert_kwargs"]})
+        return
     from baselines.optimal import INSTALL_HINT, is_available
 
     if not is_available():
