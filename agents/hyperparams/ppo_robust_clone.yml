@@ -35,11 +35,14 @@ default:
     dagger_slews: 96
     freeze_actor_steps: 300000
     groups:
-      - {}
-      - {fault_mode: "off"}
+      - {fault_probability: 1.0}
+      - {fault_mode: "off", fault_probability: 1.0}
       - {wheels: none, fault_probability: 0.0, torque_authority_min: 0.3}
       - {wheels: none, fault_probability: 0.0, actuator_lag: 1.0}
       - {wheels: none, fault_probability: 0.0, actuator_delay: 2}
+      - {wheel_initial_momentum_spread: 7.0, fault_probability: 0.2}
+      - {wheels: orthogonal, wheel_initial_momentum_spread: 7.0, fault_probability: 0.0}
+      - {wheels: none, fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
       - {wheels: none, fault_probability: 0.0, star_tracker_sigma: [100.0, 100.0, 500.0], gyro_arw: 1.0e-3, gyro_rrw: 1.0e-5, gyro_bias_sigma: 1.0e-3}
   policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -2.5}
   reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
