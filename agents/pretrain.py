@@ -159,6 +159,9 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
     groups = out["groups"] or []
     if not isinstance(groups, (list, tuple)) or not all(isinstance(g, dict) for g in groups):
         raise ValueError(f"{name}.groups must be a list of env kwargs mappings, got {groups!r}")
+    for i, g in enumerate(groups):
+        if "history_length" in g:  # the observation size: the training config's in every group
+            raise ValueError(f"{name}.groups[{i}]: history_length must be the training config's (set it in env_kwargs)")
     if groups and out["expert"] != "eigenaxis":
         raise ValueError(f"{name}.groups needs expert eigenaxis (the optimal expert flies the training config only)")
     out["groups"] = [dict(g) for g in groups]

@@ -34,6 +34,7 @@ def test_check_pretrain_eigenaxis_expert_takes_the_base_kwargs_and_groups():
         ({"expert": "eigenaxis", "expert_kwargs": {"gain": 1}}, "expert_kwargs must be a mapping of torque_margin"),
         ({"expert": "eigenaxis", "expert_kwargs": {"integral_gain": 5.0}}, "integral_gain must be a number"),
         ({"expert": "eigenaxis", "n_envs": 0}, "n_envs must be an integer >= 1"),
+        ({"expert": "eigenaxis", "groups": [{}, {"history_length": 2}]}, r"groups\[1\]: history_length must be"),
         ({"expert_kwargs": {"integral_gain": 0.03}}, "expert_kwargs must be a mapping of trim_bandwidth"),
     ]
     for value, message in bad:

@@ -10,7 +10,7 @@
 # from which the clone has to infer what the law keeps in its state (plan clock, integral, wheel loop).
 default:
   policy: MlpPolicy
-  n_timesteps: 6.0e+6
+  n_timesteps: 65536
   n_envs: 32
   features: multiscale
   normalize: {norm_obs: false, norm_reward: true}
@@ -28,12 +28,11 @@ default:
     n_slews: 160
     n_envs: 32
     noise: [0.0, 0.05, 0.1, 0.2]
-    epochs: 30
+    epochs: 120
     batch_size: 1024
     learning_rate: 1.0e-3
-    dagger_rounds: 1
-    dagger_slews: 96
-    freeze_actor_steps: 300000
+    dagger_rounds: 0
+    freeze_actor_steps: 65536
     groups:
       - {fault_probability: 1.0}
       - {fault_mode: "off", fault_probability: 1.0}
@@ -42,6 +41,7 @@ default:
       - {wheels: none, fault_probability: 0.0, actuator_delay: 2}
       - {wheel_initial_momentum_spread: 7.0, fault_probability: 0.2}
       - {wheels: orthogonal, wheel_initial_momentum_spread: 7.0, fault_probability: 0.0}
+      - {fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
       - {wheels: none, fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
       - {wheels: none, fault_probability: 0.0, star_tracker_sigma: [100.0, 100.0, 500.0], gyro_arw: 1.0e-3, gyro_rrw: 1.0e-5, gyro_bias_sigma: 1.0e-3}
   policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -2.5}
