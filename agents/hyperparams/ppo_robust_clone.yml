@@ -8,6 +8,43 @@
 # maps a torquer env: zero wheel momenta), then one DAgger round (the clone flies, the law labels).
 # Memory: the env's observation history (history_length 4: the last 4 observations and actions),
 # from which the clone has to infer what the law keeps in its state (plan clock, integral, wheel loop).
+# PPO does not move the actor here (freeze_actor_steps = n_timesteps: only the critic trains), so
+# the agent is the clone; PPO fine-tuning on Robust-v0 alone was measured to break the torquer
+# classes (below).
+# Measured (2026-12-24, git 5986312+ of branch robust4, load 3-6 with two other helpers; canonical
+# robustness suites, 30 episodes per class:
+#   python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels fault robust
+#     --policy <zip> --no-plots --no-optimal), worst class / mean, then class (middle severity) [%]:
+# - the expert, the base law alone (robust3's zero-head residual zip, runs/robust3/base-zero):
+#   fault 63 / 92; disturbance 100 (100), lag 100 (100), noise 67 (x10: 100), wheels 100 (100),
+#   fault 63 (off 100, stuck 90, under 0), robust 100 (100); hold RMS 500-1300 arcsec.
+# - clone-a (groups: stuck, off, torquers at authority 0.3 / lag 1 s / delay 2 / sensors x10; 30
+#   epochs, one DAgger round; 353k + 136k pairs, 146 s CPU): fault 23 / 69; disturbance 47 (50),
+#   lag 67 (100), wheels 33 (h0 50 %: 0), fault 23 (off 30, stuck 40), robust 87 (80).
+# - clone-b (+ fault in every episode of the fault groups, initial wheel momenta on the pyramid and
+#   on 3 orthogonal wheels, torquer disturbances to 0.08 N m; 40 epochs, one DAgger round): fault 33
+#   on the four suites scored (disturbance 63 (80), wheels 60 (20), fault 33 (off 60, stuck 40),
+#   robust 90 (100)).
+# - clone-s0 (clone-b with 30 epochs): fault 23 / 74; disturbance 30 (20), wheels 77 (50), fault 23
+#   (off 40, stuck 30), robust 70 (70). Then PPO on Robust-v0 (lr 5e-5, clip 0.1, actor frozen to
+#   0.3M): validation (fallback, 32 Robust-v0 episodes) 91 % at 0.5M, 94 % at 1M, but the 1M
+#   checkpoint's canonical scores fell to worst class 3 % (inertia 3, authority 13; lag, delay
+#   60): trained on the pyramid only, it lost the torquer plants the harness maps in with zero wheel
+#   momenta. Stopped at 1.2M.
+# - DAgger is harmful with this expert: the law tracks a plan clock, so on the clone's own flights it
+#   labels "catch up with the plan" where the clone is behind it, a label no function of the
+#   observation can follow (measured: action MSE 0.07-0.14 on the clone's flights against a
+#   training loss of 0.009).
+# - clone-c (clone-b without DAgger, 80 epochs; 357k pairs, 261 s CPU, 395 s wall, loss 0.0026):
+#   fault 50 / 84; inertia 100 (100), authority 100 (100), disturbance 57 (5 %: 70), lag 83 (100),
+#   delay 100 (100), noise 67 (x10: 100), wheels 100 (100), fault 50 (off 90, stuck 60, under 0),
+#   robust 100 (100); hold RMS 850-1800 arcsec.
+# - clone-d (clone-c + a disturbance group on the pyramid, 120 epochs; the actor frozen through
+#   65,536 PPO steps; 386k pairs, 397 s CPU, 496 s wall, loss 0.0023): disturbance 57 / 85;
+#   inertia 100 (100), authority 100 (100), disturbance 57 (5 %: 70, 10 %: 0), lag 83 (100), delay
+#   100 (100), noise 67 (x10: 100), wheels 97 (100), fault 60 (off 100, stuck 80, under 0), robust
+#   100 (100). The disturbance groups reached 0.08 N m, under the class's 5 % (0.05 N m on every
+#   axis: 0.087 N m, plus periodic terms of 0.025 per axis each).
 default:
   policy: MlpPolicy
   n_timesteps: 65536
@@ -41,8 +78,8 @@ default:
       - {wheels: none, fault_probability: 0.0, actuator_delay: 2}
       - {wheel_initial_momentum_spread: 7.0, fault_probability: 0.2}
       - {wheels: orthogonal, wheel_initial_momentum_spread: 7.0, fault_probability: 0.0}
-      - {fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
-      - {wheels: none, fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
+      - {fault_probability: 0.0, disturbance_body: [0.0, 0.15], disturbance_periodic_1: [0.0, 0.05], disturbance_periodic_2: [0.0, 0.05]}
+      - {wheels: none, fault_probability: 0.0, disturbance_body: [0.0, 0.15], disturbance_periodic_1: [0.0, 0.05], disturbance_periodic_2: [0.0, 0.05]}
       - {wheels: none, fault_probability: 0.0, star_tracker_sigma: [100.0, 100.0, 500.0], gyro_arw: 1.0e-3, gyro_rrw: 1.0e-5, gyro_bias_sigma: 1.0e-3}
   policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -2.5}
   reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
