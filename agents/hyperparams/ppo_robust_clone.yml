@@ -5,16 +5,19 @@
 # ppo_robust_loops.yml base), flown on Robust-v0's own randomised resets (seeds 1000000 + ...,
 # not the harness's suites) with DART action noise, on the training config and on the groups
 # below (Robust-v0 configs; the torquer groups are mapped into the training layout as the harness
-# maps a torquer env: zero wheel momenta), then one DAgger round (the clone flies, the law labels).
+# maps a torquer env: zero wheel momenta). No DAgger round (measured harmful with this expert, below).
 # Memory: the env's observation history (history_length 4: the last 4 observations and actions),
 # from which the clone has to infer what the law keeps in its state (plan clock, integral, wheel loop).
 # PPO does not move the actor here (freeze_actor_steps = n_timesteps: only the critic trains), so
 # the agent is the clone; PPO fine-tuning on Robust-v0 alone was measured to break the torquer
 # classes (below).
-# Measured (2026-12-24, git 5986312+ of branch robust4, load 3-6 with two other helpers; canonical
+# Measured (2026-12-24, branch robust4 on main 5986312, load 3-6 with two other helpers; canonical
 # robustness suites, 30 episodes per class:
 #   python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels fault robust
 #     --policy <zip> --no-plots --no-optimal), worst class / mean, then class (middle severity) [%]:
+# Runs: the command above plus --seed 0 --eval-freq 32768 --no-harness --checkpoint-freq 0 --vec-env
+# native --output-dir runs/robust4 --run-name clone-<x> (clone-a/b/c: --n-timesteps 4096 and the
+# pretrain mapping of each variant in --hyperparams; the clone scored is pretrained_model.zip).
 # - the expert, the base law alone (robust3's zero-head residual zip, runs/robust3/base-zero):
 #   fault 63 / 92; disturbance 100 (100), lag 100 (100), noise 67 (x10: 100), wheels 100 (100),
 #   fault 63 (off 100, stuck 90, under 0), robust 100 (100); hold RMS 500-1300 arcsec.
@@ -44,7 +47,17 @@
 #   inertia 100 (100), authority 100 (100), disturbance 57 (5 %: 70, 10 %: 0), lag 83 (100), delay
 #   100 (100), noise 67 (x10: 100), wheels 97 (100), fault 60 (off 100, stuck 80, under 0), robust
 #   100 (100). The disturbance groups reached 0.08 N m, under the class's 5 % (0.05 N m on every
-#   axis: 0.087 N m, plus periodic terms of 0.025 per axis each).
+#   axis: 0.087 N m, plus periodic terms of 0.025 per axis each). This file is clone-d's config
+#   (run at git b68b8a9 of branch robust4, "dirty" by a CHANGELOG edit, before the rebase onto main).
+# - clone-e (clone-d with both disturbance groups to 0.15 N m, periodic terms to 0.05 each; 388k
+#   pairs, 386 s CPU, 480 s wall, loss 0.0024): disturbance 50 / 83; disturbance 50 (2 %: 70,
+#   5 %: 50, 10 %: 30), lag 80 (100), wheels 100 (100), fault 53 (off 90, stuck 70), robust 100
+#   (100), every other class as clone-d; hold RMS up to 1500-2100 arcsec: the wider disturbances
+#   made the hold worse everywhere. Reverted.
+# So the best clone (clone-d) beats every registered classical baseline's worst class (57 % against
+# 33 %) but misses the 95 % middle-severity target at disturbance 5 % (70 %: no physics cap, its
+# expert scores 100 % with its integral, memory the 4-step history does not carry) and at the stuck
+# wheel (80 %, the expert 90 %; fault-stuck-002 looks infeasible, see ppo_robust_loops.yml). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 65536
@@ -78,8 +91,8 @@ default:
       - {wheels: none, fault_probability: 0.0, actuator_delay: 2}
       - {wheel_initial_momentum_spread: 7.0, fault_probability: 0.2}
       - {wheels: orthogonal, wheel_initial_momentum_spread: 7.0, fault_probability: 0.0}
-      - {fault_probability: 0.0, disturbance_body: [0.0, 0.15], disturbance_periodic_1: [0.0, 0.05], disturbance_periodic_2: [0.0, 0.05]}
-      - {wheels: none, fault_probability: 0.0, disturbance_body: [0.0, 0.15], disturbance_periodic_1: [0.0, 0.05], disturbance_periodic_2: [0.0, 0.05]}
+      - {fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
+      - {wheels: none, fault_probability: 0.0, disturbance_body: [0.0, 0.08], disturbance_periodic_1: [0.0, 0.04]}
       - {wheels: none, fault_probability: 0.0, star_tracker_sigma: [100.0, 100.0, 500.0], gyro_arw: 1.0e-3, gyro_rrw: 1.0e-5, gyro_bias_sigma: 1.0e-3}
   policy_kwargs: {net_arch: [256, 256], activation_fn: tanh, log_std_init: -2.5}
   reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
