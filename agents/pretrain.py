@@ -23,6 +23,10 @@ Bagnell's DAgger / Laskey et al. 2017's DART for the noise):
 
 The figures (solve and fit times, the cloned policy's and the fine-tuned agent's scores) are in
 ``agents/hyperparams/ppo_optimal.yml`` with the commands that reproduce them.
+
+``expert: eigenaxis`` clones the residual's batched eigenaxis law with its loops instead
+(:func:`base_expert_dataset`, groups of configs mapped into the training observation; figures in
+``agents/hyperparams/ppo_robust_clone.yml``).
 """
 
 from __future__ import annotations
