@@ -1979,6 +1979,20 @@ def _first_nonfinite(action):
     return -1
 
 
+_ALIGN = 8
+"""float64 per 64 bytes (a cache line, and an AVX-512 vector)."""
+
+
+@_jit_inline
+def _aligned(owner, n):
+    """``owner[k : k + n]``, ``k < _ALIGN`` the first index at a multiple of 64 bytes (``owner`` has
+    ``n + _ALIGN`` entries): the block scratch's lane runs of 16 floats then start on cache lines,
+    so that the lane loops' vector loads and stores do not straddle two lines. NumPy aligns its
+    buffers to 16 bytes only."""
+    k = (-(owner.ctypes.data >> 3)) & (_ALIGN - 1)
+    return owner[k : k + n]
+
+
 @_jit
 def _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, x, spec, pcg):
     """:func:`_step_block` over the blocks ``b0 .. b1 - 1`` (of ``LANES`` rows), with scratch ``x``."""
@@ -1999,8 +2013,8 @@ def step_serial(src, dst, ep, action, params, obs, reward, terminated, truncated
     bad = _first_nonfinite(action)
     if bad >= 0:
         return bad
-    owner = np.empty(_NX * LANES)  # the block scratch
-    x = _unmanaged(owner)
+    owner = np.empty(_NX * LANES + _ALIGN)  # the block scratch
+    x = _unmanaged(_aligned(owner, _NX * LANES))
     nblocks = (src.shape[1] + LANES - 1) // LANES
     _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, 0, nblocks, x, spec, pcg)
     owner[0] = 0.0  # keeps the owner alive until here (x is an unmanaged view of it)
@@ -2019,14 +2033,14 @@ def _step_parallel(src, dst, ep, action, params, obs, reward, terminated, trunca
         return bad
     nblocks = (src.shape[1] + LANES - 1) // LANES
     nchunks = (nblocks + _CHUNK_BLOCKS - 1) // _CHUNK_BLOCKS
-    owner = np.empty((nchunks, _NX * LANES))  # one block scratch per work item
-    scratch = _unmanaged(owner)
+    nx = _NX * LANES
+    owner = np.empty(nchunks * nx + _ALIGN)  # one block scratch per work item
+    scratch = _unmanaged(_aligned(owner, nchunks * nx))
     for c in nb.prange(nchunks):  # numba's scheduler shares the chunks evenly among its threads
         b0, b1 = c * _CHUNK_BLOCKS, min(nblocks, (c + 1) * _CHUNK_BLOCKS)
-        _step_blocks(
-            src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, scratch[c], spec, pcg
-        )
-    owner[0, 0] = 0.0  # keeps the owner alive until here
+        x = scratch[c * nx : (c + 1) * nx]
+        _step_blocks(src, dst, ep, action, params, obs, reward, terminated, truncated, status, b0, b1, x, spec, pcg)
+    owner[0] = 0.0  # keeps the owner alive until here
     return -1
 
 
