@@ -2123,5 +2123,14 @@ def needs_generators(spec: tuple) -> bool:
 def new_rows(cfg: AttitudeConfig, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Zeroed ``(state, episode)`` arrays of ``n`` rows for ``cfg`` (filled by :func:`reset_rows`),
     in column-major (Fortran) order: the compiled kernels' field-major arrays, transposed
-    (see the module docstring)."""
-    return np.zeros((LY.state_layout(cfg).dim, n)).T, np.zeros((LY.episode_layout(cfg).dim, n)).T
+    (see the module docstring). Their data start on a 64-byte boundary (a cache line; NumPy's own
+    alignment is 16 bytes), so that a block's run of a field is two whole lines when ``n`` is a
+    multiple of 8."""
+    return _zeros_aligned(LY.state_layout(cfg).dim, n).T, _zeros_aligned(LY.episode_layout(cfg).dim, n).T
+
+
+def _zeros_aligned(rows: int, cols: int) -> np.ndarray:
+    """``np.zeros((rows, cols))`` (C order) with its data at a multiple of 64 bytes."""
+    buf = np.zeros(rows * cols + _ALIGN)
+    k = (-(buf.ctypes.data >> 3)) & (_ALIGN - 1)
+    return buf[k : k + rows * cols].reshape(rows, cols)
