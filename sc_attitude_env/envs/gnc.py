@@ -129,8 +129,12 @@ def lanes_out(a, ro, x, xo, n, i0, nrows):
     for k in range(n):
         r = _u(ro + k)
         c = (xo + k) * LANES
-        for b in range(nrows):
-            a[r, _u(i0 + b)] = x[c + b]
+        if nrows == LANES:  # a literal trip count: unrolled, no loop overhead per field
+            for b in range(LANES):
+                a[r, _u(i0 + b)] = x[c + b]
+        else:
+            for b in range(nrows):
+                a[r, _u(i0 + b)] = x[c + b]
 
 
 _STEPS = LY.CORE_STATE.index("steps")
