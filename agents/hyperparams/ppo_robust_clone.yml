@@ -48,7 +48,8 @@
 #   100 (100), noise 67 (x10: 100), wheels 97 (100), fault 60 (off 100, stuck 80, under 0), robust
 #   100 (100). The disturbance groups reached 0.08 N m, under the class's 5 % (0.05 N m on every
 #   axis: 0.087 N m, plus periodic terms of 0.025 per axis each). This file is clone-d's config
-#   (run at git b68b8a9 of branch robust4, "dirty" by a CHANGELOG edit, before the rebase onto main).
+#   (run at git b68b8a9 of branch robust4, "dirty" by a CHANGELOG edit; 9776f0a on main after the
+#   rebase; re-scored on main 43bbeaa with the same figures).
 # - clone-e (clone-d with both disturbance groups to 0.15 N m, periodic terms to 0.05 each; 388k
 #   pairs, 386 s CPU, 480 s wall, loss 0.0024): disturbance 50 / 83; disturbance 50 (2 %: 70,
 #   5 %: 50, 10 %: 30), lag 80 (100), wheels 100 (100), fault 53 (off 90, stuck 70), robust 100
