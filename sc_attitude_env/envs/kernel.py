@@ -901,6 +901,75 @@ def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
     return clamp
 
 
+@_jit_inline
+def _clamp_wheel(x, b, k, inv_iw, omax, Jinv, w0, w1, w2):
+    """One correction of :func:`_after_substep` for wheel ``k`` of lane ``b`` as selects (no branch):
+    the same operations where the wheel is past its limit, nothing changed elsewhere; returns ``w``."""
+    L = LANES
+    c = (_XWA + 3 * k) * L + b
+    a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
+    hk = x[(_XWH + k) * L + b]
+    om = hk * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
+    up, down = om > omax, om < -omax
+    over = up | down
+    j0, j1, j2 = _mat3(Jinv, a0, a1, a2)
+    dh = (G.select(up, omax, -omax) - om) / (inv_iw + a0 * j0 + a1 * j1 + a2 * j2)
+    x[(_XWH + k) * L + b] = G.select(over, hk + dh, hk)
+    return G.select(over, w0 - j0 * dh, w0), G.select(over, w1 - j1 * dh, w1), G.select(over, w2 - j2 * dh, w2)
+
+
+def _clamp_lanes(slot, four, p, x, nrows, Jinv):
+    """:func:`_after_substep` for every lane of the block, as a lane loop that vectorises: three
+    passes over the wheels always (a pass that changes nothing leaves the next one nothing to
+    change, so this is the same as stopping there), each correction a select."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_clamp_lanes, inline="always", jit_options={"cache": True})
+def _clamp_lanes_impl(slot, four, p, x, nrows, Jinv):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, p, x, nrows, Jinv: None
+
+    def three(slot, four, p, x, nrows, Jinv):
+        L = LANES
+        inv_iw = 1.0 / p[slot[WL_P_IW]]
+        for b in range(nrows):
+            omax, J = x[_XWOM * L + b], _lane_matrix(Jinv, x, b, _XJINV)
+            w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 1
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 2
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 3
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0, w1, w2
+
+    def four_wheels(slot, four, p, x, nrows, Jinv):
+        L = LANES
+        inv_iw = 1.0 / p[slot[WL_P_IW]]
+        for b in range(nrows):
+            omax, J = x[_XWOM * L + b], _lane_matrix(Jinv, x, b, _XJINV)
+            w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 1
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 2
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 3
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, J, w0, w1, w2)
+            x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0, w1, w2
+
+    return three if isinstance(four, types.NoneType) else four_wheels
+
+
 def _store_effects(spec, dst, p, x, i0, nrows):
     """Step phase 4 for the effects: the block's integrated states and phases into the new state
     columns ``dst``."""
@@ -1842,9 +1911,8 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
                 h,
             )
             _store_lane_state(y, x, b)
-        if _over_speed(wheels, wheels4, params, x, nrows):  # rare: one check for the block
-            for b in range(nrows):
-                _after_substep(wheels, ep, i0 + b, params, x, b, _lane_matrix(Jinv, x, b, _XJINV))
+        if _over_speed(wheels, wheels4, params, x, nrows):  # one check for the block
+            _clamp_lanes(wheels, wheels4, params, x, nrows, Jinv)
     # 2b. sensors: measure the new true state (per row: draws from the row's generator)
     G.measure_block(sens, src, dst, pcg, params, x, L, i0, nrows)
     # 3. observe (= _observe, lane by lane; from the measurements with sensors), error angle,
