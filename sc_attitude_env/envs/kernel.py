@@ -842,7 +842,7 @@ def _over_speed_row_impl(four, x, b, inv_iw, omax, w0, w1, w2):
 
 
 def _over_speed(slot, four, p, x, nrows):
-    """Whether a wheel of the block is past its speed limit (then :func:`_after_substep` clamps)."""
+    """Whether a wheel of the block is past its speed limit (then :func:`_clamp_lanes` clamps)."""
     raise NotImplementedError("compiled-only helper")
 
 
@@ -862,49 +862,11 @@ def _over_speed_impl(slot, four, p, x, nrows):
     return check
 
 
-def _after_substep(slot, ep, i, p, x, b, Jinv):
-    """After each RK4 step: the wheels' speed clamp (an H-conserving impulse; zero inside the limit)."""
-    raise NotImplementedError("compiled-only helper")
-
-
-@overload(_after_substep, inline="always", jit_options={"cache": True})
-def _after_substep_impl(slot, ep, i, p, x, b, Jinv):
-    if isinstance(slot, types.NoneType):
-        return lambda slot, ep, i, p, x, b, Jinv: None
-
-    def clamp(slot, ep, i, p, x, b, Jinv):
-        L = LANES
-        n = slot[WL_N]
-        iw, omax = p[slot[WL_P_IW]], x[_XWOM * L + b]
-        inv_iw = 1.0 / iw
-        for _ in range(3):  # as core.wheels.clamp_speeds
-            changed = False
-            for k in range(n):
-                c = (_XWA + 3 * k) * L + b
-                a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
-                w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
-                om = x[(_XWH + k) * L + b] * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
-                if om > omax:
-                    target = omax
-                elif om < -omax:
-                    target = -omax
-                else:
-                    continue
-                j0, j1, j2 = _mat3(Jinv, a0, a1, a2)
-                dh = (target - om) / (1.0 / iw + a0 * j0 + a1 * j1 + a2 * j2)
-                x[(_XWH + k) * L + b] += dh
-                x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0 - j0 * dh, w1 - j1 * dh, w2 - j2 * dh
-                changed = True
-            if not changed:
-                break
-
-    return clamp
-
-
 @_jit_inline
 def _clamp_wheel(x, b, k, inv_iw, omax, Jinv, w0, w1, w2):
-    """One correction of :func:`_after_substep` for wheel ``k`` of lane ``b`` as selects (no branch):
-    the same operations where the wheel is past its limit, nothing changed elsewhere; returns ``w``."""
+    """One correction of the wheels' speed clamp (``core.wheels.clamp_speeds``) for wheel ``k`` of
+    lane ``b`` as selects (no branch): the correction where the wheel is past its limit, nothing
+    changed elsewhere; returns ``w``."""
     L = LANES
     c = (_XWA + 3 * k) * L + b
     a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
@@ -919,7 +881,8 @@ def _clamp_wheel(x, b, k, inv_iw, omax, Jinv, w0, w1, w2):
 
 
 def _clamp_lanes(slot, four, p, x, nrows, Jinv):
-    """:func:`_after_substep` for every lane of the block, as a lane loop that vectorises: three
+    """The wheels' speed clamp after each RK4 step (an H-conserving impulse, zero inside the limit;
+    ``core.wheels.clamp_speeds``) for every lane of the block, as a lane loop that vectorises: three
     passes over the wheels always (a pass that changes nothing leaves the next one nothing to
     change, so this is the same as stopping there), each correction a select."""
     raise NotImplementedError("compiled-only helper")
