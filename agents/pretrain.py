@@ -207,6 +207,18 @@ class ExpertData:
     solve_cpu_s: float
     cpu_s: float
 
+    def extended(self, extra: ExpertData) -> ExpertData:
+        """This data set with ``extra``'s pairs appended (a DAgger round's); the build record stays
+        this one's."""
+        return ExpertData(
+            np.concatenate([self.obs, extra.obs]),
+            np.concatenate([self.actions, extra.actions]),
+            self.episodes,
+            self.successes,
+            self.solve_cpu_s,
+            self.cpu_s,
+        )
+
     def summary(self) -> str:
         return (
             f"{self.obs.shape[0]} pairs from {self.episodes} episodes ({self.successes} successes), "
@@ -547,14 +559,7 @@ def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: di
         )
         dagger_pairs += int(extra.obs.shape[0])
         dagger_cpu += extra.cpu_s
-        data = ExpertData(
-            np.concatenate([data.obs, extra.obs]),
-            np.concatenate([data.actions, extra.actions]),
-            data.episodes,
-            data.successes,
-            data.solve_cpu_s,
-            data.cpu_s,
-        )
+        data = data.extended(extra)
         losses += behaviour_clone(model.policy, data, seed=seed + 1 + r, **fit)
     return {
         "pairs": int(data.obs.shape[0]),
@@ -604,14 +609,7 @@ def _pretrain_from_base(
         dagger_cpu += extra.cpu_s
         dagger_eps += extra.episodes
         dagger_succ += extra.successes
-        data = ExpertData(
-            np.concatenate([data.obs, extra.obs]),
-            np.concatenate([data.actions, extra.actions]),
-            data.episodes,
-            data.successes,
-            0.0,
-            data.cpu_s,
-        )
+        data = data.extended(extra)
         losses += behaviour_clone(model.policy, data, seed=seed + 1 + r, **fit)
     return {
         "pairs": int(data.obs.shape[0]),
