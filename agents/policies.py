@@ -87,7 +87,7 @@ __all__ = [
 TRAINED_DIR = Path(__file__).resolve().parent / "trained"
 """Shipped trained agents: ``agents/trained/<name>/{model.zip, config.yml, vecnormalize.pkl}``."""
 
-SB3_ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg")
+SB3_ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg", "recurrentppo")
 
 
 @dataclass(frozen=True)
@@ -584,6 +584,8 @@ def detect_algo(zip_path: str | Path) -> str:
     except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
         raise ValueError(f"{path} is not a stable-baselines3 model zip (no readable 'data' entry: {exc})") from exc
     module = str(data.get("policy_class", {}).get("__module__", ""))
+    if "sb3_contrib.common.recurrent." in module:  # sb3-contrib's RecurrentPPO (an LSTM policy)
+        return "recurrentppo"
     for algo in ("sac", "td3", "ddpg", "dqn"):
         if f"stable_baselines3.{algo}." in module:
             return "td3" if algo == "ddpg" else algo  # DDPG models load as TD3 policies
@@ -602,6 +604,15 @@ def _algo_class(algo: str) -> type:
     algo = algo.lower()
     if algo not in SB3_ALGOS:
         raise ValueError(f"algo must be one of {', '.join(SB3_ALGOS)}, got {algo!r}")
+    if algo == "recurrentppo":
+        try:
+            from sb3_contrib import RecurrentPPO
+        except ImportError:
+            raise ValueError(
+                "a RecurrentPPO model needs sb3-contrib: pip install -e '.[recurrent]' "
+                "(or pip install 'sb3-contrib>=2.9,<3')"
+            ) from None
+        return RecurrentPPO
     import stable_baselines3 as sb3
 
     return getattr(sb3, algo.upper())

@@ -43,8 +43,11 @@ __all__ = [
     "LOSSES",
     "PRETRAIN_KEYS",
     "ExpertData",
+    "ExpertSequences",
     "base_expert_dataset",
+    "base_expert_sequences",
     "behaviour_clone",
+    "behaviour_clone_recurrent",
     "check_pretrain",
     "dagger_dataset",
     "expert_dataset",
@@ -68,6 +71,9 @@ PRETRAIN_KEYS = {
     "loss": "mse",
     "groups": [],
     "n_envs": 16,
+    "seq_len": 64,
+    "seq_columns": 256,
+    "fit_budget_s": 0,
 }
 """The keys of the ``pretrain`` hyperparameter and their defaults.
 
@@ -92,7 +98,14 @@ after each; ``loss`` the regression's, one of :data:`LOSSES`.
 episodes per group, ``groups`` a list of env kwargs overrides of the training config whose
 episodes are added to the data set, their observations mapped into the training layout as the
 harness maps them (:func:`agents.policies.observation_indices`: e.g. zero wheel momenta on
-torquers); ``dagger_every`` is unused (the law labels every step the clone flies)."""
+torquers); ``dagger_every`` is unused (the law labels every step the clone flies).
+
+A recurrent policy (sb3-contrib's ``RecurrentPPO``, ``MlpLstmPolicy``) is cloned on whole episodes
+instead (:func:`base_expert_sequences`, :func:`behaviour_clone_recurrent`: truncated
+backpropagation through time in chunks of ``seq_len`` steps, the LSTM state carried from chunk to
+chunk of an episode, the episodes packed into ``seq_columns`` parallel streams; ``batch_size`` is
+then the number of streams per minibatch; ``fit_budget_s`` > 0 stops the fit after the epoch that
+passes that many seconds of wall time). ``expert: eigenaxis`` only, no DAgger rounds."""
 
 EXPERT_KWARGS = ("trim_bandwidth", "trim_damping")
 """Options of the ``optimal`` expert."""
@@ -160,6 +173,9 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
 
         allowed = BASE_KWARGS + LOOP_KWARGS
     out["n_envs"] = integer("n_envs", 1)
+    out["seq_len"] = integer("seq_len", 1)
+    out["seq_columns"] = integer("seq_columns", 1)
+    out["fit_budget_s"] = integer("fit_budget_s", 0)
     groups = out["groups"] or []
     if not isinstance(groups, (list, tuple)) or not all(isinstance(g, dict) for g in groups):
         raise ValueError(f"{name}.groups must be a list of env kwargs mappings, got {groups!r}")
@@ -385,6 +401,7 @@ def base_expert_dataset(
     groups: list[dict[str, Any]] | None = None,
     n_envs: int = PRETRAIN_KEYS["n_envs"],
     policy: Any = None,
+    trace: list[tuple[int, NDArray[np.bool_]]] | None = None,
 ) -> ExpertData:
     """Fly the batched eigenaxis law (:class:`agents.residual.EigenaxisBase` with ``expert_kwargs``:
     its options and loops) on the training config and on each of ``groups`` (env kwargs merged over
@@ -399,7 +416,11 @@ def base_expert_dataset(
     labelled with the law's action there. A group whose observation layout differs from the
     training one (e.g. ``wheels: none``) is mapped into it as the harness maps a scored env
     (:func:`agents.policies.observation_indices`, wheel mixes included). Episodes still running
-    when a group has finished ``n_slews`` are kept as far as they got."""
+    when a group has finished ``n_slews`` are kept as far as they got.
+
+    ``trace``: a list to which each step appends ``(group, starts)``, ``starts[i]`` true where
+    sub-env ``i``'s row is the first of an episode (the rows are appended step by step, ``n_envs``
+    at a time: :func:`base_expert_sequences` cuts them into episodes)."""
     import gymnasium as gym
 
     import sc_attitude_env  # noqa: F401  (registers the envs)
@@ -435,6 +456,7 @@ def base_expert_dataset(
         try:
             obs = venv.reset()
             state = base.start(obs, np.ones(venv.num_envs, dtype=bool))
+            starts = np.ones(venv.num_envs, dtype=bool)
             done_here = 0
             while done_here < int(n_slews):
                 u = base.action(obs, state)
@@ -442,6 +464,8 @@ def base_expert_dataset(
                 fed = np.asarray(fed, dtype=np.float32)
                 obs_out.append(fed)
                 act_out.append(np.asarray(u, dtype=np.float32))
+                if trace is not None:
+                    trace.append((g, starts))
                 if policy is None:
                     flown = np.clip(u + sig * rng.standard_normal(u.shape), -1.0, 1.0)
                 else:
@@ -453,7 +477,8 @@ def base_expert_dataset(
                 for i in np.flatnonzero(dones):
                     done_here += 1
                     successes += bool(infos[i].get("is_success", False))
-                state = base.start(obs, np.asarray(dones, dtype=bool), state)
+                starts = np.asarray(dones, dtype=bool).copy()
+                state = base.start(obs, starts, state)
             episodes += done_here
         finally:
             venv.close()
@@ -463,9 +488,12 @@ def base_expert_dataset(
 
 
 def _actor_parameters(policy: Any) -> list[Any]:
-    """The parameters that make the Gaussian mean: the actor's MLP and ``action_net``, and the actor's
-    own features extractor (not one shared with the critic); not the critic's nor ``log_std``."""
+    """The parameters that make the Gaussian mean: the actor's MLP and ``action_net``, the actor's LSTM
+    (a recurrent policy's ``lstm_actor``) and the actor's own features extractor (not one shared
+    with the critic); not the critic's nor ``log_std``."""
     params = list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters())
+    if getattr(policy, "lstm_actor", None) is not None:  # sb3-contrib's recurrent policy: the actor's LSTM
+        params += list(policy.lstm_actor.parameters())
     if not getattr(policy, "share_features_extractor", True):
         params += list(policy.pi_features_extractor.parameters())
     return params
@@ -531,6 +559,8 @@ def pretrain_model(model: Any, env_id: str, env_kwargs: dict[str, Any], spec: di
     on the training config ``(env_id, env_kwargs)``; returns a record for the run's ``config.yml``
     (data set size and successes, CPU times, first and last epoch loss)."""
     c0 = time.process_time()
+    if is_recurrent(model.policy):
+        return _pretrain_recurrent(model, env_id, env_kwargs, spec, seed, c0)
     if spec["expert"] == "eigenaxis":
         return _pretrain_from_base(model, env_id, env_kwargs, spec, seed, c0)
     data = expert_dataset(
@@ -620,6 +650,226 @@ def _pretrain_from_base(
         "dagger_cpu_s": round(dagger_cpu, 1),
         "dagger_episodes": dagger_eps,
         "dagger_clone_successes": dagger_succ,
+        "cpu_s": round(time.process_time() - c0, 1),
+        "loss_first": round(losses[0], 6) if losses else None,
+        "loss_last": round(losses[-1], 6) if losses else None,
+    }
+
+
+# -- recurrent policies (sb3-contrib's RecurrentPPO) ------------------------------------------------
+def is_recurrent(policy: Any) -> bool:
+    """Whether ``policy`` is sb3-contrib's ``RecurrentActorCriticPolicy`` (an actor LSTM)."""
+    return getattr(policy, "lstm_actor", None) is not None
+
+
+@dataclass
+class ExpertSequences:
+    """The cloning data set as whole episodes: ``obs[k]`` (T_k, obs_dim) float32 and ``actions[k]``
+    (T_k, 3) float32 of episode ``k`` in flight order (the last episodes of a group may be cut
+    where the group stopped); ``episodes`` finished, ``successes``, ``cpu_s`` as :class:`ExpertData`'s."""
+
+    obs: list[NDArray[np.float32]]
+    actions: list[NDArray[np.float32]]
+    episodes: int
+    successes: int
+    cpu_s: float
+
+    @property
+    def pairs(self) -> int:
+        return int(sum(o.shape[0] for o in self.obs))
+
+    def summary(self) -> str:
+        return (
+            f"{self.pairs} pairs in {len(self.obs)} sequences from {self.episodes} episodes "
+            f"({self.successes} successes), build {self.cpu_s:.0f} s CPU"
+        )
+
+
+def sequences_from_trace(data: ExpertData, trace: list[tuple[int, NDArray[np.bool_]]]) -> ExpertSequences:
+    """Cut :func:`base_expert_dataset`'s step-ordered rows into episodes with its ``trace``."""
+    obs_seq: list[NDArray] = []
+    act_seq: list[NDArray] = []
+    row = 0
+    k = 0
+    while k < len(trace):
+        g, n = trace[k][0], trace[k][1].shape[0]
+        end = k
+        while end < len(trace) and trace[end][0] == g:
+            end += 1
+        steps = end - k
+        block = slice(row, row + steps * n)
+        o = data.obs[block].reshape(steps, n, -1)
+        a = data.actions[block].reshape(steps, n, -1)
+        starts = np.stack([t[1] for t in trace[k:end]])  # (steps, n)
+        for i in range(n):
+            cuts = [*np.flatnonzero(starts[:, i]).tolist(), steps]
+            if cuts[0] != 0:
+                cuts.insert(0, 0)
+            for lo, hi in zip(cuts[:-1], cuts[1:]):
+                if hi > lo:
+                    obs_seq.append(np.ascontiguousarray(o[lo:hi, i]))
+                    act_seq.append(np.ascontiguousarray(a[lo:hi, i]))
+        row += steps * n
+        k = end
+    return ExpertSequences(obs_seq, act_seq, data.episodes, data.successes, data.cpu_s)
+
+
+def base_expert_sequences(env_id: str, env_kwargs: dict[str, Any] | None = None, **kwargs: Any) -> ExpertSequences:
+    """:func:`base_expert_dataset` (same arguments, no ``policy``) kept as episodes, for a recurrent
+    policy's cloning (:func:`behaviour_clone_recurrent`)."""
+    if kwargs.get("policy") is not None:
+        raise ValueError("base_expert_sequences flies the expert only (no policy: no DAgger for a recurrent clone)")
+    trace: list[tuple[int, NDArray[np.bool_]]] = []
+    data = base_expert_dataset(env_id, env_kwargs, trace=trace, **kwargs)
+    return sequences_from_trace(data, trace)
+
+
+def _pack(lengths: list[int], seq_len: int, columns: int, order: NDArray[np.intp]) -> list[list[tuple[int, int]]]:
+    """Episodes (in ``order``) packed into ``columns`` streams, each episode padded to a whole number
+    of ``seq_len`` chunks and put on the shortest stream so far: per stream, ``(episode, first chunk)``."""
+    import heapq
+
+    heap = [(0, c) for c in range(columns)]
+    out: list[list[tuple[int, int]]] = [[] for _ in range(columns)]
+    for k in order:
+        n_chunks = -(-int(lengths[k]) // seq_len)
+        used, c = heapq.heappop(heap)
+        out[c].append((int(k), used))
+        heapq.heappush(heap, (used + n_chunks, c))
+    return out
+
+
+def behaviour_clone_recurrent(
+    policy: Any,
+    data: ExpertSequences,
+    *,
+    epochs: int = PRETRAIN_KEYS["epochs"],
+    batch_size: int = 32,
+    learning_rate: float = PRETRAIN_KEYS["learning_rate"],
+    seed: int = 0,
+    loss: str = "mse",
+    seq_len: int = PRETRAIN_KEYS["seq_len"],
+    columns: int = PRETRAIN_KEYS["seq_columns"],
+    max_seconds: float | None = None,
+) -> list[float]:
+    """Fit a recurrent policy's Gaussian mean (sb3-contrib's ``RecurrentActorCriticPolicy``: its
+    features, actor LSTM, actor MLP and ``action_net``) to ``data``'s expert actions by truncated
+    backpropagation through time.
+
+    Each epoch the episodes (shuffled by ``numpy.random.default_rng(seed + epoch)``) are packed
+    into ``columns`` streams (:func:`_pack`: an episode starts on a chunk boundary, padded to whole
+    chunks of ``seq_len`` steps; the padding costs nothing). The streams are cut into chunks of
+    ``seq_len`` steps, run in time order, ``batch_size`` streams per Adam step; the LSTM state is
+    zero at an episode's first step (as ``RecurrentPPO.predict`` with ``episode_start``) and carried
+    (detached) from one chunk of an episode to the next, so the clone learns to keep what the
+    expert keeps over a whole episode. Returns the mean loss of each epoch. ``max_seconds``: stop
+    after the epoch that passes this wall time."""
+    import torch
+    from stable_baselines3.common.policies import BasePolicy
+
+    if loss not in LOSSES:
+        raise ValueError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
+    if not is_recurrent(policy):
+        raise ValueError("behaviour_clone_recurrent needs a recurrent policy (sb3-contrib's MlpLstmPolicy)")
+    lstm = policy.lstm_actor
+    params = _actor_parameters(policy)
+    opt = torch.optim.Adam(params, lr=float(learning_rate))
+    lengths = [o.shape[0] for o in data.obs]
+    dim, adim = data.obs[0].shape[1], data.actions[0].shape[1]
+    seq_len, columns, batch = int(seq_len), int(columns), int(batch_size)
+    losses: list[float] = []
+    t0 = time.perf_counter()
+    policy.set_training_mode(True)
+    for epoch in range(int(epochs)):
+        order = np.random.default_rng(int(seed) + epoch).permutation(len(lengths))
+        packed = _pack(lengths, seq_len, columns, order)
+        n_chunks = max((col[-1][1] + -(-lengths[col[-1][0]] // seq_len) for col in packed if col), default=0)
+        steps = n_chunks * seq_len
+        obs = np.zeros((steps, columns, dim), np.float32)
+        act = np.zeros((steps, columns, adim), np.float32)
+        mask = np.zeros((steps, columns), np.float32)
+        start = np.zeros((n_chunks, columns), bool)
+        for c, col in enumerate(packed):
+            for k, first in col:
+                lo = first * seq_len
+                obs[lo : lo + lengths[k], c] = data.obs[k]
+                act[lo : lo + lengths[k], c] = data.actions[k]
+                mask[lo : lo + lengths[k], c] = 1.0
+                start[first, c] = True
+        obs_t, act_t, mask_t = torch.as_tensor(obs), torch.as_tensor(act), torch.as_tensor(mask)
+        h = torch.zeros(lstm.num_layers, columns, lstm.hidden_size)
+        cst = torch.zeros_like(h)
+        total, count = 0.0, 0.0
+        for j in range(n_chunks):
+            rows = slice(j * seq_len, (j + 1) * seq_len)
+            keep = torch.as_tensor(~start[j], dtype=torch.float32).view(1, columns, 1)
+            h, cst = h * keep, cst * keep
+            for lo in range(0, columns, batch):
+                cols = slice(lo, min(lo + batch, columns))
+                m = mask_t[rows, cols]
+                if float(m.sum()) == 0.0:
+                    continue
+                x = obs_t[rows, cols]  # (L, B, dim)
+                n_b = x.shape[1]
+                feats = BasePolicy.extract_features(policy, x.reshape(-1, dim), policy.pi_features_extractor)
+                out, (h_new, c_new) = lstm(feats.reshape(seq_len, n_b, -1), (h[:, cols], cst[:, cols]))
+                latent = policy.mlp_extractor.forward_actor(out.reshape(seq_len * n_b, -1))
+                mean = policy.action_net(latent).reshape(seq_len, n_b, -1)
+                err = _residual_error(mean, act_t[rows, cols], loss) ** 2
+                value = (err.mean(-1) * m).sum() / m.sum()
+                opt.zero_grad()
+                value.backward()
+                opt.step()
+                h[:, cols], cst[:, cols] = h_new.detach(), c_new.detach()
+                total += float(value.detach()) * float(m.sum())
+                count += float(m.sum())
+        losses.append(total / max(count, 1.0))
+        if max_seconds is not None and time.perf_counter() - t0 > float(max_seconds):
+            break
+    policy.set_training_mode(False)
+    return losses
+
+
+def _pretrain_recurrent(
+    model: Any, env_id: str, env_kwargs: dict[str, Any], spec: dict[str, Any], seed: int, c0: float
+) -> dict[str, Any]:
+    """:func:`pretrain_model` for a recurrent policy: the eigenaxis expert's episodes
+    (:func:`base_expert_sequences`) fitted by :func:`behaviour_clone_recurrent`."""
+    if spec["expert"] != "eigenaxis" or spec["dagger_rounds"]:
+        raise ValueError("a recurrent policy is cloned from expert eigenaxis without DAgger rounds")
+    data = base_expert_sequences(
+        env_id,
+        env_kwargs,
+        n_slews=spec["n_slews"],
+        noise=spec["noise"],
+        seed_offset=spec["seed_offset"],
+        rng_seed=seed,
+        expert_kwargs=spec["expert_kwargs"],
+        groups=spec["groups"],
+        n_envs=spec["n_envs"],
+    )
+    print(f"[pretrain] {data.summary()}", flush=True)
+    w0 = time.perf_counter()
+    losses = behaviour_clone_recurrent(
+        model.policy,
+        data,
+        epochs=spec["epochs"],
+        batch_size=spec["batch_size"],
+        learning_rate=spec["learning_rate"],
+        seed=seed,
+        loss=spec["loss"],
+        seq_len=spec["seq_len"],
+        columns=spec["seq_columns"],
+        max_seconds=spec["fit_budget_s"] or None,
+    )
+    return {
+        "pairs": data.pairs,
+        "sequences": len(data.obs),
+        "episodes": data.episodes,
+        "expert_successes": data.successes,
+        "data_cpu_s": round(data.cpu_s, 1),
+        "fit_wall_s": round(time.perf_counter() - w0, 1),
+        "epochs_fitted": len(losses),
         "cpu_s": round(time.process_time() - c0, 1),
         "loss_first": round(losses[0], 6) if losses else None,
         "loss_last": round(losses[-1], 6) if losses else None,

@@ -75,7 +75,10 @@ import yaml
 from agents.provenance import command_line, describe_revision, git_revision, is_dirty
 from sc_attitude_env.plain import to_plain
 
-ALGOS = ("ppo", "sac")
+ALGOS = ("ppo", "sac", "recurrentppo")
+"""``recurrentppo``: sb3-contrib's ``RecurrentPPO`` (an LSTM policy, ``MlpLstmPolicy``; the
+``recurrent`` extra)."""
+RECURRENT_HINT = "RecurrentPPO needs sb3-contrib: pip install -e '.[recurrent]' (or pip install 'sb3-contrib>=2.9,<3')"
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 SPECIAL_KEYS = (
     "n_timesteps",
@@ -123,6 +126,12 @@ def parse_overrides(items: list[str] | None, what: str) -> dict[str, Any]:
 
 
 def _algo_class(algo: str):
+    if algo == "recurrentppo":
+        try:
+            from sb3_contrib import RecurrentPPO
+        except ImportError:
+            raise ConfigError(RECURRENT_HINT) from None
+        return RecurrentPPO
     from stable_baselines3 import PPO, SAC
 
     return {"ppo": PPO, "sac": SAC}[algo]
@@ -579,8 +588,12 @@ def check_pretrain_config(
     diagonal Gaussian, a pure policy (no ``residual``, one env config: no ``env_groups``), raw
     observations (``norm_obs`` off: the clone is fitted on the env's observation), a rest-to-rest
     inertial env the expert applies to, and CasADi installed."""
-    if algo != "ppo" or hp.get("use_sde"):
-        raise ConfigError("pretrain is for PPO with a diagonal Gaussian (use_sde false)")
+    if algo not in ("ppo", "recurrentppo") or hp.get("use_sde"):
+        raise ConfigError("pretrain is for PPO or RecurrentPPO with a diagonal Gaussian (use_sde false)")
+    if algo == "recurrentppo" and (hp["pretrain"]["expert"] != "eigenaxis" or hp["pretrain"]["dagger_rounds"]):
+        raise ConfigError(
+            "pretrain for recurrentppo needs expert eigenaxis and dagger_rounds 0 (episodes are cloned whole)"
+        )
     if hp.get("residual") is not None:
         raise ConfigError(
             "hyperparameters pretrain and residual cannot be combined (the expert is cloned as a pure policy)"
@@ -763,6 +776,8 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     hp_over = parse_overrides(args.hyperparams, "--hyperparams")
     env_over = parse_overrides(args.env_kwargs, "--env-kwargs")
     hp = load_hyperparams(algo, args.env, hp_over, args.hyperparams_file)
+    if algo == "recurrentppo":
+        hp.setdefault("policy", "MlpLstmPolicy")
     env_kwargs = {**(hp.pop("env_kwargs", None) or {}), **env_over}
     check_env_kwargs(args.env, env_kwargs)
     n_timesteps = int(float(args.n_timesteps if args.n_timesteps is not None else hp.pop("n_timesteps", 1e6)))
@@ -771,7 +786,7 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     hp.pop("n_envs", None)
     if n_timesteps <= 0 or n_envs <= 0:
         raise ConfigError(f"n_timesteps and n_envs must be > 0, got {n_timesteps}, {n_envs}")
-    if algo == "ppo" and int(hp.get("n_steps", 2048)) * n_envs < 2:
+    if algo in ("ppo", "recurrentppo") and int(hp.get("n_steps", 2048)) * n_envs < 2:
         raise ConfigError(f"n_steps * n_envs must be > 1 for PPO, got {hp.get('n_steps')} * {n_envs}")
     sb3_kwargs(algo, hp)  # validates names early
     policy_class(hp)
@@ -904,6 +919,7 @@ def train(args: argparse.Namespace, argv: list[str], cfg: dict[str, Any] | None 
         "python": platform.python_version(),
         "torch": str(torch.__version__),
         "stable_baselines3": __import__("stable_baselines3").__version__,
+        **({"sb3_contrib": __import__("sb3_contrib").__version__} if cfg["algo"] == "recurrentppo" else {}),
     }
     (run_dir / "config.yml").write_text(yaml.safe_dump(config_out, sort_keys=False))
     cmd_file = run_dir / "command.txt"
