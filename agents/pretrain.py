@@ -751,6 +751,7 @@ def behaviour_clone_recurrent(
     seq_len: int = PRETRAIN_KEYS["seq_len"],
     columns: int = PRETRAIN_KEYS["seq_columns"],
     max_seconds: float | None = None,
+    verbose: bool = False,
 ) -> list[float]:
     """Fit a recurrent policy's Gaussian mean (sb3-contrib's ``RecurrentActorCriticPolicy``: its
     features, actor LSTM, actor MLP and ``action_net``) to ``data``'s expert actions by truncated
@@ -824,6 +825,8 @@ def behaviour_clone_recurrent(
                 total += float(value.detach()) * float(m.sum())
                 count += float(m.sum())
         losses.append(total / max(count, 1.0))
+        if verbose:
+            print(f"[pretrain] epoch {epoch + 1}: loss {losses[-1]:.5f}, {time.perf_counter() - t0:.0f} s", flush=True)
         if max_seconds is not None and time.perf_counter() - t0 > float(max_seconds):
             break
     policy.set_training_mode(False)
@@ -861,6 +864,7 @@ def _pretrain_recurrent(
         seq_len=spec["seq_len"],
         columns=spec["seq_columns"],
         max_seconds=spec["fit_budget_s"] or None,
+        verbose=True,
     )
     return {
         "pairs": data.pairs,
