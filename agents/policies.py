@@ -584,7 +584,7 @@ def detect_algo(zip_path: str | Path) -> str:
     except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
         raise ValueError(f"{path} is not a stable-baselines3 model zip (no readable 'data' entry: {exc})") from exc
     module = str(data.get("policy_class", {}).get("__module__", ""))
-    if "sb3_contrib.common.recurrent." in module:  # sb3-contrib's RecurrentPPO (an LSTM policy)
+    if "sb3_contrib.common.recurrent." in module or module == "agents.recurrent":  # RecurrentPPO's LSTM policies
         return "recurrentppo"
     for algo in ("sac", "td3", "ddpg", "dqn"):
         if f"stable_baselines3.{algo}." in module:

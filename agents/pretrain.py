@@ -812,10 +812,14 @@ def behaviour_clone_recurrent(
                     continue
                 x = obs_t[rows, cols]  # (L, B, dim)
                 n_b = x.shape[1]
-                feats = BasePolicy.extract_features(policy, x.reshape(-1, dim), policy.pi_features_extractor)
-                out, (h_new, c_new) = lstm(feats.reshape(seq_len, n_b, -1), (h[:, cols], cst[:, cols]))
-                latent = policy.mlp_extractor.forward_actor(out.reshape(seq_len * n_b, -1))
-                mean = policy.action_net(latent).reshape(seq_len, n_b, -1)
+                # the policy's own sequence pass (batch-major rows; no start inside a chunk)
+                x = x.transpose(0, 1).reshape(-1, dim)
+                feats = BasePolicy.extract_features(policy, x, policy.pi_features_extractor)
+                out, (h_new, c_new) = policy._process_sequence(
+                    feats, (h[:, cols], cst[:, cols]), torch.zeros(x.shape[0]), lstm
+                )
+                latent = policy.mlp_extractor.forward_actor(out)
+                mean = policy.action_net(latent).reshape(n_b, seq_len, -1).transpose(0, 1)
                 err = _residual_error(mean, act_t[rows, cols], loss) ** 2
                 value = (err.mean(-1) * m).sum() / m.sum()
                 opt.zero_grad()

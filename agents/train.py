@@ -78,6 +78,8 @@ from sc_attitude_env.plain import to_plain
 ALGOS = ("ppo", "sac", "recurrentppo")
 """``recurrentppo``: sb3-contrib's ``RecurrentPPO`` (an LSTM policy, ``MlpLstmPolicy``; the
 ``recurrent`` extra)."""
+RECURRENT_POLICIES = ("SkipLstmPolicy",)
+"""Policy names of :mod:`agents.recurrent` (``--algo recurrentppo``), beyond sb3-contrib's aliases."""
 RECURRENT_HINT = "RecurrentPPO needs sb3-contrib: pip install -e '.[recurrent]' (or pip install 'sb3-contrib>=2.9,<3')"
 HYPERPARAMS_DIR = Path(__file__).resolve().parent / "hyperparams"
 SPECIAL_KEYS = (
@@ -511,7 +513,12 @@ def policy_class(hp: dict[str, Any]) -> Any:
         from agents.action_gain import GainActorCriticPolicy
 
         return GainActorCriticPolicy
-    return hp.get("policy", "MlpPolicy")
+    name = hp.get("policy", "MlpPolicy")
+    if name in RECURRENT_POLICIES:  # agents.recurrent's classes (RecurrentPPO)
+        from agents.recurrent import POLICIES
+
+        return POLICIES[name]
+    return name
 
 
 def make_vec_env(
@@ -798,6 +805,10 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
     aliases = sorted(getattr(_algo_class(algo), "policy_aliases", {}))
+    if algo == "recurrentppo":
+        aliases += list(RECURRENT_POLICIES)
+    elif hp.get("policy") in RECURRENT_POLICIES:
+        raise ConfigError(f"policy {hp['policy']} is for --algo recurrentppo")
     if aliases and hp.get("policy", "MlpPolicy") not in aliases:
         raise ConfigError(f"hyperparameter policy must be one of {', '.join(aliases)}, got {hp.get('policy')!r}")
     if hp.get("residual") is not None:

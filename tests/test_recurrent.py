@@ -5,6 +5,8 @@ carried per env and reset at each episode start)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 import yaml
@@ -32,15 +34,16 @@ from agents.pretrain import (  # noqa: E402
     is_recurrent,
     sequences_from_trace,
 )
+from agents.recurrent import SkipLstmPolicy  # noqa: E402
 
 ENV = "ScAttitude/ReorientWheels-v0"
 LOOPS = {"integral_gain": 0.03, "wheel_loop_gain": 0.3, "torque_margin": 0.6}
 
 
-def _model(env_id: str = "ScAttitude/Reorient-v0", hidden: int = 16) -> RecurrentPPO:
+def _model(env_id: str = "ScAttitude/Reorient-v0", hidden: int = 16, policy: Any = "MlpLstmPolicy") -> RecurrentPPO:
     env = gym.make(env_id)
     return RecurrentPPO(
-        "MlpLstmPolicy", env, n_steps=8, batch_size=8, seed=0, device="cpu",
+        policy, env, n_steps=8, batch_size=8, seed=0, device="cpu",
         policy_kwargs={"lstm_hidden_size": hidden, "net_arch": [16]},
     )  # fmt: skip
 
@@ -104,12 +107,13 @@ def test_recurrent_actor_parameters_include_the_actor_lstm_only():
     assert id(policy.log_std) not in ids
 
 
-def test_behaviour_clone_recurrent_learns_a_memory_and_predict_reproduces_the_fit():
+@pytest.mark.parametrize("policy", ["MlpLstmPolicy", SkipLstmPolicy])
+def test_behaviour_clone_recurrent_learns_a_memory_and_predict_reproduces_the_fit(policy):
     """Target: the running sum of the first observation entry's sign, a label no memoryless policy
     can fit; the fitted LSTM, stepped by ``predict`` with ``episode_start`` (as the harness steps it),
     gives the same means as the fit's chunked forward with the state carried."""
     torch.manual_seed(0)
-    model = _model(hidden=16)
+    model = _model(hidden=16, policy=policy)
     dim = model.observation_space.shape[0]
     rng = np.random.default_rng(0)
     obs, act = [], []
@@ -137,8 +141,9 @@ def test_behaviour_clone_recurrent_learns_a_memory_and_predict_reproduces_the_fi
     assert float(np.mean((np.array(preds) - a[:, 0]) ** 2)) < 0.02
 
 
-def test_recurrent_zip_is_detected_and_scored_with_its_state(tmp_path):
-    model = _model()
+@pytest.mark.parametrize("policy", ["MlpLstmPolicy", SkipLstmPolicy])
+def test_recurrent_zip_is_detected_and_scored_with_its_state(tmp_path, policy):
+    model = _model(policy=policy)
     model.save(tmp_path / "model.zip")
     assert detect_algo(tmp_path / "model.zip") == "recurrentppo"
     (tmp_path / "config.yml").write_text(yaml.safe_dump({"algo": "recurrentppo", "env_id": "ScAttitude/Reorient-v0"}))
@@ -206,3 +211,21 @@ def test_train_recurrentppo_with_an_eigenaxis_pretrain(tmp_path):
     for a, b in zip(_actor_parameters(pre), _actor_parameters(post)):
         assert torch.equal(a, b)
     assert detect_algo(run / "model.zip") == "recurrentppo"
+
+
+def test_skip_lstm_policy_feeds_the_mlps_the_features_too():
+    policy = _model(hidden=16, policy=SkipLstmPolicy).policy
+    assert policy.mlp_extractor.policy_net[0].in_features == 16 + policy.features_dim
+    assert policy.mlp_extractor.value_net[0].in_features == 16 + policy.features_dim
+    with pytest.raises(ValueError, match="enable_critic_lstm"):
+        env = gym.make("ScAttitude/Reorient-v0")
+        RecurrentPPO(SkipLstmPolicy, env, n_steps=8, batch_size=8, policy_kwargs={"enable_critic_lstm": False})
+    args = train.build_parser().parse_args(
+        ["--algo", "recurrentppo", "--env", "ScAttitude/Reorient-v0", "--hyperparams", "policy=SkipLstmPolicy"]
+    )
+    assert train.policy_class(train.resolve(args)["hyperparams"]) is SkipLstmPolicy
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", "ScAttitude/Reorient-v0", "--hyperparams", "policy=SkipLstmPolicy"]
+    )
+    with pytest.raises(train.ConfigError, match="for --algo recurrentppo"):
+        train.resolve(args)
