@@ -107,17 +107,11 @@ def test_recurrent_actor_parameters_include_the_actor_lstm_only():
     assert id(policy.log_std) not in ids
 
 
-@pytest.mark.parametrize("policy", ["MlpLstmPolicy", SkipLstmPolicy])
-def test_behaviour_clone_recurrent_learns_a_memory_and_predict_reproduces_the_fit(policy):
-    """Target: the running sum of the first observation entry's sign, a label no memoryless policy
-    can fit; the fitted LSTM, stepped by ``predict`` with ``episode_start`` (as the harness steps it),
-    gives the same means as the fit's chunked forward with the state carried."""
-    torch.manual_seed(0)
-    model = _model(hidden=16, policy=policy)
-    dim = model.observation_space.shape[0]
-    rng = np.random.default_rng(0)
+def _memory_task(dim: int, n_seq: int, seed: int = 0) -> ExpertSequences:
+    """Label: the running sum of the first observation entry's sign (a memory no memoryless policy has)."""
+    rng = np.random.default_rng(seed)
     obs, act = [], []
-    for n in rng.integers(20, 90, 24):
+    for n in rng.integers(20, 90, n_seq):
         o = np.zeros((n, dim), np.float32)
         o[:, 0] = rng.choice([-0.5, 0.5], n)
         o[0, 0] = 0.5
@@ -125,20 +119,47 @@ def test_behaviour_clone_recurrent_learns_a_memory_and_predict_reproduces_the_fi
         a = np.zeros((n, 3), np.float32)
         a[:, 0] = np.clip(np.cumsum(np.sign(o[:, 0])) / 8.0, -0.9, 0.9)
         act.append(a)
-    data = ExpertSequences(obs, act, len(obs), len(obs), 0.0)
+    return ExpertSequences(obs, act, len(obs), len(obs), 0.0)
+
+
+def _predicted(model: RecurrentPPO, obs: np.ndarray) -> np.ndarray:
+    """``model``'s actions on one episode, stepped as the harness steps it (state, episode_start)."""
+    state, out = None, []
+    for k in range(obs.shape[0]):
+        action, state = model.predict(obs[k][None], state=state, episode_start=np.array([k == 0]), deterministic=True)
+        out.append(action[0])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("policy", ["MlpLstmPolicy", SkipLstmPolicy])
+def test_behaviour_clone_recurrent_fit_is_what_predict_flies(policy):
+    """The fit's chunked forward (episodes packed on chunk boundaries, the state carried between
+    chunks) computes exactly what ``predict`` gives stepped from each episode's start: after two
+    epochs, a third with a vanishing learning rate reports the loss of ``predict``'s actions."""
+    torch.manual_seed(0)
+    model = _model(hidden=8, policy=policy)
+    data = _memory_task(model.observation_space.shape[0], 6)
     critic = [p.detach().clone() for p in model.policy.lstm_critic.parameters()]
+    fit = dict(batch_size=2, seq_len=16, columns=3)
+    behaviour_clone_recurrent(model.policy, data, epochs=2, learning_rate=1e-2, **fit)
+    assert all(torch.equal(a, b) for a, b in zip(critic, model.policy.lstm_critic.parameters()))
+    (loss,) = behaviour_clone_recurrent(model.policy, data, epochs=1, learning_rate=1e-12, **fit)
+    sq = np.concatenate([np.mean((_predicted(model, o) - a) ** 2, axis=1) for o, a in zip(data.obs, data.actions)])
+    assert np.isclose(loss, sq.mean(), rtol=1e-4)  # predict clips to [-1, 1]: the means stay inside here
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("policy", ["MlpLstmPolicy", SkipLstmPolicy])
+def test_behaviour_clone_recurrent_learns_a_memory(policy):
+    torch.manual_seed(0)
+    model = _model(hidden=16, policy=policy)
+    data = _memory_task(model.observation_space.shape[0], 24)
     losses = behaviour_clone_recurrent(
         model.policy, data, epochs=60, batch_size=4, seq_len=16, columns=8, learning_rate=1e-2
     )
     assert losses[-1] < 0.2 * losses[0]
-    assert all(torch.equal(a, b) for a, b in zip(critic, model.policy.lstm_critic.parameters()))
-    # a memoryless fit's best is the label's mean given the input, far worse than the LSTM's
-    o, a = obs[0], act[0]
-    state, preds = None, []
-    for k in range(o.shape[0]):
-        action, state = model.predict(o[k][None], state=state, episode_start=np.array([k == 0]), deterministic=True)
-        preds.append(action[0, 0])
-    assert float(np.mean((np.array(preds) - a[:, 0]) ** 2)) < 0.02
+    # a memoryless fit's best is the label's mean given the input, far worse than this
+    assert float(np.mean((_predicted(model, data.obs[0])[:, 0] - data.actions[0][:, 0]) ** 2)) < 0.02
 
 
 @pytest.mark.parametrize("policy", ["MlpLstmPolicy", SkipLstmPolicy])
