@@ -48,6 +48,7 @@ __all__ = [
     "base_expert_sequences",
     "behaviour_clone",
     "behaviour_clone_recurrent",
+    "behaviour_clone_skip_flat",
     "check_pretrain",
     "dagger_dataset",
     "expert_dataset",
@@ -74,6 +75,9 @@ PRETRAIN_KEYS = {
     "seq_len": 64,
     "seq_columns": 256,
     "fit_budget_s": 0,
+    "flat_epochs": 0,
+    "flat_batch_size": 1024,
+    "seq_learning_rate": 0.0,
 }
 """The keys of the ``pretrain`` hyperparameter and their defaults.
 
@@ -105,7 +109,12 @@ instead (:func:`base_expert_sequences`, :func:`behaviour_clone_recurrent`: trunc
 backpropagation through time in chunks of ``seq_len`` steps, the LSTM state carried from chunk to
 chunk of an episode, the episodes packed into ``seq_columns`` parallel streams; ``batch_size`` is
 then the number of streams per minibatch; ``fit_budget_s`` > 0 stops the fit after the epoch that
-passes that many seconds of wall time). ``expert: eigenaxis`` only, no DAgger rounds."""
+passes that many seconds of wall time). With ``agents.recurrent.SkipLstmPolicy`` (the MLP reads
+the LSTM output and the features), ``flat_epochs`` > 0 first fits the MLP alone on the pairs
+(minibatches of ``flat_batch_size``, the LSTM's input to the MLP zeroed: a memoryless clone, as
+:func:`behaviour_clone`), so that the sequence fit starts from that clone and the LSTM only adds
+memory (:func:`behaviour_clone_skip_flat`); ``seq_learning_rate`` > 0 is then the sequence fit's
+learning rate (0: ``learning_rate``). ``expert: eigenaxis`` only, no DAgger rounds."""
 
 EXPERT_KWARGS = ("trim_bandwidth", "trim_damping")
 """Options of the ``optimal`` expert."""
@@ -176,6 +185,15 @@ def check_pretrain(value: Any, name: str = "pretrain") -> dict[str, Any] | None:
     out["seq_len"] = integer("seq_len", 1)
     out["seq_columns"] = integer("seq_columns", 1)
     out["fit_budget_s"] = integer("fit_budget_s", 0)
+    out["flat_epochs"] = integer("flat_epochs", 0)
+    out["flat_batch_size"] = integer("flat_batch_size", 1)
+    try:
+        seq_lr = float(out["seq_learning_rate"])
+    except (TypeError, ValueError):
+        seq_lr = math.nan
+    if not (math.isfinite(seq_lr) and seq_lr >= 0.0):
+        raise ValueError(f"{name}.seq_learning_rate must be a number >= 0, got {out['seq_learning_rate']!r}")
+    out["seq_learning_rate"] = seq_lr
     groups = out["groups"] or []
     if not isinstance(groups, (list, tuple)) or not all(isinstance(g, dict) for g in groups):
         raise ValueError(f"{name}.groups must be a list of env kwargs mappings, got {groups!r}")
@@ -837,6 +855,61 @@ def behaviour_clone_recurrent(
     return losses
 
 
+def behaviour_clone_skip_flat(
+    policy: Any,
+    data: ExpertSequences,
+    *,
+    epochs: int = PRETRAIN_KEYS["epochs"],
+    batch_size: int = PRETRAIN_KEYS["flat_batch_size"],
+    learning_rate: float = PRETRAIN_KEYS["learning_rate"],
+    seed: int = 0,
+    loss: str = "mse",
+) -> list[float]:
+    """Fit an :class:`agents.recurrent.SkipLstmPolicy`'s actor MLP and ``action_net`` to ``data``'s
+    pairs as a memoryless policy: the MLP's first-layer weights on the LSTM output are set to zero and
+    the LSTM's output replaced by zeros, so the policy after the fit acts as this flat clone until
+    the sequence fit (:func:`behaviour_clone_recurrent`) teaches the LSTM what to add. Minibatches
+    of ``batch_size`` pairs shuffled by ``torch.Generator().manual_seed(seed)``. Returns the mean
+    loss of each epoch."""
+    import torch
+    from stable_baselines3.common.policies import BasePolicy
+
+    from agents.recurrent import SkipLstmPolicy
+
+    if not isinstance(policy, SkipLstmPolicy):
+        raise ValueError("flat_epochs needs policy SkipLstmPolicy (its MLP reads the features as well as the LSTM)")
+    first = policy.mlp_extractor.policy_net[0]
+    hidden = policy.lstm_actor.hidden_size
+    with torch.no_grad():
+        first.weight[:, :hidden] = 0.0
+    obs = torch.as_tensor(np.concatenate(data.obs), dtype=torch.float32)
+    target = torch.as_tensor(np.concatenate(data.actions), dtype=torch.float32)
+    params = list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters())
+    opt = torch.optim.Adam(params, lr=float(learning_rate))
+    gen = torch.Generator().manual_seed(int(seed))
+    n = obs.shape[0]
+    losses: list[float] = []
+    policy.set_training_mode(True)
+    for _ in range(int(epochs)):
+        perm = torch.randperm(n, generator=gen)
+        total = 0.0
+        for start in range(0, n, int(batch_size)):
+            idx = perm[start : start + int(batch_size)]
+            feats = BasePolicy.extract_features(policy, obs[idx], policy.pi_features_extractor)
+            latent = torch.cat([torch.zeros(idx.shape[0], hidden), feats], dim=1)
+            mean = policy.action_net(policy.mlp_extractor.forward_actor(latent))
+            value = torch.mean(_residual_error(mean, target[idx], loss) ** 2)
+            opt.zero_grad()
+            value.backward()
+            opt.step()
+            with torch.no_grad():  # Adam keeps zero-gradient weights at zero; this makes it explicit
+                first.weight[:, :hidden] = 0.0
+            total += float(value.detach()) * idx.shape[0]
+        losses.append(total / n)
+    policy.set_training_mode(False)
+    return losses
+
+
 def _pretrain_recurrent(
     model: Any, env_id: str, env_kwargs: dict[str, Any], spec: dict[str, Any], seed: int, c0: float
 ) -> dict[str, Any]:
@@ -856,13 +929,27 @@ def _pretrain_recurrent(
         n_envs=spec["n_envs"],
     )
     print(f"[pretrain] {data.summary()}", flush=True)
+    flat: list[float] = []
+    if spec["flat_epochs"]:
+        w1 = time.perf_counter()
+        flat = behaviour_clone_skip_flat(
+            model.policy,
+            data,
+            epochs=spec["flat_epochs"],
+            batch_size=spec["flat_batch_size"],
+            learning_rate=spec["learning_rate"],
+            seed=seed,
+            loss=spec["loss"],
+        )
+        took = time.perf_counter() - w1
+        print(f"[pretrain] flat fit: loss {flat[0]:.5f} -> {flat[-1]:.5f}, {took:.0f} s", flush=True)
     w0 = time.perf_counter()
     losses = behaviour_clone_recurrent(
         model.policy,
         data,
         epochs=spec["epochs"],
         batch_size=spec["batch_size"],
-        learning_rate=spec["learning_rate"],
+        learning_rate=spec["seq_learning_rate"] or spec["learning_rate"],
         seed=seed,
         loss=spec["loss"],
         seq_len=spec["seq_len"],
@@ -876,6 +963,8 @@ def _pretrain_recurrent(
         "episodes": data.episodes,
         "expert_successes": data.successes,
         "data_cpu_s": round(data.cpu_s, 1),
+        "flat_loss_first": round(flat[0], 6) if flat else None,
+        "flat_loss_last": round(flat[-1], 6) if flat else None,
         "fit_wall_s": round(time.perf_counter() - w0, 1),
         "epochs_fitted": len(losses),
         "cpu_s": round(time.process_time() - c0, 1),

@@ -30,6 +30,7 @@ from agents.pretrain import (  # noqa: E402
     base_expert_dataset,
     base_expert_sequences,
     behaviour_clone_recurrent,
+    behaviour_clone_skip_flat,
     check_pretrain,
     is_recurrent,
     sequences_from_trace,
@@ -146,6 +147,27 @@ def test_behaviour_clone_recurrent_fit_is_what_predict_flies(policy):
     (loss,) = behaviour_clone_recurrent(model.policy, data, epochs=1, learning_rate=1e-12, **fit)
     sq = np.concatenate([np.mean((_predicted(model, o) - a) ** 2, axis=1) for o, a in zip(data.obs, data.actions)])
     assert np.isclose(loss, sq.mean(), rtol=1e-4)  # predict clips to [-1, 1]: the means stay inside here
+
+
+def test_skip_flat_fit_is_a_memoryless_clone_the_sequence_fit_starts_from():
+    torch.manual_seed(0)
+    model = _model(hidden=8, policy=SkipLstmPolicy)
+    data = _memory_task(model.observation_space.shape[0], 6)
+    data.actions = [np.tile(o[:, :1], (1, 3)) for o in data.obs]  # a memoryless label: the input itself
+    losses = behaviour_clone_skip_flat(model.policy, data, epochs=30, batch_size=64, learning_rate=1e-2)
+    assert losses[-1] < 0.1 * losses[0]
+    hidden = model.policy.lstm_actor.hidden_size
+    assert torch.all(model.policy.mlp_extractor.policy_net[0].weight[:, :hidden] == 0)
+    o = data.obs[1]
+    stepped = _predicted(model, o)  # the LSTM state moves, the action does not depend on it
+    np.testing.assert_allclose(
+        stepped, model.predict(o, deterministic=True, episode_start=np.ones(len(o)))[0], atol=1e-6
+    )
+    with pytest.raises(ValueError, match="SkipLstmPolicy"):
+        behaviour_clone_skip_flat(_model(hidden=8).policy, data, epochs=1)
+    assert check_pretrain({"expert": "eigenaxis", "flat_epochs": 3})["seq_learning_rate"] == 0.0
+    with pytest.raises(ValueError, match="seq_learning_rate must be a number >= 0"):
+        check_pretrain({"expert": "eigenaxis", "seq_learning_rate": -1})
 
 
 @pytest.mark.slow

@@ -28,12 +28,15 @@ default:
     n_slews: 160
     n_envs: 32
     noise: [0.0, 0.05, 0.1, 0.2]
+    flat_epochs: 60
+    flat_batch_size: 1024
     epochs: 200
     batch_size: 32
     seq_len: 64
     seq_columns: 256
-    fit_budget_s: 1080
+    fit_budget_s: 780
     learning_rate: 1.0e-3
+    seq_learning_rate: 2.0e-4
     dagger_rounds: 0
     freeze_actor_steps: 16384
     groups:
