@@ -28,13 +28,13 @@ default:
     n_slews: 160
     n_envs: 32
     noise: [0.0, 0.05, 0.1, 0.2]
-    flat_epochs: 60
+    flat_epochs: 30
     flat_batch_size: 1024
     epochs: 200
     batch_size: 32
     seq_len: 64
     seq_columns: 256
-    fit_budget_s: 780
+    fit_budget_s: 540
     learning_rate: 1.0e-3
     seq_learning_rate: 2.0e-4
     dagger_rounds: 0
