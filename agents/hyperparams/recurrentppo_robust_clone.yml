@@ -8,6 +8,22 @@
 # (its integral over tens of seconds) instead of inferring it from 4 frames. The fit stops after
 # the epoch that passes fit_budget_s. PPO then trains the critic only (freeze_actor_steps =
 # n_timesteps): the agent is the clone.
+# Measured (2026-12-24, branch rnn5, load 6-8 with two other helpers; the canonical robustness
+# suites, 30 episodes per class: python -m agents.evaluate --suite inertia authority disturbance lag
+# delay noise wheels fault robust --policy <zip> --no-plots --no-optimal, 2181 s wall with JIT
+# compilation). Runs: the command above plus --seed 0 --time-budget 5 --eval-freq 16384 --no-harness
+# --checkpoint-freq 0 --vec-env native --output-dir runs/rnn5 --run-name rnn-<x>:
+# - rnn-a (git 2df11f8: policy MlpLstmPolicy, lstm_hidden_size 128, no flat stage, lr 1e-3,
+#   fit_budget_s 1020, n_timesteps and freeze_actor_steps 32768): 385,568 pairs in 1,909 sequences;
+#   56 epochs in 1028 s wall, loss 0.037 -> 0.0066 (the MLP clone-d: 0.0023); 1166 s wall / 622 s CPU
+#   in all. Fallback validation 31 % (clone-d 97 %). Canonical: worst class 0 % (inertia), mean 7 %:
+#   inertia 0, authority 0, disturbance 13 (2 %: 20, 5 %: 20, 10 %: 0), lag 0, delay 0, noise 0,
+#   wheels 27, fault 0, robust 23. Open-loop action MSE on held-out expert episodes 0.05.
+# - rnn-b (git 963f85e: SkipLstmPolicy, 64 cells, no flat stage, lr 1e-3, fit_budget_s 1080): loss
+#   0.030, 0.010, 0.012, ... 0.0117, 0.0081 at epochs 2-16 (~37 s an epoch at load 8); stopped at epoch
+#   16 to make room for the flat stage (nothing scored).
+# - rnn-c (flat_epochs 60, fit_budget_s 780): stopped in its flat stage at 15 min, as its total would
+#   have passed the 28 min a run may take at load 7-8.
 default:
   policy: SkipLstmPolicy
   n_timesteps: 16384
