@@ -55,10 +55,33 @@
 #   5 %: 50, 10 %: 30), lag 80 (100), wheels 100 (100), fault 53 (off 90, stuck 70), robust 100
 #   (100), every other class as clone-d; hold RMS up to 1500-2100 arcsec: the wider disturbances
 #   made the hold worse everywhere. Reverted.
-# So the best clone (clone-d) beats every registered classical baseline's worst class (57 % against
-# 33 %) but misses the 95 % middle-severity target at disturbance 5 % (70 %: no physics cap, its
-# expert scores 100 % with its integral, memory the 4-step history does not carry) and at the stuck
-# wheel (80 %, the expert 90 %; fault-stuck-002 looks infeasible, see ppo_robust_loops.yml). Not shipped.
+# - h16 (this file with a 16-step history, 3.2 s: the command above plus --env-kwargs
+#   history_length=16 --seed 0 --time-budget 28 --eval-freq 32768 --no-harness --checkpoint-freq 0
+#   --vec-env native --output-dir runs/robust5 --run-name h16; run from a copy of this file with
+#   history_length 16, whose resolved config agents.train.resolve finds equal to that override's;
+#   branch robust5 at f5e935d, clean; load 5-8 with two other
+#   helpers; 386k pairs, loss 0.0171 -> 0.0020, cloning 968 s CPU / 1841 s wall including ~9 min of
+#   JIT compilation for the new layout, 1912 s wall / 991 s CPU in all; fallback validation 90.6 %
+#   against clone-d's 96.9 %): fault 50 / 89; inertia 100 (100), authority 100 (100), disturbance
+#   90 (2 %: 100, 5 %: 100, 10 %: 70), lag 100 (100, 2 s: 100), delay 100 (100), noise 67 (x10:
+#   100, x50: 0), wheels 100 (100), fault 50 (off 100, stuck 50, under 0), robust 97 (x1: 90);
+#   hold RMS 1350-2280 arcsec. The longer history closes the disturbance gap (5 %: 70 -> 100 %,
+#   the class 57 -> 90 %) and lag (83 -> 100 %), but the stuck wheel falls from 80 to 50 % and
+#   robust x1 to 9/10, so its worst class (50 %) is below clone-d's (57 %).
+# So the best clone by worst class (clone-d) beats every registered classical baseline's worst class
+# (57 % against 33 %) but misses the 95 % middle-severity target at disturbance 5 % (70 %: no physics
+# cap, its expert scores 100 % with its integral, memory the 4-step history does not carry; h16
+# carries it) and at the stuck wheel (80 %, the expert 90 %). fault-stuck-002, the stuck scenario the
+# expert and every traced policy miss, is NOT physically infeasible: a minimum-error plan (CasADi/IPOPT,
+# direct multiple shooting on a 1 s control grid, the env's action box and unclipped pseudo-inverse
+# allocation, the stuck motor at exactly 0.2 N m until it reaches its speed limit at 46 s) flown
+# open-loop in the scenario's env succeeds (step 995 of 1000, end error 0.03 deg, all four wheels
+# at capacity in the null space, [-8, 8, -8, 8] N m s) by tumbling for ~160 s. That plan knows the
+# fault in advance (its pre-fault flight differs from the eigenaxis's); from the eigenaxis's own
+# state at 6.4 s the same solve did not finish (IPOPT, 400 s per try at load 8): a causal recovery
+# is unresolved. Scripts: /work/notes/robust5-tools/ocp_stuck.py, fly_ocp.py (not in the repo). So
+# the stuck severity's 95 % is not capped by physics, but it is capped at 90 % for any clone of this
+# expert. Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 65536

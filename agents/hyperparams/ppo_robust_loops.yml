@@ -38,6 +38,9 @@
 #   allocation brake at ~0.2 N m along the weak axis, and the null-space momentum saturates all four
 #   wheels at ~33 s; every policy traced on it fails it (eigenaxis, pid, ppo-reorient-fast, sac-reorient,
 #   this base).
+#   But it is not physically infeasible: a plan that knows the fault in advance, flown open-loop in
+#   the env, passes it by tumbling for ~160 s into all four wheels at capacity (measured; see
+#   ppo_robust_clone.yml). Whether a policy that learns of the fault only when it strikes can is unresolved.
 # - the underactuated severity (3 orthogonal wheels, one off): the off wheel keeps its momentum h_k,
 #   so the body ends turning at h_k / J_kk about that axis (measured on the base, all 10: rate at
 #   the end = -h_k / J_kk, 0.3-7 deg/s); only fault-under-007 (h_k 0.04 N m s) can come to rest (the
