@@ -24,6 +24,14 @@
 #   16 to make room for the flat stage (nothing scored).
 # - rnn-c (flat_epochs 60, fit_budget_s 780): stopped in its flat stage at 15 min, as its total would
 #   have passed the 28 min a run may take at load 7-8.
+# - rnn-d (this file, git b7e2741; --time-budget 3 --eval-freq 8192): flat fit 30 epochs, 637 s, loss
+#   0.0154 -> 0.0036; TBPTT 36 epochs in 554 s at lr 2e-4, loss 0.0034 -> 0.0044 (0.0033-0.0044,
+#   no lower than the flat clone); 1292 s wall / 595 s CPU in all; fallback validation 87.5 % at
+#   8192 and 16384 steps (actor frozen). Canonical (pretrained_model.zip = model.zip's actor; 55 s
+#   wall, warm JIT): worst class 13 % (fault), mean 77 %: inertia 100 (100), authority 100 (100),
+#   disturbance 57 (2 %: 80, 5 %: 70, 10 %: 20), lag 70 (0.5 s: 100, 1 s: 100, 2 s: 10), delay 100,
+#   noise 67 (x10: 90), wheels 93 (90), fault 13 (off 20, stuck 20, under 0), robust 97 (x1: 100);
+#   hold RMS 1950-2600 arcsec (clone-d 760-1760). Not shipped: below clone-d (57 / 85).
 default:
   policy: SkipLstmPolicy
   n_timesteps: 16384
