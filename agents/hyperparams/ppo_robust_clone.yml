@@ -68,6 +68,13 @@
 #   hold RMS 1350-2280 arcsec. The longer history closes the disturbance gap (5 %: 70 -> 100 %,
 #   the class 57 -> 90 %) and lag (83 -> 100 %), but the stuck wheel falls from 80 to 50 % and
 #   robust x1 to 9/10, so its worst class (50 %) is below clone-d's (57 %).
+# - h16b (h16 plus one group {fault_probability: 1.0, fault_time: [5.0, 30.0]}: more stuck-wheel
+#   data; same command with that copy, --run-name h16b; main abc58ec, clean; load 5-6; 442k pairs,
+#   loss 0.0020, cloning 1150 s CPU / 1645 s wall, 1673 s wall / 1176 s CPU in all; validation 93.8 %):
+#   disturbance 57 / 81; authority 73 (0.3: 20), disturbance 57 (80/60/30), lag 83 (2 s: 50), wheels
+#   93 (90), fault 60 (off 100, stuck 70, under 10), robust 100, inertia/delay 100, noise 67; hold
+#   RMS 1770-2700 arcsec. The stuck data bought stuck back (50 -> 70 %) at the cost of disturbance
+#   and authority: at this size (256x256, 120 epochs) the fit trades classes against one another.
 # So the best clone by worst class (clone-d) beats every registered classical baseline's worst class
 # (57 % against 33 %) but misses the 95 % middle-severity target at disturbance 5 % (70 %: no physics
 # cap, its expert scores 100 % with its integral, memory the 4-step history does not carry; h16
