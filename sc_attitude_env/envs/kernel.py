@@ -95,6 +95,7 @@ _XWH, _XWU, _XPH, _XWA, _XCF, _XJ, _XJINV = (
 _XWAU, _XWOM = SCRATCH.offset("wheel_authority"), SCRATCH.index("wheel_speed_max")
 _XWSP, _XWOB, _XHT, _XDT = (SCRATCH.offset(k) for k in ("wheel_speed", "wheel_obs", "momentum", "dist_torque"))
 _XTD0 = SCRATCH.index("truth_d0")
+_XWJA, _XWDEN = SCRATCH.offset("wheel_jinv_axes"), SCRATCH.offset("wheel_clamp_den")
 _NX = SCRATCH.dim
 assert (FUEL, HOLD) == (TIME + 1, TIME + 2) and (_XFUEL, _XHOLD) == (_XTIME + 1, _XTIME + 2)  # copied as one run
 
@@ -862,11 +863,64 @@ def _over_speed_impl(slot, four, p, x, nrows):
     return check
 
 
+def _clamp_constant(x, b, k, inv_iw, Jinv):
+    """Wheel ``k``'s constants of the speed clamp for lane ``b`` (they depend on the episode only):
+    ``J^-1 a_k`` into ``x[_XWJA + 3 k ..]`` and the denominator ``1/I_w + a_k . J^-1 a_k`` into
+    ``x[_XWDEN + k]``, the same operations in the same order as ``core.wheels.clamp_speeds``'."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_clamp_constant, inline="always", jit_options={"cache": True})
+def _clamp_constant_impl(x, b, k, inv_iw, Jinv):
+    def constant(x, b, k, inv_iw, Jinv):
+        L = LANES
+        c = (_XWA + 3 * k) * L + b
+        a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
+        j0, j1, j2 = _mat3(Jinv, a0, a1, a2)
+        c = (_XWJA + 3 * k) * L + b
+        x[c], x[c + L], x[c + 2 * L] = j0, j1, j2
+        x[(_XWDEN + k) * L + b] = inv_iw + a0 * j0 + a1 * j1 + a2 * j2
+
+    return constant
+
+
+def _clamp_constants(slot, four, p, x, nrows, Jinv):
+    """The speed clamp's per-episode constants of the block's lanes (:func:`_clamp_constant`),
+    computed once per step, before the step's first clamp."""
+    raise NotImplementedError("compiled-only helper")
+
+
+@overload(_clamp_constants, inline="always", jit_options={"cache": True})
+def _clamp_constants_impl(slot, four, p, x, nrows, Jinv):
+    if isinstance(slot, types.NoneType):
+        return lambda slot, four, p, x, nrows, Jinv: None
+
+    def three(slot, four, p, x, nrows, Jinv):
+        inv_iw = 1.0 / p[slot[WL_P_IW]]
+        for b in range(nrows):
+            J = _lane_matrix(Jinv, x, b, _XJINV)
+            _clamp_constant(x, b, 0, inv_iw, J)
+            _clamp_constant(x, b, 1, inv_iw, J)
+            _clamp_constant(x, b, 2, inv_iw, J)
+
+    def four_wheels(slot, four, p, x, nrows, Jinv):
+        inv_iw = 1.0 / p[slot[WL_P_IW]]
+        for b in range(nrows):
+            J = _lane_matrix(Jinv, x, b, _XJINV)
+            _clamp_constant(x, b, 0, inv_iw, J)
+            _clamp_constant(x, b, 1, inv_iw, J)
+            _clamp_constant(x, b, 2, inv_iw, J)
+            _clamp_constant(x, b, 3, inv_iw, J)
+
+    return three if isinstance(four, types.NoneType) else four_wheels
+
+
 @_jit_inline
-def _clamp_wheel(x, b, k, inv_iw, omax, Jinv, w0, w1, w2):
+def _clamp_wheel(x, b, k, inv_iw, omax, w0, w1, w2):
     """One correction of the wheels' speed clamp (``core.wheels.clamp_speeds``) for wheel ``k`` of
     lane ``b`` as selects (no branch): the correction where the wheel is past its limit, nothing
-    changed elsewhere; returns ``w``."""
+    changed elsewhere; returns ``w``. ``J^-1 a_k`` and the denominator come from
+    :func:`_clamp_constants`."""
     L = LANES
     c = (_XWA + 3 * k) * L + b
     a0, a1, a2 = x[c], x[c + L], x[c + 2 * L]
@@ -874,60 +928,62 @@ def _clamp_wheel(x, b, k, inv_iw, omax, Jinv, w0, w1, w2):
     om = hk * inv_iw - (a0 * w0 + a1 * w1 + a2 * w2)
     up, down = om > omax, om < -omax
     over = up | down
-    j0, j1, j2 = _mat3(Jinv, a0, a1, a2)
-    dh = (G.select(up, omax, -omax) - om) / (inv_iw + a0 * j0 + a1 * j1 + a2 * j2)
+    c = (_XWJA + 3 * k) * L + b
+    j0, j1, j2 = x[c], x[c + L], x[c + 2 * L]
+    dh = (G.select(up, omax, -omax) - om) / x[(_XWDEN + k) * L + b]
     x[(_XWH + k) * L + b] = G.select(over, hk + dh, hk)
     return G.select(over, w0 - j0 * dh, w0), G.select(over, w1 - j1 * dh, w1), G.select(over, w2 - j2 * dh, w2)
 
 
-def _clamp_lanes(slot, four, p, x, nrows, Jinv):
+def _clamp_lanes(slot, four, p, x, nrows):
     """The wheels' speed clamp after each RK4 step (an H-conserving impulse, zero inside the limit;
     ``core.wheels.clamp_speeds``) for every lane of the block, as a lane loop that vectorises: three
     passes over the wheels always (a pass that changes nothing leaves the next one nothing to
-    change, so this is the same as stopping there), each correction a select."""
+    change, so this is the same as stopping there), each correction a select. Needs the step's
+    :func:`_clamp_constants`."""
     raise NotImplementedError("compiled-only helper")
 
 
 @overload(_clamp_lanes, inline="always", jit_options={"cache": True})
-def _clamp_lanes_impl(slot, four, p, x, nrows, Jinv):
+def _clamp_lanes_impl(slot, four, p, x, nrows):
     if isinstance(slot, types.NoneType):
-        return lambda slot, four, p, x, nrows, Jinv: None
+        return lambda slot, four, p, x, nrows: None
 
-    def three(slot, four, p, x, nrows, Jinv):
+    def three(slot, four, p, x, nrows):
         L = LANES
         inv_iw = 1.0 / p[slot[WL_P_IW]]
         for b in range(nrows):
-            omax, J = x[_XWOM * L + b], _lane_matrix(Jinv, x, b, _XJINV)
+            omax = x[_XWOM * L + b]
             w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 1
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 2
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 3
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 1
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 2
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 3
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
             x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0, w1, w2
 
-    def four_wheels(slot, four, p, x, nrows, Jinv):
+    def four_wheels(slot, four, p, x, nrows):
         L = LANES
         inv_iw = 1.0 / p[slot[WL_P_IW]]
         for b in range(nrows):
-            omax, J = x[_XWOM * L + b], _lane_matrix(Jinv, x, b, _XJINV)
+            omax = x[_XWOM * L + b]
             w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 1
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 2
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, J, w0, w1, w2)  # pass 3
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, J, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, J, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 1
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 2
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 3
+            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
+            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, w0, w1, w2)
             x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0, w1, w2
 
     return three if isinstance(four, types.NoneType) else four_wheels
@@ -1861,6 +1917,7 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
     ws, h = params[P_WSTAR], params[P_H]
     wheels, wheels4 = spec[S_WHEELS], spec[S_WHEELS4]
     consts = _effect_constants(spec, params)
+    clamp_ready = False  # the speed clamp's constants (_clamp_constants) are computed
     for sub in range(int(params[P_NSUB])):
         for b in range(nrows):
             i = i0 + b
@@ -1875,7 +1932,10 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
             )
             _store_lane_state(y, x, b)
         if _over_speed(wheels, wheels4, params, x, nrows):  # one check for the block
-            _clamp_lanes(wheels, wheels4, params, x, nrows, Jinv)
+            if not clamp_ready:
+                _clamp_constants(wheels, wheels4, params, x, nrows, Jinv)
+                clamp_ready = True
+            _clamp_lanes(wheels, wheels4, params, x, nrows)
     # 2b. sensors: measure the new true state (per row: draws from the row's generator)
     G.measure_block(sens, src, dst, pcg, params, x, L, i0, nrows)
     # 3. observe (= _observe, lane by lane; from the measurements with sensors), error angle,
@@ -2015,12 +2075,19 @@ _ALIGN = 8
 
 
 @_jit_inline
+def _align_skip(address):
+    """How many float64 after ``address`` (of a float64 buffer: a multiple of 8) the first multiple
+    of 64 bytes is (``< _ALIGN``); for :func:`_aligned` and :func:`_zeros_aligned`."""
+    return (-(address >> 3)) & (_ALIGN - 1)
+
+
+@_jit_inline
 def _aligned(owner, n):
     """``owner[k : k + n]``, ``k < _ALIGN`` the first index at a multiple of 64 bytes (``owner`` has
     ``n + _ALIGN`` entries): the block scratch's lane runs of 16 floats then start on cache lines,
     so that the lane loops' vector loads and stores do not straddle two lines. NumPy aligns its
     buffers to 16 bytes only."""
-    k = (-(owner.ctypes.data >> 3)) & (_ALIGN - 1)
+    k = _align_skip(owner.ctypes.data)
     return owner[k : k + n]
 
 
@@ -2163,5 +2230,5 @@ def new_rows(cfg: AttitudeConfig, n: int) -> tuple[np.ndarray, np.ndarray]:
 def _zeros_aligned(rows: int, cols: int) -> np.ndarray:
     """``np.zeros((rows, cols))`` (C order) with its data at a multiple of 64 bytes."""
     buf = np.zeros(rows * cols + _ALIGN)
-    k = (-(buf.ctypes.data >> 3)) & (_ALIGN - 1)
+    k = _align_skip.py_func(buf.ctypes.data)  # the formula of the compiled scratch's, run in Python
     return buf[k : k + rows * cols].reshape(rows, cols)

@@ -250,6 +250,8 @@ SCRATCH = Layout(
         Field("draws", 10, "sensors: the update flag, the star tracker's 3 normals, the gyro's (gnc.measure_block)"),
         Field("draws_fast", 1, "sensors: 1.0 when the row's normals came from the fast path (or: that it draws)"),
         Field("pcg", 4, "sensors: the rows' generator words while they draw (bits; rng.standard_normals_lanes)"),
+        Field("wheel_jinv_axes", 12, "wheels: J^-1 a_k per wheel, wheel-major (the speed clamp's, once per step)"),
+        Field("wheel_clamp_den", 4, "wheels: the speed clamp's denominators 1/I_w + a_k . J^-1 a_k"),
     )
 )
 
