@@ -843,7 +843,7 @@ def _over_speed_row_impl(four, x, b, inv_iw, omax, w0, w1, w2):
 
 
 def _over_speed(slot, four, p, x, nrows):
-    """Whether a wheel of the block is past its speed limit (then :func:`_clamp_lanes` clamps)."""
+    """Whether a wheel of the block is past its speed limit (then :func:`_clamp_pass` clamps)."""
     raise NotImplementedError("compiled-only helper")
 
 
@@ -935,17 +935,15 @@ def _clamp_wheel(x, b, k, inv_iw, omax, w0, w1, w2):
     return G.select(over, w0 - j0 * dh, w0), G.select(over, w1 - j1 * dh, w1), G.select(over, w2 - j2 * dh, w2)
 
 
-def _clamp_lanes(slot, four, p, x, nrows):
-    """The wheels' speed clamp after each RK4 step (an H-conserving impulse, zero inside the limit;
-    ``core.wheels.clamp_speeds``) for every lane of the block, as a lane loop that vectorises: three
-    passes over the wheels always (a pass that changes nothing leaves the next one nothing to
-    change, so this is the same as stopping there), each correction a select. Needs the step's
+def _clamp_pass(slot, four, p, x, nrows):
+    """One pass of the wheels' speed clamp (``core.wheels.clamp_speeds``) over the wheels of every
+    lane of the block, as a lane loop that vectorises, each correction a select. Needs the step's
     :func:`_clamp_constants`."""
     raise NotImplementedError("compiled-only helper")
 
 
-@overload(_clamp_lanes, inline="always", jit_options={"cache": True})
-def _clamp_lanes_impl(slot, four, p, x, nrows):
+@overload(_clamp_pass, inline="always", jit_options={"cache": True})
+def _clamp_pass_impl(slot, four, p, x, nrows):
     if isinstance(slot, types.NoneType):
         return lambda slot, four, p, x, nrows: None
 
@@ -955,13 +953,7 @@ def _clamp_lanes_impl(slot, four, p, x, nrows):
         for b in range(nrows):
             omax = x[_XWOM * L + b]
             w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 1
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 2
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 3
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)
             w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
             w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
             x[4 * L + b], x[5 * L + b], x[6 * L + b] = w0, w1, w2
@@ -972,15 +964,7 @@ def _clamp_lanes_impl(slot, four, p, x, nrows):
         for b in range(nrows):
             omax = x[_XWOM * L + b]
             w0, w1, w2 = x[4 * L + b], x[5 * L + b], x[6 * L + b]
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 1
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 2
-            w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, w0, w1, w2)
-            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)  # pass 3
+            w0, w1, w2 = _clamp_wheel(x, b, 0, inv_iw, omax, w0, w1, w2)
             w0, w1, w2 = _clamp_wheel(x, b, 1, inv_iw, omax, w0, w1, w2)
             w0, w1, w2 = _clamp_wheel(x, b, 2, inv_iw, omax, w0, w1, w2)
             w0, w1, w2 = _clamp_wheel(x, b, 3, inv_iw, omax, w0, w1, w2)
@@ -1931,11 +1915,17 @@ def _step_block(src, dst, ep, action, params, obs, reward, terminated, truncated
                 h,
             )
             _store_lane_state(y, x, b)
-        if _over_speed(wheels, wheels4, params, x, nrows):  # one check for the block
+        # the wheels' speed clamp (core.wheels.clamp_speeds): up to three passes over the wheels,
+        # each after a check for the block; a pass with no wheel of the block past its limit
+        # changes nothing (its corrections all select the old values), nor do the passes after
+        # it, so they are skipped (the check's speeds are the clamp's, bit for bit)
+        for _ in range(3):
+            if not _over_speed(wheels, wheels4, params, x, nrows):
+                break
             if not clamp_ready:
                 _clamp_constants(wheels, wheels4, params, x, nrows, Jinv)
                 clamp_ready = True
-            _clamp_lanes(wheels, wheels4, params, x, nrows)
+            _clamp_pass(wheels, wheels4, params, x, nrows)
     # 2b. sensors: measure the new true state (per row: draws from the row's generator)
     G.measure_block(sens, src, dst, pcg, params, x, L, i0, nrows)
     # 3. observe (= _observe, lane by lane; from the measurements with sensors), error angle,
