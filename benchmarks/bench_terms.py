@@ -10,6 +10,13 @@ figure is its fastest step, the table the median over rounds (ratios: of the sam
     python benchmarks/bench_terms.py             # 5 rounds, N = 8192 (~1 min once compiled)
     python benchmarks/bench_terms.py --quick     # the goal rows only: Reorient-v0, ReorientWheels-v0
                                                  # + disturbances + uncertainty, Robust-v0
+    python benchmarks/bench_terms.py --quick --steady   # steady state, not fresh episodes
+
+``--steady`` measures the rows far from reset, where the wheels saturate and the speed clamp acts
+(Robust-v0 has a wheel at its limit in ~40 % of row-steps there): each row is stepped ``--warm``
+steps from one reset (250 by default), then ``--steps`` more are timed (300), one step of each
+row in turn so that every row sees the same machine; a step's figure is its thread CPU time per
+row, a row's the median over its timed steps (ratios: of the medians).
 
 Each row is its own compiled kernel: on a cold numba cache the script compiles them first (minutes
 per row on a loaded 2-core machine) and prints each row's set-up time.
@@ -21,6 +28,7 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
@@ -70,15 +78,54 @@ class KernelRows:
             best = min(best, time.perf_counter() - t0)
         return best / n
 
+    def stepper(self, seed: int, actions: np.ndarray) -> Callable[[int], float]:
+        """One kernel step per call, from one ``reset(seed)`` on: step ``k``'s thread CPU time per
+        row, seconds (``--steady``)."""
+        u, n = self.env, self.n
+        u.reset(seed=seed)
+        state, pcg = u._state.copy(order="K"), u._pcg.copy()
+        out = (np.empty_like(u._obs), np.empty(n), np.empty(n, bool), np.empty(n, bool), np.empty(n, np.int8))
+
+        def step(k: int) -> float:
+            t0 = time.thread_time()
+            K.step(state, u._episode, actions[k % len(actions)], u._params, *out, u._spec, parallel=False, pcg=pcg)
+            return (time.thread_time() - t0) / n
+
+        return step
+
+
+def steady(rows: dict[str, KernelRows], actions: np.ndarray, warm: int, steps: int) -> None:
+    """The ``--steady`` table: rows stepped in turn, ``warm`` steps untimed, then ``steps`` timed."""
+    steppers = {name: kr.stepper(0, actions) for name, kr in rows.items()}
+    for k in range(warm):
+        for step in steppers.values():
+            step(k)
+    times = {name: [] for name in rows}
+    for k in range(warm, warm + steps):
+        for name, step in steppers.items():
+            times[name].append(step(k))
+    ref = C.median(times[CASES[0][0]])
+    out = []
+    for name, ts in times.items():
+        p10 = float(np.percentile(ts, 10))
+        out.append((name, f"{C.median(ts) * 1e9:.0f}", f"{p10 * 1e9:.0f}", f"{ref / C.median(ts):.2f}x"))
+    print(f"# steady state: steps {warm}-{warm + steps - 1} from one reset, thread CPU time")
+    print(C.table(("config", "median ns per row and step", "p10", "Reorient-v0 / config"), out))
+
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--rounds", type=int, default=5)
     p.add_argument("--num-envs", type=int, default=8192)
     p.add_argument("--quick", action="store_true", help="only the rows of the issues' goals (3 kernels to compile)")
+    p.add_argument("--steady", action="store_true", help="time steps --warm.. from one reset, not fresh episodes")
+    p.add_argument("--warm", type=int, default=250, help="--steady: untimed steps first (default 250)")
+    p.add_argument("--steps", type=int, default=300, help="--steady: timed steps (default 300)")
     args = p.parse_args(argv)
-    if args.rounds < 1 or args.num_envs < 1:
-        p.error("--rounds and --num-envs must be >= 1")
+    if args.rounds < 1 or args.num_envs < 1 or args.steps < 1:
+        p.error("--rounds, --num-envs and --steps must be >= 1")
+    if args.warm < 0:
+        p.error("--warm must be >= 0")
     print(f"# kernel alone (serial path), N = {args.num_envs}, {args.rounds} rounds of 20 steps")
     print(f"# machine: {C.machine()}", flush=True)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, (8, args.num_envs, 3))
@@ -88,6 +135,10 @@ def main(argv: list[str] | None = None) -> None:
         rows[name] = KernelRows(env_id, kw, args.num_envs)
         rows[name].run(0, actions, 1)  # compiles on a cold cache
         print(f"# set-up {name}: {time.perf_counter() - t0:.0f} s", flush=True)
+    if args.steady:
+        steady(rows, actions, args.warm, args.steps)
+        print(f"# load average at end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        return
     per_row = {name: [] for name in rows}
     for r in range(args.rounds):
         for name, kr in rows.items():
