@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -545,11 +546,44 @@ def behaviour_clone(
     :data:`LOSSES`). Returns the mean loss of each epoch. Only the actor's mean moves (:func:`_actor_parameters`)."""
     import torch
 
-    if loss not in LOSSES:
-        raise ValueError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
     obs = torch.as_tensor(data.obs, dtype=torch.float32)
     target = torch.as_tensor(data.actions, dtype=torch.float32)
-    params = _actor_parameters(policy)
+    return _fit_pairs(
+        policy,
+        _actor_parameters(policy),
+        obs,
+        target,
+        lambda o: policy.get_distribution(o).distribution.mean,
+        epochs=epochs,
+        batch_size=batch_size,
+        learning_rate=learning_rate,
+        seed=seed,
+        loss=loss,
+    )
+
+
+def _fit_pairs(
+    policy: Any,
+    params: list,
+    obs: Any,
+    target: Any,
+    mean_of: Callable[[Any], Any],
+    *,
+    epochs: int,
+    batch_size: int,
+    learning_rate: float,
+    seed: int,
+    loss: str,
+    after_step: Callable[[], None] | None = None,
+) -> list[float]:
+    """The least-squares fit of :func:`behaviour_clone` and :func:`behaviour_clone_skip_flat`: Adam
+    on ``params``, ``epochs`` passes of minibatches of ``batch_size`` pairs shuffled by
+    ``torch.Generator().manual_seed(seed)``, ``mean_of(obs batch)`` fitted to ``target`` under
+    ``loss``; ``after_step`` runs after each optimiser step. Returns the mean loss of each epoch."""
+    import torch
+
+    if loss not in LOSSES:
+        raise ValueError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
     opt = torch.optim.Adam(params, lr=float(learning_rate))
     gen = torch.Generator().manual_seed(int(seed))
     n = obs.shape[0]
@@ -560,12 +594,12 @@ def behaviour_clone(
         total = 0.0
         for start in range(0, n, int(batch_size)):
             idx = perm[start : start + int(batch_size)]
-            mean = policy.get_distribution(obs[idx]).distribution.mean
-            err = _residual_error(mean, target[idx], loss)
-            value = torch.mean(err**2)
+            value = torch.mean(_residual_error(mean_of(obs[idx]), target[idx], loss) ** 2)
             opt.zero_grad()
             value.backward()
             opt.step()
+            if after_step is not None:
+                after_step()
             total += float(value.detach()) * idx.shape[0]
         losses.append(total / n)
     policy.set_training_mode(False)
@@ -885,29 +919,29 @@ def behaviour_clone_skip_flat(
     obs = torch.as_tensor(np.concatenate(data.obs), dtype=torch.float32)
     target = torch.as_tensor(np.concatenate(data.actions), dtype=torch.float32)
     params = list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters())
-    opt = torch.optim.Adam(params, lr=float(learning_rate))
-    gen = torch.Generator().manual_seed(int(seed))
-    n = obs.shape[0]
-    losses: list[float] = []
-    policy.set_training_mode(True)
-    for _ in range(int(epochs)):
-        perm = torch.randperm(n, generator=gen)
-        total = 0.0
-        for start in range(0, n, int(batch_size)):
-            idx = perm[start : start + int(batch_size)]
-            feats = BasePolicy.extract_features(policy, obs[idx], policy.pi_features_extractor)
-            latent = torch.cat([torch.zeros(idx.shape[0], hidden), feats], dim=1)
-            mean = policy.action_net(policy.mlp_extractor.forward_actor(latent))
-            value = torch.mean(_residual_error(mean, target[idx], loss) ** 2)
-            opt.zero_grad()
-            value.backward()
-            opt.step()
-            with torch.no_grad():  # Adam keeps zero-gradient weights at zero; this makes it explicit
-                first.weight[:, :hidden] = 0.0
-            total += float(value.detach()) * idx.shape[0]
-        losses.append(total / n)
-    policy.set_training_mode(False)
-    return losses
+
+    def mean_of(o: Any) -> Any:
+        feats = BasePolicy.extract_features(policy, o, policy.pi_features_extractor)
+        latent = torch.cat([torch.zeros(o.shape[0], hidden), feats], dim=1)
+        return policy.action_net(policy.mlp_extractor.forward_actor(latent))
+
+    def keep_zero() -> None:
+        with torch.no_grad():  # Adam keeps zero-gradient weights at zero; this makes it explicit
+            first.weight[:, :hidden] = 0.0
+
+    return _fit_pairs(
+        policy,
+        params,
+        obs,
+        target,
+        mean_of,
+        epochs=epochs,
+        batch_size=batch_size,
+        learning_rate=learning_rate,
+        seed=seed,
+        loss=loss,
+        after_step=keep_zero,
+    )
 
 
 def _pretrain_recurrent(

@@ -86,7 +86,7 @@
 # at capacity in the null space, [-8, 8, -8, 8] N m s) by tumbling for ~160 s. That plan knows the
 # fault in advance (its pre-fault flight differs from the eigenaxis's); from the eigenaxis's own
 # state at 6.4 s the same solve did not finish (IPOPT, 400 s per try at load 8): a causal recovery
-# is unresolved. Scripts: /work/notes/robust5-tools/ocp_stuck.py, fly_ocp.py (not in the repo). So
+# is unresolved. The planning scripts are not in the repository (not regenerable from it). So
 # the stuck severity's 95 % is not capped by physics, but it is capped at 90 % for any clone of this
 # expert. Not shipped.
 default:
