@@ -31,11 +31,13 @@ the plan is made, and the trim is computed in NumPy over the batch; the tests ch
 ``EigenaxisSlewController.predict`` step by step. Train with the hyperparameter
 ``residual: {base: eigenaxis, scale: s}`` (:mod:`agents.train`, PPO only).
 
-The base may carry two loops (:class:`BaseLoops`, ``base_kwargs`` :data:`LOOP_KWARGS`, both off by
-default): integral action on the trim error, and a wheel loop that measures the body torque the
+The base may carry three loops (:class:`BaseLoops`, ``base_kwargs`` :data:`LOOP_KWARGS`, all off by
+default): integral action on the trim error, a wheel loop that measures the body torque the
 wheels delivered (from the observed wheel momenta) and makes up the shortfall of a failed or stuck
-wheel. Their states ride in the base's state next to the plan; with both off the base is the law
-exactly.
+wheel, and a recovery from a momentum freeze (a stuck wheel that has driven every wheel to capacity:
+the body is brought to the target by rotations whose wheel momenta stay inside the box,
+:func:`cone_rotations`). Their states ride in the base's state next to the plan; with all off the
+base is the law exactly.
 """
 
 from __future__ import annotations
@@ -74,13 +76,31 @@ BASE_DIM = 3
 BASE_KWARGS = ("torque_margin", "rate_margin", "trim_bandwidth", "trim_damping", "capacity_margin")
 """Options of the eigenaxis law a residual agent may set (``base_kwargs``; default: the ``eigenaxis`` baseline's)."""
 
-LOOP_KWARGS = ("integral_gain", "integral_zone", "integral_limit", "wheel_loop_gain", "wheel_loop_limit")
-"""Options of the base's two optional loops (``base_kwargs`` too; :class:`BaseLoops`, default both off)."""
+LOOP_KWARGS = (
+    "integral_gain",
+    "integral_zone",
+    "integral_limit",
+    "wheel_loop_gain",
+    "wheel_loop_limit",
+    "recovery_torque",
+    "recovery_rate",
+)
+"""Options of the base's three optional loops (``base_kwargs`` too; :class:`BaseLoops`, default all off)."""
+
+FREEZE_SPEED = 0.97
+"""Momentum freeze: every wheel's speed at least this fraction of ``Omega_max`` ..."""
+FREEZE_RATE = 0.01
+"""... and the measured body rate under this [rad/s], with the plan ended and the error angle over
+the env's ``success_angle`` (:class:`BaseLoops` recovery)."""
+MAX_RECOVERIES = 3
+"""Recovery plans per episode at most (a plan whose end still misses the target is replanned)."""
+FAULT_EVIDENCE = 1.0
+"""Least accumulated torque mismatch [N m] that names a wheel as the failed one (below it: no plan)."""
 
 
 @dataclass(frozen=True)
 class BaseLoops:
-    """Two optional loops around the eigenaxis law (both off by default: the law exactly).
+    """Three optional loops around the eigenaxis law (all off by default: the law exactly).
 
     * **integral action** on the trim's attitude error ``theta_err`` (Wie 2008, section 7.3):
       ``M += -integral_gain J z``, ``z = integral of theta_err dt`` [rad s], integrated only once the
@@ -101,6 +121,25 @@ class BaseLoops:
       allocation of the env short (the pyramid with wheel ``k`` failed delivers ``M - a_k (A+ M)_k``,
       only 0.25 of the command along ``a_k``, plus the stuck wheel's torque): the loop measures and
       makes up the difference within one to a few steps. Without wheels it does nothing.
+    * **recovery from a momentum freeze** (envs with wheels only; ``recovery_torque`` > 0): a wheel
+      stuck at a fixed torque spins up to its speed limit. With no external torque the total
+      momentum stays zero, ``J w = -A h`` (SPEC 8.1), so at rest ``A h = 0``: the wheel momenta are
+      in the null space of ``A`` with the stuck wheel at capacity, which on the pyramid puts *every*
+      wheel at capacity, and the body freezes wherever it is (measured: the law alone stops 48 deg
+      off on ``fault-stuck-002``). The body can still turn: a healthy wheel ``k`` at capacity can
+      only move inwards, which gives the body a rate along ``J^-1 sign(h_k) a_k``; rates in the cone
+      of those three directions are reachable and return the wheels to capacity when the body stops
+      again. Any rotation is a product of at most a few rotations about axes in an open cone, so the
+      recovery plans the shortest such sequence to the target (:func:`cone_rotations`, each a
+      minimum-time eigenaxis schedule at ``recovery_torque`` times the torque bound and at most
+      ``recovery_rate`` [rad/s], capped so no wheel swings by more than its capacity) and the trim
+      tracks it as it tracks a slew plan. It starts when every wheel runs at :data:`FREEZE_SPEED` of
+      its limit, the body rate is under :data:`FREEZE_RATE`, the plan has ended and the error angle
+      is over the env's ``success_angle``; the failed wheel is the one whose measured torque
+      ``(h_t - h_{t-1}) / dt`` has strayed most from the torque the allocation asked of it while it
+      was below its speed limit (accumulated with a 0.99 decay per step, at least
+      :data:`FAULT_EVIDENCE`). At most :data:`MAX_RECOVERIES` plans per episode. It uses nothing the
+      observation lacks (wheel speeds, attitude error, rate): the fault is not read from ``info``.
     """
 
     integral_gain: float = 0.0
@@ -108,6 +147,8 @@ class BaseLoops:
     integral_limit: float = 0.3
     wheel_loop_gain: float = 0.0
     wheel_loop_limit: float = 0.5
+    recovery_torque: float = 0.0
+    recovery_rate: float = 0.15
 
     def __post_init__(self) -> None:
         for name, lo, hi, lo_open in (
@@ -116,6 +157,8 @@ class BaseLoops:
             ("integral_limit", 0.0, 1.0, False),
             ("wheel_loop_gain", 0.0, 1.0, False),
             ("wheel_loop_limit", 0.0, 2.0, False),
+            ("recovery_torque", 0.0, 1.0, False),
+            ("recovery_rate", 0.0, 1.0, True),
         ):
             v = getattr(self, name)
             ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
@@ -132,8 +175,12 @@ class BaseLoops:
         return self.wheel_loop_gain > 0.0
 
     @property
+    def recovery(self) -> bool:
+        return self.recovery_torque > 0.0
+
+    @property
     def active(self) -> bool:
-        return self.integral or self.wheel_loop
+        return self.integral or self.wheel_loop or self.recovery
 
 
 def split_base_kwargs(kw: dict[str, Any] | None) -> tuple[dict[str, float], BaseLoops]:
@@ -180,6 +227,57 @@ def check_residual(value: Any, name: str = "residual") -> dict[str, Any] | None:
     return out
 
 
+# -- recovery from a momentum freeze: rotations about axes in a cone --------------------------------
+def _rotation(axis: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
+    return np.concatenate([[math.cos(0.5 * angle)], math.sin(0.5 * angle) * axis])
+
+
+def cone_rotations(
+    d: NDArray[np.float64], generators: NDArray[np.float64], n: int, starts: int = 12, seed: int = 0
+) -> list[tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Sequences of ``n`` rotations about body axes inside the cone of ``generators`` (3, 3) (rows,
+    any length) that take the error quaternion ``d`` (4,) to the target: ``d (x) R(u_1, phi_1) (x)
+    ... (x) R(u_n, phi_n) = +-1`` with ``u_i = sum_k c_ik g_k / |.|``, ``c_ik > 0``, ``phi_i`` in
+    ``(0, 2 pi)`` (a rotation about ``u`` by more than ``pi`` is the long way round, which a cone
+    needs when ``-u`` is outside it). ``n = 1``: the error's own axis or its opposite, if inside;
+    ``n >= 2``: least squares (SciPy) from ``starts`` random starts (``seed``: the same sequences on
+    every call). Returns every exact solution found as ``(axes (n, 3), angles (n,))``, possibly none."""
+    from scipy.optimize import least_squares
+
+    G = np.asarray(generators, dtype=np.float64)
+    G = G / np.linalg.norm(G, axis=1, keepdims=True)
+    d = quat_canonical(np.asarray(d, dtype=np.float64))
+
+    def unpack(x: NDArray) -> tuple[NDArray, NDArray]:
+        x = x.reshape(n, 4)
+        u = (x[:, :3] ** 2 + 1e-3) @ G
+        return u / np.linalg.norm(u, axis=1, keepdims=True), 2.0 * math.pi / (1.0 + np.exp(-x[:, 3]))
+
+    def residual(x: NDArray) -> NDArray:
+        q = d
+        for u, phi in zip(*unpack(x)):
+            q = quat_mul(q, _rotation(u, float(phi)))
+        return quat_canonical(q)[1:]
+
+    if n == 1:  # closed form: the error axis itself (or its opposite, the long way round) inside the cone
+        r = quat_conj(d)
+        s = float(np.linalg.norm(r[1:]))
+        found = []
+        if s > 0.0:
+            angle = 2.0 * math.atan2(s, float(r[0]))
+            for axis, phi in ((r[1:] / s, angle), (-r[1:] / s, 2.0 * math.pi - angle)):
+                if np.all(np.linalg.solve(G.T, axis) > 0.0):
+                    found.append((axis[None, :], np.array([phi])))
+        return found
+    rng = np.random.default_rng(seed)
+    found = []
+    for _ in range(starts):
+        sol = least_squares(residual, rng.normal(size=4 * n), xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=400)
+        if np.linalg.norm(sol.fun) < 1e-9:
+            found.append(unpack(sol.x))
+    return found
+
+
 # -- the base law, batched ------------------------------------------------------------------------
 @dataclass(frozen=True)
 class _Track:
@@ -204,14 +302,19 @@ class EigenaxisBase:
     ``(tracks, steps)``: an object array ``(n,)`` of plans tabulated on the grid and the step index
     ``(n,)`` of each env's clock, followed, when a loop is on, by ``z`` (n, 3) [rad s], ``c`` (n, 3)
     [N m], ``h`` (n, N) [N m s] (the wheels' momenta at the last observation), ``m`` (n, 3) [N m]
-    (the torque the last action asked for, less ``c``) and ``valid`` (n,) (``h`` and ``m`` are set).
+    (the torque the last action asked for, less ``c``), ``valid`` (n,) (``h`` and ``m`` are set),
+    ``mismatch`` (n, N) [N m] (the recovery's fault evidence per wheel), ``speed`` (n, N) (the wheel
+    speeds over ``Omega_max`` at the last observation) and ``recoveries`` (n,) (plans made so far).
+    ``wheels`` may carry a fourth entry, the motor torque bound ``u_max`` [N m] (default 1).
+    ``success_angle`` [rad]: the recovery's error threshold (the env's).
     """
 
     def __init__(
         self,
         controller: EigenaxisSlewController,
         loops: BaseLoops | None = None,
-        wheels: tuple[NDArray, float, float] | None = None,
+        wheels: tuple[NDArray, float, float] | tuple[NDArray, float, float, float] | None = None,
+        success_angle: float = math.radians(1.0),
     ):
         if not isinstance(controller, EigenaxisSlewController):
             raise ValueError(f"controller must be an EigenaxisSlewController, got {type(controller).__name__}")
@@ -219,23 +322,28 @@ class EigenaxisBase:
         self.obs_dim = int(controller.obs_dim)
         self.loops = loops if loops is not None and loops.active else None
         self.wheels = None
+        self.wheel_max_torque = 1.0
+        self.success_angle = float(success_angle)
         if wheels is not None and "wheel_momentum" in controller.obs_layout:
-            A, iw, omax = wheels
+            A, iw, omax = wheels[:3]
             self.wheels = (np.asarray(A, dtype=np.float64), float(iw), float(omax))
+            if len(wheels) > 3:
+                self.wheel_max_torque = float(wheels[3])
 
     @classmethod
     def from_env(cls, env: Any, **kwargs: Any) -> EigenaxisBase:
         """The ``eigenaxis`` baseline of ``env`` (its public config; ``kwargs``: the controller's
         options and the loops' (:data:`LOOP_KWARGS`))."""
+        from baselines.policy import env_config
+
         law, loops = split_base_kwargs(kwargs)
         ctl = EigenaxisSlewController.from_env(env, **law)
+        cfg = env_config(env)
         wheels = None
-        if loops.wheel_loop and getattr(ctl, "wheel_allocation", None) is not None:
-            from baselines.policy import env_config
-
-            cfg = env_config(env)
-            wheels = (np.linalg.pinv(ctl.wheel_allocation), cfg.wheel_inertia, cfg.wheel_max_speed)
-        return cls(ctl, loops, wheels)
+        if (loops.wheel_loop or loops.recovery) and getattr(ctl, "wheel_allocation", None) is not None:
+            A = np.linalg.pinv(ctl.wheel_allocation)
+            wheels = (A, cfg.wheel_inertia, cfg.wheel_max_speed, cfg.wheel_max_torque)
+        return cls(ctl, loops, wheels, success_angle=cfg.success_angle)
 
     @property
     def n_wheels(self) -> int:
@@ -285,26 +393,97 @@ class EigenaxisBase:
             if self.loops is not None:
                 nw = self.n_wheels
                 loop = [np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, nw)), np.zeros((n, 3)), np.zeros(n, bool)]
+                loop += [np.zeros((n, nw)), np.zeros((n, nw)), np.zeros(n, np.int64)]
         else:
             tracks, steps = state[0].copy(), np.array(state[1], dtype=np.int64)
             if self.loops is not None:
-                loop = [np.array(x) for x in state[2:7]]
+                loop = [np.array(x) for x in state[2:10]]
         for i in np.flatnonzero(starts):
             tracks[i], steps[i] = self.plan(obs[i]), 0
         if self.loops is None:
             return tracks, steps
-        z, c, h_prev, m_prev, valid = loop
+        z, c, h_prev, m_prev, valid, mismatch, speed, recoveries = loop
         starts = np.asarray(starts, dtype=bool)
         z[starts], c[starts], valid[starts] = 0.0, 0.0, False
-        if self.loops.wheel_loop and self.wheels is not None:
+        mismatch[starts], recoveries[starts] = 0.0, 0
+        if self.wheels is not None:
             ctl = self.controller
-            h = self._momenta(ctl.split(obs))
-            delivered = -(h - h_prev) @ self.wheels[0].T / ctl.control_dt
-            lim = self.loops.wheel_loop_limit * ctl.max_torque
-            c_new = np.clip(c + self.loops.wheel_loop_gain * (m_prev - delivered), -lim, lim)
-            c = np.where(valid[:, None], c_new, c)
+            parts = ctl.split(obs)
+            h = self._momenta(parts)
+            if self.loops.wheel_loop:
+                delivered = -(h - h_prev) @ self.wheels[0].T / ctl.control_dt
+                lim = self.loops.wheel_loop_limit * ctl.max_torque
+                c_new = np.clip(c + self.loops.wheel_loop_gain * (m_prev - delivered), -lim, lim)
+            if self.loops.recovery:
+                self._recover(parts, h, h_prev, m_prev + c, valid, speed, mismatch, recoveries, tracks, steps, z)
+                speed = np.array(parts["wheel_momentum"], dtype=np.float64)
+            if self.loops.wheel_loop:
+                c = np.where(valid[:, None], c_new, c)
             h_prev = h
-        return (tracks, steps, z, c, h_prev, m_prev, valid)
+        return (tracks, steps, z, c, h_prev, m_prev, valid, mismatch, speed, recoveries)
+
+    def _recover(self, parts, h, h_prev, m_sent, valid, speed, mismatch, recoveries, tracks, steps, z) -> None:
+        """The recovery loop (:class:`BaseLoops`), in place: accumulate each wheel's torque mismatch
+        (``m_sent`` (n, 3) the body torque the last action sent) and replan the envs whose body is
+        frozen at the wheels' capacity away from the target."""
+        ctl = self.controller
+        now = np.abs(parts["wheel_momentum"])
+        asked = np.clip(-(m_sent @ ctl.wheel_allocation.T), -self.wheel_max_torque, self.wheel_max_torque)
+        free = (now < FREEZE_SPEED) & (np.abs(speed) < FREEZE_SPEED) & valid[:, None]
+        mismatch *= 0.99
+        mismatch += np.where(free, np.abs((h - h_prev) / ctl.control_dt - asked), 0.0)
+        angle = 2.0 * np.arccos(np.clip(np.abs(parts["d"][:, 0]), 0.0, 1.0))
+        frozen = np.all(now >= FREEZE_SPEED, axis=1) & (np.linalg.norm(parts["w_rel"], axis=1) < FREEZE_RATE)
+        frozen &= (angle > self.success_angle) & valid & (recoveries < MAX_RECOVERIES)
+        for i in np.flatnonzero(frozen):
+            if steps[i] < tracks[i].d_ref.shape[0] - 1:  # the plan (slew or recovery) still runs
+                continue
+            recoveries[i] += 1
+            if np.max(mismatch[i]) < FAULT_EVIDENCE:
+                continue
+            track = self._recovery_track(parts["d"][i], h[i], int(np.argmax(mismatch[i])))
+            if track is not None:
+                tracks[i], steps[i], z[i] = track, 0, 0.0
+
+    def _recovery_track(self, d: NDArray, h: NDArray, failed: int) -> _Track | None:
+        """The recovery plan from error quaternion ``d`` with the wheels frozen at momenta ``h`` (N,)
+        and wheel ``failed`` out: the quickest sequence of one or two (else three) rotations about
+        axes in the reachable cone (:func:`cone_rotations`), each a minimum-time eigenaxis schedule
+        tabulated like a slew plan and followed by 3 rest rows; None if no sequence was found."""
+        from baselines.eigenaxis import eigenaxis_min_time
+        from baselines.slew import SlewMode
+
+        ctl, loops = self.controller, self.loops
+        A, _, _ = self.wheels
+        J = ctl.inertia
+        healthy = [k for k in range(A.shape[1]) if k != failed]
+        if len(healthy) != 3:
+            return None
+        A_h = A[:, healthy]
+        gens = np.linalg.solve(J, A_h * np.sign(h[healthy])).T
+        capacity = self.wheels[1] * self.wheels[2]
+        torque = loops.recovery_torque * ctl.max_torque
+        best = None
+        for n in (1, 2, 3):
+            for axes, angles in cone_rotations(d, gens, n):
+                scheds = []
+                for u, phi in zip(axes, angles):
+                    swing = float(np.max(np.abs(np.linalg.solve(A_h, J @ u))))  # wheel momentum per rad/s
+                    rate = min(loops.recovery_rate, capacity / swing)
+                    scheds.append(eigenaxis_min_time(J, u, float(phi), torque, max_rate=rate).schedule)
+                total = sum(s.time for s in scheds)
+                if best is None or total < best[0]:
+                    best = (total, axes, angles, scheds)
+            if best is not None and n >= 2:
+                break
+        if best is None:
+            return None
+        rows, q = [], quat_canonical(np.asarray(d, dtype=np.float64))
+        for u, phi, sched in zip(*best[1:]):
+            plan = SlewPlan(q, u, float(phi), sched, SlewMode.MIN_TIME)
+            rows.append(self._table(plan, int(math.ceil(sched.time / ctl.control_dt)) + 3))
+            q = quat_mul(q, _rotation(u, float(phi)))
+        return _Track(*(np.concatenate([getattr(r, f) for r in rows]) for f in ("d_ref", "w_ref", "m_ff")))
 
     def _errors(self, obs: NDArray, state: tuple) -> tuple[dict[str, NDArray], NDArray, NDArray, NDArray]:
         """The observation's parts and ``(d_ref, w_ref, m_ff)``: each env's plan at its clock."""
@@ -366,10 +545,10 @@ class EigenaxisBase:
             lim = loops.integral_limit * ctl.max_torque
             zj = np.clip(loops.integral_gain * (z @ ctl.inertia.T), -lim, lim)
             z = np.linalg.solve(ctl.inertia, zj.T).T / loops.integral_gain
-        if loops.wheel_loop and self.wheels is not None:
+        if self.wheels is not None:
             m_prev = np.asarray(action, dtype=np.float64).reshape(-1, 3) * ctl.max_torque - c
             valid = np.ones_like(valid)
-        return (state[0], steps, z, c, h_prev, m_prev, valid)
+        return (state[0], steps, z, c, h_prev, m_prev, valid, *state[7:10])
 
 
 def _options(base_kwargs: dict[str, float]) -> str:
