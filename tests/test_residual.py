@@ -398,4 +398,79 @@ def test_ppo_robust_loops_config_resolves_and_builds_its_base():
     res = cfg["hyperparams"]["residual"]
     assert res["scale"] == 0.2 and cfg["env_kwargs"]["fault_stuck_level"] == 0.2
     base = train.check_residual_base(cfg["env_id"], cfg["env_kwargs"], res)
-    assert base.loops.integral and base.loops.wheel_loop and base.n_wheels == 4
+    assert base.loops.integral and base.loops.wheel_loop and base.loops.recovery and base.n_wheels == 4
+
+
+def test_recovery_validates_its_options():
+    from agents.residual import BaseLoops
+
+    assert BaseLoops(recovery_torque=0.3).active and not BaseLoops().recovery
+    for bad, msg in (
+        ({"recovery_torque": -0.1}, r"recovery_torque must be a number in \[0, 1\]"),
+        ({"recovery_torque": 1.5}, r"recovery_torque must be a number in \[0, 1\]"),
+        ({"recovery_rate": 0.0}, r"recovery_rate must be a number in \(0, 1\]"),
+        ({"recovery_rate": float("nan")}, "recovery_rate must be"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            check_residual({"base_kwargs": bad})
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_cone_rotations_reach_the_target_about_axes_inside_the_cone(n):
+    """Every sequence returned composes to the target (d (x) R_1 (x) ... = +-1), turns by angles in
+    (0, 2 pi) about axes that are positive combinations of the generators; random errors and cones."""
+    from agents.residual import _rotation, cone_rotations
+    from sc_attitude_env.core.quaternion import quat_canonical, quat_mul
+
+    rng = np.random.default_rng(5)
+    found_any = 0
+    for _ in range(6):
+        d = rng.normal(size=4)
+        d /= np.linalg.norm(d)
+        gens = rng.normal(size=(3, 3))
+        if abs(np.linalg.det(gens)) < 0.2:
+            continue
+        for axes, angles in cone_rotations(d, gens, n):
+            found_any += 1
+            q = d
+            for u, phi in zip(axes, angles):
+                assert 0.0 < phi < 2.0 * np.pi
+                assert abs(np.linalg.norm(u) - 1.0) < 1e-12
+                coeffs = np.linalg.solve((gens / np.linalg.norm(gens, axis=1, keepdims=True)).T, u)
+                assert np.all(coeffs > 0.0)
+                q = quat_mul(q, _rotation(u, float(phi)))
+            np.testing.assert_allclose(quat_canonical(q), [1.0, 0.0, 0.0, 0.0], atol=1e-8)
+    if n >= 2:
+        assert found_any > 0  # two rotations reach most targets from most cones
+
+
+def _fly_stuck_002(**loops):
+    from agents.suites import get_suite
+
+    (sc,) = [s for s in get_suite("fault") if s.name == "fault-stuck-002"]
+    env = sc.make_env()
+    obs, info = env.reset(seed=sc.seed, options=sc.reset_options())
+    base = EigenaxisBase.from_env(sc.make_nominal_env(), torque_margin=0.6, capacity_margin=0.5, **LOOPS, **loops)
+    state = base.start(obs[None], np.ones(1, bool))
+    done = False
+    while not done:
+        action = base.action(obs[None], state)
+        state = base.advance(state, obs[None], action)
+        obs, _, term, trunc, info = env.step(action[0])
+        state = base.start(obs[None], np.zeros(1, bool), state)
+        done = term or trunc
+    return info, state, base
+
+
+def test_recovery_brings_a_body_frozen_by_a_stuck_wheel_to_the_target():
+    """fault-stuck-002 (wheel 1 stuck at 0.2 N m from 6 s, 161 deg slew): the base with the integral and
+    the wheel loop freezes ~48 deg off with every wheel at capacity; with the recovery it names the
+    stuck wheel from the torque mismatch (not from ``info``), turns the body to the target inside the
+    cone and holds it there (success), with all four wheels still at capacity."""
+    info, state, base = _fly_stuck_002()
+    assert not info["is_success"] and np.degrees(info["error_angle"]) > 40.0
+    info, state, base = _fly_stuck_002(recovery_torque=0.3)
+    assert info["is_success"] and info["error_angle"] < np.radians(1.0)
+    mismatch, recoveries = state[7][0], state[9][0]
+    assert recoveries == 1 and int(np.argmax(mismatch)) == int(info["fault"][0]) == 1
+    np.testing.assert_allclose(np.abs(info["wheel_momentum"]), 8.0, rtol=0.03)
