@@ -1,0 +1,52 @@
+"""Smoke tests of the benchmark scripts' own logic (benchmarks/ is not a package: loaded by path)."""
+
+import importlib.util
+import pathlib
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def _load(name: str):
+    spec = importlib.util.spec_from_file_location(f"_bench_{name}", ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # (dataclasses look their module up)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def traj_hash():
+    return _load("traj_hash")
+
+
+@pytest.mark.parametrize(
+    "config, run, num_envs, steps",
+    [("reorient", "vector-next", 5, 70), ("reorient", "single", None, 40), ("wheels", "sat-kernel", 16, 30)],
+)
+def test_traj_hash_deterministic_and_sensitive(traj_hash, config, run, num_envs, steps):
+    """Same run twice: same digest; other actions (generator seed): another digest, so the check can fail.
+    The vector run's 70 steps cross its 60-step episode end (autoreset, final_info)."""
+    a = traj_hash.run_hash(config, run, num_envs=num_envs, steps=steps)
+    b = traj_hash.run_hash(config, run, num_envs=num_envs, steps=steps)
+    c = traj_hash.run_hash(config, run, num_envs=num_envs, steps=steps, action_seed=12345)
+    assert a == b
+    assert len(a.digest) == 64 and c.digest != a.digest
+    assert a.line().split() == [config, run, a.env_id, f"N={a.num_envs}", f"steps={steps}", a.digest]
+
+
+def test_traj_hash_unknown_config_exits_2(traj_hash, capsys):
+    with pytest.raises(SystemExit) as e:
+        traj_hash.main(["robust", "nope"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "nope" in err and all(name in err for name in traj_hash.CONFIGS)
+    with pytest.raises(SystemExit) as e:  # a config without runs of the selected kind
+        traj_hash.main(["--runs", "saturating", "white"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "white has no saturating runs" in err
+    valid = err.split("valid with saturating runs:")[1].split()
+    assert "white" not in valid and "goalslow" in valid
