@@ -495,6 +495,15 @@ class EigenaxisBase:
         m_ff = np.stack([tr.m_ff[r] for tr, r in zip(tracks, rows)])
         return parts, d_ref, w_ref, m_ff
 
+    def recovering(self, state: tuple) -> NDArray[np.bool_]:
+        """``(n,)`` True where the env flies a recovery plan (:class:`BaseLoops`) that has not ended:
+        the residual agents add nothing to the base there (:func:`_compose`)."""
+        n = len(state[0])
+        if self.loops is None or not self.loops.recovery:
+            return np.zeros(n, dtype=bool)
+        ended = np.array([int(k) >= tr.d_ref.shape[0] - 1 for tr, k in zip(state[0], state[1])], dtype=bool)
+        return (np.asarray(state[9]) > 0) & ~ended
+
     def law_torque(self, obs: NDArray, state: tuple) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The eigenaxis law's torque ``(n, 3)`` [N m] (without the loops) and the trim's attitude error
         ``theta_err`` ``(n, 3)`` [rad]."""
@@ -556,9 +565,12 @@ def _options(base_kwargs: dict[str, float]) -> str:
     return f" ({', '.join(f'{k} {v:g}' for k, v in base_kwargs.items())})" if base_kwargs else ""
 
 
-def _compose(u_base: NDArray, residual: NDArray, scale: float) -> NDArray[np.float32]:
-    """``clip(u_base + scale * clip(residual, -1, 1), -1, 1)`` as float32."""
+def _compose(u_base: NDArray, residual: NDArray, scale: float, off: NDArray | None = None) -> NDArray[np.float32]:
+    """``clip(u_base + scale * clip(residual, -1, 1), -1, 1)`` as float32; the base alone in the
+    rows where ``off`` (n,) is True (a recovery plan flies, :meth:`EigenaxisBase.recovering`)."""
     r = np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
+    if off is not None:
+        r = np.where(np.asarray(off, dtype=bool).reshape(-1, 1), 0.0, r)
     return np.clip(np.asarray(u_base, dtype=np.float64) + scale * r, -1.0, 1.0).astype(np.float32)
 
 
@@ -601,7 +613,7 @@ class ResidualVecEnv(VecEnvWrapper):
         return _augment(obs, self._u)
 
     def step_async(self, actions: NDArray) -> None:
-        a = _compose(self._u, actions, self.scale)
+        a = _compose(self._u, actions, self.scale, self.base.recovering(self._state))
         self.venv.step_async(a)
         self._state = self.base.advance(self._state, self._obs, a)
 
@@ -728,7 +740,7 @@ class ResidualPolicy:
         u = self.base.action(obs, base_state)
         core = self._core(obs)
         r, net_state = self.net.predict(_augment(core, u), net_state, starts, deterministic)
-        action = _compose(u, np.asarray(r).reshape(n, 3), self.scale)
+        action = _compose(u, np.asarray(r).reshape(n, 3), self.scale, self.base.recovering(base_state))
         base_state = self.base.advance(base_state, obs, action)
         return (action[0] if single else action), (*base_state, net_state)
 

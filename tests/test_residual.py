@@ -452,8 +452,9 @@ def _fly_stuck_002(**loops):
     obs, info = env.reset(seed=sc.seed, options=sc.reset_options())
     base = EigenaxisBase.from_env(sc.make_nominal_env(), torque_margin=0.6, capacity_margin=0.5, **LOOPS, **loops)
     state = base.start(obs[None], np.ones(1, bool))
-    done = False
+    done, base.recovering_steps = False, 0
     while not done:
+        base.recovering_steps += int(base.recovering(state)[0])
         action = base.action(obs[None], state)
         state = base.advance(state, obs[None], action)
         obs, _, term, trunc, info = env.step(action[0])
@@ -473,4 +474,17 @@ def test_recovery_brings_a_body_frozen_by_a_stuck_wheel_to_the_target():
     assert info["is_success"] and info["error_angle"] < np.radians(1.0)
     mismatch, recoveries = state[7][0], state[9][0]
     assert recoveries == 1 and int(np.argmax(mismatch)) == int(info["fault"][0]) == 1
+    assert 200 < base.recovering_steps < 400  # the plan's ~54 s (270 steps) of flight
     np.testing.assert_allclose(np.abs(info["wheel_momentum"]), 8.0, rtol=0.03)
+
+
+def test_residual_adds_nothing_while_the_base_recovers():
+    """``_compose`` with ``off``: the base's action where a recovery plan flies, the sum elsewhere."""
+    from agents.residual import _compose
+
+    u = np.array([[0.5, -0.2, 0.1], [0.5, -0.2, 0.1]])
+    r = np.array([[1.0, 1.0, -1.0], [1.0, 1.0, -1.0]])
+    out = _compose(u, r, 0.2, np.array([True, False]))
+    np.testing.assert_allclose(out[0], u[0].astype(np.float32))
+    np.testing.assert_allclose(out[1], np.float32([0.7, 0.0, -0.1]), atol=1e-7)
+    np.testing.assert_array_equal(_compose(u, r, 0.2), out[[1, 1]])
