@@ -406,7 +406,7 @@ def test_shipped_agent_reaches_documented_success(name):
     for f in ("config.yml", "command.txt", "git_revision.txt", "train_time_s.txt", "README.md", "scores.json"):
         assert (folder / f).exists(), f
     cfg = yaml.safe_load((folder / "config.yml").read_text())
-    assert cfg["env_id"] in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0")
+    assert cfg["env_id"] in ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0", "ScAttitude/Robust-v0")
     documented = json.loads((folder / "scores.json").read_text())["subset"]
     evaluate = pytest.importorskip("agents.evaluate")
     res = evaluate.evaluate(name, documented["suite"], episodes=documented["episodes"], keep_history=False)

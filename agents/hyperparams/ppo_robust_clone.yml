@@ -85,10 +85,12 @@
 # open-loop in the scenario's env succeeds (step 995 of 1000, end error 0.03 deg, all four wheels
 # at capacity in the null space, [-8, 8, -8, 8] N m s) by tumbling for ~160 s. That plan knows the
 # fault in advance (its pre-fault flight differs from the eigenaxis's); from the eigenaxis's own
-# state at 6.4 s the same solve did not finish (IPOPT, 400 s per try at load 8): a causal recovery
-# is unresolved. The planning scripts are not in the repository (not regenerable from it). So
+# state at 6.4 s the same solve did not finish (IPOPT, 400 s per try at load 8). A causal recovery
+# exists: the base's later recovery loop (agents.residual.BaseLoops recovery_torque, not in this
+# clone's expert_kwargs) passes it, by rotations inside the cone of rates the healthy wheels can
+# give from capacity; a memoryless clone would have to learn that plan. The planning scripts are not in the repository (not regenerable from it). So
 # the stuck severity's 95 % is not capped by physics, but it is capped at 90 % for any clone of this
-# expert. Not shipped.
+# expert (without the recovery loop). Not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 65536

@@ -1,7 +1,9 @@
-# PPO for the robust agent (issue 16 target 1): a residual on the eigenaxis slew law with its two
-# loops on (agents.residual.BaseLoops: integral action on the trim error, and the wheel loop that
-# tracks the delivered body torque from the measured wheel momenta), on Robust-v0 with half the
-# episodes' wheel stuck at 0.2 of its bound (the harness's `fault` stuck level; the env default is 0.5).
+# PPO for the robust agent (issue 16 target 1; agents/trained/ppo-robust): a residual on the
+# eigenaxis slew law with its three loops on (agents.residual.BaseLoops: integral action on the trim
+# error, the wheel loop that tracks the delivered body torque from the measured wheel momenta, and
+# the recovery from a momentum freeze, recovery_torque 0.3), on Robust-v0 with half the episodes'
+# wheel stuck at 0.2 of its bound (the harness's `fault` stuck level; the env default is 0.5).
+# The residual adds nothing while the base flies a recovery plan (agents.residual._compose).
 #   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_loops.yml
 # Why (measured, see README "Robust agent"): the classical laws fail `fault` stuck because the
 # env's pseudo-inverse allocation delivers only 0.25 of the command along the failed wheel's axis
@@ -33,14 +35,19 @@
 #   0.5 / limit 1.0 no change). The integral alone (gain 0.03, 10 deg zone) takes `disturbance` from
 #   67 to 100 % and leaves lag/delay/authority/inertia at 100 %; gain 0.08 (over the weak
 #   direction's Routh bound 0.056) puts the pyramid with a wheel off into a limit cycle (off 0 %).
-# - the stuck scenario still failed (fault-stuck-002) looks infeasible for a body-torque command: the
+# - (before the recovery loop) the stuck scenario still failed (fault-stuck-002) looked infeasible for a body-torque command: the
 #   wheel sticks at 6 s with 134 deg to go at 9 deg/s, three wheels through the env's pseudo-inverse
 #   allocation brake at ~0.2 N m along the weak axis, and the null-space momentum saturates all four
 #   wheels at ~33 s; every policy traced on it fails it (eigenaxis, pid, ppo-reorient-fast, sac-reorient,
 #   this base).
 #   But it is not physically infeasible: a plan that knows the fault in advance, flown open-loop in
 #   the env, passes it by tumbling for ~160 s into all four wheels at capacity (measured; see
-#   ppo_robust_clone.yml). Whether a policy that learns of the fault only when it strikes can is unresolved.
+#   ppo_robust_clone.yml). The recovery loop (recovery_torque) passes it causally: frozen 48 deg off at
+#   39 s with all four wheels at capacity, it names the stuck wheel from the torque mismatch, turns
+#   312 deg the long way round about an axis in the cone of rates the three healthy wheels can still
+#   give, and succeeds at 117.6 s (tests/test_residual.py). With it the base alone scores every middle
+#   severity at 100 % (fault stuck 10/10), worst class 67 % (fault: under 0; noise: x50 0), mean 93 %
+#   (2026-12-24, git 106179d, load 1-2).
 # - the underactuated severity (3 orthogonal wheels, one off): the off wheel keeps its momentum h_k,
 #   so the body ends turning at h_k / J_kk about that axis (measured on the base, all 10: rate at
 #   the end = -h_k / J_kk, 0.3-7 deg/s); only fault-under-007 (h_k 0.04 N m s) can come to rest (the
