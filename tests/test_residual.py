@@ -452,15 +452,15 @@ def _fly_stuck_002(**loops):
     obs, info = env.reset(seed=sc.seed, options=sc.reset_options())
     base = EigenaxisBase.from_env(sc.make_nominal_env(), torque_margin=0.6, capacity_margin=0.5, **LOOPS, **loops)
     state = base.start(obs[None], np.ones(1, bool))
-    done, base.recovering_steps = False, 0
+    done, recovering_steps = False, 0
     while not done:
-        base.recovering_steps += int(base.recovering(state)[0])
+        recovering_steps += int(base.recovering(state)[0])
         action = base.action(obs[None], state)
         state = base.advance(state, obs[None], action)
         obs, _, term, trunc, info = env.step(action[0])
         state = base.start(obs[None], np.zeros(1, bool), state)
         done = term or trunc
-    return info, state, base
+    return info, state, recovering_steps
 
 
 def test_recovery_brings_a_body_frozen_by_a_stuck_wheel_to_the_target():
@@ -468,13 +468,13 @@ def test_recovery_brings_a_body_frozen_by_a_stuck_wheel_to_the_target():
     the wheel loop freezes ~48 deg off with every wheel at capacity; with the recovery it names the
     stuck wheel from the torque mismatch (not from ``info``), turns the body to the target inside the
     cone and holds it there (success), with all four wheels still at capacity."""
-    info, state, base = _fly_stuck_002()
+    info, state, _ = _fly_stuck_002()
     assert not info["is_success"] and np.degrees(info["error_angle"]) > 40.0
-    info, state, base = _fly_stuck_002(recovery_torque=0.3)
+    info, state, recovering_steps = _fly_stuck_002(recovery_torque=0.3)
     assert info["is_success"] and info["error_angle"] < np.radians(1.0)
     mismatch, recoveries = state[7][0], state[9][0]
     assert recoveries == 1 and int(np.argmax(mismatch)) == int(info["fault"][0]) == 1
-    assert 200 < base.recovering_steps < 400  # the plan's ~54 s (270 steps) of flight
+    assert 200 < recovering_steps < 400  # the plan's ~54 s (270 steps) of flight
     np.testing.assert_allclose(np.abs(info["wheel_momentum"]), 8.0, rtol=0.03)
 
 
