@@ -84,6 +84,7 @@ LOOP_KWARGS = (
     "wheel_loop_limit",
     "recovery_torque",
     "recovery_rate",
+    "rate_observer_gain",
 )
 """Options of the base's three optional loops (``base_kwargs`` too; :class:`BaseLoops`, default all off)."""
 
@@ -140,6 +141,17 @@ class BaseLoops:
       was below its speed limit (accumulated with a 0.99 decay per step, at least
       :data:`FAULT_EVIDENCE`). At most :data:`MAX_RECOVERIES` plans per episode. It uses nothing the
       observation lacks (wheel speeds, attitude error, rate): the fault is not read from ``info``.
+    * **rate observer** (``rate_observer_gain`` ``K`` in (0, 1], 0 = off): the trim uses an estimate
+      of the body rate instead of the gyro's reading, ``w_pred = w + dt J^-1 (M - w x (J w + A h))``
+      (Euler's equation on the nominal model with the body torque ``M`` the last action sent; when
+      the env has wheels and a wheel loop or recovery is on, ``M`` is the torque the wheels
+      delivered, ``-A (h_t - h_{t-1}) / dt`` from the observed wheel momenta, and ``A h`` enters the
+      gyroscopic term, so a saturated or failed wheel does not fool the model), then
+      ``w = w_pred + K (w_meas - w_pred)`` (a fixed-gain observer; ``K = 1`` is the gyro as is).
+      Below 1 it averages the gyro's white noise against the model's prediction, so the derivative
+      term injects less noise into the torque; too low a gain trusts the model through an
+      actuator lag it does not know (measured on the base: MEMS x50 0 -> 5 of 10 at ``K = 0.3`` with
+      the 2 s lag still 10 of 10; at 0.15, x50 9 of 10 but the 2 s lag 1 of 10).
     """
 
     integral_gain: float = 0.0
@@ -149,6 +161,7 @@ class BaseLoops:
     wheel_loop_limit: float = 0.5
     recovery_torque: float = 0.0
     recovery_rate: float = 0.15
+    rate_observer_gain: float = 0.0
 
     def __post_init__(self) -> None:
         for name, lo, hi, lo_open in (
@@ -159,6 +172,7 @@ class BaseLoops:
             ("wheel_loop_limit", 0.0, 2.0, False),
             ("recovery_torque", 0.0, 1.0, False),
             ("recovery_rate", 0.0, 1.0, True),
+            ("rate_observer_gain", 0.0, 1.0, False),
         ):
             v = getattr(self, name)
             ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
@@ -179,8 +193,12 @@ class BaseLoops:
         return self.recovery_torque > 0.0
 
     @property
+    def observer(self) -> bool:
+        return self.rate_observer_gain > 0.0
+
+    @property
     def active(self) -> bool:
-        return self.integral or self.wheel_loop or self.recovery
+        return self.integral or self.wheel_loop or self.recovery or self.observer
 
 
 def split_base_kwargs(kw: dict[str, Any] | None) -> tuple[dict[str, float], BaseLoops]:
@@ -304,7 +322,8 @@ class EigenaxisBase:
     [N m], ``h`` (n, N) [N m s] (the wheels' momenta at the last observation), ``m`` (n, 3) [N m]
     (the torque the last action asked for, less ``c``), ``valid`` (n,) (``h`` and ``m`` are set),
     ``mismatch`` (n, N) [N m] (the recovery's fault evidence per wheel), ``speed`` (n, N) (the wheel
-    speeds over ``Omega_max`` at the last observation) and ``recoveries`` (n,) (plans made so far).
+    speeds over ``Omega_max`` at the last observation), ``recoveries`` (n,) (plans made so far) and
+    ``w_hat`` (n, 3) [rad/s] (the rate observer's estimate).
     ``wheels`` may carry a fourth entry, the motor torque bound ``u_max`` [N m] (default 1).
     ``success_angle`` [rad]: the recovery's error threshold (the env's).
     """
@@ -393,17 +412,23 @@ class EigenaxisBase:
             if self.loops is not None:
                 nw = self.n_wheels
                 loop = [np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, nw)), np.zeros((n, 3)), np.zeros(n, bool)]
-                loop += [np.zeros((n, nw)), np.zeros((n, nw)), np.zeros(n, np.int64)]
+                loop += [np.zeros((n, nw)), np.zeros((n, nw)), np.zeros(n, np.int64), np.zeros((n, 3))]
         else:
             tracks, steps = state[0].copy(), np.array(state[1], dtype=np.int64)
             if self.loops is not None:
-                loop = [np.array(x) for x in state[2:10]]
+                loop = [np.array(x) for x in state[2:11]]
         for i in np.flatnonzero(starts):
             tracks[i], steps[i] = self.plan(obs[i]), 0
         if self.loops is None:
             return tracks, steps
-        z, c, h_prev, m_prev, valid, mismatch, speed, recoveries = loop
+        z, c, h_prev, m_prev, valid, mismatch, speed, recoveries, w_hat = loop
         starts = np.asarray(starts, dtype=bool)
+        if self.loops.observer:  # before the resets below: the torque the step sent is m_prev + c
+            torque = m_prev + c
+            if self.wheels is not None:  # the torque the wheels delivered (measured, as the wheel loop's)
+                h_now = self._momenta(self.controller.split(obs))
+                torque = -(h_now - h_prev) @ self.wheels[0].T / self.controller.control_dt
+            w_hat = self._observe(obs, w_hat, torque, valid & ~starts)
         z[starts], c[starts], valid[starts] = 0.0, 0.0, False
         mismatch[starts], recoveries[starts] = 0.0, 0
         if self.wheels is not None:
@@ -420,7 +445,23 @@ class EigenaxisBase:
             if self.loops.wheel_loop:
                 c = np.where(valid[:, None], c_new, c)
             h_prev = h
-        return (tracks, steps, z, c, h_prev, m_prev, valid, mismatch, speed, recoveries)
+        return (tracks, steps, z, c, h_prev, m_prev, valid, mismatch, speed, recoveries, w_hat)
+
+    def _observe(self, obs: NDArray, w_hat: NDArray, m_sent: NDArray, valid: NDArray) -> NDArray[np.float64]:
+        """The rate observer (:class:`BaseLoops`): ``w_hat`` (n, 3) one step on from the body torque
+        ``m_sent`` (n, 3) (the one sent; with wheels, the one they delivered, measured from their
+        momenta), corrected towards the gyro's reading; the reading itself where not ``valid`` (an
+        episode's first observation)."""
+        ctl = self.controller
+        parts = ctl.split(np.asarray(obs, dtype=np.float64))
+        w_m = parts["w_rel"]
+        J = ctl.inertia
+        momentum = w_hat @ J.T
+        if self.wheels is not None:
+            momentum = momentum + self._momenta(parts) @ self.wheels[0].T
+        w_pred = w_hat + ctl.control_dt * np.linalg.solve(J, (m_sent - np.cross(w_hat, momentum)).T).T
+        out = w_pred + self.loops.rate_observer_gain * (w_m - w_pred)
+        return np.where(valid[:, None], out, w_m)
 
     def _recover(self, parts, h, h_prev, m_sent, valid, speed, mismatch, recoveries, tracks, steps, z) -> None:
         """The recovery loop (:class:`BaseLoops`), in place: accumulate each wheel's torque mismatch
@@ -510,6 +551,8 @@ class EigenaxisBase:
         ctl = self.controller
         parts, d_ref, w_ref, m_ff = self._errors(obs, state)
         d, w = parts["d"], parts["w_rel"]
+        if self.loops is not None and self.loops.observer:
+            w = np.asarray(state[10], dtype=np.float64)
         J, wn, zeta = ctl.inertia, ctl.trim_bandwidth, ctl.trim_damping
         dq = quat_canonical(quat_mul(quat_conj(d_ref), d))  # conj(L_ref) (x) L
         w_ref_b = np.einsum("nij,nj->ni", dcm(dq), w_ref)
@@ -554,10 +597,10 @@ class EigenaxisBase:
             lim = loops.integral_limit * ctl.max_torque
             zj = np.clip(loops.integral_gain * (z @ ctl.inertia.T), -lim, lim)
             z = np.linalg.solve(ctl.inertia, zj.T).T / loops.integral_gain
-        if self.wheels is not None:
+        if self.wheels is not None or loops.observer:
             m_prev = np.asarray(action, dtype=np.float64).reshape(-1, 3) * ctl.max_torque - c
             valid = np.ones_like(valid)
-        return (state[0], steps, z, c, h_prev, m_prev, valid, *state[7:10])
+        return (state[0], steps, z, c, h_prev, m_prev, valid, *state[7:11])
 
 
 def _options(base_kwargs: dict[str, float]) -> str:

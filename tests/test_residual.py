@@ -410,6 +410,7 @@ def test_recovery_validates_its_options():
         ({"recovery_torque": 1.5}, r"recovery_torque must be a number in \[0, 1\]"),
         ({"recovery_rate": 0.0}, r"recovery_rate must be a number in \(0, 1\]"),
         ({"recovery_rate": float("nan")}, "recovery_rate must be"),
+        ({"rate_observer_gain": 1.5}, r"rate_observer_gain must be a number in \[0, 1\]"),
     ):
         with pytest.raises(ValueError, match=msg):
             check_residual({"base_kwargs": bad})
@@ -488,3 +489,26 @@ def test_residual_adds_nothing_while_the_base_recovers():
     np.testing.assert_allclose(out[0], u[0].astype(np.float32))
     np.testing.assert_allclose(out[1], np.float32([0.7, 0.0, -0.1]), atol=1e-7)
     np.testing.assert_array_equal(_compose(u, r, 0.2), out[[1, 1]])
+
+
+def test_rate_observer_passes_half_of_mems_x50_and_keeps_the_2s_lag():
+    """The base with the rate observer (gain 0.3) on the canonical suites' hardest noise and lag:
+    MEMS x50 from 0 to 5 of 10 (the gyro's white noise averaged against the nominal model), the
+    2 s motor lag still 10 of 10; the observer's rate error is well under the gyro's."""
+    from agents.evaluate import evaluate
+    from agents.residual import ResidualAgent
+    from agents.trained_report import _ZeroResidual
+
+    kw = {"torque_margin": 0.6, "capacity_margin": 0.5, **LOOPS, "recovery_torque": 0.3}
+
+    def successes(suite, prefix, **extra):
+        agent = ResidualAgent(_ZeroResidual(), 1.0, None, "base", {**kw, **extra})
+        from agents.policies import PolicySpec
+
+        spec = PolicySpec(name="base", build=lambda env, sc: agent.for_env(env), kind="object", batched=True)
+        res = evaluate(spec, suite, keep_history=False)
+        return sum(e.status.value == "success" for e in res.episodes if e.scenario.startswith(prefix))
+
+    assert successes("noise", "noise-50x") == 0
+    assert successes("noise", "noise-50x", rate_observer_gain=0.3) == 5
+    assert successes("lag", "lag-2-", rate_observer_gain=0.3) == 10

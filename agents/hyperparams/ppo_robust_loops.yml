@@ -69,7 +69,7 @@ default:
   residual:
     base: eigenaxis
     scale: 0.2
-    base_kwargs: {torque_margin: 0.6, capacity_margin: 0.5, integral_gain: 0.03, wheel_loop_gain: 0.3, wheel_loop_limit: 0.5, recovery_torque: 0.3}
+    base_kwargs: {torque_margin: 0.6, capacity_margin: 0.5, integral_gain: 0.03, wheel_loop_gain: 0.3, wheel_loop_limit: 0.5, recovery_torque: 0.3, rate_observer_gain: 0.3}
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -2.0}
   reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
   env_kwargs: {history_length: 4, hold_time: 10.0, reward_torque: 0.02, reward_failure: 1000.0, fault_probability: 0.5, fault_mode: stuck, fault_stuck_level: 0.2}
