@@ -4,6 +4,13 @@
 # the recovery from a momentum freeze, recovery_torque 0.3), on Robust-v0 with half the episodes'
 # wheel stuck at 0.2 of its bound (the harness's `fault` stuck level; the env default is 0.5).
 # The residual adds nothing while the base flies a recovery plan (agents.residual._compose).
+# Measured (2026-12-24, canonical robustness suites, load 1): the shipped run (git 7afd061, 5.03M
+# steps in 1200 s) scores every middle severity 100 %, worst class 67 % (noise: x50 0), mean 93 %,
+# fault 70 % (it passes fault-under-007, which its base misses). The same command with the base's
+# rate observer on (base_kwargs rate_observer_gain: 0.3; git 6c54836, run ppo-robust-obs-s0, 6.91M
+# steps in 1200 s): worst class 67 % (lag: 2 s 0 %), mean 87 %, authority 73 % (x0.3 20 %), noise
+# 77 % (x50 30 %), fault 67 % (under 0): its residual lost the lag and authority extremes that the
+# base alone keeps at 100 %, so it is not shipped and the observer stays off here.
 #   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_loops.yml
 # Why (measured, see README "Robust agent"): the classical laws fail `fault` stuck because the
 # env's pseudo-inverse allocation delivers only 0.25 of the command along the failed wheel's axis
@@ -69,7 +76,7 @@ default:
   residual:
     base: eigenaxis
     scale: 0.2
-    base_kwargs: {torque_margin: 0.6, capacity_margin: 0.5, integral_gain: 0.03, wheel_loop_gain: 0.3, wheel_loop_limit: 0.5, recovery_torque: 0.3, rate_observer_gain: 0.3}
+    base_kwargs: {torque_margin: 0.6, capacity_margin: 0.5, integral_gain: 0.03, wheel_loop_gain: 0.3, wheel_loop_limit: 0.5, recovery_torque: 0.3}
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -2.0}
   reward_shaping: {time_cost: 0.2, wheel_momentum_cost: 1.0}
   env_kwargs: {history_length: 4, hold_time: 10.0, reward_torque: 0.02, reward_failure: 1000.0, fault_probability: 0.5, fault_mode: stuck, fault_stuck_level: 0.2}
