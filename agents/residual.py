@@ -36,8 +36,8 @@ default): integral action on the trim error, a wheel loop that measures the body
 wheels delivered (from the observed wheel momenta) and makes up the shortfall of a failed or stuck
 wheel, and a recovery from a momentum freeze (a stuck wheel that has driven every wheel to capacity:
 the body is brought to the target by rotations whose wheel momenta stay inside the box,
-:func:`cone_rotations`). Their states ride in the base's state next to the plan; with all off the
-base is the law exactly.
+:func:`cone_rotations`); and a rate observer for the trim. Their states ride in the base's state
+next to the plan; with all off the base is the law exactly.
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ LOOP_KWARGS = (
     "recovery_rate",
     "rate_observer_gain",
 )
-"""Options of the base's three optional loops (``base_kwargs`` too; :class:`BaseLoops`, default all off)."""
+"""Options of the base's optional loops and observer (``base_kwargs`` too; :class:`BaseLoops`, default all off)."""
 
 FREEZE_SPEED = 0.97
 """Momentum freeze: every wheel's speed at least this fraction of ``Omega_max`` ..."""
@@ -101,7 +101,7 @@ FAULT_EVIDENCE = 1.0
 
 @dataclass(frozen=True)
 class BaseLoops:
-    """Three optional loops around the eigenaxis law (all off by default: the law exactly).
+    """Three optional loops and a rate observer around the eigenaxis law (all off by default: the law exactly).
 
     * **integral action** on the trim's attitude error ``theta_err`` (Wie 2008, section 7.3):
       ``M += -integral_gain J z``, ``z = integral of theta_err dt`` [rad s], integrated only once the
