@@ -262,9 +262,16 @@ def cone_rotations(
     every call). Returns every exact solution found as ``(axes (n, 3), angles (n,))``, possibly none."""
     from scipy.optimize import least_squares
 
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a positive integer (rotations in the sequence), got {n!r}")
     G = np.asarray(generators, dtype=np.float64)
+    if G.shape != (3, 3) or not np.all(np.isfinite(G)) or abs(np.linalg.det(G)) < 1e-12:
+        raise ValueError(f"generators must be 3 finite, linearly independent body vectors (3, 3), got {G.tolist()}")
+    d = np.asarray(d, dtype=np.float64)
+    if d.shape != (4,) or not np.all(np.isfinite(d)) or not np.linalg.norm(d) > 0.0:
+        raise ValueError(f"d must be a finite non-zero quaternion (4,), got {d.tolist()}")
     G = G / np.linalg.norm(G, axis=1, keepdims=True)
-    d = quat_canonical(np.asarray(d, dtype=np.float64))
+    d = quat_canonical(d / np.linalg.norm(d))
 
     def unpack(x: NDArray) -> tuple[NDArray, NDArray]:
         x = x.reshape(n, 4)
@@ -423,20 +430,19 @@ class EigenaxisBase:
             return tracks, steps
         z, c, h_prev, m_prev, valid, mismatch, speed, recoveries, w_hat = loop
         starts = np.asarray(starts, dtype=bool)
+        ctl = self.controller
+        parts = ctl.split(obs)
+        h = delivered = None
+        if self.wheels is not None:  # the wheels' momenta, and the body torque they delivered over the step
+            h = self._momenta(parts)
+            delivered = -(h - h_prev) @ self.wheels[0].T / ctl.control_dt
         if self.loops.observer:  # before the resets below: the torque the step sent is m_prev + c
-            torque = m_prev + c
-            if self.wheels is not None:  # the torque the wheels delivered (measured, as the wheel loop's)
-                h_now = self._momenta(self.controller.split(obs))
-                torque = -(h_now - h_prev) @ self.wheels[0].T / self.controller.control_dt
-            w_hat = self._observe(obs, w_hat, torque, valid & ~starts)
+            torque = m_prev + c if delivered is None else delivered
+            w_hat = self._observe(parts, h, w_hat, torque, valid & ~starts)
         z[starts], c[starts], valid[starts] = 0.0, 0.0, False
         mismatch[starts], recoveries[starts] = 0.0, 0
         if self.wheels is not None:
-            ctl = self.controller
-            parts = ctl.split(obs)
-            h = self._momenta(parts)
             if self.loops.wheel_loop:
-                delivered = -(h - h_prev) @ self.wheels[0].T / ctl.control_dt
                 lim = self.loops.wheel_loop_limit * ctl.max_torque
                 c_new = np.clip(c + self.loops.wheel_loop_gain * (m_prev - delivered), -lim, lim)
             if self.loops.recovery:
@@ -447,18 +453,19 @@ class EigenaxisBase:
             h_prev = h
         return (tracks, steps, z, c, h_prev, m_prev, valid, mismatch, speed, recoveries, w_hat)
 
-    def _observe(self, obs: NDArray, w_hat: NDArray, m_sent: NDArray, valid: NDArray) -> NDArray[np.float64]:
+    def _observe(
+        self, parts: dict[str, NDArray], h: NDArray | None, w_hat: NDArray, m_sent: NDArray, valid: NDArray
+    ) -> NDArray[np.float64]:
         """The rate observer (:class:`BaseLoops`): ``w_hat`` (n, 3) one step on from the body torque
         ``m_sent`` (n, 3) (the one sent; with wheels, the one they delivered, measured from their
-        momenta), corrected towards the gyro's reading; the reading itself where not ``valid`` (an
-        episode's first observation)."""
+        momenta ``h`` (n, N)), corrected towards the gyro's reading in ``parts`` (the observation's);
+        the reading itself where not ``valid`` (an episode's first observation)."""
         ctl = self.controller
-        parts = ctl.split(np.asarray(obs, dtype=np.float64))
         w_m = parts["w_rel"]
         J = ctl.inertia
         momentum = w_hat @ J.T
-        if self.wheels is not None:
-            momentum = momentum + self._momenta(parts) @ self.wheels[0].T
+        if h is not None:
+            momentum = momentum + h @ self.wheels[0].T
         w_pred = w_hat + ctl.control_dt * np.linalg.solve(J, (m_sent - np.cross(w_hat, momentum)).T).T
         out = w_pred + self.loops.rate_observer_gain * (w_m - w_pred)
         return np.where(valid[:, None], out, w_m)

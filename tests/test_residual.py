@@ -445,6 +445,21 @@ def test_cone_rotations_reach_the_target_about_axes_inside_the_cone(n):
         assert found_any > 0  # two rotations reach most targets from most cones
 
 
+def test_cone_rotations_reject_bad_input():
+    from agents.residual import cone_rotations
+
+    d, gens = np.array([0.5, 0.5, 0.5, 0.5]), np.eye(3)
+    for args, msg in (
+        ((d, gens, 0), "n must be a positive integer"),
+        ((d, np.ones((3, 3)), 2), "generators must be 3 finite, linearly independent"),
+        ((d, gens[:2], 2), "generators must be"),
+        ((np.zeros(4), gens, 2), "d must be a finite non-zero quaternion"),
+        ((np.array([1.0, np.nan, 0.0, 0.0]), gens, 1), "d must be"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            cone_rotations(*args)
+
+
 def _fly_stuck_002(**loops):
     from agents.suites import get_suite
 
