@@ -62,6 +62,7 @@ __all__ = [
     "ResidualAgent",
     "ResidualPolicy",
     "ResidualVecEnv",
+    "base_model_mismatch",
     "check_residual",
     "residual_of",
 ]
@@ -315,6 +316,39 @@ class _Track:
     d_ref: NDArray[np.float64]
     w_ref: NDArray[np.float64]
     m_ff: NDArray[np.float64]
+
+
+def _base_model(cfg: Any) -> dict[str, Any]:
+    """What :meth:`EigenaxisBase.from_env` reads of an env's public config: the law's
+    :class:`baselines.policy.PlantModel` and the wheel loop's and success test's fields."""
+    import dataclasses
+
+    from baselines.policy import PlantModel
+
+    plant = PlantModel.from_config(cfg)
+    out = {f.name: getattr(plant, f.name) for f in dataclasses.fields(plant)}
+    for name in ("wheel_inertia", "wheel_max_speed", "wheel_max_torque", "success_angle"):
+        out[name] = getattr(cfg, name)
+    return out
+
+
+def base_model_mismatch(a: Any, b: Any) -> str | None:
+    """The first field of the base law's model (:func:`_base_model`: the nominal plant, wheels and
+    success angle) in which the public configs ``a`` and ``b`` differ, or None: the same
+    :class:`EigenaxisBase` flies both. Fields the law cannot see (sensors, lag, delay, authority,
+    faults, disturbances, the true plant's draws) may differ."""
+    ma, mb = _base_model(a), _base_model(b)
+    for name, va in ma.items():
+        vb = mb[name]
+        if va is None or vb is None:
+            same = va is None and vb is None
+        elif isinstance(va, np.ndarray) or isinstance(vb, np.ndarray):
+            same = np.shape(va) == np.shape(vb) and bool(np.array_equal(va, vb))
+        else:
+            same = va == vb
+        if not same:
+            return name
+    return None
 
 
 class EigenaxisBase:

@@ -38,7 +38,9 @@ of the env's own reward (training only; the evaluation scores the env's suites).
 ``env_groups`` is a list of env kwargs mappings: the ``n_envs`` training envs are split evenly
 among them, each group's config its mapping merged over ``env_kwargs`` (e.g. one actuator lag or
 delay per group, fields that are fixed per config), run side by side in one
-:class:`agents.mixture.ConcatVecEnv`.
+:class:`agents.mixture.ConcatVecEnv`. With ``residual`` every group (and curriculum stage) must
+give the same base law as ``env_kwargs`` (:func:`check_residual_groups`: groups may change the
+sensors, lag, delay, authority, faults and disturbances, not the nominal model the law is built on).
 
 ``curriculum`` is a list of ``{at: <env steps>, env_kwargs: {...}, env_groups: [...]}`` stages
 (``env_kwargs``, ``env_groups`` or both): at each ``at`` the training envs are rebuilt with those
@@ -588,6 +590,40 @@ def check_residual_base(env_id: str, env_kwargs: dict[str, Any], spec: dict[str,
         env.close()
 
 
+def check_residual_groups(env_id: str, env_kwargs: dict[str, Any], hp: dict[str, Any], n_timesteps: int) -> None:
+    """A residual run has one base law, built from ``env_kwargs`` (:func:`residual_env`): every
+    training config of the run (each ``env_groups`` entry and each curriculum stage's kwargs and
+    groups) must give the same base (:func:`agents.residual.base_model_mismatch`: the same nominal
+    plant, wheels and success angle). Groups may differ in what the law cannot see: sensors, lag,
+    delay, authority, faults, disturbances, the true plant's draws. :class:`ConfigError` names the
+    group and the field otherwise."""
+    import gymnasium as gym
+
+    from agents.residual import base_model_mismatch
+    from baselines.policy import env_config
+
+    def config(kw: dict[str, Any]) -> Any:
+        env = gym.make(env_id, **kw)
+        try:
+            return env_config(env)
+        finally:
+            env.close()
+
+    ref = config(env_kwargs)
+    run = {"hyperparams": hp, "env_kwargs": env_kwargs, "n_timesteps": n_timesteps}
+    for k, (_, kw, groups) in enumerate(curriculum_stages(run)):
+        where = "" if k == 0 else f"curriculum stage {k} (at {hp['curriculum'][k - 1]['at']}): "
+        for j, over in enumerate(groups or [{}]):
+            field = base_model_mismatch(ref, config({**kw, **over}))
+            if field is not None:
+                what = f"env_groups[{j}]" if groups else "env_kwargs"
+                raise ConfigError(
+                    f"residual: {where}{what} changes the base law's model ({field}); a residual run has "
+                    "one base law, so its training configs may differ only in what the law cannot see "
+                    "(sensors, lag, delay, authority, faults, disturbances, the true plant's draws)"
+                )
+
+
 def check_pretrain_config(
     algo: str, env_id: str, env_kwargs: dict[str, Any], hp: dict[str, Any], staged_groups: bool = False
 ) -> None:
@@ -814,8 +850,6 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     if hp.get("residual") is not None:
         check_residual_base(args.env, env_kwargs, hp["residual"])
     staged_groups = any(isinstance(st, dict) and "env_groups" in st for st in hp.get("curriculum") or [])
-    if hp.get("residual") is not None and (hp.get("env_groups") or staged_groups):
-        raise ConfigError("hyperparameters residual and env_groups cannot be combined (one base law per run)")
     if hp.get("pretrain") is not None:
         check_pretrain_config(algo, args.env, env_kwargs, hp, staged_groups)
     if "env_groups" in hp:
@@ -823,6 +857,8 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     hp["curriculum"] = check_curriculum(args.env, env_kwargs, hp.get("curriculum"), n_timesteps, n_envs)
     if not hp["curriculum"]:
         hp.pop("curriculum")
+    if hp.get("residual") is not None:
+        check_residual_groups(args.env, env_kwargs, hp, n_timesteps)
     slug = args.env.split("/")[-1].split("-")[0].lower()
     return {
         "algo": algo,

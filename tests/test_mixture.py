@@ -174,3 +174,36 @@ def test_ppo_robust_variants_resolve(name):
     groups = cfg["hyperparams"]["env_groups"]
     assert len(groups) == 8 and cfg["n_envs"] % len(groups) == 0
     assert cfg["env_kwargs"]["history_length"] == 4
+
+
+def test_residual_env_groups_must_share_the_base_law(tmp_path):
+    """A residual run has one base law (built from ``env_kwargs``): groups that change what the law
+    cannot see (lag, authority, sensors) train side by side; a group or curriculum stage that
+    changes the law's model (nominal inertia, success angle) is refused, naming it and the field."""
+    res = "residual={base: eigenaxis, scale: 0.2, base_kwargs: {wheel_loop_gain: 0.3}}"
+    ok = "env_groups=[{}, {actuator_lag: 2.0}, {torque_authority_min: 0.3, gyro_arw: 1.0e-3}]"
+    cfg = _resolve(res, ok)
+    assert len(cfg["hyperparams"]["env_groups"]) == 3
+    for hp, msg in (
+        ("env_groups=[{}, {inertia: [12.0, 10.0, 8.0]}]", r"env_groups\[1\] changes the base law's model \(inertia\)"),
+        ("env_groups=[{success_angle: 0.02}]", r"env_groups\[0\] changes the base law's model \(success_angle\)"),
+        (
+            "curriculum=[{at: 50, env_groups: [{}, {inertia: [12.0, 10.0, 8.0]}]}]",
+            r"curriculum stage 1 \(at 50\): env_groups\[1\] changes the base law's model \(inertia\)",
+        ),
+    ):
+        with pytest.raises(train.ConfigError, match=msg):
+            _resolve(res, hp)
+    # a short run: the residual wrapper over the groups side by side
+    argv = ["--algo", "ppo", "--env", ENV, "--seed", "0", "--output-dir", str(tmp_path), "--run-name", "res"]
+    argv += ["--no-progress-bar", "--n-timesteps", "128", "--n-envs", "3", "--eval-freq", "0", "--checkpoint-freq", "0"]
+    argv += ["--vec-env", "native", "--no-harness", "--hyperparams", "n_steps=32", "batch_size=32", "n_epochs=1"]
+    argv += ["normalize={norm_obs: false, norm_reward: true}", res, ok]
+    train.main(argv)
+    from stable_baselines3 import PPO
+
+    from agents.residual import residual_of
+
+    model = PPO.load(tmp_path / "res" / "model.zip", device="cpu")
+    assert residual_of(model) == {"base": "eigenaxis", "scale": 0.2, "base_kwargs": {"wheel_loop_gain": 0.3}}
+    assert model.num_timesteps >= 128

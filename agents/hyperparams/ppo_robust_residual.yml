@@ -5,8 +5,7 @@
 # severity, defeats them all), while the learnt robust agents fail the lag-free classes (see
 # ppo_robust*.yml). A residual of at most 0.3 of the torque bound on the eigenaxis law (the
 # untrained agent flies the law exactly) keeps the law's behaviour where it works and may learn
-# to reject the stuck wheel's torque. residual and env_groups do not combine (one base law per
-# run), so the run has Robust-v0's own 0.2 s lag only; ppo_robust.yml otherwise (history 4, wheel
+# to reject the stuck wheel's torque. The run has Robust-v0's own 0.2 s lag only (no env_groups); ppo_robust.yml otherwise (history 4, wheel
 # momentum cost), log_std_init -2 as ppo_residual.yml.
 # Measured (2026-12-24, seed 0, load 3-6; --time-budget 22 --eval-freq 4e5 --no-harness
 # --checkpoint-freq 1e6 --vec-env native --output-dir runs/robust2 --run-name residual-s0):
