@@ -207,3 +207,12 @@ def test_residual_env_groups_must_share_the_base_law(tmp_path):
     model = PPO.load(tmp_path / "res" / "model.zip", device="cpu")
     assert residual_of(model) == {"base": "eigenaxis", "scale": 0.2, "base_kwargs": {"wheel_loop_gain": 0.3}}
     assert model.num_timesteps >= 128
+
+
+def test_ppo_robust_groups_hyperparams_resolve():
+    """The residual robust config with its four groups (lag, authority, sensors) resolves: one base law."""
+    args = train.build_parser().parse_args(
+        ["--algo", "ppo", "--env", ENV, "--hyperparams-file", str(train.HYPERPARAMS_DIR / "ppo_robust_groups.yml")]
+    )
+    hp = train.resolve(args)["hyperparams"]
+    assert len(hp["env_groups"]) == 4 and hp["residual"]["base_kwargs"]["rate_observer_gain"] == 0.3
