@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m agents.trained_report ship runs/final/ppo-reorient-s0 ppo-reorient [--checkpoint best]
+    python -m agents.trained_report ship runs/final/ppo-reorient-fast-s0 ppo-reorient-fast [--checkpoint best]
     python -m agents.trained_report [--out agents/trained] [--no-optimal]
 
 ``ship`` copies a training run into ``agents/trained/<name>/``: ``model.zip`` (the run's
@@ -681,10 +681,12 @@ def main(argv: list[str] | None = None) -> int:
     if (args.out / "learning_curves.png").exists():
         lines += [
             "",
-            "## Learning curves",
+            "## Learning curves of the PPO curriculum config and SAC",
             "",
-            "![learning curves](learning_curves.png)",
+            "![learning curves of the PPO curriculum config and SAC](learning_curves.png)",
             "",
+            "PPO seeds 0-2 of the curriculum config `agents/hyperparams/ppo_curriculum.yml` and SAC seed 0 of "
+            "`agents/hyperparams/sac.yml` (`python -m agents.learning_curves`). "
             "Deterministic evaluation during training on a validation build of the `slew` suite "
             "(generation seed 1, 32 scenarios; not the canonical suite above), mean and min-max band over seeds "
             "(each seed thin). Last evaluation of each run:",

@@ -54,11 +54,14 @@ def _zoo(algo: str) -> dict:
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 @V0_IDS
 def test_zoo_files_hold_the_agents_train_hyperparameters(algo, env_id):
-    """The zoo entry and agents.train's resolved hyperparameters name the same values."""
+    """The zoo entry and agents.train's resolved hyperparameters name the same values (PPO on
+    Reorient-v0: the curriculum config, ``ppo_curriculum.yml``; zoo has no hook here for the action
+    gain and reward shaping of ``ppo.yml``'s entry)."""
     pytest.importorskip("stable_baselines3")
-    from agents.train import load_hyperparams
+    from agents.train import HYPERPARAMS_DIR, load_hyperparams
 
-    ours = load_hyperparams(algo, env_id, {})
+    path = HYPERPARAMS_DIR / "ppo_curriculum.yml" if (algo, env_id) == ("ppo", "ScAttitude/Reorient-v0") else None
+    ours = load_hyperparams(algo, env_id, {}, path)
     zoo = _zoo(algo)[env_id]
     for key, value in ours.items():
         if key in ("policy", "features", "features_kwargs", "policy_kwargs", "curriculum", "normalize"):

@@ -267,8 +267,10 @@ def test_skip_lstm_policy_feeds_the_mlps_the_features_too():
         ["--algo", "recurrentppo", "--env", "ScAttitude/Reorient-v0", "--hyperparams", "policy=SkipLstmPolicy"]
     )
     assert train.policy_class(train.resolve(args)["hyperparams"]) is SkipLstmPolicy
+    curriculum = str(train.HYPERPARAMS_DIR / "ppo_curriculum.yml")  # ppo.yml's Reorient-v0 has action_gain
     args = train.build_parser().parse_args(
-        ["--algo", "ppo", "--env", "ScAttitude/Reorient-v0", "--hyperparams", "policy=SkipLstmPolicy"]
+        ["--algo", "ppo", "--env", "ScAttitude/Reorient-v0", "--hyperparams-file", curriculum]
+        + ["--hyperparams", "policy=SkipLstmPolicy"]
     )
     with pytest.raises(train.ConfigError, match="for --algo recurrentppo"):
         train.resolve(args)

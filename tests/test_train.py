@@ -73,7 +73,7 @@ def test_ppo_smoke_outputs_and_reload(tmp_path):
         assert (run / f).exists(), f
     cfg = yaml.safe_load((run / "config.yml").read_text())
     assert cfg["algo"] == "ppo" and cfg["env_id"] == ENV and cfg["seed"] == 3 and cfg["n_timesteps"] == 256
-    assert cfg["env_kwargs"] == {"reward_torque": 0.2}
+    assert cfg["env_kwargs"] == {**train.load_hyperparams("ppo", ENV, {})["env_kwargs"], "reward_torque": 0.2}
     assert cfg["hyperparams"]["n_steps"] == 64  # the override reached the resolved config
     assert "--algo ppo" in (run / "command.txt").read_text()
     assert float((run / "train_time_s.txt").read_text()) > 0.0
@@ -263,6 +263,8 @@ def test_reward_curriculum_and_time_budget(tmp_path, capsys):
         "0",
         "--time-budget",
         "10",
+        "--hyperparams-file",
+        str(train.HYPERPARAMS_DIR / "ppo_curriculum.yml"),  # env kwargs {reward_torque: 0.05}
         "--hyperparams",
         "n_steps=64",
         "batch_size=64",
@@ -270,6 +272,7 @@ def test_reward_curriculum_and_time_budget(tmp_path, capsys):
         "curriculum=[{at: 128, env_kwargs: {reward_torque: 0.5}}]",
     )
     out = capsys.readouterr().out
+    assert "[curriculum] steps 0..128: env kwargs {'reward_torque': 0.05}" in out
     assert "[curriculum] steps 128..256: env kwargs {'reward_torque': 0.5}" in out
     cfg = yaml.safe_load((run / "config.yml").read_text())
     assert cfg["hyperparams"]["curriculum"] == [{"at": 128, "env_kwargs": {"reward_torque": 0.5}}]
@@ -354,6 +357,7 @@ def test_hyperparams_files_resolve():
             "ppo_gain.yml",
             "ppo_gain_v2.yml",
             "ppo_gain_v3.yml",
+            "ppo_curriculum.yml",
         )
     ]
     for algo, path in files:
@@ -374,6 +378,34 @@ def test_hyperparams_files_resolve():
     )
     with pytest.raises(train.ConfigError, match="does not suit"):
         train.resolve(args)
+
+
+def test_default_ppo_reorient_config_is_ppo_gain_and_the_curriculum_config_is_kept():
+    """``ppo.yml``'s Reorient-v0 entry resolves to exactly ``ppo_gain.yml``'s config (the shipped
+    ``ppo-reorient-fast``'s); the reward-curriculum config stays reproducible as ``ppo_curriculum.yml``."""
+
+    def resolved(env_id: str, name: str | None = None) -> dict:
+        extra = ["--hyperparams-file", str(train.HYPERPARAMS_DIR / name)] if name else []
+        return train.resolve(train.build_parser().parse_args(["--algo", "ppo", "--env", env_id, *extra]))
+
+    default, gain = resolved(ENV), resolved(ENV, "ppo_gain.yml")
+    assert default == gain
+    assert (default["n_envs"], default["n_timesteps"], default["hyperparams"]["action_gain"]) == (32, 3_000_000, 3.0)
+    assert "curriculum" not in default["hyperparams"]
+    cur = resolved(ENV, "ppo_curriculum.yml")
+    assert (cur["n_envs"], cur["n_timesteps"], cur["hyperparams"]["n_steps"], cur["hyperparams"]["gamma"]) == (
+        16,
+        1_000_000,
+        256,
+        0.995,
+    )
+    assert cur["env_kwargs"] == {"reward_torque": 0.05}
+    assert cur["hyperparams"]["curriculum"] == [{"at": 500_000, "env_kwargs": {"reward_torque": 0.25}}]
+    assert not {"action_gain", "reward_shaping"} & set(cur["hyperparams"])
+    # the other env ids keep ppo.yml's `default` (the curriculum file's, without its Reorient-v0 entry)
+    orbital = resolved("ScAttitude/Orbital-v0")
+    assert (orbital["n_envs"], orbital["n_timesteps"], orbital["hyperparams"]["n_steps"]) == (16, 3_000_000, 256)
+    assert orbital["env_kwargs"] == {} and "action_gain" not in orbital["hyperparams"]
 
 
 def test_learning_curves(tmp_path):

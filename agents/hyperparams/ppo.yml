@@ -20,18 +20,31 @@ default:
   ent_coef: 0.0
   policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
 
-# Shipped agents/trained/ppo-reorient (seed 0). Reward curriculum: the env's default torque weight
-# 0.05 for the first 500k steps (learns to slew and hold; two runs with 0.25 from the start - and
-# 5 epochs, batch 1024 - had not learnt to move after 250k steps), then 0.25 (5x) to trade a little
-# slew time for fuel (with 0.05 throughout a 2M-step run reached the eigenaxis time ratio 1.22 on
-# the slew suite but used 12% more fuel than the Lyapunov law). Seed-sensitive: seeds 0 and 1
-# learnt by ~300k steps, seed 2 never left the "do not turn" policy in 1M steps
-# (agents/trained/RESULTS.md).
+# Reorient-v0: exactly the settings of ppo_gain.yml (the config of agents/trained/ppo-reorient-fast;
+# tests/test_train.py checks that both resolve to the same hyperparameters): the env's angle reward
+# with its rate and torque costs off, a time cost and a time-to-go potential (agents.shaping),
+# action gain 3 (agents.action_gain), 32 envs x 128 steps, gamma 0.998, 3M steps. Measured (the
+# shipped agent's README and ppo_gain.yml): 5 of 5 seeds 100% validation success from 0.4-0.7M steps
+# on; seed 0 ran 3,002,368 steps in 296 s wall, 220 s CPU (2 cores shared with other jobs). The
+# reward-curriculum config of the earlier agents is ppo_curriculum.yml (seed 0 on the native vec env:
+# 0% validation success at 1M steps).
 ScAttitude/Reorient-v0:
-  n_timesteps: 1.0e+6
-  env_kwargs: {reward_torque: 0.05}
-  curriculum:
-    - {at: 5.0e+5, env_kwargs: {reward_torque: 0.25}}
+  n_timesteps: 3.0e+6
+  n_envs: 32
+  features: multiscale
+  normalize: {norm_obs: false, norm_reward: true}
+  n_steps: 128
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.998
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  action_gain: 3.0
+  policy_kwargs: {net_arch: [128, 128], activation_fn: tanh, log_std_init: -0.5}
+  reward_shaping: {time_cost: 0.5, time_to_go_potential: 0.5}
+  env_kwargs: {reward_angle: 0.2, reward_rate: 0.0, reward_torque: 0.0, reward_failure: 1000.0}
 
 ScAttitude/Orbital-v0:
   n_timesteps: 3.0e+6

@@ -1,5 +1,7 @@
 # PPO hyperparameters, time-optimal Reorient-v0 agent with a gain before the clip (issue 16 target 2):
 #   python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --hyperparams-file agents/hyperparams/ppo_gain.yml
+# ppo.yml's Reorient-v0 entry holds exactly these settings (the default PPO config for Reorient-v0;
+# tests/test_train.py checks that both resolve to the same hyperparameters).
 # ppo_fast.yml with one change: action_gain 3 (agents.action_gain.GainActorCriticPolicy: the
 # Gaussian mean is 3 x the network output, then SB3 clips it to the torque box; the deterministic
 # action is clip(3 net(obs), -1, 1), saved in the model, so the harness scores it as is). Why:

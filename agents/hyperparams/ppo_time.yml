@@ -1,6 +1,7 @@
 # PPO hyperparameters for minimum-time agents (agents/trained/ppo-reorient-fast, ppo-orbital):
 #   python -m agents.train --algo ppo --env <id> --hyperparams-file agents/hyperparams/ppo_time.yml
-# Same layout as ppo.yml (the env's entry is merged over `default`). Differences from ppo.yml:
+# Same layout as ppo.yml (the env's entry is merged over `default`). Differences from
+# ppo_curriculum.yml (the reward-curriculum config):
 # - reward_shaping: time_cost 0.2 per step on top of the env's reward (agents.shaping, training
 #   side only). The env's angle cost -theta/pi is ~1/180 per step at 1 deg, so without a time
 #   cost a policy loses almost nothing by creeping into the tolerance. A pure time cost with
@@ -20,7 +21,7 @@
 #   success first.
 # - reward_torque 0.02: fuel is reported, not a target, for these agents; a small weight keeps
 #   the hold from chattering.
-# - n_envs 32 x n_steps 128 (the same 4096 steps per update as ppo.yml's 16 x 256): on this
+# - n_envs 32 x n_steps 128 (the same 4096 steps per update as ppo_curriculum.yml's 16 x 256): on this
 #   2-core machine PPO with 16/32/64 native envs took 2.6/2.0/1.8 s CPU per 24,576 steps (env,
 #   inference and update, 4096 steps per update, measured ad hoc under load ~2.5); the update
 #   dominates beyond 32 envs, and 64 envs would cut the rollout to 64 steps per env (shorter

@@ -2,9 +2,11 @@
 # env id; the env's entry is merged over `default`, section by section. Sections are the keyword
 # arguments of RLlib's AlgorithmConfig methods (`training`, `env_runners`, `learners`) and the
 # fields of DefaultModelConfig (`model`); the special keys are those of ../ppo.yml.
-# The values follow the SB3 PPO of ../ppo.yml: 16 envs in all (2 env runners x 8 sub-envs of the
-# native vector env), 4096-step batches (16 x 256), minibatches of 512, 10 epochs, the multiscale
-# observation features, 128x128 tanh networks, the same reward curriculum. RLlib has no reward
+# The values follow the SB3 PPO of ../ppo_curriculum.yml (Reorient-v0) and ../ppo.yml (the other
+# ids): 16 envs in all (2 env runners x 8 sub-envs of the native vector env), 4096-step batches
+# (16 x 256), minibatches of 512, 10 epochs, the multiscale observation features, 128x128 tanh
+# networks, the same reward curriculum. ../ppo.yml's Reorient-v0 entry (ppo_gain.yml's settings)
+# has no RLlib counterpart: the RLlib path has no action gain or reward shaping. RLlib has no reward
 # normalisation (SB3's VecNormalize norm_reward); the value-function loss is clipped at a large
 # value instead of RLlib's default 10, since returns here reach a few hundred.
 default:

@@ -1,5 +1,9 @@
-# rl-baselines3-zoo hyperparameters of the project's PPO agent (the same agent as
-# `python -m agents.train --algo ppo --env <id>`, from ../ppo.yml). From the checkout:
+# rl-baselines3-zoo hyperparameters of the project's PPO agents: Reorient-v0 is the reward-curriculum
+# config (`python -m agents.train --algo ppo --env ScAttitude/Reorient-v0 --hyperparams-file
+# agents/hyperparams/ppo_curriculum.yml`; ../ppo.yml's Reorient-v0 entry, ppo_gain.yml's settings,
+# needs the action gain and reward shaping of agents.train, which have no zoo hook here), Orbital-v0
+# the same agent as `python -m agents.train --algo ppo --env ScAttitude/Orbital-v0` (../ppo.yml).
+# From the checkout:
 #   python -m rl_zoo3.train --algo ppo --env ScAttitude/Reorient-v0 --gym-packages sc_attitude_env \
 #       -conf agents/hyperparams/zoo/ppo.yml
 # `policy` is SB3's MlpPolicy with the multiscale feature layer (agents/features.py) and the
