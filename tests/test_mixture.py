@@ -209,10 +209,12 @@ def test_residual_env_groups_must_share_the_base_law(tmp_path):
     assert model.num_timesteps >= 128
 
 
-def test_ppo_robust_groups_hyperparams_resolve():
-    """The residual robust config with its four groups (lag, authority, sensors) resolves: one base law."""
+@pytest.mark.parametrize("name, scale", [("ppo_robust_groups.yml", 0.2), ("ppo_robust_groups_small.yml", 0.1)])
+def test_ppo_robust_groups_hyperparams_resolve(name, scale):
+    """The residual robust configs with four groups (lag, authority, sensors) resolve: one base law."""
     args = train.build_parser().parse_args(
-        ["--algo", "ppo", "--env", ENV, "--hyperparams-file", str(train.HYPERPARAMS_DIR / "ppo_robust_groups.yml")]
+        ["--algo", "ppo", "--env", ENV, "--hyperparams-file", str(train.HYPERPARAMS_DIR / name)]
     )
     hp = train.resolve(args)["hyperparams"]
     assert len(hp["env_groups"]) == 4 and hp["residual"]["base_kwargs"]["rate_observer_gain"] == 0.3
+    assert hp["residual"]["scale"] == scale
