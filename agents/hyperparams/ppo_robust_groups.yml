@@ -7,6 +7,19 @@
 # the observer base (0/10, every other count unchanged; the base alone passes 5/10): the residual
 # has to see those plants in training to learn to stay out of the way there.
 #   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_groups.yml
+# Measured (2026-12-24, seed 0, git eb9bde4; the command above plus --seed 0 --time-budget 20
+# --eval-freq 4e5 --no-harness --checkpoint-freq 1e6 --vec-env native --output-dir runs/robust7
+# --run-name ppo-robust-groups-s0): 5,512,256 steps in 1200 s wall / 1194 s CPU. Canonical robustness
+# suites (python -m agents.evaluate --suite inertia authority disturbance lag delay noise wheels
+# fault robust --policy <zip> --no-plots --no-optimal):
+# - final model: worst class 67 % (fault: off 100, stuck 100, underactuated 0), mean 89 %;
+#   authority 70 % (x0.3 10), lag 73 % (2 s 20), noise 87 % (MEMS x50 60: the base alone 50), the
+#   rest 100 %. The groups taught the residual to pass x50, not to keep the torquer extremes
+#   (authority and lag are scored on torquers, where the wheel-trained network sees no momenta).
+# - checkpoint selection on the validation build (the same command with --seed 1, every 1M-step
+#   checkpoint, best_model, final): 3M steps best (worst 67 %, mean 93 %); canonical at 3M: worst
+#   67 % (fault: underactuated 0), mean 92 %, authority 80 % (x0.3 40), noise 83 % (x50 50), the
+#   rest 100 %: a tie with the observer base alone (worst 67 %, fault), so not shipped.
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
