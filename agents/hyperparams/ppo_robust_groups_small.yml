@@ -6,6 +6,15 @@
 # on the validation build of the nine robustness suites (python -m agents.evaluate --suite ...
 # --seed 1), never the canonical one.
 #   python -m agents.train --algo ppo --env ScAttitude/Robust-v0 --hyperparams-file agents/hyperparams/ppo_robust_groups_small.yml
+# Shipped as agents/trained/ppo-robust. Measured (2026-12-24, seed 0, git cf1ddc8; the command above
+# plus --seed 0 --time-budget 20 --eval-freq 4e5 --no-harness --checkpoint-freq 1e6 --vec-env native
+# --output-dir runs/robust8 --run-name ppo-robust-groups-small-s0): 5,722,144 steps in 1200 s wall /
+# 1176 s CPU. Validation build of the robustness suites (--seed 1), worst class / mean: best_model
+# (400k steps) 67 / 94 %, 2M 67 / 90, 4M 67 / 90, 1M 63 / 91, 3M 60 / 90, 5M 60 / 90, final 60 / 90:
+# best_model chosen. Canonical suites (python -m agents.evaluate --suite inertia authority
+# disturbance lag delay noise wheels fault robust --policy <zip> --no-plots --no-optimal): worst class
+# 70 % (fault: off 100, stuck 100, underactuated 10: it passes fault-under-007), mean 95 %, noise
+# 83 % (MEMS x50 50), every other class 100 %, every middle severity 100 %.
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7

@@ -1,4 +1,5 @@
-# PPO for the robust agent (issue 16 target 1; agents/trained/ppo-robust): a residual on the
+# PPO for a robust agent (issue 16 target 1; the shipped agents/trained/ppo-robust is ppo_robust_groups_small.yml's,
+# which scores above this config's run below: worst class 70 % against 67 %): a residual on the
 # eigenaxis slew law with its three loops on (agents.residual.BaseLoops: integral action on the trim
 # error, the wheel loop that tracks the delivered body torque from the measured wheel momenta, and
 # the recovery from a momentum freeze, recovery_torque 0.3), on Robust-v0 with half the episodes'

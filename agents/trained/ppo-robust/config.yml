@@ -68,8 +68,8 @@ trained_timesteps: 5722144
 train_time_s: 1200.1
 train_cpu_s: 1176.1
 shipped_checkpoint_timesteps: 400000
-selected_checkpoint: 'best_model.zip of the run (400,000 steps; best validation evaluation);
-  best_model.zip of the run (400,000 steps), chosen by the rule fixed before the run
+selected_checkpoint: 'best_model.zip of the run (400,000 steps: best fallback evaluation during
+  training), chosen by the rule fixed before the run
   (agents/hyperparams/ppo_robust_groups_small.yml): the highest worst-class success,
   then mean, on the validation build of the nine robustness suites (python -m agents.evaluate
   --suite inertia authority disturbance lag delay noise wheels fault robust --seed
