@@ -108,6 +108,7 @@ def budget_rows(root: Path = TRAINED) -> list[dict[str, Any]]:
                 "command": _read(folder / "command.txt"),
                 "env_kwargs": cfg.get("env_kwargs", {}),
                 "curriculum": cfg.get("hyperparams", {}).get("curriculum"),
+                "env_groups": cfg.get("hyperparams", {}).get("env_groups"),
                 "selected": cfg.get("selected_checkpoint", "final model"),
             }
         )
@@ -470,7 +471,7 @@ def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder:
             f"{describe_revision(_read(folder / 'git_revision.txt') or 'unknown')}",
             f"- shipped checkpoint: {cfg.get('selected_checkpoint', 'final model')}",
             f"- training env kwargs (reward weights only; evaluation uses each suite's own config): "
-            f"`{cfg.get('env_kwargs', {})}`",
+            f"`{cfg.get('env_kwargs', {})}`{_groups(cfg.get('hyperparams', {}).get('env_groups'))}",
             "- hyperparameters: see `config.yml`",
             *_residual_lines(cfg),
             "",
@@ -492,6 +493,11 @@ def agent_readme(name: str, cfg: dict[str, Any], scores: dict[str, Any], folder:
             "",
         ]
     )
+
+
+def _groups(groups: list[dict[str, Any]] | None) -> str:
+    """The run's ``env_groups`` (each merged over the env kwargs), or nothing."""
+    return f" in env groups `{groups}`" if groups else ""
 
 
 def _stages(curriculum: list[dict[str, Any]] | None) -> str:
@@ -607,7 +613,8 @@ def main(argv: list[str] | None = None) -> int:
     for b in budgets:
         lines.append(
             f"| `{b['name']}` | {b['algo'].upper()} | {b['timesteps']:,} | {b['n_envs']} | {b['seed']} | "
-            f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}`{_stages(b['curriculum'])} |"
+            f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}`"
+            f"{_groups(b.get('env_groups'))}{_stages(b['curriculum'])} |"
         )
     lines += [
         "",

@@ -186,3 +186,9 @@ def test_budget_rows_carry_the_env_id(tmp_path):
     (folder / "config.yml").write_text("algo: ppo\nenv_id: ScAttitude/Robust-v0\nn_timesteps: 10\nn_envs: 2\nseed: 0\n")
     (row,) = tr.budget_rows(tmp_path)
     assert row["env_id"] == "ScAttitude/Robust-v0" and row["name"] == "ppo-x"
+
+
+def test_training_budget_names_the_env_groups():
+    """A run trained in env groups lists them next to its env kwargs (RESULTS.md, the agent's README)."""
+    assert tr._groups(None) == "" and tr._groups([]) == ""
+    assert tr._groups([{}, {"actuator_lag": 2.0}]) == " in env groups `[{}, {'actuator_lag': 2.0}]`"
