@@ -15,6 +15,12 @@
 # disturbance lag delay noise wheels fault robust --policy <zip> --no-plots --no-optimal): worst class
 # 70 % (fault: off 100, stuck 100, underactuated 10: it passes fault-under-007), mean 95 %, noise
 # 83 % (MEMS x50 50), every other class 100 %, every middle severity 100 %.
+# Seed 1 (same command, --seed 1 --output-dir runs/robust9 --run-name ppo-robust-groups-small-s1, git
+# 611891a): 4,464,672 steps in 1200 s wall / 1200 s CPU. Validation build, worst / mean: 1M 67 / 95 %
+# (chosen), 2M 67 / 94, 3M, best_model (400k) and final 63 / 94, 4M 60 / 93. Canonical at 1M: worst
+# class 67 % (fault: underactuated 0), mean 94 %, noise x50 40 %, every middle severity 100 %: a tie
+# with the base alone. The one-scenario margin over the base (fault-under-007) is seed 0's, not the
+# config's.
 default:
   policy: MlpPolicy
   n_timesteps: 1.0e+7
