@@ -509,7 +509,7 @@ def test_residual_adds_nothing_while_the_base_recovers():
 def test_rate_observer_passes_half_of_mems_x50_and_keeps_the_2s_lag():
     """The base with the rate observer (gain 0.3) on the canonical suites' hardest noise and lag:
     MEMS x50 from 0 to 5 of 10 (the gyro's white noise averaged against the nominal model), the
-    2 s motor lag still 10 of 10; the observer's rate error is well under the gyro's."""
+    2 s motor lag still 10 of 10."""
     from agents.evaluate import evaluate
     from agents.residual import ResidualAgent
     from agents.trained_report import _ZeroResidual
