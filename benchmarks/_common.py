@@ -81,6 +81,15 @@ def median(values: Sequence[float]) -> float:
     return statistics.median(values)
 
 
+def goal_line(kind: str, rates: Sequence[float], reference: Sequence[float], goal: float) -> str:
+    """``goal <kind> >= <goal>x: <median>x (rounds <min>-<max>x) -> met / NOT met`` for the rates of
+    a row and of its reference measured in the same rounds (one ratio per round)."""
+    ratios = [a / b for a, b in zip(rates, reference)]
+    r = median(ratios)
+    verdict = "met" if r >= goal else "NOT met"
+    return f"goal {kind} >= {goal}x: {r:.2f}x (rounds {min(ratios):.2f}-{max(ratios):.2f}x) -> {verdict}"
+
+
 def fmt_rate(x: float) -> str:
     if x != x:  # NaN: not measured
         return "-"

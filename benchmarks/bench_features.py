@@ -139,10 +139,8 @@ def main(argv: list[str] | None = None) -> None:
         label = f"N = {args.num_envs}" if group.startswith("vector") else "gym.make, one env"
         print(f"\n## {group} ({label}): env steps/s, ratio to {REF} in the same round (median)")
         print(C.table(("env", "steps/s", f"vs {REF}"), rows))
-    vr = C.median([r / b for r, b in zip(rates["vector"][GOAL], rates["vector"][REF])])
-    sr = C.median([r / b for r, b in zip(rates["single"][GOAL], rates["single"][REF])])
-    print(f"\ngoal vector >= 0.5x: {vr:.2f}x -> {'met' if vr >= 0.5 else 'NOT met'}")
-    print(f"goal single >= 0.7x: {sr:.2f}x -> {'met' if sr >= 0.7 else 'NOT met'}")
+    print("\n" + C.goal_line("vector", rates["vector"][GOAL], rates["vector"][REF], 0.5))
+    print(C.goal_line("single", rates["single"][GOAL], rates["single"][REF], 0.7))
     print(f"# load average at end: {loadavg()}")
 
 

@@ -128,10 +128,8 @@ def main() -> None:
     header = ("env", "single steps/s", "vs Reorient-v0", f"vector steps/s (N={args.num_envs})", "vs Reorient-v0")
     print(C.table(header, out))
     if table_rows[-1][1] == ROBUST:
-        s_goal = C.median([a / b for a, b in zip(s_rates[-1], s_rates[0])])
-        v_goal = C.median([a / b for a, b in zip(v_rates[-1], v_rates[0])])
-        print(f"goal vector >= 0.4x: {v_goal:.2f}x -> {'met' if v_goal >= 0.4 else 'NOT met'}")
-        print(f"goal single >= 0.6x: {s_goal:.2f}x -> {'met' if s_goal >= 0.6 else 'NOT met'}")
+        print(C.goal_line("vector", v_rates[-1], v_rates[0], 0.4))
+        print(C.goal_line("single", s_rates[-1], s_rates[0], 0.6))
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

@@ -50,3 +50,14 @@ def test_traj_hash_unknown_config_exits_2(traj_hash, capsys):
     assert "white has no saturating runs" in err
     valid = err.split("valid with saturating runs:")[1].split()
     assert "white" not in valid and "goalslow" in valid
+
+
+def test_goal_line_median_range_and_verdict():
+    """The goal line of bench_robust/bench_features: the median of the same-round ratios, their
+    range, and the verdict against the goal (met exactly at the goal, not below it)."""
+    common = _load("_common")
+    line = common.goal_line("vector", [2.0, 3.0, 5.0], [10.0, 10.0, 10.0], 0.3)
+    assert line == "goal vector >= 0.3x: 0.30x (rounds 0.20-0.50x) -> met"
+    # ratios per round, not the ratio of medians: rounds (4/10, 1/2, 6/20) have median 0.4
+    line = common.goal_line("single", [4.0, 1.0, 6.0], [10.0, 2.0, 20.0], 0.41)
+    assert line == "goal single >= 0.41x: 0.40x (rounds 0.30-0.50x) -> NOT met"
