@@ -614,7 +614,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(
             f"| `{b['name']}` | {b['algo'].upper()} | {b['timesteps']:,} | {b['n_envs']} | {b['seed']} | "
             f"{b['wall']} | {b['cpu']} | {b['selected']} | `{b['env_kwargs']}`"
-            f"{_groups(b.get('env_groups'))}{_stages(b['curriculum'])} |"
+            f"{_groups(b['env_groups'])}{_stages(b['curriculum'])} |"
         )
     lines += [
         "",
