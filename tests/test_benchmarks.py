@@ -4,6 +4,7 @@ import importlib.util
 import pathlib
 import sys
 
+import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -61,3 +62,21 @@ def test_goal_line_median_range_and_verdict():
     # ratios per round, not the ratio of medians: rounds (4/10, 1/2, 6/20) have median 0.4
     line = common.goal_line("single", [4.0, 1.0, 6.0], [10.0, 2.0, 20.0], 0.41)
     assert line == "goal single >= 0.41x: 0.40x (rounds 0.30-0.50x) -> NOT met"
+
+
+def test_bench_layout_same_numbers_and_check_can_fail(capsys):
+    """bench_layout: the blocked layout's steps give the field-major ones' numbers (state,
+    observation, reward, generators), and its check notices a changed entry."""
+    bench = _load("bench_layout")
+    assert bench.main(["--num-envs", "32", "--steps", "3", "--envs", "ScAttitude/Reorient-v0"]) == 0
+    out = capsys.readouterr().out
+    assert "same numbers in both layouts: yes" in out and "| Reorient-v0 |" in out
+    pair = bench.Pair("ScAttitude/Reorient-v0", 32)
+    action = np.random.default_rng(1).uniform(-1.0, 1.0, (32, 3))
+    pair.step(action)
+    assert pair.same()
+    pair.state_b[1, 0, 3] += 1e-12  # attitude entry of row 19
+    assert not pair.same()
+    with pytest.raises(SystemExit) as e:
+        bench.main(["--num-envs", "40"])
+    assert e.value.code == 2 and "multiple of 16" in capsys.readouterr().err
