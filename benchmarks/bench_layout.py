@@ -42,7 +42,9 @@ L = K.LANES
 _step_block = K._step_block
 
 
-@nb.njit(nogil=True, cache=True)
+# Not cached on disk: the tests load this file under another module name, which numba's cache would
+# record and a later run as a script could not import. It compiles in ~1 s (_step_block is cached).
+@nb.njit(nogil=True)
 def step_blocked(S, E, action, params, obs, reward, terminated, truncated, status, spec, pcg, x):
     """One step of every row in the blocked layout: ``S[blk]`` (state) and ``E[blk]`` (episode) are
     block ``blk``'s fields-by-lanes arrays, the other arrays row-major as the env's."""
@@ -67,17 +69,10 @@ def step_blocked(S, E, action, params, obs, reward, terminated, truncated, statu
         )
 
 
-def _aligned(n: int) -> np.ndarray:
-    """``n`` float64 starting on a 64-byte boundary (as the kernel's own buffers)."""
-    owner = np.empty(n + 8)
-    k = (-(owner.ctypes.data >> 3)) & 7
-    return owner[k : k + n]
-
-
 def blocked(a: np.ndarray) -> np.ndarray:
     """Field-major ``a`` (fields, N) as (N / LANES, fields, LANES), 64-byte aligned."""
     f, n = a.shape
-    out = _aligned(a.size).reshape(n // L, f, L)
+    out = K._zeros_aligned(n // L, f * L).reshape(n // L, f, L)
     out[:] = a.reshape(f, n // L, L).transpose(1, 0, 2)
     return out
 
@@ -94,14 +89,17 @@ class Pair:
         u.reset(seed=0)
         self.name, self.n, self.params, self.spec = env_id.split("/")[1], n, u._params, u._spec
         st = u._state.T
-        self.state = _aligned(st.size).reshape(st.shape)
+        self.state = K._zeros_aligned(*st.shape)
         self.state[:] = st
         self.episode = u._episode.T  # read only: shared
         self.state_b, self.episode_b = blocked(st), blocked(self.episode)
         self.pcg, self.pcg_b = u._pcg.copy(), u._pcg.copy()
-        self.out = [np.empty_like(u._obs), np.empty(n), np.empty(n, bool), np.empty(n, bool), np.empty(n, np.int8)]
-        self.out_b = [np.empty_like(u._obs), np.empty(n), np.empty(n, bool), np.empty(n, bool), np.empty(n, np.int8)]
-        self.x = _aligned(K._NX * L)
+        # obs, reward, terminated, truncated, status: one set per layout
+        self.out, self.out_b = (
+            [np.empty_like(u._obs), np.empty(n), np.empty(n, bool), np.empty(n, bool), np.empty(n, np.int8)]
+            for _ in range(2)
+        )
+        self.x = K._zeros_aligned(1, K._NX * L)[0]  # the block scratch
 
     def step(self, action: np.ndarray) -> tuple[float, float]:
         """One step in each layout: thread CPU seconds per row (field-major, blocked)."""
