@@ -1,4 +1,5 @@
-"""Single attitude-control environments: ``ScAttitude/Reorient-v0`` and ``ScAttitude/Orbital-v0``.
+"""Single attitude-control environments: ``ScAttitude/Reorient-v0``, ``ScAttitude/Orbital-v0``,
+``ScAttitude/ReorientWheels-v0`` and ``ScAttitude/Robust-v0``.
 
 The env is a thin shell around :mod:`sc_attitude_env.envs.kernel` (the compiled batch step) and
 :mod:`sc_attitude_env.envs.reset` (initial states); see :class:`AttitudeEnv` for the full
@@ -25,7 +26,8 @@ _ROW0 = np.zeros(1, dtype=np.intp)
 
 
 def observation_space(cfg: AttitudeConfig) -> gym.spaces.Box:
-    """``Box(-1, 1, (n,), float32)``, ``n = observation_layout(cfg).dim`` (7 inertial, 13 orbital)."""
+    """``Box(-1, 1, (n,), float32)``, ``n = observation_layout(cfg).dim`` (7 inertial, 13 orbital,
+    plus the enabled effects' entries: one per wheel, and the observation history)."""
     return gym.spaces.Box(-1.0, 1.0, (cfg.obs_dim,), np.float32)
 
 
@@ -197,7 +199,8 @@ class AttitudeEnv(gym.Env):
     NaN or inf) raise ``ValueError`` naming ``action``; nothing is stepped then.
 
     ## Observation space
-    ``Box(-1, 1, (n,), float32)``, ``n = 7`` (Reorient) or ``13`` (Orbital):
+    ``Box(-1, 1, (n,), float32)``, ``n = 7`` (Reorient) or ``13`` (Orbital), then with wheels one
+    entry ``Omega_k / Omega_max`` per wheel (see :class:`ReorientWheelsEnv`):
 
     | index | observation | |
     |---|---|---|
@@ -228,9 +231,9 @@ class AttitudeEnv(gym.Env):
     * Actuators: command delayed ``actuator_delay`` control steps, then a first-order lag
       ``actuator_lag`` [s] (the torque held over a step is the lag's exact mean over it).
     * Faults: with probability ``fault_probability`` per episode, from ``t_f`` (``fault_time``,
-      fixed or uniform in a range, rounded up to a step) the torque axis ``fault_actuator``
-      (drawn if None) delivers exactly 0 (``fault_mode="off"``) or ``fault_stuck_level`` times
-      its bound (``"stuck"``).
+      fixed or uniform in a range, rounded up to a step) the torque axis (or, with wheels, the
+      wheel) ``fault_actuator`` (drawn uniformly if None) delivers exactly 0
+      (``fault_mode="off"``) or ``fault_stuck_level`` times its bound (``"stuck"``).
     The noise is drawn in the compiled step from the env's own generator (``np_random``), so
     sub-env ``i`` of the vector env draws the same numbers as a single env seeded ``seed + i``.
     Success, failure and the reward are computed from the true state.
@@ -268,11 +271,17 @@ class AttitudeEnv(gym.Env):
     ever reaches an observation or a reward.
 
     ## Info
-    ``attitude``, ``rate`` (inertial ``w``), ``target``, ``error_angle`` [rad],
-    ``relative_rate_norm`` [rad/s], ``torque`` (applied ``M_c`` [N m]), ``time`` [s], ``fuel``
-    ``Q = int sum|M_i| dt`` [N m s] (Petrov, Bodner & Alekseev 1970, eq. 13), ``is_success``, ``is_failure``.
-    With sensors also ``measured_attitude``, ``measured_rate`` [rad/s] and ``gyro_bias`` [rad/s];
-    with faults ``fault`` = (failed torque axis, or -1; ``t_f`` [s], or inf).
+    ``attitude`` (4,) (true ``L``), ``rate`` (3,) (inertial ``w`` [rad/s], body axes), ``target``
+    (4,), ``error_angle`` [rad], ``relative_rate_norm`` ``|w_rel|`` [rad/s], ``torque`` (3,)
+    (applied ``M_c`` [N m], body axes), ``time`` [s], ``fuel`` ``Q = int sum|M_i| dt`` [N m s]
+    (Petrov, Bodner & Alekseev 1970, eq. 13), ``is_success``, ``is_failure`` (arrays float64,
+    scalars Python ``float``/``bool``). With sensors also ``measured_attitude`` (4,),
+    ``measured_rate`` (3,) [rad/s] and ``gyro_bias`` (3,) [rad/s]; with faults ``fault`` (2,) =
+    (failed actuator, or -1; ``t_f`` [s], or inf); with wheels ``wheel_momentum``,
+    ``wheel_speed`` and ``angular_momentum`` (see :class:`ReorientWheelsEnv`); with disturbances
+    ``disturbance_torque`` (3,) [N m, body axes] (:data:`EFFECT_INFO_KEYS`). With wheels,
+    disturbances or drawn parameters the ``info`` of ``reset`` also holds ``episode``, the
+    episode's parameters (:func:`episode_info`).
 
     ## Arguments
     ``gym.make(id, render_mode=None, config=None, **overrides)``: any field of
@@ -544,8 +553,11 @@ class RobustEnv(AttitudeEnv):
     appends the past ``k`` observations and actions (see :class:`AttitudeEnv`).
 
     ## Info
-    ReorientWheels-v0's keys (the truth), plus ``measured_attitude``, ``measured_rate``,
-    ``gyro_bias`` and ``fault`` (failed wheel or -1, ``t_f`` [s] or inf).
+    ReorientWheels-v0's keys (the truth), plus ``disturbance_torque`` (3,) [N m, body axes],
+    ``measured_attitude``, ``measured_rate`` [rad/s], ``gyro_bias`` [rad/s] and ``fault``
+    (failed wheel or -1, ``t_f`` [s] or inf); at reset ``info["episode"]`` with the drawn
+    parameters (:func:`episode_info`: inertia, motor authority, misaligned wheel axes and
+    capacity, disturbance amplitudes and phases).
 
     ## Version history
     * v0: initial version.

@@ -112,7 +112,8 @@ def _tuple(value: Any) -> Any:
 
 @dataclass(frozen=True)
 class AttitudeConfig:
-    """Parameters of one attitude-control task (all SI units; angles in rad).
+    """Parameters of one attitude-control task (SI units, angles in rad; the one exception is
+    ``star_tracker_sigma`` [arcsec]).
 
     Vectors are stored as tuples; use the ``*_array`` properties for NumPy arrays.
     """
@@ -169,7 +170,8 @@ class AttitudeConfig:
     wheels: WheelLayout = WheelLayout.NONE
     """Actuator: ``"none"`` (torquers), ``"orthogonal"``, ``"pyramid"`` or ``"custom"`` wheels."""
     wheel_axes: tuple | None = None
-    """Spin axes (N, 3) in body axes, ``3 <= N <= 6``, spanning 3-D (``wheels="custom"`` only)."""
+    """Spin axes (N, 3) in body axes, ``N = 3`` or ``4`` in the envs, spanning 3-D (``wheels="custom"``
+    only; a named layout fills it in)."""
     wheel_pyramid_angle: float = ISOTROPIC_PYRAMID_ELEVATION
     """Elevation of the pyramid's spin axes above the body ``xy`` plane [rad], in (0, pi/2);
     default 35.26 deg: the isotropic pyramid (axes 54.74 deg from ``z``)."""
