@@ -104,7 +104,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--runs", dest="more", action="append", nargs="+", type=Path, default=[], help="run dirs of a further group"
     )
-    p.add_argument("--out", type=Path, default=Path("learning_curves.png"))
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=Path("learning_curves.png"),
+        help="figure (.png, .pdf or .svg; default learning_curves.png); <out>.md gets each run's last evaluation",
+    )
     p.add_argument(
         "--vline",
         action="append",

@@ -119,12 +119,24 @@ def run_class(spec: Any, name: str, episodes: int, seed: int, hold_time: float, 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.robust_check", description=__doc__.split("\n\n")[0])
-    p.add_argument("--policy", nargs="+", default=["ppo-robust", "pid", "lyapunov", "eigenaxis"])
-    p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=int, default=7000)
+    p.add_argument(
+        "--policy",
+        nargs="+",
+        default=["ppo-robust", "pid", "lyapunov", "eigenaxis"],
+        help="baseline names, shipped agents or paths to SB3 model zips (default: ppo-robust pid lyapunov eigenaxis)",
+    )
+    p.add_argument("--episodes", type=int, default=100, help="episodes per class (default 100)")
+    p.add_argument("--seed", type=int, default=7000, help="env seed of episode 0, episode i: seed + i (default 7000)")
     p.add_argument("--hold-time", type=float, default=2.0, help="success hold [s] (Robust-v0: 2)")
     p.add_argument("--steps", type=int, default=500, help="episode length [steps] (Robust-v0: 500)")
-    p.add_argument("--classes", nargs="+", default=list(CLASSES), choices=CLASSES)
+    p.add_argument(
+        "--classes",
+        nargs="+",
+        default=list(CLASSES),
+        choices=CLASSES,
+        help="all: every effect on; nominal: none; any other: that effect alone at its Robust-v0 default "
+        "(fault: in every episode) (default: every class)",
+    )
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes must be an integer >= 1, got {args.episodes}")

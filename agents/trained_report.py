@@ -540,9 +540,15 @@ def main(argv: list[str] | None = None) -> int:
             raise
         return 0
     p = argparse.ArgumentParser(prog="python -m agents.trained_report", description=__doc__.split("\n\n")[0])
-    p.add_argument("--out", type=Path, default=TRAINED)
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=TRAINED,
+        help="folder of the shipped agents; RESULTS.md, results/ and each agent's scores.json and README.md "
+        "are written there (default: agents/trained)",
+    )
     p.add_argument("--no-optimal", action="store_true", help="skip the CasADi optimal reference and policy")
-    p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument(
         "--readme",
         type=Path,

@@ -15,7 +15,7 @@ from pathlib import Path
 from agents.evaluate.report import README_END, README_START, update_readme
 from agents.evaluate.scoring import evaluate_all
 from agents.evaluate.validation import ArgumentError, validate_args
-from agents.policies import available_names, casadi_missing
+from agents.policies import BASELINES, ON_REQUEST, available_names, casadi_missing
 from agents.suites import DEFAULT_SUITES, SUITES, get_suite
 
 __all__ = ["DEFAULT_OUT", "main"]
@@ -33,15 +33,16 @@ def _parser() -> argparse.ArgumentParser:
         "--suite",
         nargs="+",
         metavar="NAME",
-        help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)})",
+        help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)}; all: every one)",
     )
     p.add_argument(
         "--policy",
         nargs="+",
         metavar="NAME_OR_ZIP",
-        help="policies: baseline names (lyapunov unwinding orbital eigenaxis optimal), shipped agents "
-        "(agents/trained/<name>), or paths to SB3 model zips "
-        "(default: all baselines and shipped agents)",
+        help=f"policies: baseline names ({' '.join(BASELINES)}), shipped agents (agents/trained/<name>), "
+        f"paths to SB3 model zips, or all (every baseline, the slow {' '.join(sorted(ON_REQUEST))} included, "
+        f"and every shipped agent) (default: every baseline but {' '.join(sorted(ON_REQUEST))}, and every "
+        "shipped agent)",
     )
     p.add_argument("--episodes", type=int, metavar="N", help="first N scenarios of each suite (default: all)")
     p.add_argument("--seed", type=int, help="regenerate the suites from this seed (default: the canonical seeds)")
