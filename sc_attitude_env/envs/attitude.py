@@ -364,6 +364,10 @@ class AttitudeEnv(gym.Env):
         self._bind_step()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """``(obs, info)``: ``obs`` (n,) float32, ``info`` as in the class docstring ("Info"), with
+        ``episode`` when the config draws or adds per-episode parameters. ``seed``: None or an
+        integer >= 0; ``options``: ``attitude``, ``target``, ``rate``, ``relative_rate`` ("Starting
+        state")."""
         seed = seed_value(seed)
         ov = options_vector(options) if options else NO_OPTIONS
         super().reset(seed=seed)
@@ -382,6 +386,9 @@ class AttitudeEnv(gym.Env):
         return self._obs[0].copy(), info
 
     def step(self, action):
+        """``(obs, reward, terminated, truncated, info)`` after one control step of ``control_dt``
+        [s] with ``action`` (3,), the normalised torque (clipped to [-1, 1]): ``obs`` (n,) float32,
+        ``reward`` a float (class docstring, "Reward"), ``terminated``/``truncated`` bools."""
         if self._needs_reset:
             if self._ever_reset:
                 raise gym.error.ResetNeeded("the episode has terminated: call reset() before step()")
@@ -407,6 +414,8 @@ class AttitudeEnv(gym.Env):
         )
 
     def render(self):
+        """An RGB image (256, 256, 3) uint8 of the body axes (thick) against the target axes (thin), or
+        None without ``render_mode="rgb_array"``."""
         if self.render_mode != "rgb_array":
             return None
         if not self._ever_reset:

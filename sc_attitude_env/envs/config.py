@@ -386,6 +386,7 @@ class AttitudeConfig:
 
     @property
     def orbital(self) -> bool:
+        """The reference frame is the orbital (LVLH) frame."""
         return self.frame is Frame.ORBITAL
 
     @property
@@ -432,6 +433,7 @@ class AttitudeConfig:
 
     @property
     def has_disturbance(self) -> bool:
+        """Any disturbance torque drawn per episode (a magnitude range with ``hi > 0``)."""
         return any(getattr(self, f)[1] > 0.0 for f in DISTURBANCE_FIELDS)
 
     @property

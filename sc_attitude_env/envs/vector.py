@@ -424,7 +424,8 @@ class AttitudeVectorEnv(VectorEnv):
         seed: int | Sequence[int | None] | None = None,
         options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Reset all sub-envs (or those of ``options["reset_mask"]``); returns ``(obs, info)``.
+        """Reset all sub-envs (or those of ``options["reset_mask"]``); returns ``(obs, info)``,
+        ``obs`` (N, obs_dim) float32 (every sub-env's current observation), ``info`` batched.
 
         ``seed``: None (continue each generator), an int (sub-env ``i`` gets ``seed + i``) or one
         seed (or None) per sub-env. Other ``options`` (``attitude``, ``target``, ``rate``,
@@ -479,7 +480,9 @@ class AttitudeVectorEnv(VectorEnv):
         return self._action
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """Step every sub-env with ``actions`` (N, 3) in [-1, 1] (clipped); see the class docstring."""
+        """Step every sub-env with ``actions`` (N, 3) in [-1, 1] (clipped): ``(obs, reward,
+        terminated, truncated, info)``, ``obs`` (N, obs_dim) float32, ``reward`` (N,) float64,
+        ``terminated``/``truncated`` (N,) bool, ``info`` batched; see the class docstring."""
         if not self._ready:
             raise gym.error.ResetNeeded(
                 f"call reset() before step(): sub-env(s) {np.flatnonzero(~self._was_reset)[:10].tolist()} never reset"
