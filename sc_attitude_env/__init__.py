@@ -20,8 +20,10 @@ _jit_cache.install()  # before any compiled module is imported: cache keyed by t
 __version__ = "0.1.0"
 
 DEFAULT_MAX_EPISODE_STEPS = 500
+"""Control steps per episode of every registered id (100 s at the default ``control_dt`` of 0.2 s)."""
 
 ENV_IDS = ("ScAttitude/Reorient-v0", "ScAttitude/Orbital-v0", "ScAttitude/ReorientWheels-v0", "ScAttitude/Robust-v0")
+"""The registered environment ids."""
 
 _ENTRY = {
     "ScAttitude/Reorient-v0": ("ReorientEnv", "ReorientVectorEnv"),
