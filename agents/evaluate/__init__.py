@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m agents.evaluate                      # all baselines + shipped agents, default suites
+    python -m agents.evaluate                      # baselines (mpc: --policy all) + shipped agents, default suites
     python -m agents.evaluate --suite slew --policy lyapunov eigenaxis --episodes 10
     python -m agents.evaluate --policy runs/ppo_x/model.zip [--algo ppo] --out results/ppo_x
     python -m agents.evaluate --no-optimal         # without the CasADi optimum (reference and policy)
