@@ -35,14 +35,14 @@ def _parser() -> argparse.ArgumentParser:
         metavar="NAME",
         help=f"suites to run (default: {' '.join(DEFAULT_SUITES)}; known: {', '.join(SUITES)}; all: every one)",
     )
+    slow = " ".join(sorted(ON_REQUEST))
     p.add_argument(
         "--policy",
         nargs="+",
         metavar="NAME_OR_ZIP",
         help=f"policies: baseline names ({' '.join(BASELINES)}), shipped agents (agents/trained/<name>), "
-        f"paths to SB3 model zips, or all (every baseline, the slow {' '.join(sorted(ON_REQUEST))} included, "
-        f"and every shipped agent) (default: every baseline but {' '.join(sorted(ON_REQUEST))}, and every "
-        "shipped agent)",
+        f"paths to SB3 model zips or RLlib checkpoint folders, or all (every baseline, the slow {slow} "
+        f"included, and every shipped agent) (default: every baseline but {slow}, and every shipped agent)",
     )
     p.add_argument("--episodes", type=int, metavar="N", help="first N scenarios of each suite (default: all)")
     p.add_argument("--seed", type=int, help="regenerate the suites from this seed (default: the canonical seeds)")
