@@ -518,9 +518,13 @@ def _mean(res, key: str) -> float:
 def main(argv: list[str] | None = None) -> int:
     argv = list(argv) if argv is not None else sys.argv[1:]
     if argv[:1] == ["ship"]:
-        sp = argparse.ArgumentParser(prog="python -m agents.trained_report ship")
-        sp.add_argument("run_dir", type=Path)
-        sp.add_argument("name")
+        sp = argparse.ArgumentParser(
+            prog="python -m agents.trained_report ship",
+            description="Copy a training run into agents/trained/<name> (model, VecNormalize statistics, "
+            "config, command, git revision, times, evaluations).",
+        )
+        sp.add_argument("run_dir", type=Path, help="the run folder of python -m agents.train")
+        sp.add_argument("name", help="the agent's name: its folder under agents/trained")
         sp.add_argument("--checkpoint", default="best", help="best, final or a checkpoint zip of the run")
         sp.add_argument("--note", default=None, help="how the checkpoint was selected (goes into config.yml)")
         a = sp.parse_args(argv[1:])
@@ -539,7 +543,12 @@ def main(argv: list[str] | None = None) -> int:
                 shutil.rmtree(dest, ignore_errors=True)
             raise
         return 0
-    p = argparse.ArgumentParser(prog="python -m agents.trained_report", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m agents.trained_report",
+        description=__doc__.split("\n\n")[0],
+        epilog="python -m agents.trained_report ship RUN_DIR NAME [--checkpoint C] [--note TEXT] ships a run "
+        "first (ship --help).",
+    )
     p.add_argument(
         "--out",
         type=Path,
