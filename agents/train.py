@@ -700,7 +700,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--algo", required=True, help=f"one of {', '.join(ALGOS)}")
     p.add_argument("--env", required=True, help="env id, e.g. ScAttitude/Reorient-v0")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the run: training sub-env i gets seed + i (default 0)")
     p.add_argument("--n-timesteps", type=float, default=None, help="total env steps (overrides the YAML)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs (overrides the YAML)")
     p.add_argument(
@@ -713,11 +713,19 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="env kwargs overrides (AttitudeConfig fields, YAML values)",
     )
-    p.add_argument("--hyperparams-file", type=Path, default=None, help="YAML file instead of hyperparams/<algo>.yml")
-    p.add_argument("--output-dir", type=Path, default=Path("runs"))
+    p.add_argument(
+        "--hyperparams-file", type=Path, default=None, help="YAML file instead of agents/hyperparams/<algo>.yml"
+    )
+    p.add_argument("--output-dir", type=Path, default=Path("runs"), help="parent of the run folder (default: runs)")
     p.add_argument("--run-name", default=None, help="default: <algo>-<env>-s<seed>")
     p.add_argument("--eval-freq", type=float, default=50_000, help="env steps between evaluations (0: none)")
-    p.add_argument("--eval-episodes", type=int, default=32)
+    p.add_argument(
+        "--eval-episodes",
+        type=int,
+        default=32,
+        help="episodes per evaluation: the first N of the validation build of the env's harness suite (slew, "
+        "orbital), else of seeded episodes of the env (default 32)",
+    )
     p.add_argument("--no-harness", action="store_true", help="evaluate with the fallback, never the harness")
     p.add_argument("--checkpoint-freq", type=float, default=200_000, help="env steps between checkpoints (0: none)")
     p.add_argument("--resume", type=Path, default=None, help="checkpoint .zip to continue training from")
@@ -744,7 +752,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="MINUTES",
         help="stop training after this much wall time (the steps reached are saved in config.yml)",
     )
-    p.add_argument("--vec-env", default="auto", choices=VEC_ENVS)
+    p.add_argument(
+        "--vec-env",
+        default="auto",
+        choices=VEC_ENVS,
+        help="training VecEnv: the native adapter (auto: when available), or SB3's DummyVecEnv / SubprocVecEnv",
+    )
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument(
         "--progress-bar",
@@ -752,7 +765,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="show a progress bar (default: when stderr is a terminal)",
     )
-    p.add_argument("--verbose", type=int, default=0)
+    p.add_argument("--verbose", type=int, default=0, help="SB3's verbose level (default 0)")
     return p
 
 
