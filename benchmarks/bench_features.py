@@ -106,8 +106,8 @@ def single_stepper(env_id: str, kwargs: dict, rng: np.random.Generator):
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer, shorter rounds")
-    p.add_argument("--num-envs", type=int, default=8192)
-    p.add_argument("--rounds", type=int, default=None)
+    p.add_argument("--num-envs", type=int, default=8192, help="vector env size (default 8192)")
+    p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 7; --quick 3)")
     p.add_argument("--goal", action="store_true", help="only Reorient-v0 and the goal row, minimal info")
     args = p.parse_args(argv)
     cases = (CASES[0], CASES[2]) if args.goal else CASES

@@ -63,10 +63,10 @@ def _get(d: dict, *keys: str) -> float:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--rounds", type=int, default=3, help="interleaved rounds (default 3)")
     p.add_argument("--envs", type=int, default=8, help="sub-envs per env runner")
     p.add_argument("--batch", type=int, default=2048, help="env steps per training iteration")
-    p.add_argument("--runners", type=int, nargs="*", default=[1, 2])
+    p.add_argument("--runners", type=int, nargs="*", default=[1, 2], help="env runner counts (default 1 2)")
     args = p.parse_args(argv)
     from agents.rllib_policy import require_ray
 

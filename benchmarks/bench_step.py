@@ -40,8 +40,8 @@ def make_stepper(env_id: str, kwargs: dict, rng: np.random.Generator):
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer, shorter rounds")
-    p.add_argument("--rounds", type=int, default=None)
-    p.add_argument("--steps", type=int, default=None, help="steps per env per round")
+    p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 7; --quick 3)")
+    p.add_argument("--steps", type=int, default=None, help="steps per env per round (default 50000; --quick 20000)")
     args = p.parse_args(argv)
     rounds = args.rounds or (3 if args.quick else 7)
     steps = args.steps or (20_000 if args.quick else 50_000)

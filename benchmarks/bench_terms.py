@@ -115,8 +115,8 @@ def steady(rows: dict[str, KernelRows], actions: np.ndarray, warm: int, steps: i
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--rounds", type=int, default=5)
-    p.add_argument("--num-envs", type=int, default=8192)
+    p.add_argument("--rounds", type=int, default=5, help="rounds of 20 steps (default 5)")
+    p.add_argument("--num-envs", type=int, default=8192, help="rows (default 8192)")
     p.add_argument("--quick", action="store_true", help="only the rows of the issues' goals (3 kernels to compile)")
     p.add_argument("--steady", action="store_true", help="time steps --warm.. from one reset, not fresh episodes")
     p.add_argument("--warm", type=int, default=250, help="--steady: untimed steps first (default 250)")

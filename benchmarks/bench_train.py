@@ -90,11 +90,16 @@ def run(kind: str, n_envs: int, timesteps: int, n_epochs: int) -> tuple[float, f
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="n_envs 8 only, 1 round, fewer steps")
-    p.add_argument("--n-envs", type=int, nargs="*", default=None)
-    p.add_argument("--timesteps", type=int, default=None)
-    p.add_argument("--rounds", type=int, default=None)
-    p.add_argument("--n-epochs", type=int, default=2)
-    p.add_argument("--kinds", nargs="*", default=["native", "dummy", "subproc"])
+    p.add_argument("--n-envs", type=int, nargs="*", default=None, help="n_envs values (default 8 32; --quick 8)")
+    p.add_argument("--timesteps", type=int, default=None, help="env steps per run (default 16384; --quick 8192)")
+    p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 2; --quick 1)")
+    p.add_argument("--n-epochs", type=int, default=2, help="PPO epochs per update (default 2)")
+    p.add_argument(
+        "--kinds",
+        nargs="*",
+        default=["native", "dummy", "subproc"],
+        help="VecEnvs to time (default native dummy subproc)",
+    )
     p.add_argument(
         "--subproc-max",
         type=int,

@@ -232,11 +232,24 @@ def contention(sizes: list[int], rounds: int, min_time: float) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--quick", action="store_true", help="N <= 8192, 2 short rounds")
-    p.add_argument("--sizes", type=int, nargs="*", default=None)
-    p.add_argument("--rounds", type=int, default=None)
-    p.add_argument("--min-time", type=float, default=None, help="seconds per measurement")
-    p.add_argument("--sync-max", type=int, default=None, help="largest N for SyncVectorEnv")
+    p.add_argument("--quick", action="store_true", help="N <= 8192, 3 rounds of >= 0.1 s, SyncVectorEnv up to N = 1024")
+    p.add_argument(
+        "--sizes",
+        type=int,
+        nargs="*",
+        default=None,
+        help="N values (default 1 64 1024 8192 65536; --contention: 1024 8192)",
+    )
+    p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 7; --quick 3; --contention 5)")
+    p.add_argument(
+        "--min-time",
+        type=float,
+        default=None,
+        help="seconds per measurement (default 0.15; --quick 0.1; --contention 0.5)",
+    )
+    p.add_argument(
+        "--sync-max", type=int, default=None, help="largest N for SyncVectorEnv (default 8192; --quick 1024; 0: none)"
+    )
     p.add_argument("--contention", action="store_true", help="with one busy process started by the script")
     args = p.parse_args(argv)
     if args.contention:

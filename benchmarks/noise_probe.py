@@ -39,9 +39,15 @@ class NoisyPolicy:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python benchmarks/noise_probe.py", description=__doc__.splitlines()[0])
-    p.add_argument("--policy", default="eigenaxis")
-    p.add_argument("--sigma", type=float, nargs="+", default=[0.0, 0.05, 0.1, 0.25])
-    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--policy", default="eigenaxis", help="policy name or model zip (default eigenaxis)")
+    p.add_argument(
+        "--sigma",
+        type=float,
+        nargs="+",
+        default=[0.0, 0.05, 0.1, 0.25],
+        help="standard deviations of the action noise (default 0 0.05 0.1 0.25)",
+    )
+    p.add_argument("--episodes", type=int, default=20, help="first N slews of the suite (default 20)")
     a = p.parse_args(argv)
     if any(not math.isfinite(s) or s < 0.0 for s in a.sigma):
         p.error(f"--sigma: finite values >= 0, got {a.sigma}")

@@ -21,8 +21,8 @@ import numpy as np
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python benchmarks/slew_profile.py", description=__doc__.splitlines()[0])
-    p.add_argument("--policy", default="ppo-reorient-fast")
-    p.add_argument("--episodes", type=int, default=None)
+    p.add_argument("--policy", default="ppo-reorient-fast", help="policy name or model zip (default ppo-reorient-fast)")
+    p.add_argument("--episodes", type=int, default=None, help="first N slews of the suite (default: all 50)")
     p.add_argument("--trajectory", default=None, help="scenario name, e.g. slew-000")
     a = p.parse_args(argv)
     if a.episodes is not None and a.episodes < 1:
