@@ -84,7 +84,7 @@ def test_readme_commands_are_ci_commands():
         assert f"&& {torch} && {project} &&" in line
     assert tests.endswith(f"&& {test_cmd}")
     assert _ci_command("python -m pytest -m slow") == "python -m pytest -m slow -q"
-    assert "`python -m\npytest -m slow -q`" in README or "`python -m pytest -m slow -q`" in README
+    assert "`python -m pytest -m slow -q`" in " ".join(README.split())  # the README's slow command, reflowed
 
 
 def test_readme_python_snippets_run_from_a_checkout():
