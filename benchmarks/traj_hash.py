@@ -107,7 +107,7 @@ def vector_hash(env_id: str, kwargs: dict, autoreset_mode: str, num_envs: int = 
             if k == "final_info":
                 for k2 in sorted(info[k]):
                     _update(h, info[k][k2])
-            elif k != "episode":
+            elif k != "episode_params":
                 _update(h, info[k])
     env.close()
     return h.hexdigest()

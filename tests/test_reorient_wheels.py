@@ -45,7 +45,7 @@ TORQUERS_ON = {k: v for k, v in ALL_ON.items() if not k.startswith("wheel_")}
 
 
 def _episode(info):
-    return {k: np.array(v, copy=True) for k, v in info["episode"].items()}
+    return {k: np.array(v, copy=True) for k, v in info["episode_params"].items()}
 
 
 # --- the id and its documented numbers ----------------------------------------------------------
@@ -168,8 +168,8 @@ def test_vector_env_equals_single_envs_bit_for_bit(kwargs):
         first = [s.reset(seed=100 + i) for i, s in enumerate(singles)]
         for i in range(n):
             np.testing.assert_array_equal(obs_v[i], first[i][0])
-            for k, v in first[i][1]["episode"].items():
-                np.testing.assert_array_equal(info_v["episode"][k][i], v)
+            for k, v in first[i][1]["episode_params"].items():
+                np.testing.assert_array_equal(info_v["episode_params"][k][i], v)
         for t in range(steps):
             obs_v, rew_v, term_v, trunc_v, info_v = vec.step(actions[t])
             for i, s in enumerate(singles):
@@ -327,7 +327,7 @@ def test_controllers_read_the_nominal_config():
     env = gym.make(WHEELS, **ALL_ON)
     _, info = env.reset(seed=9)
     cfg = env.unwrapped.config
-    assert not np.allclose(info["episode"]["inertia"], cfg.inertia_matrix)  # drawn
+    assert not np.allclose(info["episode_params"]["inertia"], cfg.inertia_matrix)  # drawn
     np.testing.assert_array_equal(cfg.inertia_matrix, np.diag([40.0, 20.0, 30.0]))  # nominal, unchanged
 
 

@@ -43,10 +43,35 @@ def test_env_checkers_pass_with_warnings_as_errors():
         sb3_check_env(gym.make(ROBUST), warn=True)
 
 
-def test_vector_env_equals_single_envs_with_everything_on():
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_vector_env_equals_single_envs_with_everything_on(mode):
+    """Also ``info["episode_params"]`` (the drawn plant) on every autoreset, as the single env's reset."""
     kw = dict(fault_probability=0.5, fault_time=(0.0, 2.0), history_length=1, star_tracker_dropout=0.1)
     kw.update(initial_angle=(0.0, 0.01), success_angle=0.05, success_rate=0.02, hold_time=0.4, max_rate=0.5)
-    run_against_single_envs(ROBUST, AutoresetMode.SAME_STEP, n=3, steps=60, extra=KEYS, **kw)
+    run_against_single_envs(ROBUST, mode, n=3, steps=60, extra=KEYS, **kw)
+
+
+@pytest.mark.parametrize("vectorization_mode", ["sync", "vector_entry_point"])
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_record_episode_statistics_owns_the_episode_key(vectorization_mode, mode):
+    """The drawn plant is ``info["episode_params"]``: ``info["episode"]`` is the episode statistics
+    of Gymnasium's ``RecordEpisodeStatistics`` (which raises if a step's info already holds it, as
+    SyncVectorEnv's does after an autoreset) and of SB3's ``Monitor``."""
+    single = gym.wrappers.RecordEpisodeStatistics(gym.make(ROBUST, max_episode_steps=3))
+    assert "episode" not in single.reset(seed=0)[1] and "episode_params" in single.reset()[1]
+    kw = {"vector_kwargs": {"autoreset_mode": mode}} if vectorization_mode == "sync" else {"autoreset_mode": mode}
+    if vectorization_mode == "vector_entry_point":
+        kw["info_mode"] = "full"
+    env = gym.make_vec(ROBUST, num_envs=2, vectorization_mode=vectorization_mode, max_episode_steps=3, **kw)
+    env = gym.wrappers.vector.RecordEpisodeStatistics(env)
+    env.reset(seed=[0, None])
+    lengths = []
+    for _ in range(8):
+        _, _, _, _, info = env.step(np.zeros((2, 3), np.float32))
+        if "episode" in info:
+            lengths += info["episode"]["l"][info["_episode"]].tolist()
+    assert lengths == [3] * len(lengths) and len(lengths) >= 4
+    env.close()
 
 
 def test_failed_wheel_delivers_exactly_zero_from_t_f_on():

@@ -161,7 +161,7 @@ def test_disturbance_v2_adds_the_orbit_periodic_terms():
     assert sc.config["disturbance_periodic_1"] == (0.05, 0.05) and sc.config["disturbance_periodic_2"] == (0.05, 0.05)
     env = sc.make_env()
     _, info = env.reset(seed=sc.seed, options=sc.reset_options())
-    ep = info["episode"]
+    ep = info["episode_params"]
     assert np.linalg.norm(ep["disturbance_periodic_1"]) == pytest.approx(0.05)  # |c_1|, random direction
     assert np.allclose(ep["disturbance_body"], 0.0)  # the bias is the fixed disturbance_body_bias
 

@@ -158,14 +158,24 @@ def test_robust_env_nested_reset_info_and_history():
     ref = DummyVecEnv([lambda: gym.make(sc_attitude_env.ENV_IDS[3], **kw) for _ in range(n)])
     ours.seed(11), ref.seed(11)
     np.testing.assert_array_equal(ours.reset(), ref.reset())
-    for a, b in zip(ours.reset_infos, ref.reset_infos):
-        assert a["episode"].keys() == b["episode"].keys()
-        for k in b["episode"]:
-            np.testing.assert_array_equal(a["episode"][k], b["episode"][k], err_msg=k)
-    for _ in range(7):  # through an autoreset
+    _assert_nested_infos_equal(ours.reset_infos, ref.reset_infos)
+    for _ in range(7):  # through an autoreset: reset_infos hold the new episodes' drawn plants too
         act = np.full((n, 3), 0.5, np.float32)
-        o1, r1, d1, _ = ours.step(act)
-        o2, r2, d2, _ = ref.step(act)
+        o1, r1, d1, i1 = ours.step(act)
+        o2, r2, d2, i2 = ref.step(act)
         np.testing.assert_array_equal(o1, o2)
         np.testing.assert_array_equal(r1, r2)
         np.testing.assert_array_equal(d1, d2)
+        _assert_nested_infos_equal(i1, i2)
+        _assert_nested_infos_equal(ours.reset_infos, ref.reset_infos)
+
+
+def _assert_nested_infos_equal(a: list[dict], b: list[dict]) -> None:
+    assert len(a) == len(b)
+    for ia, ib in zip(a, b):
+        assert ia.keys() == ib.keys()
+        for k in ib:
+            if isinstance(ib[k], dict):
+                _assert_nested_infos_equal([ia[k]], [ib[k]])
+            else:
+                np.testing.assert_array_equal(ia[k], ib[k], err_msg=k)

@@ -13,6 +13,7 @@ from gymnasium.vector import AutoresetMode
 
 import sc_attitude_env
 from sc_attitude_env.envs import kernel as K
+from sc_attitude_env.envs.attitude import EPISODE_PARAMS_KEY as EPISODE_PARAMS
 from sc_attitude_env.envs.vector import AttitudeVectorEnv, InfoMode, OrbitalVectorEnv, ReorientVectorEnv
 
 REORIENT, ORBITAL = sc_attitude_env.ENV_IDS[:2]
@@ -63,12 +64,19 @@ def mixed_actions(rng: np.random.Generator, steps: int, n: int, block: int = 6) 
 def assert_info_row(vinfo: dict, i: int, info: dict, extra: tuple[str, ...] = ()) -> None:
     """Row ``i`` of the vector env's full info equals the single env's ``info`` (the core keys and
     the config's effects' ``extra`` keys)."""
-    assert set(info) - {"episode"} == set(INFO_KEYS + extra)
+    assert set(info) - {EPISODE_PARAMS} == set(INFO_KEYS + extra)
     for k in INFO_KEYS + extra:
         assert vinfo["_" + k][i], k
         np.testing.assert_array_equal(vinfo[k][i], info[k], err_msg=k)
-    for k, v in (info.get("episode", {}) if "episode" in vinfo else {}).items():  # drawn at reset
-        np.testing.assert_array_equal(vinfo["episode"][k][i], v, err_msg=k)
+    if EPISODE_PARAMS in info:  # drawn at reset, also at autoresets (as SyncVectorEnv batches reset infos)
+        assert vinfo["_" + EPISODE_PARAMS][i]
+        params = vinfo[EPISODE_PARAMS]
+        assert set(params) == set(info[EPISODE_PARAMS]) | {"_" + k for k in info[EPISODE_PARAMS]}
+        for k, v in info[EPISODE_PARAMS].items():
+            assert params["_" + k][i], k
+            np.testing.assert_array_equal(params[k][i], v, err_msg=k)
+    elif EPISODE_PARAMS in vinfo:
+        assert not vinfo["_" + EPISODE_PARAMS][i]
 
 
 def run_against_single_envs(

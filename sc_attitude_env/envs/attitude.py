@@ -142,8 +142,15 @@ def make_info(row: np.ndarray, status: int, extra: tuple[tuple[str, slice], ...]
     return info
 
 
+EPISODE_PARAMS_KEY = "episode_params"
+"""The reset ``info`` key of the per-episode parameters (:func:`episode_info`). Not ``"episode"``:
+that key is reserved for episode statistics by Gymnasium's ``RecordEpisodeStatistics`` (which
+raises if a step's info already holds it, as SyncVectorEnv's does after a same-step autoreset)
+and by SB3's ``Monitor`` / ``VecMonitor`` and the loops that read them."""
+
+
 def reports_episode(cfg: AttitudeConfig) -> bool:
-    """Whether ``cfg`` draws or adds per-episode parameters (then ``info["episode"]`` at reset)."""
+    """Whether ``cfg`` draws or adds per-episode parameters (then ``info["episode_params"]`` at reset)."""
     return cfg.n_wheels > 0 or cfg.has_disturbance or cfg.has_uncertainty
 
 
@@ -382,7 +389,7 @@ class AttitudeEnv(gym.Env):
         self._ever_reset = True
         info = make_info(self._state[0], K.RUNNING, self._info_extra)
         if self._reports_episode:  # the values drawn for this episode (controllers see the nominal config)
-            info["episode"] = episode_info(self.config, self._episode[0])
+            info[EPISODE_PARAMS_KEY] = episode_info(self.config, self._episode[0])
         return self._obs[0].copy(), info
 
     def step(self, action):
@@ -477,7 +484,7 @@ class ReorientWheelsEnv(AttitudeEnv):
     Reorient-v0's keys (``torque`` is the wheels' reaction ``-A u`` on the body [N m], ``fuel`` its
     integral ``int sum|M_i| dt``), plus ``wheel_momentum`` ``h`` [N m s] (absolute axial momenta),
     ``wheel_speed`` ``Omega`` [rad/s] and ``angular_momentum`` ``S(L)^T (J w + A h)`` [N m s,
-    inertial components: constant here, no external torque]. At reset ``info["episode"]`` holds
+    inertial components: constant here, no external torque]. At reset ``info["episode_params"]`` holds
     the episode's parameters (inertia, motor authority, wheel axes and capacity).
 
     ## Reward, starting state, episode end, arguments
@@ -527,7 +534,7 @@ class RobustEnv(AttitudeEnv):
     failure, 500 steps of 0.2 s) with every effect below switched on. Each number is a field of
     :class:`~sc_attitude_env.envs.config.AttitudeConfig` and a ``gym.make`` keyword (e.g.
     ``gym.make("ScAttitude/Robust-v0", fault_probability=0.0)``); the controller sees only the
-    nominal config (``env.unwrapped.config``), the drawn values are in ``info["episode"]`` at reset.
+    nominal config (``env.unwrapped.config``), the drawn values are in ``info["episode_params"]`` at reset.
 
     Effects (default; fields; source of the numbers):
 

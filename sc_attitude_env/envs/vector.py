@@ -30,6 +30,7 @@ from sc_attitude_env.core.validation import real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.attitude import (
     ACTION_SPACE,
+    EPISODE_PARAMS_KEY,
     REORIENT_WHEELS_CONFIG,
     ROBUST_CONFIG,
     build_config,
@@ -346,6 +347,8 @@ class AttitudeVectorEnv(VectorEnv):
         self._ready = False  # all sub-envs reset at least once
         # FULL info with copy: info holds views of the state array, so each step writes a fresh one
         self._fresh_state = self.info_mode is InfoMode.FULL and self.copy
+        # FULL info of a config with per-episode parameters: info["episode_params"] where sub-envs reset
+        self._reports_episode = self.info_mode is InfoMode.FULL and reports_episode(self.config)
         self._all_true = _read_only(np.ones(n, dtype=np.bool_))  # the masks of every step's info
         self._pool_state = _Recycled(self._state)
         self._pool_obs = _Recycled(self._obs)
@@ -450,16 +453,31 @@ class AttitudeVectorEnv(VectorEnv):
         self._autoreset[rows] = False
         self._was_reset[rows] = True
         self._ready = bool(self._was_reset.all())
-        mask = np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask
-        info = _batched_info(self._state, self._status, self.info_mode, _read_only(mask), self._info_fields)
-        if self.info_mode is InfoMode.FULL and reports_episode(self.config):
-            info["episode"], info["_episode"] = episode_info(self.config, self._episode), _read_only(mask.copy())
+        mask = _read_only(np.ones(self.num_envs, dtype=np.bool_) if mask is None else mask)
+        info = _batched_info(self._state, self._status, self.info_mode, mask, self._info_fields)
+        if self._reports_episode:
+            self._add_episode_params(info, None, mask)
         return (self._obs.copy() if self.copy else self._obs), info
+
+    def _add_episode_params(self, info: dict[str, Any], rows: np.ndarray | None, mask: np.ndarray) -> None:
+        """``info["episode_params"]``: the per-episode parameters of the sub-envs just reset (``mask``;
+        ``rows`` their numbers, None for all rows' current values), a nested dict with a mask per key,
+        as Gymnasium's vector envs batch the single env's reset info."""
+        if rows is None:
+            params = episode_info(self.config, self._episode)
+        else:  # zeros in the rows not reset, as in Gymnasium's batched infos
+            params = {}
+            for key, value in episode_info(self.config, self._episode[rows]).items():
+                params[key] = np.zeros((self.num_envs,) + value.shape[1:], dtype=value.dtype)
+                params[key][rows] = value
+        for key in list(params):
+            params["_" + key] = mask
+        info[EPISODE_PARAMS_KEY], info["_" + EPISODE_PARAMS_KEY] = params, mask
 
     def episode_params(self) -> dict[str, np.ndarray]:
         """The per-episode parameters each sub-env currently runs with, batched (copies; see
         :func:`sc_attitude_env.envs.attitude.episode_info`): what the single env reports in
-        ``info["episode"]`` at its reset, also after autoresets."""
+        ``info["episode_params"]`` at its reset, also after autoresets."""
         return episode_info(self.config, self._episode)
 
     # -- step ------------------------------------------------------------------------------------
@@ -575,6 +593,12 @@ class AttitudeVectorEnv(VectorEnv):
         if final_obs is not None:
             info["final_obs"], info["_final_obs"] = final_obs, _read_only(done)
             info["final_info"], info["_final_info"] = final_info, ended
+            if self._reports_episode:  # the new episodes' parameters, as the single env's reset info
+                self._add_episode_params(info, rows, ended)
+        elif pending is not None and self._reports_episode:
+            reset = np.zeros(n, dtype=np.bool_)
+            reset[pending] = True
+            self._add_episode_params(info, pending, _read_only(reset))
         return obs, self._reward, self._term, self._trunc, info
 
     # -- rendering -------------------------------------------------------------------------------
