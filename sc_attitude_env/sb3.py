@@ -160,17 +160,8 @@ class Sb3VecEnv(VecEnv):
         return list(self.venv.render())
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        idx = list(self._get_indices(indices))
-        if attr_name == "np_random":
-            rngs = self.venv.np_random
-            return [rngs[i] for i in idx]
-        if attr_name == "observation_space":
-            value = self.venv.single_observation_space
-        elif attr_name == "action_space":
-            value = self.venv.single_action_space
-        else:
-            value = getattr(self.venv, attr_name)  # AttributeError if absent (has_attr relies on it)
-        return [value for _ in idx]
+        values = self.venv.get_attr(attr_name)  # AttributeError if absent (has_attr relies on it)
+        return [values[i] for i in self._get_indices(indices)]
 
     def _require_all(self, indices: VecEnvIndices, what: str) -> list[int]:
         idx = list(self._get_indices(indices))

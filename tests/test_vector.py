@@ -426,6 +426,35 @@ def test_make_vec_returns_native_class_without_warnings():
     assert ReorientVectorEnv(num_envs=1).render() is None
 
 
+def test_get_attr_call_set_attr_as_sync_vector_env():
+    """``get_attr`` / ``call`` / ``set_attr`` answer as Gymnasium's SyncVectorEnv over single envs."""
+    venv = gym.make_vec(REORIENT, num_envs=3, render_mode="rgb_array")
+    sync = gym.make_vec(REORIENT, num_envs=3, render_mode="rgb_array", vectorization_mode="sync")
+    venv.reset(seed=5), sync.reset(seed=5)
+    for name in ("observation_space", "action_space", "np_random_seed", "render_mode", "metadata"):
+        got, want = venv.get_attr(name), sync.get_attr(name)
+        assert isinstance(got, tuple) and len(got) == 3, name
+        if name == "metadata":
+            assert [m["render_fps"] for m in got] == [m["render_fps"] for m in want]
+        else:
+            assert got == want, name
+    assert [r.random() for r in venv.get_attr("np_random")] == [r.random() for r in sync.get_attr("np_random")]
+    assert venv.get_attr("config") == (venv.config,) * 3 and venv.call("max_episode_steps") == (500,) * 3
+    for a, b in zip(venv.call("render"), sync.call("render")):
+        np.testing.assert_array_equal(a, b)
+    assert venv.call("array_nbytes") == (venv.array_nbytes(),) * 3  # a method: called once, per sub-env
+    with pytest.raises(AttributeError):
+        venv.get_attr("no_such_attribute")
+    venv.set_attr("render_mode", None)
+    assert venv.render_mode is None and venv.call("render") == (None, None, None)
+    venv.set_attr("render_mode", ["rgb_array"] * 3)
+    assert venv.render_mode == "rgb_array"
+    with pytest.raises(ValueError, match="share one value"):
+        venv.set_attr("render_mode", ["rgb_array", None, None])
+    with pytest.raises(ValueError, match="num_envs = 3"):
+        venv.set_attr("render_mode", ["rgb_array"] * 2)
+
+
 @pytest.mark.parametrize(
     "kwargs, match",
     [

@@ -610,6 +610,57 @@ class AttitudeVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded("call reset() before render(): there is no state to draw yet")
         return tuple(render_axes(row[K.Q], row[K.TGT]) for row in self._state)
 
+    # -- SyncVectorEnv's attribute access ------------------------------------------------------
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """The attribute ``name`` of each sub-env, as Gymnasium's ``SyncVectorEnv.get_attr``: a tuple
+        of ``num_envs`` values. ``observation_space`` / ``action_space`` are the single spaces,
+        ``np_random`` / ``np_random_seed`` each sub-env's own; every other attribute is the vector
+        env's, shared by all sub-envs (``config``, ``render_mode``, ``max_episode_steps``, ...).
+        Methods are returned, not called (:meth:`call` calls them)."""
+        if name in ("np_random", "np_random_seed"):
+            return tuple(getattr(self, name))
+        if name in ("observation_space", "action_space"):
+            return (getattr(self, "single_" + name),) * self.num_envs
+        return (getattr(self, name),) * self.num_envs
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Call the method ``name`` "of each sub-env", as ``SyncVectorEnv.call`` (a tuple of
+        ``num_envs`` results; an attribute that is not callable is returned as by :meth:`get_attr`).
+        The sub-envs are rows of one batch: ``"render"`` gives each sub-env's image, any other method
+        is called once on the whole vector env and its result repeated for every sub-env."""
+        if name == "render":
+            frames = self.render()
+            return (None,) * self.num_envs if frames is None else frames
+        values = self.get_attr(name)
+        if not callable(values[0]):
+            return values
+        return (values[0](*args, **kwargs),) * self.num_envs
+
+    def set_attr(self, name: str, values: Any) -> None:
+        """Set the attribute ``name``, as ``SyncVectorEnv.set_attr``: ``values`` is one value for all
+        sub-envs, or a list or tuple of ``num_envs`` values, which must then all be equal (the
+        attribute is the vector env's, shared by the sub-envs); else ``ValueError``."""
+        if not isinstance(values, (list, tuple)):
+            values = [values] * self.num_envs
+        if len(values) != self.num_envs:
+            raise ValueError(
+                f"values must be one value or a list or tuple of num_envs = {self.num_envs} values, got {len(values)}"
+            )
+        first = values[0]
+        for i, v in enumerate(values):
+            same = v is first
+            if not same:
+                try:
+                    same = bool(np.all(v == first))
+                except Exception:
+                    same = False
+            if not same:
+                raise ValueError(
+                    f"set_attr({name!r}): the sub-envs share one value (rows of one batch), got {first!r} for "
+                    f"sub-env 0 and {v!r} for sub-env {i}"
+                )
+        setattr(self, name, first)
+
     def array_nbytes(self) -> int:
         """Bytes of the env's per-sub-env arrays (state, buffers, actions, generator states)."""
         arrays = (
