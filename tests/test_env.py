@@ -417,6 +417,18 @@ def test_render_rgb_array(env_id):
     assert gym.make(env_id).unwrapped.render() is None
 
 
+@pytest.mark.parametrize("control_dt, fps", [(0.2, 5), (0.05, 20), (0.3, 1 / 0.3)])
+def test_render_fps_is_one_frame_per_control_step(control_dt, fps):
+    """``metadata["render_fps"]`` is real time (as Gymnasium's MuJoCo envs, from their dt): video
+    recorders play the frames at that rate."""
+    for env in (
+        gym.make(REORIENT, control_dt=control_dt, render_mode="rgb_array"),
+        gym.make_vec(REORIENT, num_envs=2, control_dt=control_dt),
+    ):
+        assert env.metadata["render_fps"] == pytest.approx(fps) and type(env.metadata["render_fps"]) is type(fps)
+    assert gym.make(REORIENT).unwrapped.metadata["render_modes"] == ["rgb_array"]
+
+
 def test_bad_render_mode():
     # (gym.make would wrap "human" in HumanRendering, so construct the class directly)
     from sc_attitude_env.envs.attitude import ReorientEnv

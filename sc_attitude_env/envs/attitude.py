@@ -66,6 +66,14 @@ def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float3
     return obs.reshape(batch + (cfg.obs_dim,))
 
 
+def render_fps(cfg: AttitudeConfig) -> int | float:
+    """``metadata["render_fps"]``: one frame per control step in real time, ``1 / control_dt`` (an
+    int when whole: 5 at the default 0.2 s), as Gymnasium's MuJoCo envs set it from their ``dt``;
+    video recorders (``RecordVideo``, SB3's ``VecVideoRecorder``) play the frames at that rate."""
+    fps = 1.0 / cfg.control_dt
+    return int(round(fps)) if abs(fps - round(fps)) < 1e-9 * fps else fps
+
+
 def build_config(default: AttitudeConfig, config: AttitudeConfig | dict | None, overrides: dict) -> AttitudeConfig:
     """Resolve ``config=`` and keyword overrides against an env's default config."""
     if isinstance(config, AttitudeConfig):
@@ -306,6 +314,7 @@ class AttitudeEnv(gym.Env):
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
         self.config = build_config(self.default_config, config, overrides)
+        self.metadata = {**type(self).metadata, "render_fps": render_fps(self.config)}
         self.observation_space = observation_space(self.config)
         self.action_space = ACTION_SPACE
         self.obs_layout = observation_layout(self.config)

@@ -37,6 +37,7 @@ from sc_attitude_env.envs.attitude import (
     episode_info,
     info_fields,
     observation_space,
+    render_fps,
     reports_episode,
 )
 from sc_attitude_env.envs.config import AttitudeConfig, Frame
@@ -319,7 +320,11 @@ class AttitudeVectorEnv(VectorEnv):
         self.copy = bool(copy)
         self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
         self.config = build_config(self.default_config, config, overrides)
-        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
+        self.metadata = {
+            **type(self).metadata,
+            "autoreset_mode": self.autoreset_mode,
+            "render_fps": render_fps(self.config),
+        }
         self.single_observation_space = observation_space(self.config)
         self.single_action_space = ACTION_SPACE
         self.observation_space = batch_space(self.single_observation_space, n)
