@@ -507,9 +507,13 @@ def test_returned_arrays_are_never_written_again_and_dropped_ones_are_recycled()
     actions = mixed_actions(np.random.default_rng(4), 12, 6)
     held = [venv.step(a) for a in actions[:6]]
     frozen = copy.deepcopy(held)
-    for a in actions[6:]:
+    for a in actions[6:-1]:
         venv.step(a)
-    venv.reset(options={"reset_mask": np.array([True, False] * 3)})
+    held.append(venv.step(actions[-1]))  # the last step's flags too: the reset below must not clear them
+    frozen.append(copy.deepcopy(held[-1]))
+    done = held[-1][2] | held[-1][3]
+    assert done.any()
+    venv.reset(options={"reset_mask": done})  # Disabled mode's pattern, here after SameStep
     for got, want in zip(held, frozen):
         for k in range(4):
             np.testing.assert_array_equal(got[k], want[k])

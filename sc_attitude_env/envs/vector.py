@@ -450,8 +450,9 @@ class AttitudeVectorEnv(VectorEnv):
         if seeded:
             self._new_generators(np.array(seeded), [seeds[i] for i in seeded])
         self._ensure_generators(rows)
-        if self.copy:  # arrays returned earlier (obs, info views of the state) must not change
+        if self.copy:  # arrays returned earlier (obs, flags, info views of the state) must not change
             self._state, self._obs = self._state.copy(order="K"), self._obs.copy()  # (K: column-major kept)
+            self._term, self._trunc = self._term.copy(), self._trunc.copy()  # the last step's, cleared below
         K.reset_rows(self._state, self._episode, rows, self._pcg, self._params, ov, self._obs, self._status, self._spec)
         self._term[rows] = False
         self._trunc[rows] = False
