@@ -42,7 +42,7 @@ def _info_rows(info: dict[str, Any], n: int) -> list[dict[str, Any]]:
         return [{} for _ in range(n)]
     cols = [_column(info[k], n) for k in keys]
     rows = [dict(zip(keys, values)) for values in zip(*cols)]
-    for k in keys:  # a nested dict (Robust-v0's reset ``episode``): only the rows it was given for
+    for k in keys:  # a nested dict (Robust-v0's reset ``episode_params``): only the rows it was given for
         if isinstance(info[k], dict) and f"_{k}" in info:
             for i in np.flatnonzero(~np.asarray(info[f"_{k}"], dtype=bool)):
                 del rows[i][k]

@@ -151,7 +151,7 @@ def test_core_library_does_not_import_sb3():
 
 
 def test_robust_env_nested_reset_info_and_history():
-    """Robust-v0's reset info holds a nested dict (``episode``: the drawn plant): one per sub-env,
+    """Robust-v0's reset info holds a nested dict (``episode_params``: the drawn plant): one per sub-env,
     equal to the single env's; observations (with history) equal DummyVecEnv's."""
     n, kw = 3, dict(history_length=2, max_episode_steps=5)
     ours = Sb3VecEnv(sc_attitude_env.ENV_IDS[3], n_envs=n, **kw)

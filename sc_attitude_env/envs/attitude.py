@@ -295,8 +295,9 @@ class AttitudeEnv(gym.Env):
     (failed actuator, or -1; ``t_f`` [s], or inf); with wheels ``wheel_momentum``,
     ``wheel_speed`` and ``angular_momentum`` (see :class:`ReorientWheelsEnv`); with disturbances
     ``disturbance_torque`` (3,) [N m, body axes] (:data:`EFFECT_INFO_KEYS`). With wheels,
-    disturbances or drawn parameters the ``info`` of ``reset`` also holds ``episode``, the
-    episode's parameters (:func:`episode_info`).
+    disturbances or drawn parameters the ``info`` of ``reset`` also holds ``episode_params``, the
+    episode's parameters (:func:`episode_info`; not ``episode``, the key of Gymnasium's and SB3's
+    episode statistics).
 
     ## Arguments
     ``gym.make(id, render_mode=None, config=None, **overrides)``: any field of
@@ -381,7 +382,7 @@ class AttitudeEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """``(obs, info)``: ``obs`` (n,) float32, ``info`` as in the class docstring ("Info"), with
-        ``episode`` when the config draws or adds per-episode parameters. ``seed``: None or an
+        ``episode_params`` when the config draws or adds per-episode parameters. ``seed``: None or an
         integer >= 0; ``options``: ``attitude``, ``target``, ``rate``, ``relative_rate`` ("Starting
         state")."""
         seed = seed_value(seed)
@@ -580,7 +581,7 @@ class RobustEnv(AttitudeEnv):
     ## Info
     ReorientWheels-v0's keys (the truth), plus ``disturbance_torque`` (3,) [N m, body axes],
     ``measured_attitude``, ``measured_rate`` [rad/s], ``gyro_bias`` [rad/s] and ``fault``
-    (failed wheel or -1, ``t_f`` [s] or inf); at reset ``info["episode"]`` with the drawn
+    (failed wheel or -1, ``t_f`` [s] or inf); at reset ``info["episode_params"]`` with the drawn
     parameters (:func:`episode_info`: inertia, motor authority, misaligned wheel axes and
     capacity, disturbance amplitudes and phases).
 

@@ -60,11 +60,11 @@ class InfoMode(str, Enum):
     """The single env's keys (``attitude``, ``rate``, ``target``, ``error_angle``,
     ``relative_rate_norm``, ``torque``, ``time``, ``fuel``, ``is_success``, ``is_failure``, and
     the effects' keys of :func:`~sc_attitude_env.envs.attitude.effect_info_fields`), batched, and
-    at reset ``episode`` (:func:`~sc_attitude_env.envs.attitude.episode_info`) when the config
-    draws per-episode parameters. They are views of the state array of that step: each step
-    writes its new states to a fresh array (160 bytes per sub-env for the v0 ids) instead of
-    overwriting the previous one. 5-30 % lower throughput than ``minimal`` at N = 8192 in the
-    README's runs of ``python benchmarks/bench_vector.py``."""
+    at reset and on autoresets ``episode_params`` (:func:`~sc_attitude_env.envs.attitude.episode_info`,
+    for the sub-envs reset) when the config draws per-episode parameters. They are views of the
+    state array of that step: each step writes its new states to a fresh array (160 bytes per
+    sub-env for the v0 ids) instead of overwriting the previous one. 5-30 % lower throughput than
+    ``minimal`` at N = 8192 in the README's runs of ``python benchmarks/bench_vector.py``."""
 
 
 def _batched_info(
