@@ -214,6 +214,20 @@ def test_np_random_includes_the_steps_draws():
     np.testing.assert_array_equal(env.reset()[0], venv.reset()[0][0])  # unseeded reset continues the stream
 
 
+def test_setting_np_random_mid_episode_drives_the_steps_draws():
+    """Gymnasium's ``env.np_random = rng`` mid-episode: the steps' noise continues from ``rng``."""
+    kw, zero = dict(gyro_arw=1e-3), np.zeros(3, np.float32)
+    envs = [gym.make(REORIENT, **kw) for _ in range(3)]
+    for env, seed in zip(envs, (5, 6, 5)):
+        env.reset(seed=9)
+        env.step(zero)
+        env.unwrapped.np_random = np.random.default_rng(seed)
+    a, b, c = (env.step(zero)[0] for env in envs)
+    assert not np.array_equal(a, b) and np.array_equal(a, c)
+    with pytest.raises(ValueError, match="PCG64"):
+        envs[0].unwrapped.np_random = np.random.Generator(np.random.MT19937(0))
+
+
 # --- zero noise, history, single = vector --------------------------------------------------------------
 
 

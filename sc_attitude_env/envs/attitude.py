@@ -351,6 +351,9 @@ class AttitudeEnv(gym.Env):
 
     @np_random.setter
     def np_random(self, value: np.random.Generator) -> None:
+        """Gymnasium's ``env.np_random = rng``: the next reset and the steps' draws (sensor noise) come
+        from ``rng`` (a PCG64 ``Generator``, as Gymnasium's seeding makes; ``ValueError`` otherwise)."""
+        self._pcg[0] = pcg_state(value)
         gym.Env.np_random.fset(self, value)
         self._pcg_ahead = False
 
