@@ -67,6 +67,21 @@ def test_env_checkers_pass_with_warnings_as_errors(env_id, render_mode):
         env.close()
 
 
+@pytest.mark.parametrize("env_id", sc_attitude_env.ENV_IDS)
+def test_entry_point_classes_are_exported(env_id):
+    """Every registered id's single and vector env class is in its module's ``__all__`` (so in the
+    API docs and ``from ... import *``), the single env's also in ``sc_attitude_env.envs``."""
+    import sc_attitude_env.envs as envs
+    from sc_attitude_env.envs import attitude, vector
+
+    spec = gym.spec(env_id)
+    single = spec.entry_point.split(":")[1]
+    vec = spec.vector_entry_point.split(":")[1]
+    assert single in attitude.__all__ and single in envs.__all__
+    assert getattr(envs, single) is getattr(attitude, single)
+    assert vec in vector.__all__
+
+
 @IDS
 def test_spaces(env_id):
     env = gym.make(env_id)

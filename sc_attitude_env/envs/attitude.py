@@ -22,6 +22,20 @@ from sc_attitude_env.envs.render import render_axes
 from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector
 from sc_attitude_env.envs.rng import PCG_DIM, pcg_state, set_pcg_state
 
+__all__ = [
+    "AttitudeEnv",
+    "ReorientEnv",
+    "OrbitalEnv",
+    "ReorientWheelsEnv",
+    "RobustEnv",
+    "REORIENT_WHEELS_CONFIG",
+    "ROBUST_CONFIG",
+    "EPISODE_PARAMS_KEY",
+    "ACTION_SPACE",
+    "observation_space",
+    "observe",
+]
+
 _ROW0 = np.zeros(1, dtype=np.intp)
 
 

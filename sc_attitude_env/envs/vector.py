@@ -46,7 +46,14 @@ from sc_attitude_env.envs.render import render_axes
 from sc_attitude_env.envs.reset import NO_OPTIONS, options_vector
 from sc_attitude_env.envs.rng import PCG_DIM, pcg_state, set_pcg_state
 
-__all__ = ["InfoMode", "AttitudeVectorEnv", "ReorientVectorEnv", "OrbitalVectorEnv"]
+__all__ = [
+    "InfoMode",
+    "AttitudeVectorEnv",
+    "ReorientVectorEnv",
+    "ReorientWheelsVectorEnv",
+    "OrbitalVectorEnv",
+    "RobustVectorEnv",
+]
 
 
 class InfoMode(str, Enum):
