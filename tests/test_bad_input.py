@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -140,6 +141,34 @@ CONFIG = [
     ({"frame": "lvlh"}, "frame"),
     ({"frame": 1}, "frame"),
     ({"obs_mode": "raw"}, "obs_mode"),
+    # integers beyond float64 are not an OverflowError
+    ({"control_dt": 10**400}, "control_dt"),
+    ({"hold_time": -(10**400)}, "hold_time"),
+    # counts and buffer lengths have an upper bound (the kernel's loops and row sizes)
+    ({"n_substeps": 2**63}, "n_substeps"),  # was cast to int64 in the kernel: no integration at all
+    ({"n_substeps": 1e308}, "n_substeps"),
+    ({"star_tracker_period": 10**7}, "star_tracker_period"),
+    ({"actuator_delay": 10**6}, "actuator_delay"),  # a 24 MB state row per sub-env
+    ({"actuator_delay": 1e308}, "actuator_delay"),  # was an OverflowError in gym.make
+    ({"history_length": 10**6}, "history_length"),
+    ({"history_length": 1e308}, "history_length"),  # was "Maximum allowed dimension exceeded"
+    # quantities the physics divides by, and constants derived from several fields, stay finite
+    ({"inertia": (5e-324,) * 3}, "inertia"),  # J^-1 overflows
+    ({"control_dt": 5e-324}, "control_dt"),
+    ({"orbit_radius": 1e308}, "orbit_radius"),  # R^3 overflowed: OverflowError in gym.make
+    ({"orbit_radius": 1e308, "frame": "orbital"}, "orbit_radius"),
+    ({"max_torque": (1e308,) * 3}, "max_torque"),  # info["fuel"] became inf
+    ({"reward_torque": 1e308}, "reward_torque"),  # NaN reward
+    ({"reward_angle": 1e308}, "reward_angle"),  # -inf reward
+    ({"reward_failure": 1e308, "reward_success": 1e308}, "reward_failure"),
+    ({"wheels": "orthogonal", "wheel_inertia": 5e-324}, "wheel_inertia"),  # NaN wheel speeds
+    ({"wheels": "orthogonal", "wheel_inertia": 1e308}, "wheel_inertia"),  # capacity overflows
+    ({"wheels": "orthogonal", "wheel_max_speed": 5e-324}, "wheel_max_speed"),
+    ({"wheels": "orthogonal", "wheel_friction_speed": 5e-324}, "wheel_friction_speed"),
+    ({"wheels": "orthogonal", "wheel_inertia": 1e-200, "wheel_max_speed": 1e-200}, "wheel_max_speed"),
+    ({"gyro_arw": 1e308}, "gyro_arw"),  # NaN measured rate
+    ({"gyro_rrw": 1e308}, "gyro_rrw"),  # NaN gyro bias
+    ({"gyro_arw": 1e10, "control_dt": 1e-300, "n_substeps": 1}, "control_dt"),  # sigma^2 / dt overflows
 ]
 
 
@@ -164,6 +193,15 @@ def test_valid_extremes_still_accepted():
     AttitudeConfig(frame="orbital", mu=4.9048695e12, orbit_radius=1.8e6)  # the Moon: any radius > 0
     AttitudeConfig(control_dt=np.float32(0.1), n_substeps=np.int64(2), max_torque=np.array([1, 2, 3]))
     AttitudeConfig(n_substeps=2.0, inertia=[40, 20, 30], target=np.array([1, 0, 0, 0]))
+    AttitudeConfig(n_substeps=1_000_000, star_tracker_period=1_000_000, actuator_delay=1000, history_length=1000)
+    AttitudeConfig(control_dt=1e-300, max_torque=(1e300,) * 3, reward_angle=1e300, reward_torque=1e300)
+    AttitudeConfig(wheels="pyramid", wheel_inertia=1e-300, wheel_friction_speed=1e-300, gyro_arw=1e100)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow warning from the checks
+        J = AttitudeConfig(inertia=(1e308,) * 3).inertia_matrix
+    assert J[0, 0] == 1e308
+    J = np.array([[40.0, 1.0, 0.5], [1.0, 20.0, 0.25], [0.5, 0.25, 30.0]])  # kept as given: exactly symmetric
+    assert AttitudeConfig(inertia=J).inertia_matrix.tobytes() == J.tobytes()
 
 
 @pytest.mark.parametrize(

@@ -23,6 +23,7 @@ from sc_attitude_env.envs.config import (
 )
 
 NAN, INF = float("nan"), float("inf")
+DT_RANGE = r"control_dt must be a finite number > 0 \[s\] with a finite reciprocal \(>= 5.56e-309\)"
 
 
 def test_defaults():
@@ -121,14 +122,14 @@ def test_make_config_and_replace():
         ("control_dt", -0.2, "control_dt"),
         ("control_dt", NAN, "control_dt"),
         ("control_dt", INF, "control_dt"),
-        ("control_dt", "fast", "control_dt must be a finite number > 0, got .fast."),
-        ("control_dt", True, "control_dt must be a finite number > 0, got True"),
-        ("n_substeps", 0, "n_substeps must be an integer >= 1"),
+        ("control_dt", "fast", DT_RANGE + ", got .fast."),
+        ("control_dt", True, DT_RANGE + ", got True"),
+        ("n_substeps", 0, "n_substeps must be an integer in .1, 1000000."),
         ("n_substeps", 2.5, "n_substeps must be an integer"),
         ("n_substeps", -1, "n_substeps"),
         ("hold_time", -1.0, "hold_time must be a finite number >= 0"),
         # orbit
-        ("orbit_radius", 0.0, "orbit_radius must be a finite number > 0"),
+        ("orbit_radius", 0.0, "orbit_radius must be a finite number in .0, 2.8219e.102. .m."),
         ("orbit_radius", -7e6, "orbit_radius"),
         ("orbit_radius", NAN, "orbit_radius"),
         ("mu", 0.0, "mu must be"),

@@ -245,3 +245,51 @@ def test_random_quaternion_uses_only_the_generator():
     assert a.shape == (2, 3, 4)
     np.testing.assert_array_equal(a, b)
     assert Q.random_quaternion(np.random.default_rng(7)).shape == (4,)
+
+
+ZERO, NANQ = np.zeros(4), np.array([1.0, np.nan, 0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda: Q.dcm(ZERO), "q"),
+        (lambda: Q.dcm(NANQ), "q"),
+        (lambda: Q.dcm(np.ones(3)), "q"),  # was an IndexError
+        (lambda: Q.quat_normalize(ZERO), "q"),
+        (lambda: Q.quat_normalize([1.0, 0.0, np.inf, 0.0]), "q"),
+        (lambda: Q.quat_normalize(np.ones(3)), "q"),  # was divided as a 3-vector
+        (lambda: Q.error_angle(ZERO, Q.IDENTITY), "q"),
+        (lambda: Q.error_angle(Q.IDENTITY, NANQ), "target"),
+        (lambda: Q.quat_to_axis_angle(ZERO), "q"),
+        (lambda: Q.quat_to_axis_angle(NANQ), "q"),  # was axis (1, 0, 0), angle NaN
+        (lambda: Q.quat_to_krylov(ZERO), "q"),
+        (lambda: Q.quat_to_krylov(np.stack([Q.IDENTITY, NANQ])), "q"),
+        (lambda: Q.axis_angle_to_quat(np.zeros(3), 1.0), "axis"),
+        (lambda: Q.axis_angle_to_quat([np.nan, 0.0, 1.0], 1.0), "axis"),
+        (lambda: Q.axis_angle_to_quat(np.ones(2), 1.0), "axis"),  # was a quaternion of 3 entries
+        (lambda: Q.axis_angle_to_quat(np.ones(3), np.inf), "angle"),
+        (lambda: Q.axis_angle_to_quat(np.ones(3), "1"), "angle"),
+        (lambda: Q.krylov_to_quat(["0.1", "0.2", "0.3"]), "Krylov angles"),  # strings were parsed
+        (lambda: Q.krylov_to_quat([True, False, False]), "Krylov angles"),
+    ],
+)
+def test_attitude_conversions_reject_zero_and_non_finite_quaternions(call, name):
+    """Functions that read a quaternion as an attitude raise a ValueError naming the argument
+    instead of returning NaN (or a RuntimeWarning and NaN for a zero quaternion)."""
+    with np.errstate(all="raise"):  # no NaN produced on the way to the error
+        with pytest.raises(ValueError, match=name):
+            call()
+
+
+def test_attitude_conversions_keep_their_numbers():
+    """Validation does not change a result: the same float64 operations as the bare formulas."""
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(50, 4))
+    n = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    assert Q.quat_normalize(q).tobytes() == n.tobytes()
+    axis = rng.normal(size=(50, 3))
+    angle = rng.uniform(0, 3, 50)
+    half = 0.5 * angle[:, None]
+    ref = np.concatenate([np.cos(half), np.sin(half) * (axis / np.linalg.norm(axis, axis=-1, keepdims=True))], -1)
+    assert Q.axis_angle_to_quat(axis, angle).tobytes() == ref.tobytes()

@@ -14,6 +14,12 @@ Conventions, stated once for the whole package (``docs/SPEC.md`` section 1; Volo
 
 Every function accepts arrays with arbitrary leading batch axes: a quaternion is ``(..., 4)``, a
 vector ``(..., 3)``, a matrix ``(..., 3, 3)``. Nothing here imports gymnasium or torch.
+
+The functions that read a quaternion as an attitude (:func:`quat_normalize`, :func:`dcm`,
+:func:`error_angle`, :func:`quat_to_axis_angle`, :func:`quat_to_krylov`) validate it with
+:func:`as_quaternion`: a wrong shape, a non-finite entry or a (near-)zero norm raises
+``ValueError`` naming the argument, never a NaN. The algebra (:func:`quat_mul`, :func:`quat_conj`,
+:func:`quat_canonical`, :func:`bmat`, :func:`error_quaternion`) takes any quaternion as it is.
 """
 
 from __future__ import annotations
@@ -96,10 +102,9 @@ def quat_conj(q: ArrayLike) -> NDArray[np.float64]:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_normalize(q: ArrayLike) -> NDArray[np.float64]:
-    """``q / |q|`` (no validation; see :func:`as_quaternion`)."""
-    q = np.asarray(q, dtype=np.float64)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+def quat_normalize(q: ArrayLike, name: str = "q") -> NDArray[np.float64]:
+    """``q / |q|``; ``ValueError`` naming ``name`` for a zero or non-finite ``q`` (:func:`as_quaternion`)."""
+    return as_quaternion(q, name)
 
 
 def quat_canonical(q: ArrayLike) -> NDArray[np.float64]:
@@ -118,7 +123,7 @@ def skew(v: ArrayLike) -> NDArray[np.float64]:
 
 def dcm(q: ArrayLike) -> NDArray[np.float64]:
     """Direction-cosine matrix ``S(L) = I3 - 2 l0 [l x] + 2 [l x]^2`` (reference -> body), ``(..., 3, 3)``."""
-    q = quat_normalize(q)
+    q = as_quaternion(q, "q")
     lx = skew(q[..., 1:])
     return np.eye(3) - 2.0 * q[..., 0, None, None] * lx + 2.0 * lx @ lx
 
@@ -141,8 +146,8 @@ def error_quaternion(q: ArrayLike, target: ArrayLike) -> NDArray[np.float64]:
 
 def error_angle(q: ArrayLike, target: ArrayLike) -> NDArray[np.float64]:
     """Rotation angle [rad] in ``[0, pi]`` between two attitudes; ``L`` and ``-L`` count as equal."""
-    q = quat_normalize(q)
-    target = quat_normalize(target)
+    q = as_quaternion(q, "q")
+    target = as_quaternion(target, "target")
     c = np.abs(np.sum(q * target, axis=-1))
     # 2*atan2(|vec|, |scalar|) is accurate near 0 where 2*acos(c) loses half the digits.
     d = error_quaternion(q, target)
@@ -150,10 +155,22 @@ def error_angle(q: ArrayLike, target: ArrayLike) -> NDArray[np.float64]:
 
 
 def axis_angle_to_quat(axis: ArrayLike, angle: ArrayLike) -> NDArray[np.float64]:
-    """Quaternion of a rotation by ``angle`` [rad] about the unit ``axis`` ``(..., 3)``."""
-    axis = np.asarray(axis, dtype=np.float64)
-    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
-    half = 0.5 * np.asarray(angle, dtype=np.float64)[..., None]
+    """Quaternion of a rotation by ``angle`` [rad] about ``axis`` ``(..., 3)`` (normalised here).
+
+    ``ValueError`` naming ``axis`` or ``angle`` for a wrong shape, non-finite entries or a zero axis.
+    """
+    axis = float_array(axis, "axis", "real numbers (..., 3)")
+    if axis.shape[-1:] != (3,):
+        raise ValueError(f"axis must have shape (..., 3), got {axis.shape}")
+    with np.errstate(over="ignore"):
+        norm = np.linalg.norm(axis, axis=-1, keepdims=True)
+    if not (np.all(np.isfinite(axis)) and np.all(np.isfinite(norm)) and np.all(norm > 0.0)):
+        raise ValueError(f"axis must be finite and non-zero (a rotation axis), got {axis.tolist()}")
+    axis = axis / norm
+    angle = float_array(angle, "angle", "real numbers [rad]")
+    if not np.all(np.isfinite(angle)):
+        raise ValueError(f"angle must be finite [rad], got {angle.tolist()}")
+    half = 0.5 * angle[..., None]
     return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
 
 
@@ -162,7 +179,7 @@ def quat_to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.fl
 
     For a zero rotation the axis is ``(1, 0, 0)``.
     """
-    q = quat_canonical(quat_normalize(q))
+    q = quat_canonical(as_quaternion(q, "q"))
     vec = q[..., 1:]
     s = np.linalg.norm(vec, axis=-1)
     angle = 2.0 * np.arctan2(s, q[..., 0])
@@ -173,10 +190,7 @@ def quat_to_axis_angle(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.fl
 
 def krylov_to_quat(angles: ArrayLike) -> NDArray[np.float64]:
     """Krylov angles ``(v, g, p)`` [rad] (pitch z, roll x, yaw y; Volosov & Shevchenko 2017, eq. 27) -> quaternion."""
-    try:
-        a = np.asarray(angles, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"Krylov angles must be numbers (..., 3) (v, g, p) [rad], got {angles!r}") from None
+    a = float_array(angles, "Krylov angles", "real numbers (..., 3) (v, g, p) [rad]")
     if a.shape[-1:] != (3,):
         raise ValueError(f"Krylov angles must have shape (..., 3) (v, g, p), got {a.shape}")
     if not np.all(np.isfinite(a)):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import sys
 import tempfile
 from collections.abc import Iterable
 from typing import Any
@@ -20,9 +21,11 @@ import numpy as np
 __all__ = [
     "UnknownOptionError",
     "check_options",
+    "INVERTIBLE_MIN",
     "real_number",
     "finite",
     "positive",
+    "divisor",
     "in_range",
     "integer",
     "float_array",
@@ -57,6 +60,11 @@ def check_options(given: Iterable[str], valid: Iterable[str], hint: str = "") ->
     )
 
 
+INVERTIBLE_MIN = 1.0 / sys.float_info.max
+"""The smallest positive float64 whose reciprocal is finite (about 5.56e-309): the lower bound of
+quantities that the physics divides by (inertias, time steps, widths)."""
+
+
 def _not_real(value: Any) -> bool:
     """True for a value that must not be read as a real number: bool, str, bytes, complex, None."""
     if isinstance(value, (bool, np.bool_, str, bytes, np.str_, np.bytes_)) or value is None:
@@ -73,7 +81,10 @@ def real_number(value: Any, name: str, what: str = "a finite number") -> float:
         value = value[()]
     if _not_real(value) or not isinstance(value, (numbers.Real, np.integer, np.floating)):
         raise ValueError(f"{name} must be {what}, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # an int beyond float64 (10**400)
+        raise ValueError(f"{name} must be {what}, got {value!r} (beyond float64)") from None
 
 
 def finite(value: Any, name: str, unit: str = "") -> float:
@@ -91,6 +102,16 @@ def positive(value: Any, name: str, *, allow_zero: bool = False, unit: str = "")
     what = f"a finite number {rng}{' ' + unit if unit else ''}"
     v = real_number(value, name, what)
     if not (math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)):
+        raise ValueError(f"{name} must be {what}, got {value!r}")
+    return v
+
+
+def divisor(value: Any, name: str, unit: str = "") -> float:
+    """A finite number ``> 0`` whose reciprocal is finite too (``>= INVERTIBLE_MIN``, ~5.56e-309):
+    for what the physics divides by. ``ValueError`` naming ``name`` otherwise."""
+    what = f"a finite number > 0{' ' + unit if unit else ''} with a finite reciprocal (>= {INVERTIBLE_MIN:.3g})"
+    v = real_number(value, name, what)
+    if not (math.isfinite(v) and v >= INVERTIBLE_MIN):
         raise ValueError(f"{name} must be {what}, got {value!r}")
     return v
 
@@ -180,8 +201,10 @@ def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:
     """Return a (3, 3) float64 inertia matrix [kg m^2] or raise ``ValueError`` naming ``name``.
 
     Accepts 3 principal moments or a full 3x3 matrix. Requires finite entries, symmetry (relative
-    1e-9), positive definiteness and physical realisability: the principal moments satisfy the
-    triangle inequalities ``J1 + J2 >= J3`` (and permutations), to a relative 1e-9.
+    1e-9), positive definiteness, physical realisability: the principal moments satisfy the
+    triangle inequalities ``J1 + J2 >= J3`` (and permutations), to a relative 1e-9, and a finite
+    inverse (the dynamics use ``J^-1``). The checks run on the matrix scaled by a power of two, so
+    entries near the float64 limits neither overflow nor warn.
     """
     arr = float_array(inertia, name, "3 principal moments or a 3x3 matrix [kg m^2]")
     if arr.shape == (3,):
@@ -191,16 +214,28 @@ def validate_inertia(inertia: Any, name: str = "inertia") -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite, got {arr.tolist()}")
     scale = float(np.max(np.abs(arr)))
-    if scale == 0.0 or not np.allclose(arr, arr.T, rtol=0.0, atol=1e-9 * scale):
+    if scale == 0.0:
         raise ValueError(f"{name} must be symmetric and non-zero, got {arr.tolist()}")
-    arr = 0.5 * (arr + arr.T)
-    moments = np.linalg.eigvalsh(arr)
-    if moments[0] <= 0.0:
-        raise ValueError(f"{name} must be positive definite (principal moments > 0), got moments {moments.tolist()}")
-    if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
+    unit = math.ldexp(1.0, math.frexp(scale)[1] - 1)  # a power of two <= scale: scaling by it is exact
+    scaled = arr / unit
+    if not np.allclose(scaled, scaled.T, rtol=0.0, atol=1e-9 * scale / unit):
+        raise ValueError(f"{name} must be symmetric and non-zero, got {arr.tolist()}")
+    if not np.array_equal(arr, arr.T):  # an exactly symmetric matrix is kept as it is (same numbers)
+        arr = 0.5 * (arr + arr.T)
+        scaled = arr / unit
+    m = np.linalg.eigvalsh(scaled)
+    moments = (m * unit).tolist()
+    if m[0] <= 0.0:
+        raise ValueError(f"{name} must be positive definite (principal moments > 0), got moments {moments}")
+    if m[0] + m[1] < m[2] * (1.0 - 1e-9):
         raise ValueError(
-            f"{name} is not physical: principal moments {moments.tolist()} violate the triangle "
-            "inequality J1 + J2 >= J3"
+            f"{name} is not physical: principal moments {moments} violate the triangle inequality J1 + J2 >= J3"
+        )
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        inverse_ok = bool(np.all(np.isfinite(np.linalg.inv(arr))))
+    if not inverse_ok:
+        raise ValueError(
+            f"{name} must have a finite inverse (principal moments >= {INVERTIBLE_MIN:g} kg m^2), got moments {moments}"
         )
     return arr
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import sys
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -18,6 +19,7 @@ import numpy as np
 from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.dynamics import MU_EARTH, gravity_gradient_coefficient, orbital_rate
 from sc_attitude_env.core.quaternion import as_quaternion
+from sc_attitude_env.core.sensors import gyro_coefficients
 from sc_attitude_env.core.validation import UnknownOptionError, validate_inertia
 from sc_attitude_env.core.wheels import ISOTROPIC_PYRAMID_ELEVATION, orthogonal_axes, pyramid_axes, validate_axes
 
@@ -80,10 +82,32 @@ class FaultKind(str, Enum):
     """Exactly ``fault_stuck_level`` times its torque bound."""
 
 
-def _positive(name: str, value: Any, *, integer: bool = False, allow_zero: bool = False) -> float:
+MAX_SUBSTEPS = 1_000_000
+"""Largest ``n_substeps`` and ``star_tracker_period`` (counts the kernel loops over or compares)."""
+MAX_BUFFER_STEPS = 1_000
+"""Largest ``actuator_delay`` and ``history_length``: each adds that many steps to every state
+row (and the history to every observation)."""
+MAX_ORBIT_RADIUS = sys.float_info.max ** (1.0 / 3.0) / 2.0
+"""Largest ``orbit_radius`` [m] (about 2.8e102): ``R^3`` in ``sqrt(mu/R^3)`` stays finite."""
+
+
+def _positive(
+    name: str, value: Any, *, integer: bool = False, allow_zero: bool = False, hi: int | None = None
+) -> float:
     if integer:
-        return V.integer(value, name, lo=0 if allow_zero else 1)
+        return V.integer(value, name, lo=0 if allow_zero else 1, hi=hi)
     return V.positive(value, name, allow_zero=allow_zero)
+
+
+def _divisor(name: str, value: Any, unit: str = "") -> float:
+    """A finite number > 0 the physics divides by (its reciprocal finite too)."""
+    return V.divisor(value, name, unit)
+
+
+def _finite_derived(what: str, value: float, fields: str) -> None:
+    """A constant derived from several fields must be finite (float64), else ``ValueError`` naming them."""
+    if not math.isfinite(value):
+        raise ValueError(f"{fields} are too large together: {what} must be finite in float64, got {value!r}")
 
 
 def _fraction(name: str, value: Any, *, closed: bool) -> float:
@@ -276,10 +300,14 @@ class AttitudeConfig:
                 f"disturbance_body_bias must be 3 finite torques [N m] (body axes), got {self.disturbance_body_bias!r}"
             )
         put("disturbance_body_bias", _tuple(bb + 0.0))  # + 0.0: -0.0 -> 0.0
-        put("control_dt", _positive("control_dt", self.control_dt))
-        put("n_substeps", _positive("n_substeps", self.n_substeps, integer=True))
-        put("orbit_radius", _positive("orbit_radius", self.orbit_radius))
+        put("control_dt", _divisor("control_dt", self.control_dt, "[s]"))
+        put("n_substeps", _positive("n_substeps", self.n_substeps, integer=True, hi=MAX_SUBSTEPS))
+        radius = V.in_range(self.orbit_radius, "orbit_radius", 0.0, MAX_ORBIT_RADIUS, lo_open=True, unit="[m]")
+        put("orbit_radius", radius)
         put("mu", _positive("mu", self.mu))
+        with np.errstate(over="ignore"):
+            fuel_step = float(np.sum(mt)) * self.control_dt
+        _finite_derived("the fuel of one step, sum(max_torque) * control_dt", fuel_step, "max_torque and control_dt")
         if self.mu == MU_EARTH and self.orbit_radius < R_EARTH:
             raise ValueError(
                 f"orbit_radius must be >= Earth's radius {R_EARTH:.0f} m (with Earth's mu), got {self.orbit_radius!r}"
@@ -302,7 +330,8 @@ class AttitudeConfig:
                 )
             put("initial_angle", _tuple(a))
         put("initial_rate", _positive("initial_rate", self.initial_rate, allow_zero=True))
-        for name in ("max_rate", "success_angle", "success_rate"):
+        put("max_rate", _divisor("max_rate", self.max_rate, "[rad/s]"))
+        for name in ("success_angle", "success_rate"):
             put(name, _positive(name, getattr(self, name)))
         if self.success_angle > math.pi:
             raise ValueError(
@@ -316,6 +345,15 @@ class AttitudeConfig:
         put("hold_time", _positive("hold_time", self.hold_time, allow_zero=True))
         for name in ("reward_angle", "reward_rate", "reward_torque", "reward_success", "reward_failure"):
             put(name, _positive(name, getattr(self, name), allow_zero=True))
+        # the per-step terms (a theta/pi <= a pi/pi, c sum|u|/3 <= 3 c/3) and the bounds stay finite
+        a, b, c = self.reward_angle, self.reward_rate, self.reward_torque
+        bound = math.pi * a + b + 3.0 * c + self.reward_failure + self.reward_success
+        _finite_derived(
+            "the reward's bounds, pi * reward_angle + reward_rate + 3 * reward_torque + reward_failure "
+            "+ reward_success",
+            bound,
+            "reward_angle, reward_rate, reward_torque, reward_failure and reward_success",
+        )
         _validate_wheels(self, put)
         _validate_disturbance(self, put)
         _validate_uncertainty(self, put)
@@ -347,11 +385,27 @@ class AttitudeConfig:
                 f"star_tracker_sigma must be 3 finite values >= 0 [arcsec], got {self.star_tracker_sigma!r}"
             )
         put("star_tracker_sigma", _tuple(st))
-        put("star_tracker_period", _positive("star_tracker_period", self.star_tracker_period, integer=True))
+        put(
+            "star_tracker_period",
+            _positive("star_tracker_period", self.star_tracker_period, integer=True, hi=MAX_SUBSTEPS),
+        )
         put("star_tracker_dropout", _fraction("star_tracker_dropout", self.star_tracker_dropout, closed=False))
         for name in ("gyro_arw", "gyro_rrw", "gyro_bias_sigma", "actuator_lag"):
             put(name, _positive(name, getattr(self, name), allow_zero=True))
-        put("actuator_delay", _positive("actuator_delay", self.actuator_delay, integer=True, allow_zero=True))
+        with np.errstate(over="ignore"):
+            try:
+                c_u, c_v = gyro_coefficients(self.gyro_arw, self.gyro_rrw, self.control_dt)
+            except OverflowError:
+                c_u = c_v = math.inf
+        _finite_derived(
+            "the gyro's noise per sample, sqrt(gyro_arw^2 / control_dt + gyro_rrw^2 control_dt / 12)",
+            c_u + c_v,
+            "gyro_arw, gyro_rrw and control_dt",
+        )
+        put(
+            "actuator_delay",
+            _positive("actuator_delay", self.actuator_delay, integer=True, allow_zero=True, hi=MAX_BUFFER_STEPS),
+        )
         put("fault_probability", _fraction("fault_probability", self.fault_probability, closed=True))
         if self.fault_actuator is not None:
             a = _positive("fault_actuator", self.fault_actuator, integer=True, allow_zero=True)
@@ -371,7 +425,10 @@ class AttitudeConfig:
         put("fault_time", _tuple(ft))
         put("fault_mode", _enum(FaultKind, "fault_mode", self.fault_mode))
         put("fault_stuck_level", V.in_range(self.fault_stuck_level, "fault_stuck_level", -1.0, 1.0))
-        put("history_length", _positive("history_length", self.history_length, integer=True, allow_zero=True))
+        put(
+            "history_length",
+            _positive("history_length", self.history_length, integer=True, allow_zero=True, hi=MAX_BUFFER_STEPS),
+        )
 
     # -- derived quantities (not fields) -------------------------------------------------------
     @property
@@ -492,8 +549,16 @@ def _unit_interval(name: str, value: Any, *, lo_open: bool, hi_open: bool, lo: f
 
 def _validate_wheels(cfg: AttitudeConfig, put) -> None:
     put("wheels", _enum(WheelLayout, "wheels", cfg.wheels))
-    for name in ("wheel_inertia", "wheel_max_torque", "wheel_max_speed", "wheel_friction_speed"):
-        put(name, _positive(name, getattr(cfg, name)))
+    put("wheel_max_torque", _positive("wheel_max_torque", cfg.wheel_max_torque))
+    divisors = (("wheel_inertia", "[kg m^2]"), ("wheel_max_speed", "[rad/s]"), ("wheel_friction_speed", "[rad/s]"))
+    for name, unit in divisors:
+        put(name, _divisor(name, getattr(cfg, name), unit))
+    capacity = cfg.wheel_inertia * cfg.wheel_max_speed
+    if not (math.isfinite(capacity) and capacity >= V.INVERTIBLE_MIN):
+        raise ValueError(
+            f"wheel_inertia * wheel_max_speed (a wheel's momentum capacity) must be a finite number >= "
+            f"{V.INVERTIBLE_MIN:g} [N m s], got {cfg.wheel_inertia!r} * {cfg.wheel_max_speed!r} = {capacity!r}"
+        )
     for name in ("wheel_friction_viscous", "wheel_friction_coulomb", "wheel_initial_momentum_spread"):
         put(name, _positive(name, getattr(cfg, name), allow_zero=True))
     beta = _positive("wheel_pyramid_angle", cfg.wheel_pyramid_angle)
