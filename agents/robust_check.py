@@ -138,12 +138,15 @@ def main(argv: list[str] | None = None) -> int:
         "(fault: in every episode) (default: every class)",
     )
     args = p.parse_args(argv)
-    if args.episodes < 1:
-        p.error(f"--episodes must be an integer >= 1, got {args.episodes}")
-    if args.steps < 1:
-        p.error(f"--steps must be an integer >= 1, got {args.steps}")
-    if not args.hold_time >= 0.0:
-        p.error(f"--hold-time must be >= 0, got {args.hold_time}")
+    from sc_attitude_env.core import validation as V
+
+    try:  # every value checked before any work, with the config's own rules
+        V.integer(args.episodes, "--episodes", lo=1)
+        V.integer(args.steps, "--steps", lo=1)
+        V.integer(args.seed, "--seed", lo=0)
+        V.positive(args.hold_time, "--hold-time", allow_zero=True, unit="[s]")
+    except ValueError as exc:
+        p.error(str(exc))
     import os
 
     from agents.policies import resolve_policy

@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.policy import DEFAULT_CAPACITY_MARGIN, AttitudePolicy, PlantModel, Saturation, WheelArray
+from sc_attitude_env.core import validation as V
 
 __all__ = ["MPCController", "MPCPlan", "MPC_ROBUST_SUBSET", "MPC_SUBSET"]
 
@@ -55,6 +56,12 @@ def _casadi():
     import casadi
 
     return casadi
+
+
+MAX_INTERVALS = 1000
+"""Largest ``n_intervals`` (the NLP has 10 variables per interval)."""
+MAX_INTERVAL = 100.0
+"""Largest ``interval`` [s]: each is integrated in RK4 steps of at most 0.5 s (symbolic, at build)."""
 
 
 @dataclass
@@ -111,19 +118,14 @@ class MPCController(AttitudePolicy):
     ) -> None:
         super().__init__(inertia, max_torque, max_rate, saturation=saturation)
         self.limit_momentum(wheels, capacity_margin)
-        self.control_dt = float(control_dt)
-        self.n_intervals = int(n_intervals)
-        self.interval = float(interval)
-        if not (self.control_dt > 0 and self.interval > 0 and self.n_intervals >= 2):
-            raise ValueError(
-                f"control_dt and interval must be > 0 [s] and n_intervals >= 2, got {control_dt!r}, "
-                f"{interval!r}, {n_intervals!r}"
-            )
-        if not 0.0 < rate_limit <= 1.0:
-            raise ValueError(f"rate_limit must be in (0, 1], got {rate_limit!r}")
-        self.weights = dict(q_att=q_att, q_rate=q_rate, r=r, q_final=q_final)
-        self.rate_limit = float(rate_limit) * self.max_rate
-        self.max_iter = int(max_iter)
+        self.control_dt = V.positive(control_dt, "control_dt", unit="[s]")
+        self.n_intervals = V.integer(n_intervals, "n_intervals", lo=2, hi=MAX_INTERVALS)
+        self.interval = V.in_range(interval, "interval", 0.0, MAX_INTERVAL, lo_open=True, unit="[s]")
+        rate_limit = V.in_range(rate_limit, "rate_limit", 0.0, 1.0, lo_open=True)
+        weights = dict(q_att=q_att, q_rate=q_rate, r=r, q_final=q_final)
+        self.weights = {k: V.positive(v, k, allow_zero=True) for k, v in weights.items()}
+        self.rate_limit = rate_limit * self.max_rate
+        self.max_iter = V.integer(max_iter, "max_iter", lo=1)
         self.solve_times: list[float] = []
         self._build()
 

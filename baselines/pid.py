@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from baselines.lyapunov import DEFAULT_ALPHA, DEFAULT_K, DEFAULT_RHO, _QuaternionFeedback
 from baselines.policy import DEFAULT_CAPACITY_MARGIN, PlantModel, Saturation, WheelArray
+from sc_attitude_env.core import validation as V
 
 __all__ = ["QuaternionPIDController", "DEFAULT_KI", "DEFAULT_INTEGRAL_ZONE", "DEFAULT_INTEGRAL_LIMIT"]
 
@@ -59,15 +60,9 @@ DEFAULT_INTEGRAL_LIMIT = 0.25
 
 
 def _number(name: str, value: Any, lo: float, hi: float = math.inf, *, open_lo: bool = True) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = math.nan
-    ok = math.isfinite(v) and (v > lo if open_lo else v >= lo) and v <= hi
-    if not ok:
-        bound = f"{'>' if open_lo else '>='} {lo:g}" + (f" and <= {hi:g}" if math.isfinite(hi) else "")
-        raise ValueError(f"{name} must be a finite number {bound}, got {value!r}")
-    return v
+    """A finite real number in ``(lo, hi]`` (``[lo, hi]`` without ``open_lo``): the shared check
+    (strings and booleans are not read as numbers)."""
+    return V.in_range(value, name, lo, hi, lo_open=open_lo)
 
 
 class QuaternionPIDController(_QuaternionFeedback):

@@ -254,17 +254,20 @@ def _positive(value: Any, name: str, *, allow_zero: bool = False) -> float:
 def as_gain_matrix(value: ArrayLike, name: str) -> NDArray[np.float64]:
     """A symmetric positive-definite (3, 3) gain from a scalar ``k`` (``k I``), 3 diagonal entries or a matrix."""
     arr = V.float_array(value, name, "a scalar, 3 diagonal values or a symmetric 3x3 matrix")
+    if not np.all(np.isfinite(arr)):  # before expanding a scalar: inf * 0 would warn and give NaN
+        raise ValueError(f"{name} must be finite: a scalar, 3 diagonal values or a symmetric 3x3 matrix, got {value!r}")
     if arr.shape == ():
         arr = float(arr) * np.eye(3)
     elif arr.shape == (3,):
         arr = np.diag(arr)
-    if arr.shape != (3, 3) or not np.all(np.isfinite(arr)):
+    if arr.shape != (3, 3):
         raise ValueError(f"{name} must be a scalar, 3 diagonal values or a symmetric 3x3 matrix, got {value!r}")
     scale = float(np.max(np.abs(arr)))
-    if scale == 0.0 or not np.allclose(arr, arr.T, rtol=0.0, atol=1e-12 * scale):
+    if scale == 0.0 or not np.allclose(arr / scale, arr.T / scale, rtol=0.0, atol=1e-12):
         raise ValueError(f"{name} must be symmetric positive definite, got {arr.tolist()}")
-    arr = 0.5 * (arr + arr.T)
-    if np.linalg.eigvalsh(arr)[0] <= 0.0:
+    if not np.array_equal(arr, arr.T):  # an exactly symmetric gain is kept as given (no overflow)
+        arr = 0.5 * (arr + arr.T)
+    if np.linalg.eigvalsh(arr / scale)[0] <= 0.0:
         raise ValueError(f"{name} must be symmetric positive definite (eigenvalues > 0), got {arr.tolist()}")
     return arr
 
@@ -347,6 +350,7 @@ class AttitudePolicy:
         """Make a momentum-aware law (docs/SPEC.md 8.6) keep its commanded body momentum within
         ``margin`` of the wheels' capacity (None: no limit). Needs the observation's
         ``wheel_momentum`` entries (:meth:`use_observation_layout` of an env with wheels)."""
+        margin = V.in_range(margin, "capacity_margin", 0.0, 1.0, lo_open=True)  # also without wheels
         self.momentum = None if wheels is None else MomentumBudget(self.inertia, wheels, margin)
 
     def use_observation_layout(self, layout: Layout) -> None:

@@ -162,6 +162,8 @@ class EigenaxisSlewController(AttitudePolicy):
         super().__init__(inertia, max_torque, max_rate, frame=Frame.INERTIAL, saturation=saturation)
         self.capacity_margin = V.in_range(capacity_margin, "capacity_margin", 0.0, 1.0, lo_open=True)
         if wheel_capacity is None:
+            if wheel_axes is not None or wheel_initial_momentum is not None:
+                raise ValueError("wheel_axes and wheel_initial_momentum need wheel_capacity (the wheels' capacity)")
             self.wheel_allocation = None
         else:
             if wheel_axes is None:
@@ -169,7 +171,14 @@ class EigenaxisSlewController(AttitudePolicy):
             A = validate_axes(np.asarray(wheel_axes, dtype=np.float64).T, "wheel_axes")
             self.wheel_capacity = V.positive(wheel_capacity, "wheel_capacity")
             self.wheel_allocation = np.linalg.pinv(A)
-            h0 = np.zeros(A.shape[1]) if wheel_initial_momentum is None else np.asarray(wheel_initial_momentum, float)
+            h0 = np.zeros(A.shape[1])
+            if wheel_initial_momentum is not None:
+                h0 = V.float_array(wheel_initial_momentum, "wheel_initial_momentum", "finite momenta (N,) [N m s]")
+                if h0.shape != (A.shape[1],) or not np.all(np.isfinite(h0)):
+                    raise ValueError(
+                        f"wheel_initial_momentum must be {A.shape[1]} finite momenta (one per wheel) [N m s], "
+                        f"got {wheel_initial_momentum!r}"
+                    )
             self.wheel_headroom = self.capacity_margin * self.wheel_capacity - np.abs(h0)
             if np.any(self.wheel_headroom <= 0.0):
                 raise ValueError(

@@ -609,6 +609,11 @@ CLI = [
     ("agents.learning_curves", ["{run}", "--vline", "x:label"], "--vline"),
     ("agents.learning_curves", ["{run}", "--vline", "inf:label"], "--vline"),
     ("agents.learning_curves", [], "run dir"),
+    ("agents.robust_check", ["--episodes", "0"], "--episodes"),
+    ("agents.robust_check", ["--steps", "0"], "--steps"),
+    ("agents.robust_check", ["--seed", "-1", "--episodes", "1", "--policy", "pid"], "--seed"),  # ran, then a traceback
+    ("agents.robust_check", ["--hold-time", "inf", "--episodes", "1", "--policy", "pid"], "--hold-time"),  # traceback
+    ("agents.robust_check", ["--hold-time", "nan"], "--hold-time"),
 ]
 
 
@@ -770,6 +775,25 @@ def _slew(**kw):
     return EigenaxisSlewController.from_env(ReorientEnv(), **kw)
 
 
+def _pid(**kw):
+    from baselines.pid import QuaternionPIDController
+
+    return QuaternionPIDController.from_env(ReorientEnv(), **kw)
+
+
+def _mpc(**kw):
+    from baselines.mpc import MPCController
+
+    return MPCController.from_env(ReorientEnv(), **kw)  # the arguments are checked before CasADi is used
+
+
+def _slew_wheels(h0):
+    from baselines.slew import EigenaxisSlewController
+
+    J, mt = np.diag([40.0, 20.0, 30.0]), np.ones(3)
+    return EigenaxisSlewController(J, mt, 1.0, 0.2, wheel_axes=np.eye(3), wheel_capacity=8.0, wheel_initial_momentum=h0)
+
+
 BASELINES = [
     (lambda: _lyapunov(alpha="1"), "alpha"),
     (lambda: _lyapunov(alpha=0.0), "alpha"),
@@ -786,12 +810,44 @@ BASELINES = [
     (lambda: _slew(rate_margin=0.0), "rate_margin"),
     (lambda: _slew(trim_damping="0.9"), "trim_damping"),
     (lambda: _slew(duration=-1.0), "duration"),
+    # strings and booleans were parsed as numbers, NaN weights and margins accepted
+    (lambda: _pid(ki="0.1"), "ki"),
+    (lambda: _pid(ki=True), "ki"),
+    (lambda: _pid(integral_zone="0.1"), "integral_zone"),
+    (lambda: _pid(integral_limit=True), "integral_limit"),
+    (lambda: _lyapunov(capacity_margin=NAN), "capacity_margin"),  # accepted without wheels
+    (lambda: _pid(capacity_margin="0.9"), "capacity_margin"),
+    (lambda: _mpc(n_intervals=2.5), "n_intervals"),  # was truncated to 2
+    (lambda: _mpc(n_intervals=INF), "n_intervals"),  # was an OverflowError
+    (lambda: _mpc(n_intervals=10**6), "n_intervals"),
+    (lambda: _mpc(interval="2"), "interval"),
+    (lambda: _mpc(interval=1e308), "interval"),  # was an OverflowError building the NLP
+    (lambda: _mpc(q_att=NAN), "q_att"),
+    (lambda: _mpc(q_rate=-1.0), "q_rate"),
+    (lambda: _mpc(r=None), "r"),  # was a TypeError deep in CasADi
+    (lambda: _mpc(q_final=True), "q_final"),
+    (lambda: _mpc(rate_limit="0.5"), "rate_limit"),  # was a TypeError
+    (lambda: _mpc(max_iter=-1), "max_iter"),  # was a RuntimeError from IPOPT
+    (lambda: _mpc(max_iter="20"), "max_iter"),
+    (lambda: _slew_wheels(["1", "0", "0"]), "wheel_initial_momentum"),
+    (lambda: _slew_wheels([NAN, 0.0, 0.0]), "wheel_initial_momentum"),  # NaN headroom was accepted
+    (lambda: _slew_wheels([0.0, 0.0]), "wheel_initial_momentum"),
+    (lambda: _slew(wheel_axes=np.eye(3)), "wheel_capacity"),  # the axes were ignored
 ]
 
 
 @pytest.mark.parametrize(("call", "name"), BASELINES, ids=[f"baseline-{n}" for _, n in BASELINES])
 def test_bad_baseline_gains_rejected(call, name):
     _raises(ValueError, name, call)
+
+
+def test_baseline_gains_at_the_float_limits_warn_nothing():
+    """A gain of inf is a ValueError, not a RuntimeWarning and then an error; a huge finite one is
+    checked without overflowing."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _raises(ValueError, "K", _lyapunov, K=INF)
+        assert _lyapunov(K=1e308).K[0, 0] == 1e308
 
 
 def test_chooser_recovers_from_a_bad_first_measurement():
