@@ -542,3 +542,21 @@ def test_public_observe_equals_the_env_observation(env_id):
     np.testing.assert_allclose(batch[1], obs, atol=1e-7)
     with pytest.raises(ValueError, match=r"rate must have shape \(\.\.\., 3\)"):
         observe(cfg, info["attitude"], np.zeros(4), info["target"])
+
+
+@pytest.mark.parametrize(
+    ("attitude", "rate", "target", "name"),
+    [
+        (np.zeros(4), np.zeros(3), (1.0, 0.0, 0.0, 0.0), "attitude"),  # was a finite, meaningless observation
+        ((1.0, 0.0, 0.0, 0.0), np.zeros(3), (0.0, np.nan, 0.0, 0.0), "target"),
+        ((1.0, 0.0, 0.0, 0.0), (np.nan, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), "rate"),
+        (("1", "0", "0", "0"), np.zeros(3), (1.0, 0.0, 0.0, 0.0), "attitude"),  # strings were parsed
+        ((1.0, 0.0, 0.0, 0.0), (True, False, False), (1.0, 0.0, 0.0, 0.0), "rate"),
+    ],
+)
+def test_public_observe_rejects_zero_and_non_finite_states(attitude, rate, target, name):
+    from sc_attitude_env.envs.attitude import observe
+    from sc_attitude_env.envs.config import AttitudeConfig
+
+    with pytest.raises(ValueError, match=name):
+        observe(AttitudeConfig(), attitude, rate, target)

@@ -14,7 +14,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from sc_attitude_env.core.validation import real_rows, seed_value
+from sc_attitude_env.core.quaternion import as_quaternion
+from sc_attitude_env.core.validation import float_array, real_rows, seed_value
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.config import AttitudeConfig, Frame, make_config
 from sc_attitude_env.envs.layout import episode_layout, observation_layout, state_layout
@@ -52,13 +53,20 @@ def observe(cfg: AttitudeConfig, attitude, rate, target, dtype: type = np.float3
     """The env's observation of states ``attitude`` (..., 4), inertial ``rate`` (..., 3), ``target`` (..., 4).
 
     Exactly what the env returns (same compiled code), for controllers or references that
-    propagate states themselves. Returns ``(..., obs_dim)`` of ``dtype`` (the env's is float32;
+    propagate states themselves. ``ValueError`` naming the argument for a wrong shape, non-finite
+    entries or a zero quaternion. Returns ``(..., obs_dim)`` of ``dtype`` (the env's is float32;
     float64 keeps full precision for reference computations).
     """
-    a = np.asarray(attitude, dtype=np.float64)
+    a = float_array(attitude, "attitude", "real numbers (..., 4)")
+    rate = float_array(rate, "rate", "real numbers (..., 3) [rad/s]")
+    target = float_array(target, "target", "real numbers (..., 4)")
     for name, value, size in (("attitude", a, 4), ("rate", rate, 3), ("target", target, 4)):
         if np.shape(value)[-1:] != (size,):
             raise ValueError(f"{name} must have shape (..., {size}), got {np.shape(value)}")
+    as_quaternion(a, "attitude")  # checks only: zero or non-finite quaternions raise, the values are kept
+    as_quaternion(target, "target")
+    if not np.all(np.isfinite(rate)):
+        raise ValueError(f"rate must be finite [rad/s], got {rate.tolist()}")
     batch = np.broadcast_shapes(a.shape[:-1], np.shape(rate)[:-1], np.shape(target)[:-1])
     n = int(np.prod(batch))
     state, episode = K.new_rows(cfg, n)
