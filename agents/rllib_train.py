@@ -206,6 +206,31 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _check_flags(args: argparse.Namespace) -> None:
+    """The flags' own ranges and folders, as ``agents.train`` checks them (``ConfigError`` naming the flag)."""
+    from sc_attitude_env.core import validation as V
+
+    def check(fn, *a, **kw):
+        try:
+            fn(*a, **kw)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+
+    check(V.integer, args.seed, "--seed", lo=0)
+    if args.n_timesteps is not None:
+        check(V.positive, args.n_timesteps, "--n-timesteps")
+    check(V.positive, args.eval_freq, "--eval-freq", allow_zero=True)
+    check(V.integer, args.eval_episodes, "--eval-episodes", lo=1)
+    check(V.positive, args.checkpoint_freq, "--checkpoint-freq", allow_zero=True)
+    if args.time_budget is not None:
+        check(V.positive, args.time_budget, "--time-budget", unit="minutes")
+    check(V.integer, args.threads, "--threads", lo=1)
+    check(V.positive, args.num_cpus_per_env_runner, "--num-cpus-per-env-runner")
+    if args.run_name is not None:
+        check(V.plain_name, args.run_name, "--run-name")
+    check(V.writable_dir, args.output_dir, "--output-dir")
+
+
 def resolve(args: argparse.Namespace) -> dict[str, Any]:
     """Validate the command line; the resolved run config (raises :class:`ConfigError`)."""
     from agents.train import ConfigError as TrainConfigError
@@ -214,6 +239,7 @@ def resolve(args: argparse.Namespace) -> dict[str, Any]:
     algo = args.algo.lower()
     if algo not in ALGOS:
         raise ConfigError(f"unknown algo {args.algo!r}; valid: {', '.join(ALGOS)}")
+    _check_flags(args)
     for name in ("num_env_runners", "num_envs_per_env_runner", "num_learners", "num_cpus"):
         v = getattr(args, name)
         low = 1 if name in ("num_envs_per_env_runner", "num_cpus") else 0

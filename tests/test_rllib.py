@@ -163,3 +163,27 @@ def test_rllib_checkpoint_is_scored_by_the_harness(ppo_run, tmp_path):
     done = subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "| ppo |" in (tmp_path / "leaderboard.md").read_text()
+
+
+@pytest.mark.parametrize(
+    ("flags", "name"),
+    [
+        (["--seed", "-1"], "--seed"),
+        (["--n-timesteps", "nan"], "--n-timesteps"),  # was int(nan): a ValueError traceback
+        (["--eval-freq", "-5"], "--eval-freq"),
+        (["--eval-episodes", "0"], "--eval-episodes"),
+        (["--checkpoint-freq", "nan"], "--checkpoint-freq"),
+        (["--time-budget", "nan"], "--time-budget"),
+        (["--threads", "0"], "--threads"),
+        (["--num-cpus-per-env-runner", "nan"], "--num-cpus-per-env-runner"),
+        (["--run-name", "../x"], "--run-name"),
+        (["--output-dir", "/etc/passwd"], "--output-dir"),
+    ],
+)
+def test_rllib_flags_are_checked_before_anything_runs(flags, name):
+    """Without Ray too: ``resolve`` checks the flags before the hyperparameters or Ray."""
+    from agents import rllib_train as R
+
+    args = R.build_parser().parse_args(["--algo", "ppo", "--env", REORIENT, *flags])
+    with pytest.raises(R.ConfigError, match=name):
+        R.resolve(args)
