@@ -166,6 +166,7 @@ CONFIG = [
     ({"wheels": "orthogonal", "wheel_max_speed": 5e-324}, "wheel_max_speed"),
     ({"wheels": "orthogonal", "wheel_friction_speed": 5e-324}, "wheel_friction_speed"),
     ({"wheels": "orthogonal", "wheel_inertia": 1e-200, "wheel_max_speed": 1e-200}, "wheel_max_speed"),
+    ({"inertia": (1.5e308,) * 3, "inertia_uncertainty": 0.2}, "inertia_uncertainty"),  # drawn moments overflow
     ({"gyro_arw": 1e308}, "gyro_arw"),  # NaN measured rate
     ({"gyro_rrw": 1e308}, "gyro_rrw"),  # NaN gyro bias
     ({"gyro_arw": 1e10, "control_dt": 1e-300, "n_substeps": 1}, "control_dt"),  # sigma^2 / dt overflows
@@ -199,6 +200,7 @@ def test_valid_extremes_still_accepted():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no overflow warning from the checks
         J = AttitudeConfig(inertia=(1e308,) * 3).inertia_matrix
+        AttitudeConfig(inertia=(1e308,) * 3, inertia_uncertainty=0.2, inertia_product_uncertainty=0.05)
     assert J[0, 0] == 1e308
     J = np.array([[40.0, 1.0, 0.5], [1.0, 20.0, 0.25], [0.5, 0.25, 30.0]])  # kept as given: exactly symmetric
     assert AttitudeConfig(inertia=J).inertia_matrix.tobytes() == J.tobytes()

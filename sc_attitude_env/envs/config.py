@@ -657,6 +657,14 @@ def _validate_uncertainty(cfg: AttitudeConfig, put) -> None:
         _unit_interval("misalignment_max", cfg.misalignment_max, lo_open=False, hi_open=False, hi=math.pi / 2),
     )
     if eps > 0.0 or p > 0.0:
+        top = float(np.max(np.linalg.eigvalsh(cfg._inertia)))
+        with np.errstate(over="ignore"):
+            largest = (1.0 + eps + 2.0 * p) * top  # a bound of every drawn moment (products <= p * mean)
+        _finite_derived(
+            "the largest drawn principal moment, (1 + inertia_uncertainty + 2 inertia_product_uncertainty) * J3",
+            largest,
+            "inertia, inertia_uncertainty and inertia_product_uncertainty",
+        )
         rate = physical_fraction(cfg._inertia, eps, p)
         if rate < 0.01:
             raise ValueError(
@@ -666,7 +674,12 @@ def _validate_uncertainty(cfg: AttitudeConfig, put) -> None:
 
 
 def physical_fraction(inertia: np.ndarray, eps: float, p: float, n: int = 4000) -> float:
-    """Fraction of inertia draws (SPEC 8.5) around ``inertia`` that are physical (Monte Carlo, fixed seed)."""
+    """Fraction of inertia draws (SPEC 8.5) around ``inertia`` that are physical (Monte Carlo, fixed seed).
+
+    Computed on ``inertia`` scaled by a power of two (the fraction does not depend on the scale), so
+    that moments near the float64 limits do not overflow."""
+    scale = float(np.max(np.abs(inertia)))
+    inertia = inertia / math.ldexp(1.0, math.frexp(scale)[1] - 1) if scale > 0.0 else inertia
     lam, V = np.linalg.eigh(inertia)
     g = np.random.default_rng(0)
     s = g.uniform(1.0 - eps, 1.0 + eps, (n, 3))
