@@ -272,6 +272,14 @@ ZERO, NANQ = np.zeros(4), np.array([1.0, np.nan, 0.0, 0.0])
         (lambda: Q.axis_angle_to_quat(np.ones(3), "1"), "angle"),
         (lambda: Q.krylov_to_quat(["0.1", "0.2", "0.3"]), "Krylov angles"),  # strings were parsed
         (lambda: Q.krylov_to_quat([True, False, False]), "Krylov angles"),
+        # the algebra checks shapes only (an IndexError or a broadcast error before)
+        (lambda: Q.bmat(np.ones(3)), "q"),
+        (lambda: Q.quat_mul(np.ones(3), Q.IDENTITY), "p must have shape"),
+        (lambda: Q.quat_conj(np.ones(5)), "q"),
+        (lambda: Q.quat_canonical(np.ones((2, 3))), "q"),
+        (lambda: Q.random_quaternion(None), "rng"),  # was an AttributeError
+        (lambda: Q.random_quaternion(np.random.default_rng(0), -1), "size"),
+        (lambda: Q.random_quaternion(np.random.default_rng(0), 2.5), "size"),
     ],
 )
 def test_attitude_conversions_reject_zero_and_non_finite_quaternions(call, name):

@@ -75,6 +75,13 @@ def as_quaternion(q: ArrayLike, name: str = "quaternion") -> NDArray[np.float64]
     return arr / norm
 
 
+def _quat_shape(q: NDArray[np.float64], name: str) -> NDArray[np.float64]:
+    """``q`` if its last axis has 4 entries, else ``ValueError`` naming ``name`` (the algebra's only check)."""
+    if q.shape[-1:] != (4,):
+        raise ValueError(f"{name} must have shape (..., 4) (l0, l1, l2, l3), got {q.shape}")
+    return q
+
+
 def cross(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
     """``a x b`` for ``(..., 3)`` arrays, broadcasting (``np.cross`` is ~10x slower on small batches)."""
     a = np.asarray(a, dtype=np.float64)
@@ -88,8 +95,8 @@ def cross(a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
 
 def quat_mul(p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
     """Hamilton product ``p (x) q`` of ``(..., 4)`` quaternions."""
-    p = np.asarray(p, dtype=np.float64)
-    q = np.asarray(q, dtype=np.float64)
+    p = _quat_shape(np.asarray(p, dtype=np.float64), "p")
+    q = _quat_shape(np.asarray(q, dtype=np.float64), "q")
     out = np.empty(np.broadcast_shapes(p.shape, q.shape))
     out[..., 0] = p[..., 0] * q[..., 0] - np.sum(p[..., 1:] * q[..., 1:], axis=-1)
     out[..., 1:] = p[..., :1] * q[..., 1:] + q[..., :1] * p[..., 1:] + cross(p[..., 1:], q[..., 1:])
@@ -98,7 +105,7 @@ def quat_mul(p: ArrayLike, q: ArrayLike) -> NDArray[np.float64]:
 
 def quat_conj(q: ArrayLike) -> NDArray[np.float64]:
     """Conjugate ``(q0, -q1, -q2, -q3)``."""
-    q = np.asarray(q, dtype=np.float64)
+    q = _quat_shape(np.asarray(q, dtype=np.float64), "q")
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
@@ -109,7 +116,7 @@ def quat_normalize(q: ArrayLike, name: str = "q") -> NDArray[np.float64]:
 
 def quat_canonical(q: ArrayLike) -> NDArray[np.float64]:
     """The representative of ``{q, -q}`` with ``q0 >= 0`` (``sign(0) = +1``, SPEC section 4)."""
-    q = np.asarray(q, dtype=np.float64)
+    q = _quat_shape(np.asarray(q, dtype=np.float64), "q")
     return np.where(q[..., :1] < 0.0, -q, q)
 
 
@@ -130,7 +137,7 @@ def dcm(q: ArrayLike) -> NDArray[np.float64]:
 
 def bmat(q: ArrayLike) -> NDArray[np.float64]:
     """``B(L) = [-l^T ; l0 I3 + [l x]]``, ``(..., 4, 3)``; ``dL/dt = 1/2 B(L) w_rel``."""
-    q = np.asarray(q, dtype=np.float64)
+    q = _quat_shape(np.asarray(q, dtype=np.float64), "q")
     top = -q[..., None, 1:]
     bottom = q[..., 0, None, None] * np.eye(3) + skew(q[..., 1:])
     return np.concatenate([top, bottom], axis=-2)
@@ -224,7 +231,17 @@ def quat_to_krylov(q: ArrayLike) -> NDArray[np.float64]:
 
 
 def random_quaternion(rng: np.random.Generator, size: int | tuple[int, ...] | None = None) -> NDArray[np.float64]:
-    """Attitudes uniformly distributed on SO(3) (normalised 4-D Gaussian), canonical ``q0 >= 0``."""
-    shape = () if size is None else ((size,) if isinstance(size, int) else tuple(size))
+    """Attitudes uniformly distributed on SO(3) (normalised 4-D Gaussian), canonical ``q0 >= 0``.
+
+    ``rng``: a NumPy ``Generator``; ``size``: None, an integer >= 0 or a tuple of them
+    (``ValueError`` naming the argument otherwise)."""
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator (np.random.default_rng(seed)), got {rng!r}")
+    sizes = () if size is None else (size,) if isinstance(size, (int, np.integer)) else size
+    if not isinstance(sizes, (tuple, list)) or not all(
+        isinstance(k, (int, np.integer)) and not isinstance(k, (bool, np.bool_)) and k >= 0 for k in sizes
+    ):
+        raise ValueError(f"size must be None, an integer >= 0 or a tuple of them, got {size!r}")
+    shape = tuple(int(k) for k in sizes)
     q = rng.standard_normal(shape + (4,))
     return quat_canonical(q / np.linalg.norm(q, axis=-1, keepdims=True))
