@@ -151,9 +151,10 @@ class AttitudeConfig:
     control_dt: float = 0.2
     """Control step [s]: the torque is held constant over it (zero-order hold)."""
     n_substeps: int = 2
-    """RK4 steps per control step; the integration step is ``control_dt / n_substeps``."""
+    """RK4 steps per control step (integer in [1, 1e6]); the integration step is ``control_dt / n_substeps``."""
     orbit_radius: float = 7_070_000.0
-    """Circular-orbit radius R [m] (orbital frame only; Volosov & Shevchenko (2017) uses 7070 km)."""
+    """Circular-orbit radius R [m] (orbital frame only; Volosov & Shevchenko (2017) uses 7070 km);
+    at most ``MAX_ORBIT_RADIUS`` (~2.8e102 m: ``R^3`` finite)."""
     gravity_gradient: bool = True
     """Apply the gravity-gradient torque (orbital frame only; ignored in the inertial frame)."""
     mu: float = MU_EARTH
@@ -247,7 +248,7 @@ class AttitudeConfig:
     """Star-tracker noise, per body axis [arcsec] (>= 0; one number: all axes): the measured
     attitude is ``L (x) dq(eta)``, ``eta ~ N(0, diag(sigma^2))``. All 0: the true attitude."""
     star_tracker_period: int = 1
-    """Control steps between star-tracker updates (>= 1); the last measurement is held between."""
+    """Control steps between star-tracker updates (integer in [1, 1e6]); the last measurement is held between."""
     star_tracker_dropout: float = 0.0
     """Probability in [0, 1) that an update is lost (the last measurement is held)."""
     gyro_arw: float = 0.0
@@ -261,7 +262,7 @@ class AttitudeConfig:
     actuator_lag: float = 0.0
     """First-order lag time constant ``tau`` of each actuator [s] (>= 0; 0: none)."""
     actuator_delay: int = 0
-    """Pure delay of the command [control steps] (integer >= 0)."""
+    """Pure delay of the command [control steps] (integer in [0, 1000])."""
     fault_probability: float = 0.0
     """Probability in [0, 1] that an episode has an actuator fault."""
     fault_actuator: int | None = None
@@ -276,7 +277,7 @@ class AttitudeConfig:
 
     # -- observation --------------------------------------------------------------------------------
     history_length: int = 0
-    """Past steps appended to the observation (integer >= 0): the ``k`` previous observations and
+    """Past steps appended to the observation (integer in [0, 1000]): the ``k`` previous observations and
     the ``k`` previous actions (newest first), after the current observation. 0: none."""
 
     _inertia: np.ndarray = field(init=False, repr=False, compare=False)
