@@ -899,3 +899,71 @@ def test_non_finite_state_with_sensors_keeps_the_measurements():
     np.testing.assert_array_equal(reward[others], rreward[others])
     for k in before:
         np.testing.assert_array_equal(info[k][others], rinfo[k][others])
+
+
+def _core():
+    from sc_attitude_env.core import actuators, dynamics, sensors, spacecraft, wheels
+
+    return actuators, dynamics, sensors, spacecraft, wheels
+
+
+_Q0, _W0, _J0 = np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), np.diag([40.0, 20.0, 30.0])
+
+CORE = [  # the public functions of sc_attitude_env.core: ZeroDivisionError, NaN or silent acceptance before
+    (lambda A, D, S, SC, W: S.gyro_coefficients(1e-4, 1e-6, 0.0), "dt"),
+    (lambda A, D, S, SC, W: S.gyro_coefficients(1e-4, 1e-6, -1.0), "dt"),
+    (lambda A, D, S, SC, W: S.gyro_coefficients(NAN, 1e-6, 0.2), "sigma_v"),
+    (lambda A, D, S, SC, W: S.gyro_coefficients(1e-4, -1e-6, 0.2), "sigma_u"),
+    (lambda A, D, S, SC, W: S.allan_deviation(np.ones(100), 0.0, np.array([1, 2])), "dt"),
+    (lambda A, D, S, SC, W: S.allan_deviation(np.ones(100), 0.2, np.array([0])), "m"),
+    (lambda A, D, S, SC, W: S.allan_deviation(np.ones(100), 0.2, np.array([51])), "m"),
+    (lambda A, D, S, SC, W: S.allan_deviation([1.0, NAN, 2.0, 3.0], 0.2, [1]), "rate"),
+    (lambda A, D, S, SC, W: D.orbital_rate(0.0), "radius"),
+    (lambda A, D, S, SC, W: D.orbital_rate(NAN), "radius"),
+    (lambda A, D, S, SC, W: D.orbital_rate(1e308), "radius"),  # R^3 overflows
+    (lambda A, D, S, SC, W: D.orbital_rate(1e-120), "radius"),  # R^3 underflows to 0
+    (lambda A, D, S, SC, W: D.orbital_rate(7e6, 0.0), "mu"),
+    (lambda A, D, S, SC, W: D.gravity_gradient_coefficient(-7e6), "radius"),
+    (lambda A, D, S, SC, W: D.derivatives(_Q0[None], _W0[None], np.zeros(3), np.diag([1.0, 1.0, 3.0])), "inertia"),
+    (lambda A, D, S, SC, W: A.lag_factors(0.0, 1.0), "h"),
+    (lambda A, D, S, SC, W: A.lag_factors(0.2, -1.0), "tau"),  # factors > 1: an unstable lag
+    (lambda A, D, S, SC, W: W.pyramid_axes(NAN), "elevation"),
+    (lambda A, D, S, SC, W: W.pyramid_axes(2.0), "elevation"),
+    (lambda A, D, S, SC, W: W.pyramid_axes(0.0), "elevation"),  # axes in a plane
+    (lambda A, D, S, SC, W: W.allocation_matrix(np.zeros((3, 3))), "A"),
+    (lambda A, D, S, SC, W: W.allocation_matrix(np.ones((4, 3))), "A"),
+    (lambda A, D, S, SC, W: W.allocation_matrix(np.ones((3, 4))), "A"),  # rank 1
+    (lambda A, D, S, SC, W: SC.propagate(np.zeros(4), _W0, _J0, 0.2), "q"),
+    (lambda A, D, S, SC, W: SC.propagate([1.0, NAN, 0.0, 0.0], _W0, _J0, 0.2), "q"),
+    (lambda A, D, S, SC, W: SC.propagate(np.ones((2, 4)), _W0, _J0, 0.2), "q"),
+    (lambda A, D, S, SC, W: SC.propagate(_Q0, [NAN, 0.0, 0.0], _J0, 0.2), "w"),
+    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, np.diag([1.0, 1.0, 3.0]), 0.2), "J"),
+    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, -_J0, 0.2), "J"),
+    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, _J0, -0.2), "dt"),
+    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, _J0, 0.2, 0), "n_substeps"),
+    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, _J0, 0.2, 2.5), "n_substeps"),
+    (lambda A, D, S, SC, W: SC.derivatives(_Q0, _W0, np.diag([1.0, 1.0, 3.0])), "J"),
+    (lambda A, D, S, SC, W: SC.wheel_params(0.0, 400.0), "inertia"),
+    (lambda A, D, S, SC, W: SC.wheel_params(0.02, NAN), "max_speed"),
+    (lambda A, D, S, SC, W: SC.wheel_params(0.02, 400.0, viscous=-1.0), "viscous"),
+    (lambda A, D, S, SC, W: SC.wheel_params(0.02, 400.0, coulomb_speed=0.0), "coulomb_speed"),
+]
+
+
+@pytest.mark.parametrize(("call", "name"), CORE, ids=[f"core-{n}-{i}" for i, (_, n) in enumerate(CORE)])
+def test_bad_input_to_core_functions_rejected(call, name):
+    _raises(ValueError, name, lambda: call(*_core()))
+
+
+def test_core_functions_keep_their_numbers_on_valid_input():
+    """The checks only reject: valid arguments give what the formulas give."""
+    A, D, S, SC, W = _core()
+    assert D.orbital_rate(7.07e6) == -math.sqrt(3.986004e14 / 7.07e6**3)
+    assert D.gravity_gradient_coefficient(7.07e6) == 3.0 * 3.986004e14 / 7.07e6**3
+    assert S.gyro_coefficients(1e-4, 1e-6, 0.2) == (1e-6 * math.sqrt(0.2), math.sqrt(1e-8 / 0.2 + 1e-12 * 0.2 / 12.0))
+    assert A.lag_factors(0.1, 0.0) == (0.0, 0.0)
+    assert A.lag_factors(0.2, 0.2) == (math.exp(-1.0), -math.expm1(-1.0))
+    np.testing.assert_array_equal(W.allocation_matrix(np.eye(3)), np.eye(3))
+    q, w, _ = SC.propagate([2.0, 0.0, 0.0, 0.0], _W0, _J0, 0.2)  # a non-unit q is accepted (the step normalises)
+    np.testing.assert_array_equal(q, [1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(w, _W0)

@@ -23,6 +23,8 @@ from enum import IntEnum
 
 import numba as nb
 
+from sc_attitude_env.core import validation as V
+
 __all__ = [
     "FaultMode",
     "lag_factors",
@@ -56,7 +58,10 @@ _STUCK = int(FaultMode.STUCK)  # compiled code reads module-level ints (inlined 
 def lag_factors(h: float, tau: float) -> tuple[float, float]:
     """``(alpha, beta)`` of a lag with time constant ``tau`` [s] over an interval ``h`` [s]:
     ``alpha = e^{-h/tau}`` (end value ``M_c + (M_a0 - M_c) alpha``) and
-    ``beta = tau/h (1 - e^{-h/tau})`` (mean value ``M_c + (M_a0 - M_c) beta``). ``tau = 0``: (0, 0)."""
+    ``beta = tau/h (1 - e^{-h/tau})`` (mean value ``M_c + (M_a0 - M_c) beta``). ``tau = 0``: (0, 0).
+    ``h`` > 0, ``tau`` >= 0 (``ValueError`` naming the argument otherwise)."""
+    h = V.divisor(h, "h", "[s]")
+    tau = V.positive(tau, "tau", allow_zero=True, unit="[s]")
     if tau == 0.0:
         return 0.0, 0.0
     x = h / tau

@@ -27,6 +27,7 @@ from numba import types
 from numba.extending import intrinsic, overload
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.disturbance import add_disturbance
 from sc_attitude_env.core.wheels import add_wheels
 
@@ -50,14 +51,32 @@ _jit = nb.njit(cache=True, fastmath=False, nogil=True)
 _jit_inline = nb.njit(cache=True, fastmath=False, nogil=True, inline="always")
 
 
+def _mu_over_r3(radius: float, mu: float) -> tuple[float, float]:
+    """``(mu, R^3)`` for a finite ``radius > 0`` [m] whose cube is a finite non-zero float64 and a
+    finite ``mu > 0`` [m^3/s^2]; ``ValueError`` naming the argument otherwise."""
+    radius = V.positive(radius, "radius", unit="[m]")
+    mu = V.positive(mu, "mu", unit="[m^3/s^2]")
+    try:
+        r3 = radius**3
+    except OverflowError:
+        r3 = math.inf
+    if not (math.isfinite(r3) and r3 > 0.0 and math.isfinite(mu / r3)):
+        raise ValueError(
+            f"radius must be a finite number > 0 [m] with R^3 and mu / R^3 finite and non-zero, got {radius!r}"
+        )
+    return mu, r3
+
+
 def orbital_rate(radius: float, mu: float = MU_EARTH) -> float:
     """``w*3 = -sqrt(mu / R^3)`` [rad/s] for a circular orbit of radius ``radius`` [m] (SPEC section 1)."""
-    return -math.sqrt(mu / radius**3)
+    mu, r3 = _mu_over_r3(radius, mu)
+    return -math.sqrt(mu / r3)
 
 
 def gravity_gradient_coefficient(radius: float, mu: float = MU_EARTH) -> float:
     """``3 mu / R^3`` [1/s^2], the factor of the gravity-gradient torque (Volosov & Shevchenko 2017, eq. 5)."""
-    return 3.0 * mu / radius**3
+    mu, r3 = _mu_over_r3(radius, mu)
+    return 3.0 * mu / r3
 
 
 # --- type-specialised pieces of the right-hand side ---------------------------------------------
@@ -365,7 +384,7 @@ def derivatives(
     gravity-gradient factor (0: off). Convenience wrapper (allocates); used by tests.
     """
     q, w, m = _batch(q, w, torque)
-    J = np.ascontiguousarray(inertia, dtype=np.float64)
+    J = np.ascontiguousarray(V.validate_inertia(inertia, "inertia"))
     dq, dw = np.empty_like(q), np.empty_like(w)
     _derivatives(q, w, m, J, np.linalg.inv(J), float(wstar3), float(ggc), dq, dw)
     return dq, dw

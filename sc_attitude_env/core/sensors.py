@@ -35,6 +35,8 @@ import math
 import numba as nb
 import numpy as np
 
+from sc_attitude_env.core import validation as V
+
 __all__ = [
     "ARCSEC",
     "gyro_coefficients",
@@ -55,7 +57,11 @@ _jit_inline = nb.njit(cache=True, nogil=True, error_model="numpy", inline="alway
 def gyro_coefficients(sigma_v: float, sigma_u: float, dt: float) -> tuple[float, float]:
     """``(c_u, c_v)`` of the discrete gyro model over a sample interval ``dt`` [s]:
     ``c_u = s_u sqrt(dt)`` (bias step per normal draw) and ``c_v = sqrt(s_v^2/dt + s_u^2 dt/12)``
-    (white-noise standard deviation of a sample) [rad/s]."""
+    (white-noise standard deviation of a sample) [rad/s]. ``sigma_v``, ``sigma_u`` >= 0, ``dt`` > 0
+    (``ValueError`` naming the argument otherwise)."""
+    sigma_v = V.positive(sigma_v, "sigma_v", allow_zero=True, unit="[rad/s^(1/2)]")
+    sigma_u = V.positive(sigma_u, "sigma_u", allow_zero=True, unit="[rad/s^(3/2)]")
+    dt = V.divisor(dt, "dt", "[s]")
     return sigma_u * math.sqrt(dt), math.sqrt(sigma_v * sigma_v / dt + sigma_u * sigma_u * dt / 12.0)
 
 
@@ -118,10 +124,18 @@ def gyro_batch(w, b0, normals, c_u, c_v):
 
 def allan_deviation(rate: np.ndarray, dt: float, m: np.ndarray) -> np.ndarray:
     """Overlapping Allan deviation [rad/s] of a rate record sampled every ``dt`` [s] at cluster
-    sizes ``m`` (``tau = m dt``), from the integrated angle (IEEE Std 952-1997, eq. C.2)."""
-    theta = np.concatenate([[0.0], np.cumsum(np.asarray(rate, dtype=np.float64)) * dt])
-    out = np.empty(len(m))
-    for j, mj in enumerate(np.asarray(m, dtype=np.int64)):
+    sizes ``m`` (``tau = m dt``), from the integrated angle (IEEE Std 952-1997, eq. C.2).
+
+    ``rate`` (n,) finite, ``dt`` > 0, ``m`` integers in ``[1, n // 2]`` (``ValueError`` naming the
+    argument otherwise)."""
+    rate = V.float_array(rate, "rate", "a 1-D array of finite rates [rad/s]")
+    if rate.ndim != 1 or rate.size < 2 or not np.all(np.isfinite(rate)):
+        raise ValueError(f"rate must be a 1-D array of at least 2 finite rates [rad/s], got shape {rate.shape}")
+    dt = V.divisor(dt, "dt", "[s]")
+    sizes = [V.integer(mj, "m", 1, rate.size // 2) for mj in np.atleast_1d(np.asarray(m, dtype=object)).tolist()]
+    theta = np.concatenate([[0.0], np.cumsum(rate) * dt])
+    out = np.empty(len(sizes))
+    for j, mj in enumerate(sizes):
         d = theta[2 * mj :] - 2.0 * theta[mj:-mj] + theta[: -2 * mj]
         out[j] = math.sqrt(np.mean(d * d) / (2.0 * (mj * dt) ** 2))
     return out

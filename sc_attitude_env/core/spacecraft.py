@@ -22,7 +22,9 @@ import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core import validation as V
 from sc_attitude_env.core.dynamics import rhs, rk4
+from sc_attitude_env.core.quaternion import as_quaternion
 from sc_attitude_env.core.wheels import clamp_speeds
 
 __all__ = ["WP_DIM", "wheel_params", "derivatives", "propagate"]
@@ -37,7 +39,15 @@ WP_IW, WP_CV, WP_CC, WP_OMC, WP_OMMAX = range(WP_DIM)
 def wheel_params(
     inertia: float, max_speed: float, viscous: float = 0.0, coulomb: float = 0.0, coulomb_speed: float = 1.0
 ) -> NDArray[np.float64]:
-    """``wp`` (5,): ``I_w`` [kg m^2], ``c_v`` [N m s/rad], ``c_c`` [N m], ``Omega_c`` [rad/s], ``Omega_max`` [rad/s]."""
+    """``wp`` (5,): ``I_w`` [kg m^2], ``c_v`` [N m s/rad], ``c_c`` [N m], ``Omega_c`` [rad/s], ``Omega_max`` [rad/s].
+
+    ``inertia``, ``max_speed``, ``coulomb_speed`` > 0 with a finite reciprocal (the dynamics divide
+    by them), ``viscous``, ``coulomb`` >= 0 (``ValueError`` naming the argument otherwise)."""
+    inertia = V.divisor(inertia, "inertia", "[kg m^2]")
+    max_speed = V.divisor(max_speed, "max_speed", "[rad/s]")
+    viscous = V.positive(viscous, "viscous", allow_zero=True, unit="[N m s/rad]")
+    coulomb = V.positive(coulomb, "coulomb", allow_zero=True, unit="[N m]")
+    coulomb_speed = V.divisor(coulomb_speed, "coulomb_speed", "[rad/s]")
     return np.array([inertia, viscous, coulomb, coulomb_speed, max_speed], dtype=np.float64)
 
 
@@ -133,14 +143,19 @@ def _derivatives(q, w, h, t, m, u, A, wp, J, Jinv, wstar3, ggc, cf, n, dq, dw, d
 
 
 def _args(q, w, h, torque, motor, A, wp, J, cf):
+    if as_quaternion(q, "q").shape != (4,):  # finite, non-zero: checked only, the given entries are integrated
+        raise ValueError(f"q must have shape (4,) (l0, l1, l2, l3), got {np.shape(q)}")
     q = np.array(q, dtype=np.float64, copy=True)
-    w = np.array(w, dtype=np.float64, copy=True)
+    w = np.array(V.real_rows(w, (3,), "w"), dtype=np.float64, copy=True)
+    if not np.all(np.isfinite(w)):
+        raise ValueError(f"w must be finite [rad/s], got {w.tolist()}")
+    J = V.validate_inertia(J, "J")
     A = np.zeros((3, 0)) if A is None else np.ascontiguousarray(A, dtype=np.float64)
     h = np.zeros(A.shape[1]) if h is None else np.array(h, dtype=np.float64, copy=True)
     m = np.zeros(3) if torque is None else np.array(torque, dtype=np.float64).reshape(3)
     u = np.zeros(A.shape[1]) if motor is None else np.array(motor, dtype=np.float64).reshape(A.shape[1])
     wp = np.ones(WP_DIM) if wp is None else np.ascontiguousarray(wp, dtype=np.float64)
-    J = np.ascontiguousarray(J, dtype=np.float64)
+    J = np.ascontiguousarray(J)
     cf = np.zeros(0) if cf is None else np.ascontiguousarray(cf, dtype=np.float64)
     return q, w, h, m, u, A, wp, J, np.linalg.inv(J), cf
 
@@ -193,6 +208,8 @@ def propagate(
     coefficients (:func:`sc_attitude_env.core.disturbance.coefficients`) at orbital rate ``n``
     [rad/s]; ``wstar3``, ``ggc`` as in :mod:`sc_attitude_env.core.dynamics`.
     """
+    dt = V.positive(dt, "dt", allow_zero=True, unit="[s]")
+    n_substeps = V.integer(n_substeps, "n_substeps", 1, 10**6)
     q, w, h, m, u, A, wp, J, Jinv, cf = _args(q, w, h, torque, motor, A, wp, J, cf)
     step = dt / n_substeps
     _propagate(q, w, h, float(t), m, u, A, wp, J, Jinv, float(wstar3), float(ggc), cf, float(n), step, int(n_substeps))

@@ -44,6 +44,8 @@ from numba import types
 from numba.extending import overload
 from numpy.typing import ArrayLike, NDArray
 
+from sc_attitude_env.core import validation as V
+
 __all__ = [
     "ISOTROPIC_PYRAMID_ELEVATION",
     "orthogonal_axes",
@@ -77,7 +79,11 @@ def orthogonal_axes() -> NDArray[np.float64]:
 
 def pyramid_axes(elevation: float = ISOTROPIC_PYRAMID_ELEVATION) -> NDArray[np.float64]:
     """(3, 4): ``a_k = (cos b cos al_k, cos b sin al_k, sin b)``, ``al_k = 45 deg + k 90 deg``,
-    ``b = elevation`` [rad] of each spin axis above the body ``xy`` plane (SPEC 8.1)."""
+    ``b = elevation`` [rad] of each spin axis above the body ``xy`` plane (SPEC 8.1), in ``(0, pi/2)``
+    (the axes span 3-D; ``ValueError`` otherwise)."""
+    elevation = V.positive(elevation, "elevation", unit="[rad]")
+    if not elevation < math.pi / 2:
+        raise ValueError(f"elevation must be in (0, pi/2) [rad], got {elevation!r}")
     alpha = np.radians(45.0 + 90.0 * np.arange(4))
     cb, sb = math.cos(elevation), math.sin(elevation)
     return np.array([cb * np.cos(alpha), cb * np.sin(alpha), np.full(4, sb)])
@@ -112,8 +118,13 @@ def validate_axes(axes: ArrayLike, name: str = "wheel_axes") -> NDArray[np.float
 
 
 def allocation_matrix(A: ArrayLike) -> NDArray[np.float64]:
-    """``A+`` (N, 3), the pseudo-inverse of the spin-axis matrix ``A`` (3, N)."""
-    return np.ascontiguousarray(np.linalg.pinv(np.asarray(A, dtype=np.float64)))
+    """``A+`` (N, 3), the pseudo-inverse of the spin-axis matrix ``A`` (3, N), ``3 <= N <= 6``, finite
+    and spanning 3-D (``ValueError`` naming ``A`` otherwise, as :func:`validate_axes`)."""
+    arr = V.float_array(A, "A", "a (3, N) spin-axis matrix, 3 <= N <= 6")
+    if arr.ndim != 2 or arr.shape[0] != 3 or not 3 <= arr.shape[1] <= 6:
+        raise ValueError(f"A must be a (3, N) spin-axis matrix (a column per wheel), 3 <= N <= 6, got {arr.shape}")
+    validate_axes(arr.T, "the columns of A (spin axes)")
+    return np.ascontiguousarray(np.linalg.pinv(arr))
 
 
 # --- compiled, one row --------------------------------------------------------------------------
