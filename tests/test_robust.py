@@ -62,16 +62,24 @@ def test_record_episode_statistics_owns_the_episode_key(vectorization_mode, mode
     kw = {"vector_kwargs": {"autoreset_mode": mode}} if vectorization_mode == "sync" else {"autoreset_mode": mode}
     if vectorization_mode == "vector_entry_point":
         kw["info_mode"] = "full"
-    env = gym.make_vec(ROBUST, num_envs=2, vectorization_mode=vectorization_mode, max_episode_steps=3, **kw)
-    env = gym.wrappers.vector.RecordEpisodeStatistics(env)
-    env.reset(seed=[0, None])
-    lengths = []
-    for _ in range(8):
-        _, _, _, _, info = env.step(np.zeros((2, 3), np.float32))
-        if "episode" in info:
-            lengths += info["episode"]["l"][info["_episode"]].tolist()
-    assert lengths == [3] * len(lengths) and len(lengths) >= 4
-    env.close()
+
+    def lengths(env) -> list[int]:
+        env = gym.wrappers.vector.RecordEpisodeStatistics(env)
+        env.reset(seed=[0, None])
+        out = []
+        for _ in range(8):
+            _, _, _, _, info = env.step(np.zeros((2, env.single_action_space.shape[0]), np.float32))
+            if "episode" in info:
+                out += info["episode"]["l"][info["_episode"]].tolist()
+        env.close()
+        return out
+
+    got = lengths(gym.make_vec(ROBUST, num_envs=2, vectorization_mode=vectorization_mode, max_episode_steps=3, **kw))
+    # what the wrapper reports over Gymnasium's own env (Gymnasium 1.2's wrapper counts same-step
+    # autoresets as next-step ones: lengths 3, 3, 2, 2; Gymnasium 1.4's 3, 3, 3, 3)
+    ref = {"vector_kwargs": {"autoreset_mode": mode}}
+    want = lengths(gym.make_vec("Pendulum-v1", num_envs=2, vectorization_mode="sync", max_episode_steps=3, **ref))
+    assert got == want and len(got) >= 4
 
 
 def test_failed_wheel_delivers_exactly_zero_from_t_f_on():
