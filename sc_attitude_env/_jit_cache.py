@@ -13,7 +13,7 @@ edit keeps compiling and writing the old code, but into the old digest's directo
 process started after the edit never reads (it was the race of the previous scheme, which deleted
 stale files at import: a process still running the old code wrote a new specialisation after the
 purge, and the next process loaded it). Importing the package deletes nothing; directories of
-old digests stay until :func:`prune` (``python -m sc_attitude_env._jit_cache --prune``) removes
+old digests stay until :func:`prune` (``python -m sc_attitude_env.cache --prune``) removes
 them.
 
 Mechanism: :func:`install` (called by ``sc_attitude_env/__init__.py`` before any compiled module
@@ -26,7 +26,6 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
-import sys
 from pathlib import Path
 
 _ROOT = Path(__file__).resolve().parent
@@ -157,11 +156,3 @@ def prune(dry_run: bool = False) -> list[Path]:
                 if not dry_run:
                     shutil.rmtree(d, ignore_errors=True)
     return gone
-
-
-if __name__ == "__main__":  # python -m sc_attitude_env._jit_cache [--prune]
-    print(f"sources digest {sources_digest()}; cache sub-directory {cache_dir_name()}")
-    old = prune(dry_run="--prune" not in sys.argv[1:])
-    verb = "removed" if "--prune" in sys.argv[1:] else "old (remove with --prune)"
-    for d in old:
-        print(f"{verb}: {d}")

@@ -113,3 +113,33 @@ def test_this_process_uses_the_keyed_directory():
         pytest.skip("no cache path")
     assert Path(K.step_serial.stats.cache_path).name == _jit_cache.cache_dir_name()
     assert _jit_cache.cache_dir_name() == "numba-" + _jit_cache.sources_digest()[:20]
+
+
+def test_cache_cli_lists_then_prunes_old_digests_only(tmp_path):
+    """``python -m sc_attitude_env.cache``: a dry run lists the directories of other digests,
+    ``--prune`` removes them and keeps this digest's, an unknown flag exits 2; no warning (runpy's
+    RuntimeWarning when the module run is one the package imports first)."""
+    root = tmp_path / "checkout"
+    shutil.copytree(PKG, root / "sc_attitude_env", ignore=shutil.ignore_patterns("__pycache__"))
+    cache = root / "sc_attitude_env/envs/__pycache__"
+    old, keep = cache / "numba-0123456789abcdef0123", cache / _jit_cache.cache_dir_name()
+    for d in (old, keep):
+        d.mkdir(parents=True)
+        (d / "kernel.x.nbi").write_text("x")
+    user = tmp_path / "user"  # the user-wide numba cache of the child: not this machine's
+    env = {**os.environ, "PYTHONPATH": str(root), "XDG_CACHE_HOME": str(user), "NUMBA_CACHE_DIR": str(user / "numba")}
+    env.pop("PYTHONWARNINGS", None)
+
+    def run(*flags: str) -> subprocess.CompletedProcess:
+        cmd = [sys.executable, "-W", "error::RuntimeWarning", "-m", "sc_attitude_env.cache", *flags]
+        return subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True)
+
+    dry = run()
+    assert dry.returncode == 0, dry.stderr
+    assert f"old (remove with --prune): {old}" in dry.stdout and str(keep) not in dry.stdout
+    assert old.is_dir() and "Warning" not in dry.stderr
+    pruned = run("--prune")
+    assert pruned.returncode == 0 and f"removed: {old}" in pruned.stdout
+    assert not old.exists() and keep.is_dir()
+    bad = run("--prunee")
+    assert bad.returncode == 2 and "--prunee" in bad.stderr
