@@ -16,6 +16,11 @@ import numpy as np
 import pytest
 
 import sc_attitude_env
+from sc_attitude_env.core import actuators as ACT
+from sc_attitude_env.core import dynamics as DYN
+from sc_attitude_env.core import sensors as SEN
+from sc_attitude_env.core import spacecraft as SC
+from sc_attitude_env.core import wheels as WH
 from sc_attitude_env.core.validation import UnknownOptionError
 from sc_attitude_env.envs import kernel as K
 from sc_attitude_env.envs.attitude import OrbitalEnv, ReorientEnv
@@ -145,13 +150,13 @@ CONFIG = [
     ({"control_dt": 10**400}, "control_dt"),
     ({"hold_time": -(10**400)}, "hold_time"),
     # counts and buffer lengths have an upper bound (the kernel's loops and row sizes)
-    ({"n_substeps": 2**63}, "n_substeps"),  # was cast to int64 in the kernel: no integration at all
+    ({"n_substeps": 2**63}, "n_substeps"),  # not cast to int64 in the kernel (no integration at all)
     ({"n_substeps": 1e308}, "n_substeps"),
     ({"star_tracker_period": 10**7}, "star_tracker_period"),
     ({"actuator_delay": 10**6}, "actuator_delay"),  # a 24 MB state row per sub-env
-    ({"actuator_delay": 1e308}, "actuator_delay"),  # was an OverflowError in gym.make
+    ({"actuator_delay": 1e308}, "actuator_delay"),  # not an OverflowError in gym.make
     ({"history_length": 10**6}, "history_length"),
-    ({"history_length": 1e308}, "history_length"),  # was "Maximum allowed dimension exceeded"
+    ({"history_length": 1e308}, "history_length"),  # not NumPy's "Maximum allowed dimension exceeded"
     # quantities the physics divides by, and constants derived from several fields, stay finite
     ({"inertia": (5e-324,) * 3}, "inertia"),  # J^-1 overflows
     ({"control_dt": 5e-324}, "control_dt"),
@@ -812,29 +817,29 @@ BASELINES = [
     (lambda: _slew(rate_margin=0.0), "rate_margin"),
     (lambda: _slew(trim_damping="0.9"), "trim_damping"),
     (lambda: _slew(duration=-1.0), "duration"),
-    # strings and booleans were parsed as numbers, NaN weights and margins accepted
+    # strings and booleans are not numbers; NaN weights and margins are rejected
     (lambda: _pid(ki="0.1"), "ki"),
     (lambda: _pid(ki=True), "ki"),
     (lambda: _pid(integral_zone="0.1"), "integral_zone"),
     (lambda: _pid(integral_limit=True), "integral_limit"),
     (lambda: _lyapunov(capacity_margin=NAN), "capacity_margin"),  # accepted without wheels
     (lambda: _pid(capacity_margin="0.9"), "capacity_margin"),
-    (lambda: _mpc(n_intervals=2.5), "n_intervals"),  # was truncated to 2
-    (lambda: _mpc(n_intervals=INF), "n_intervals"),  # was an OverflowError
+    (lambda: _mpc(n_intervals=2.5), "n_intervals"),  # not truncated to 2
+    (lambda: _mpc(n_intervals=INF), "n_intervals"),  # not an OverflowError
     (lambda: _mpc(n_intervals=10**6), "n_intervals"),
     (lambda: _mpc(interval="2"), "interval"),
-    (lambda: _mpc(interval=1e308), "interval"),  # was an OverflowError building the NLP
+    (lambda: _mpc(interval=1e308), "interval"),  # not an OverflowError building the NLP
     (lambda: _mpc(q_att=NAN), "q_att"),
     (lambda: _mpc(q_rate=-1.0), "q_rate"),
-    (lambda: _mpc(r=None), "r"),  # was a TypeError deep in CasADi
+    (lambda: _mpc(r=None), "r"),  # not a TypeError deep in CasADi
     (lambda: _mpc(q_final=True), "q_final"),
-    (lambda: _mpc(rate_limit="0.5"), "rate_limit"),  # was a TypeError
-    (lambda: _mpc(max_iter=-1), "max_iter"),  # was a RuntimeError from IPOPT
+    (lambda: _mpc(rate_limit="0.5"), "rate_limit"),  # not a TypeError
+    (lambda: _mpc(max_iter=-1), "max_iter"),  # not a RuntimeError from IPOPT
     (lambda: _mpc(max_iter="20"), "max_iter"),
     (lambda: _slew_wheels(["1", "0", "0"]), "wheel_initial_momentum"),
-    (lambda: _slew_wheels([NAN, 0.0, 0.0]), "wheel_initial_momentum"),  # NaN headroom was accepted
+    (lambda: _slew_wheels([NAN, 0.0, 0.0]), "wheel_initial_momentum"),  # a NaN headroom is rejected
     (lambda: _slew_wheels([0.0, 0.0]), "wheel_initial_momentum"),
-    (lambda: _slew(wheel_axes=np.eye(3)), "wheel_capacity"),  # the axes were ignored
+    (lambda: _slew(wheel_axes=np.eye(3)), "wheel_capacity"),  # axes without a capacity are rejected, not ignored
 ]
 
 
@@ -901,69 +906,62 @@ def test_non_finite_state_with_sensors_keeps_the_measurements():
         np.testing.assert_array_equal(info[k][others], rinfo[k][others])
 
 
-def _core():
-    from sc_attitude_env.core import actuators, dynamics, sensors, spacecraft, wheels
-
-    return actuators, dynamics, sensors, spacecraft, wheels
-
-
 _Q0, _W0, _J0 = np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3), np.diag([40.0, 20.0, 30.0])
 
-CORE = [  # the public functions of sc_attitude_env.core: ZeroDivisionError, NaN or silent acceptance before
-    (lambda A, D, S, SC, W: S.gyro_coefficients(1e-4, 1e-6, 0.0), "dt"),
-    (lambda A, D, S, SC, W: S.gyro_coefficients(1e-4, 1e-6, -1.0), "dt"),
-    (lambda A, D, S, SC, W: S.gyro_coefficients(NAN, 1e-6, 0.2), "sigma_v"),
-    (lambda A, D, S, SC, W: S.gyro_coefficients(1e-4, -1e-6, 0.2), "sigma_u"),
-    (lambda A, D, S, SC, W: S.allan_deviation(np.ones(100), 0.0, np.array([1, 2])), "dt"),
-    (lambda A, D, S, SC, W: S.allan_deviation(np.ones(100), 0.2, np.array([0])), "m"),
-    (lambda A, D, S, SC, W: S.allan_deviation(np.ones(100), 0.2, np.array([51])), "m"),
-    (lambda A, D, S, SC, W: S.allan_deviation([1.0, NAN, 2.0, 3.0], 0.2, [1]), "rate"),
-    (lambda A, D, S, SC, W: D.orbital_rate(0.0), "radius"),
-    (lambda A, D, S, SC, W: D.orbital_rate(NAN), "radius"),
-    (lambda A, D, S, SC, W: D.orbital_rate(1e308), "radius"),  # R^3 overflows
-    (lambda A, D, S, SC, W: D.orbital_rate(1e-120), "radius"),  # R^3 underflows to 0
-    (lambda A, D, S, SC, W: D.orbital_rate(7e6, 0.0), "mu"),
-    (lambda A, D, S, SC, W: D.gravity_gradient_coefficient(-7e6), "radius"),
-    (lambda A, D, S, SC, W: D.derivatives(_Q0[None], _W0[None], np.zeros(3), np.diag([1.0, 1.0, 3.0])), "inertia"),
-    (lambda A, D, S, SC, W: A.lag_factors(0.0, 1.0), "h"),
-    (lambda A, D, S, SC, W: A.lag_factors(0.2, -1.0), "tau"),  # factors > 1: an unstable lag
-    (lambda A, D, S, SC, W: W.pyramid_axes(NAN), "elevation"),
-    (lambda A, D, S, SC, W: W.pyramid_axes(2.0), "elevation"),
-    (lambda A, D, S, SC, W: W.pyramid_axes(0.0), "elevation"),  # axes in a plane
-    (lambda A, D, S, SC, W: W.allocation_matrix(np.zeros((3, 3))), "A"),
-    (lambda A, D, S, SC, W: W.allocation_matrix(np.ones((4, 3))), "A"),
-    (lambda A, D, S, SC, W: W.allocation_matrix(np.ones((3, 4))), "A"),  # rank 1
-    (lambda A, D, S, SC, W: SC.propagate(np.zeros(4), _W0, _J0, 0.2), "q"),
-    (lambda A, D, S, SC, W: SC.propagate([1.0, NAN, 0.0, 0.0], _W0, _J0, 0.2), "q"),
-    (lambda A, D, S, SC, W: SC.propagate(np.ones((2, 4)), _W0, _J0, 0.2), "q"),
-    (lambda A, D, S, SC, W: SC.propagate(_Q0, [NAN, 0.0, 0.0], _J0, 0.2), "w"),
-    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, np.diag([1.0, 1.0, 3.0]), 0.2), "J"),
-    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, -_J0, 0.2), "J"),
-    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, _J0, -0.2), "dt"),
-    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, _J0, 0.2, 0), "n_substeps"),
-    (lambda A, D, S, SC, W: SC.propagate(_Q0, _W0, _J0, 0.2, 2.5), "n_substeps"),
-    (lambda A, D, S, SC, W: SC.derivatives(_Q0, _W0, np.diag([1.0, 1.0, 3.0])), "J"),
-    (lambda A, D, S, SC, W: SC.wheel_params(0.0, 400.0), "inertia"),
-    (lambda A, D, S, SC, W: SC.wheel_params(0.02, NAN), "max_speed"),
-    (lambda A, D, S, SC, W: SC.wheel_params(0.02, 400.0, viscous=-1.0), "viscous"),
-    (lambda A, D, S, SC, W: SC.wheel_params(0.02, 400.0, coulomb_speed=0.0), "coulomb_speed"),
+CORE = [  # the public functions of sc_attitude_env.core: a ValueError, not a ZeroDivisionError, NaN or silence
+    (lambda: SEN.gyro_coefficients(1e-4, 1e-6, 0.0), "dt"),
+    (lambda: SEN.gyro_coefficients(1e-4, 1e-6, -1.0), "dt"),
+    (lambda: SEN.gyro_coefficients(NAN, 1e-6, 0.2), "sigma_v"),
+    (lambda: SEN.gyro_coefficients(1e-4, -1e-6, 0.2), "sigma_u"),
+    (lambda: SEN.allan_deviation(np.ones(100), 0.0, np.array([1, 2])), "dt"),
+    (lambda: SEN.allan_deviation(np.ones(100), 0.2, np.array([0])), "m"),
+    (lambda: SEN.allan_deviation(np.ones(100), 0.2, np.array([51])), "m"),
+    (lambda: SEN.allan_deviation([1.0, NAN, 2.0, 3.0], 0.2, [1]), "rate"),
+    (lambda: DYN.orbital_rate(0.0), "radius"),
+    (lambda: DYN.orbital_rate(NAN), "radius"),
+    (lambda: DYN.orbital_rate(1e308), "radius"),  # R^3 overflows
+    (lambda: DYN.orbital_rate(1e-120), "radius"),  # R^3 underflows to 0
+    (lambda: DYN.orbital_rate(7e6, 0.0), "mu"),
+    (lambda: DYN.gravity_gradient_coefficient(-7e6), "radius"),
+    (lambda: DYN.derivatives(_Q0[None], _W0[None], np.zeros(3), np.diag([1.0, 1.0, 3.0])), "inertia"),
+    (lambda: ACT.lag_factors(0.0, 1.0), "h"),
+    (lambda: ACT.lag_factors(0.2, -1.0), "tau"),  # factors > 1: an unstable lag
+    (lambda: WH.pyramid_axes(NAN), "elevation"),
+    (lambda: WH.pyramid_axes(2.0), "elevation"),
+    (lambda: WH.pyramid_axes(0.0), "elevation"),  # axes in a plane
+    (lambda: WH.allocation_matrix(np.zeros((3, 3))), "A"),
+    (lambda: WH.allocation_matrix(np.ones((4, 3))), "A"),
+    (lambda: WH.allocation_matrix(np.ones((3, 4))), "A"),  # rank 1
+    (lambda: SC.propagate(np.zeros(4), _W0, _J0, 0.2), "q"),
+    (lambda: SC.propagate([1.0, NAN, 0.0, 0.0], _W0, _J0, 0.2), "q"),
+    (lambda: SC.propagate(np.ones((2, 4)), _W0, _J0, 0.2), "q"),
+    (lambda: SC.propagate(_Q0, [NAN, 0.0, 0.0], _J0, 0.2), "w"),
+    (lambda: SC.propagate(_Q0, _W0, np.diag([1.0, 1.0, 3.0]), 0.2), "J"),
+    (lambda: SC.propagate(_Q0, _W0, -_J0, 0.2), "J"),
+    (lambda: SC.propagate(_Q0, _W0, _J0, -0.2), "dt"),
+    (lambda: SC.propagate(_Q0, _W0, _J0, 0.2, 0), "n_substeps"),
+    (lambda: SC.propagate(_Q0, _W0, _J0, 0.2, 2.5), "n_substeps"),
+    (lambda: SC.derivatives(_Q0, _W0, np.diag([1.0, 1.0, 3.0])), "J"),
+    (lambda: SC.wheel_params(0.0, 400.0), "inertia"),
+    (lambda: SC.wheel_params(0.02, NAN), "max_speed"),
+    (lambda: SC.wheel_params(0.02, 400.0, viscous=-1.0), "viscous"),
+    (lambda: SC.wheel_params(0.02, 400.0, coulomb_speed=0.0), "coulomb_speed"),
 ]
 
 
 @pytest.mark.parametrize(("call", "name"), CORE, ids=[f"core-{n}-{i}" for i, (_, n) in enumerate(CORE)])
 def test_bad_input_to_core_functions_rejected(call, name):
-    _raises(ValueError, name, lambda: call(*_core()))
+    _raises(ValueError, name, call)
 
 
 def test_core_functions_keep_their_numbers_on_valid_input():
     """The checks only reject: valid arguments give what the formulas give."""
-    A, D, S, SC, W = _core()
-    assert D.orbital_rate(7.07e6) == -math.sqrt(3.986004e14 / 7.07e6**3)
-    assert D.gravity_gradient_coefficient(7.07e6) == 3.0 * 3.986004e14 / 7.07e6**3
-    assert S.gyro_coefficients(1e-4, 1e-6, 0.2) == (1e-6 * math.sqrt(0.2), math.sqrt(1e-8 / 0.2 + 1e-12 * 0.2 / 12.0))
-    assert A.lag_factors(0.1, 0.0) == (0.0, 0.0)
-    assert A.lag_factors(0.2, 0.2) == (math.exp(-1.0), -math.expm1(-1.0))
-    np.testing.assert_array_equal(W.allocation_matrix(np.eye(3)), np.eye(3))
+    assert DYN.orbital_rate(7.07e6) == -math.sqrt(3.986004e14 / 7.07e6**3)
+    assert DYN.gravity_gradient_coefficient(7.07e6) == 3.0 * 3.986004e14 / 7.07e6**3
+    assert SEN.gyro_coefficients(1e-4, 1e-6, 0.2) == (1e-6 * math.sqrt(0.2), math.sqrt(1e-8 / 0.2 + 1e-12 * 0.2 / 12.0))
+    assert ACT.lag_factors(0.1, 0.0) == (0.0, 0.0)
+    assert ACT.lag_factors(0.2, 0.2) == (math.exp(-1.0), -math.expm1(-1.0))
+    np.testing.assert_array_equal(WH.allocation_matrix(np.eye(3)), np.eye(3))
     q, w, _ = SC.propagate([2.0, 0.0, 0.0, 0.0], _W0, _J0, 0.2)  # a non-unit q is accepted (the step normalises)
     np.testing.assert_array_equal(q, [1.0, 0.0, 0.0, 0.0])
     np.testing.assert_array_equal(w, _W0)

@@ -547,10 +547,10 @@ def test_public_observe_equals_the_env_observation(env_id):
 @pytest.mark.parametrize(
     ("attitude", "rate", "target", "name"),
     [
-        (np.zeros(4), np.zeros(3), (1.0, 0.0, 0.0, 0.0), "attitude"),  # was a finite, meaningless observation
+        (np.zeros(4), np.zeros(3), (1.0, 0.0, 0.0, 0.0), "attitude"),  # not a finite, meaningless observation
         ((1.0, 0.0, 0.0, 0.0), np.zeros(3), (0.0, np.nan, 0.0, 0.0), "target"),
         ((1.0, 0.0, 0.0, 0.0), (np.nan, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0), "rate"),
-        (("1", "0", "0", "0"), np.zeros(3), (1.0, 0.0, 0.0, 0.0), "attitude"),  # strings were parsed
+        (("1", "0", "0", "0"), np.zeros(3), (1.0, 0.0, 0.0, 0.0), "attitude"),  # strings are not numbers
         ((1.0, 0.0, 0.0, 0.0), (True, False, False), (1.0, 0.0, 0.0, 0.0), "rate"),
     ],
 )

@@ -255,29 +255,29 @@ ZERO, NANQ = np.zeros(4), np.array([1.0, np.nan, 0.0, 0.0])
     [
         (lambda: Q.dcm(ZERO), "q"),
         (lambda: Q.dcm(NANQ), "q"),
-        (lambda: Q.dcm(np.ones(3)), "q"),  # was an IndexError
+        (lambda: Q.dcm(np.ones(3)), "q"),  # not an IndexError
         (lambda: Q.quat_normalize(ZERO), "q"),
         (lambda: Q.quat_normalize([1.0, 0.0, np.inf, 0.0]), "q"),
-        (lambda: Q.quat_normalize(np.ones(3)), "q"),  # was divided as a 3-vector
+        (lambda: Q.quat_normalize(np.ones(3)), "q"),  # not divided as a 3-vector
         (lambda: Q.error_angle(ZERO, Q.IDENTITY), "q"),
         (lambda: Q.error_angle(Q.IDENTITY, NANQ), "target"),
         (lambda: Q.quat_to_axis_angle(ZERO), "q"),
-        (lambda: Q.quat_to_axis_angle(NANQ), "q"),  # was axis (1, 0, 0), angle NaN
+        (lambda: Q.quat_to_axis_angle(NANQ), "q"),  # not axis (1, 0, 0) with angle NaN
         (lambda: Q.quat_to_krylov(ZERO), "q"),
         (lambda: Q.quat_to_krylov(np.stack([Q.IDENTITY, NANQ])), "q"),
         (lambda: Q.axis_angle_to_quat(np.zeros(3), 1.0), "axis"),
         (lambda: Q.axis_angle_to_quat([np.nan, 0.0, 1.0], 1.0), "axis"),
-        (lambda: Q.axis_angle_to_quat(np.ones(2), 1.0), "axis"),  # was a quaternion of 3 entries
+        (lambda: Q.axis_angle_to_quat(np.ones(2), 1.0), "axis"),  # not a quaternion of 3 entries
         (lambda: Q.axis_angle_to_quat(np.ones(3), np.inf), "angle"),
         (lambda: Q.axis_angle_to_quat(np.ones(3), "1"), "angle"),
-        (lambda: Q.krylov_to_quat(["0.1", "0.2", "0.3"]), "Krylov angles"),  # strings were parsed
+        (lambda: Q.krylov_to_quat(["0.1", "0.2", "0.3"]), "Krylov angles"),  # strings are not numbers
         (lambda: Q.krylov_to_quat([True, False, False]), "Krylov angles"),
-        # the algebra checks shapes only (an IndexError or a broadcast error before)
+        # the algebra checks shapes only (a ValueError, not an IndexError or a broadcast error)
         (lambda: Q.bmat(np.ones(3)), "q"),
         (lambda: Q.quat_mul(np.ones(3), Q.IDENTITY), "p must have shape"),
         (lambda: Q.quat_conj(np.ones(5)), "q"),
         (lambda: Q.quat_canonical(np.ones((2, 3))), "q"),
-        (lambda: Q.random_quaternion(None), "rng"),  # was an AttributeError
+        (lambda: Q.random_quaternion(None), "rng"),  # not an AttributeError
         (lambda: Q.random_quaternion(np.random.default_rng(0), -1), "size"),
         (lambda: Q.random_quaternion(np.random.default_rng(0), 2.5), "size"),
     ],

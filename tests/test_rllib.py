@@ -169,7 +169,7 @@ def test_rllib_checkpoint_is_scored_by_the_harness(ppo_run, tmp_path):
     ("flags", "name"),
     [
         (["--seed", "-1"], "--seed"),
-        (["--n-timesteps", "nan"], "--n-timesteps"),  # was int(nan): a ValueError traceback
+        (["--n-timesteps", "nan"], "--n-timesteps"),  # not int(nan): a ValueError traceback
         (["--eval-freq", "-5"], "--eval-freq"),
         (["--eval-episodes", "0"], "--eval-episodes"),
         (["--checkpoint-freq", "nan"], "--checkpoint-freq"),
